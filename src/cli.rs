@@ -1,0 +1,293 @@
+//! Command-line interface: flags are parsed here, validated into a scenario
+//! and an output plan, then handed to the library.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use glam::DVec3;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use cablespace::backend::{self, BackendChoice};
+use cablespace::config::{self, Override, Scenario, Source};
+use cablespace::load::LoadCase;
+use cablespace::output::{OutputDir, write_npy_u8};
+use cablespace::physics::{self, Degenerate, Zonotope};
+use cablespace::volume::Summary;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "cablespace",
+    version,
+    about = "Workspace explorer for four-cable camera robots (Spidercam/Skycam-style)",
+    long_about = "Computes the static and dynamic workspaces of a four-cable point-mass camera robot \
+                  (Yu, Qiu & Su 2013) on a grid, as a bitmask volume plus a summary. With no --config \
+                  every command uses the paper's Table 1 robot.",
+    after_help = "Exit codes: 0 success, 2 invalid input (config, flags, grid too large, unwritable output)."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+    /// Print nothing but errors (no progress bar, no summary).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The main job: the workspace of the robot (default: Table 1) into ./out, with a summary.
+    Run(VolumeArgs),
+    /// Compute the workspace bitmask volume: writes DIR/workspace.npy and DIR/summary.json.
+    Volume(VolumeArgs),
+    /// Cable lengths, λ interval, minimum 2-norm tensions and margin at one pose, for each load case.
+    Tensions(TensionsArgs),
+    /// Print the effective configuration (file plus --set overrides) as TOML.
+    Config(ScenarioArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// Robot config (TOML). Default: the built-in Table 1 robot (assets/table1.toml).
+    #[arg(long, short, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Override one config key, e.g. --set robot.mast_height=4 --set grid.spacing=0.25 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<Override>,
+}
+
+#[derive(Debug, Args)]
+pub struct VolumeArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Backend that evaluates the grid.
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: BackendChoice,
+    /// Output directory (created if missing).
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct TensionsArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Platform position x,y,z in metres, e.g. --at 0,0,5
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point, allow_hyphen_values = true)]
+    pub at: DVec3,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_point(s: &str) -> Result<DVec3, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().map_err(|_| format!("`{p}` is not a number")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(DVec3::new(x, y, z)),
+        [_, _, _] => Err("coordinates must be finite".into()),
+        _ => Err(format!("expected three comma-separated numbers x,y,z, got {}", v.len())),
+    }
+}
+
+impl ScenarioArgs {
+    pub fn load(&self) -> Result<Scenario> {
+        let source = match &self.config {
+            Some(p) => Source::File(p),
+            None => Source::Default,
+        };
+        Ok(config::load(source, &self.set)?)
+    }
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Run(args) | Command::Volume(args) => volume(&args, cli.quiet),
+        Command::Tensions(args) => tensions(&args),
+        Command::Config(args) => {
+            print!("{}", args.load()?.config.to_toml());
+            Ok(())
+        }
+    }
+}
+
+fn progress_bar(quiet: bool, what: &str) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    // indicatif draws only when stderr is a terminal.
+    let bar = ProgressBar::new(0).with_message(what.to_string());
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% ({elapsed} / eta {eta})")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
+    let scenario = args.scenario.load()?;
+    // Fail on an unwritable destination before computing anything.
+    let out = OutputDir::prepare(&args.out)?;
+    let bar = progress_bar(quiet, "workspace");
+    let evaluation = match backend::evaluate(&scenario, args.backend, &bar) {
+        Ok(e) => e,
+        Err(e) => {
+            out.abandon();
+            return Err(e.into());
+        }
+    };
+    bar.finish_and_clear();
+    let volume = &evaluation.volume;
+    let summary = Summary::new(&scenario, volume, &evaluation.backend, evaluation.elapsed_s);
+    let g = volume.grid;
+    let npy = out
+        .write_with("workspace.npy", |w| write_npy_u8(w, &[g.nz as u64, g.ny as u64, g.nx as u64], &volume.data))
+        .context("writing the workspace volume")?;
+    // summary.json last: its presence means the volume beside it is complete.
+    let json = out.write("summary.json", summary.to_json().as_bytes()).context("writing the summary")?;
+    if !quiet {
+        print_summary(&scenario, &summary);
+        println!("wrote {} and {}", npy.display(), json.display());
+    }
+    Ok(())
+}
+
+/// One line describing the robot.
+pub fn describe_robot(s: &Scenario) -> String {
+    let r = &s.config.robot;
+    let rig = match (r.mast_height, r.mast_spacing) {
+        (Some(h), Some(b)) => format!("square rig H = {h} m, B = {b} m"),
+        _ => {
+            let p: Vec<String> =
+                s.robot.pulleys.iter().map(|b| format!("({}, {}, {})", b.x, b.y, b.z)).collect();
+            format!("pulleys {}", p.join(" "))
+        }
+    };
+    format!(
+        "{rig}, m = {} kg, t = [{}, {}] N, a = {} m/s², g = {} m/s²",
+        s.robot.mass, s.robot.tension_min, s.robot.tension_max, s.motion.acceleration, s.robot.gravity
+    )
+}
+
+fn print_summary(s: &Scenario, summary: &Summary) {
+    let g = &summary.grid;
+    let c = &summary.counts;
+    println!("robot: {}", describe_robot(s));
+    println!(
+        "grid: {} × {} × {} = {} nodes at {} m spacing; backend {}",
+        g.nx,
+        g.ny,
+        g.nz,
+        g.nx * g.ny * g.nz,
+        g.spacing_m,
+        summary.backend
+    );
+    println!("static workspace:  {:>10} nodes  {:>12.1} m³", c.static_, summary.volume_m3.static_);
+    println!("dynamic workspace: {:>10} nodes  {:>12.1} m³", c.dynamic, summary.volume_m3.dynamic);
+    match summary.dynamic_static_ratio {
+        Some(r) => println!("dynamic / static:  {:.2} %  (paper, Table 1: 81.4 %)", 100.0 * r),
+        None => println!("dynamic / static:  undefined (the static workspace is empty)"),
+    }
+    let per_case: Vec<String> =
+        LoadCase::DYNAMIC.iter().map(|&case| format!("{} {}", case.label(), c.case(case))).collect();
+    println!("per load case:     {}", per_case.join(", "));
+    println!("evaluated in {:.3} s ({:.3e} grid points/s, 7 load cases each)", summary.elapsed_s, summary.points_per_second);
+}
+
+#[derive(serde::Serialize)]
+struct CaseReport {
+    case: &'static str,
+    acceleration_m_s2: [f64; 3],
+    required_force_n: [f64; 3],
+    feasible: bool,
+    lambda_interval: Option<[f64; 2]>,
+    min_norm_tensions_n: Option<[f64; 4]>,
+    margin_n: Option<f64>,
+}
+
+#[derive(serde::Serialize)]
+struct PoseReport {
+    position_m: [f64; 3],
+    cable_lengths_m: [f64; 4],
+    degenerate: Option<String>,
+    cases: Vec<CaseReport>,
+}
+
+fn tensions(args: &TensionsArgs) -> Result<()> {
+    let s = args.scenario.load()?;
+    let x = args.at;
+    let lengths = physics::structure::cable_lengths(&physics::structure::cable_vectors(&s.robot.pulleys, x));
+    let structure = physics::StructureMatrix::at(&s.robot.pulleys, x);
+    let zonotope = structure.map(|j| Zonotope::new(&j, s.robot.tension_min, s.robot.tension_max));
+    let mut degenerate = None;
+    let cases = LoadCase::ALL
+        .iter()
+        .map(|&case| {
+            let acc = case.acceleration(s.motion.acceleration);
+            let force = physics::required_force(&s.robot, acc);
+            let margin = zonotope.map(|z| z.margin(force)).filter(|m| m.is_finite());
+            let (feasible, interval, t) = match physics::solve(&s.robot, x, acc) {
+                Ok(sol) => (
+                    sol.is_feasible(),
+                    Some([sol.interval.lower, sol.interval.upper]),
+                    sol.min_norm_tensions(),
+                ),
+                Err(d) => {
+                    degenerate = Some(match d {
+                        Degenerate::AtPulley(i) => format!("the platform is at pulley {}", i + 1),
+                        Degenerate::RankDeficient => "rank J < 3 (all cables in one plane through the platform)".into(),
+                    });
+                    (false, None, None)
+                }
+            };
+            CaseReport {
+                case: case.label(),
+                acceleration_m_s2: acc.to_array(),
+                required_force_n: force.to_array(),
+                feasible,
+                lambda_interval: interval,
+                min_norm_tensions_n: t,
+                margin_n: margin,
+            }
+        })
+        .collect::<Vec<_>>();
+    let report = PoseReport { position_m: x.to_array(), cable_lengths_m: lengths, degenerate, cases };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!("robot: {}", describe_robot(&s));
+    println!("pose X = ({}, {}, {}) m", x.x, x.y, x.z);
+    println!(
+        "cable lengths: {}",
+        lengths.iter().enumerate().map(|(i, l)| format!("L{} = {l:.4} m", i + 1)).collect::<Vec<_>>().join(", ")
+    );
+    if let Some(d) = &report.degenerate {
+        println!("degenerate pose: {d}; infeasible for every load case");
+        return Ok(());
+    }
+    println!(
+        "{:<7} {:<9} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9} {:>10}",
+        "case", "feasible", "λ_l", "λ_u", "t1 N", "t2 N", "t3 N", "t4 N", "margin N"
+    );
+    for c in &report.cases {
+        let [lo, hi] = c.lambda_interval.unwrap_or([f64::NAN; 2]);
+        let t = c.min_norm_tensions_n.map(|t| t.map(|v| format!("{v:.2}"))).unwrap_or_else(|| ["-".to_string(), "-".into(), "-".into(), "-".into()]);
+        println!(
+            "{:<7} {:<9} {:>12.5e} {:>12.5e} {:>9} {:>9} {:>9} {:>9} {:>10.3}",
+            c.case,
+            if c.feasible { "yes" } else { "no" },
+            lo,
+            hi,
+            t[0],
+            t[1],
+            t[2],
+            t[3],
+            c.margin_n.unwrap_or(f64::NAN)
+        );
+    }
+    println!("tensions are the minimum 2-norm distribution (λ* = clamp(0, λ_l, λ_u)); margin is the hyperplane-shifting capacity margin, negative when infeasible");
+    Ok(())
+}

@@ -1,0 +1,402 @@
+//! Robot configuration files (TOML), `--set key=value` overrides, and their
+//! validation into the [`Scenario`] every command runs on.
+//!
+//! The flow is: source text → TOML table → overrides applied → integers
+//! widened to floats → typed [`Config`] (unknown keys rejected) → validated
+//! [`Scenario`]. Nothing downstream sees an unvalidated number.
+
+use std::path::Path;
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::geometry::{Grid, Motion, Robot};
+
+/// The paper's Table 1 robot, shipped as `assets/table1.toml`.
+pub const TABLE1_TOML: &str = include_str!("../assets/table1.toml");
+
+/// Grids larger than this many nodes are refused before any memory is
+/// touched, whatever the machine (2^36 ≈ 6.9·10^10 nodes).
+pub const MAX_GRID_NODES: f64 = (1u64 << 36) as f64;
+
+/// Minimum distance between two pulleys, m.
+const MIN_PULLEY_DISTANCE: f64 = 1e-6;
+
+/// The configuration file schema. Key names are a stable contract.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub robot: RobotSection,
+    pub motion: MotionSection,
+    #[serde(default)]
+    pub grid: GridSection,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// H, m: square rig with pulleys at (±B/2, ±B/2, H).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mast_height: Option<f64>,
+    /// B, m: distance between adjacent masts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mast_spacing: Option<f64>,
+    /// Explicit pulley exit points instead of H/B, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pulleys: Option<[[f64; 3]; 4]>,
+    pub mass: f64,
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+    pub tension_min: f64,
+    pub tension_max: f64,
+    #[serde(default)]
+    pub external_force: [f64; 3],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionSection {
+    pub acceleration: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSection {
+    #[serde(default = "default_spacing")]
+    pub spacing: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<[f64; 2]>,
+}
+
+impl Default for GridSection {
+    fn default() -> Self {
+        GridSection { spacing: default_spacing(), x: None, y: None, z: None }
+    }
+}
+
+fn default_gravity() -> f64 {
+    9.8
+}
+
+fn default_spacing() -> f64 {
+    0.5
+}
+
+/// A validated configuration: what every backend and command runs on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The effective configuration (file plus overrides), for reporting.
+    pub config: Config,
+    pub robot: Robot,
+    pub motion: Motion,
+    pub grid: Grid,
+}
+
+/// One `--set key=value` override, e.g. `robot.mast_height=4`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    pub path: Vec<String>,
+    pub value: toml::Value,
+    raw: String,
+}
+
+impl std::str::FromStr for Override {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self, Error> {
+        let bad = |why: &str| Error::Override { raw: s.to_string(), message: why.to_string() };
+        let (key, value) = s.split_once('=').ok_or_else(|| bad("expected key=value"))?;
+        let key = key.trim();
+        let path: Vec<String> = key.split('.').map(|p| p.trim().to_string()).collect();
+        if path.iter().any(|p| p.is_empty()) {
+            return Err(bad("the key must be dotted names such as robot.mast_height"));
+        }
+        // Parse the right-hand side as a TOML value: numbers, arrays, booleans.
+        let doc = format!("v = {}", value.trim());
+        let value = doc
+            .parse::<toml::Table>()
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .ok_or_else(|| bad("the value is not a TOML value (a number like 4.5, or an array like [0.0, 10.0])"))?;
+        Ok(Override { path, value, raw: s.to_string() })
+    }
+}
+
+impl Override {
+    /// The key as written, e.g. `robot.mast_height`.
+    pub fn key(&self) -> String {
+        self.path.join(".")
+    }
+
+    fn apply(&self, table: &mut toml::Table) -> Result<(), Error> {
+        let (last, parents) = self.path.split_last().expect("path is non-empty by construction");
+        let mut node = table;
+        for part in parents {
+            let entry = node.entry(part.clone()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            node = entry.as_table_mut().ok_or_else(|| Error::Override {
+                raw: self.raw.clone(),
+                message: format!("`{part}` is a value, not a section"),
+            })?;
+        }
+        node.insert(last.clone(), self.value.clone());
+        Ok(())
+    }
+}
+
+/// Where a configuration comes from (for error messages).
+#[derive(Debug, Clone)]
+pub enum Source<'a> {
+    /// The built-in Table 1 robot.
+    Default,
+    /// A TOML file on disk.
+    File(&'a Path),
+    /// TOML text with a name to report.
+    Text { name: &'a str, text: &'a str },
+}
+
+impl Source<'_> {
+    fn name(&self) -> String {
+        match self {
+            Source::Default => "built-in Table 1 robot".to_string(),
+            Source::File(p) => p.display().to_string(),
+            Source::Text { name, .. } => name.to_string(),
+        }
+    }
+}
+
+/// Load, override and validate a configuration.
+pub fn load(source: Source<'_>, overrides: &[Override]) -> Result<Scenario, Error> {
+    let name = source.name();
+    let origin = if overrides.is_empty() { name.clone() } else { format!("{name} with --set overrides") };
+    let text = match &source {
+        Source::Default => TABLE1_TOML.to_string(),
+        Source::File(p) => std::fs::read_to_string(p)
+            .map_err(|e| Error::ConfigRead { path: p.to_path_buf(), source: e })?,
+        Source::Text { text, .. } => text.to_string(),
+    };
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| Error::ConfigSyntax { origin: name.clone(), message: describe_toml_error(&text, &e) })?;
+    for o in overrides {
+        o.apply(&mut table)?;
+    }
+    widen_integers(&mut table);
+    let config = Config::deserialize(toml::Value::Table(table))
+        .map_err(|e| Error::ConfigSchema { origin: origin.clone(), message: one_line(&e.to_string()) })?;
+    config.validate().map_err(|message| Error::ConfigInvalid { origin, message })
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// "line L, column C: message" in one line (toml's own Display draws a
+/// multi-line source excerpt).
+fn describe_toml_error(text: &str, e: &toml::de::Error) -> String {
+    let message = one_line(e.message());
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
+    }
+}
+
+/// Every number in a cablespace config is real-valued: let users write `15`
+/// for `15.0`, in files and in `--set`.
+fn widen_integers(table: &mut toml::Table) {
+    fn widen(v: &mut toml::Value) {
+        match v {
+            toml::Value::Integer(i) => *v = toml::Value::Float(*i as f64),
+            toml::Value::Array(a) => a.iter_mut().for_each(widen),
+            toml::Value::Table(t) => t.iter_mut().for_each(|(_, v)| widen(v)),
+            _ => {}
+        }
+    }
+    table.iter_mut().for_each(|(_, v)| widen(v));
+}
+
+impl Config {
+    /// The configuration as TOML text (round-trips through [`load`]).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# could not serialise config: {e}\n"))
+    }
+
+    /// Check every invariant of [`Robot`], [`Motion`] and [`Grid`]; the message
+    /// names the offending key and value.
+    pub fn validate(&self) -> Result<Scenario, String> {
+        let r = &self.robot;
+        let pulleys = match (r.pulleys, r.mast_height, r.mast_spacing) {
+            (Some(p), None, None) => {
+                for (i, b) in p.iter().enumerate() {
+                    for (c, v) in b.iter().enumerate() {
+                        finite(&format!("robot.pulleys[{i}][{c}]"), *v)?;
+                    }
+                }
+                p.map(DVec3::from_array)
+            }
+            (Some(_), _, _) => {
+                return Err("give either robot.pulleys or robot.mast_height + robot.mast_spacing, not both".into());
+            }
+            (None, Some(h), Some(b)) => {
+                positive("robot.mast_height", h)?;
+                positive("robot.mast_spacing", b)?;
+                Robot::square_pulleys(h, b)
+            }
+            (None, _, _) => {
+                return Err("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into());
+            }
+        };
+        for a in 0..4 {
+            for b in a + 1..4 {
+                let d = pulleys[a].distance(pulleys[b]);
+                if d < MIN_PULLEY_DISTANCE {
+                    return Err(format!(
+                        "pulleys {} and {} coincide (at {:?}, {d:.3e} m apart): each cable needs its own pulley",
+                        a + 1,
+                        b + 1,
+                        pulleys[a].to_array()
+                    ));
+                }
+            }
+        }
+        positive("robot.mass", r.mass)?;
+        non_negative("robot.gravity", r.gravity)?;
+        non_negative("robot.tension_min", r.tension_min)?;
+        positive("robot.tension_max", r.tension_max)?;
+        if r.tension_min >= r.tension_max {
+            return Err(format!(
+                "robot.tension_min ({}) must be less than robot.tension_max ({})",
+                r.tension_min, r.tension_max
+            ));
+        }
+        for (c, v) in r.external_force.iter().enumerate() {
+            finite(&format!("robot.external_force[{c}]"), *v)?;
+        }
+        non_negative("motion.acceleration", self.motion.acceleration)?;
+
+        let robot = Robot {
+            pulleys,
+            mass: r.mass,
+            gravity: r.gravity,
+            tension_min: r.tension_min,
+            tension_max: r.tension_max,
+            external_force: DVec3::from_array(r.external_force),
+        };
+        let grid = self.grid.resolve(&robot)?;
+        Ok(Scenario { config: self.clone(), robot, motion: Motion { acceleration: self.motion.acceleration }, grid })
+    }
+}
+
+impl GridSection {
+    /// Resolve bounds (defaulting to the pulleys' bounding box above the
+    /// ground) and node counts.
+    fn resolve(&self, robot: &Robot) -> Result<Grid, String> {
+        positive("grid.spacing", self.spacing)?;
+        let (lo, hi) = robot.pulley_bounds();
+        let axes = [
+            ("grid.x", self.x.unwrap_or([lo.x, hi.x])),
+            ("grid.y", self.y.unwrap_or([lo.y, hi.y])),
+            ("grid.z", self.z.unwrap_or([0.0, hi.z])),
+        ];
+        let mut counts = [0usize; 3];
+        let mut total = 1.0f64;
+        for (axis, (key, [a, b])) in axes.iter().enumerate() {
+            finite(&format!("{key}[0]"), *a)?;
+            finite(&format!("{key}[1]"), *b)?;
+            if b < a {
+                return Err(format!("{key} = [{a}, {b}] is empty: the upper bound is below the lower one"));
+            }
+            let n = Grid::nodes_on_axis(*a, *b, self.spacing);
+            if n > u32::MAX as f64 {
+                return Err(format!("{key} with spacing {} m needs {n:.3e} nodes: too many", self.spacing));
+            }
+            total *= n;
+            counts[axis] = n as usize;
+        }
+        if total > MAX_GRID_NODES {
+            return Err(format!(
+                "the grid has {}×{}×{} = {total:.3e} nodes at spacing {} m, more than the {MAX_GRID_NODES:.3e} cablespace accepts; use a coarser grid.spacing or smaller bounds",
+                counts[0], counts[1], counts[2], self.spacing
+            ));
+        }
+        Ok(Grid {
+            nx: counts[0],
+            ny: counts[1],
+            nz: counts[2],
+            spacing: self.spacing,
+            origin: DVec3::new(axes[0].1[0], axes[1].1[0], axes[2].1[0]),
+        })
+    }
+}
+
+fn finite(key: &str, v: f64) -> Result<(), String> {
+    if v.is_finite() { Ok(()) } else { Err(format!("{key} = {v} is not a finite number")) }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), String> {
+    finite(key, v)?;
+    if v > 0.0 { Ok(()) } else { Err(format!("{key} = {v} must be positive")) }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), String> {
+    finite(key, v)?;
+    if v >= 0.0 { Ok(()) } else { Err(format!("{key} = {v} must not be negative")) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn set(s: &str) -> Override {
+        s.parse().unwrap()
+    }
+
+    #[test]
+    fn default_is_table1() {
+        let s = load(Source::Default, &[]).unwrap();
+        assert_eq!(s.robot.pulleys[0], DVec3::new(25.0, 25.0, 15.0));
+        assert_eq!(s.robot.mass, 26.5);
+        assert_eq!((s.robot.tension_min, s.robot.tension_max), (10.0, 980.0));
+        assert_eq!(s.motion.acceleration, 2.0);
+        assert_eq!((s.grid.nx, s.grid.ny, s.grid.nz), (101, 101, 31));
+        assert_eq!(s.grid.origin, DVec3::new(-25.0, -25.0, 0.0));
+    }
+
+    #[test]
+    fn overrides_accept_integers_and_arrays() {
+        let s = load(Source::Default, &[set("robot.mast_height=4"), set("grid.x=[-10, 10]"), set("grid.spacing=1")]).unwrap();
+        assert_eq!(s.robot.pulleys[2].z, 4.0);
+        assert_eq!(s.grid.nx, 21);
+        assert_eq!(s.grid.nz, 5);
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let e = load(Source::Default, &[set("robot.mast_heigth=4")]).unwrap_err().to_string();
+        assert!(e.contains("mast_heigth"), "{e}");
+    }
+
+    #[test]
+    fn effective_config_round_trips() {
+        let s = load(Source::Default, &[set("robot.mass=30")]).unwrap();
+        let text = s.config.to_toml();
+        let again = load(Source::Text { name: "round-trip", text: &text }, &[]).unwrap();
+        assert_eq!(s, again);
+    }
+
+    #[test]
+    fn spacing_that_does_not_divide_the_extent_keeps_nodes_inside() {
+        let s = load(Source::Default, &[set("grid.spacing=0.3")]).unwrap();
+        let last = s.grid.node(s.grid.nx - 1, 0, 0).x;
+        assert!(last <= 25.0 + 1e-9 && last > 25.0 - 0.3, "{last}");
+    }
+}

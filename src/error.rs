@@ -1,0 +1,58 @@
+//! The library's error type. Every variant is something a user can cause and
+//! fix; the binary maps them all to exit code 2.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("cannot read config file {path}")]
+    ConfigRead { path: PathBuf, source: std::io::Error },
+
+    #[error("config ({origin}) is not valid TOML: {message}")]
+    ConfigSyntax { origin: String, message: String },
+
+    #[error("config ({origin}) does not match the cablespace schema: {message}")]
+    ConfigSchema { origin: String, message: String },
+
+    #[error("config ({origin}) is invalid: {message}")]
+    ConfigInvalid { origin: String, message: String },
+
+    #[error("bad --set `{raw}`: {message}")]
+    Override { raw: String, message: String },
+
+    #[error(
+        "the grid is too large for this machine: {nodes} nodes need {needed} of memory for the volume, but only {available} is available; use a coarser grid.spacing or smaller grid bounds"
+    )]
+    GridTooLarge { nodes: usize, needed: Bytes, available: Bytes },
+
+    #[error("cannot write output {path}")]
+    Output { path: PathBuf, source: std::io::Error },
+
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl Error {
+    pub(crate) fn output(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Output { path: path.into(), source }
+    }
+}
+
+/// A byte count that prints in binary units (for error messages).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Bytes(pub u64);
+
+impl std::fmt::Display for Bytes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        const UNITS: [&str; 6] = ["B", "KiB", "MiB", "GiB", "TiB", "PiB"];
+        let mut v = self.0 as f64;
+        let mut u = 0;
+        while v >= 1024.0 && u + 1 < UNITS.len() {
+            v /= 1024.0;
+            u += 1;
+        }
+        if u == 0 { write!(f, "{} B", self.0) } else { write!(f, "{v:.1} {}", UNITS[u]) }
+    }
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

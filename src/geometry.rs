@@ -1,0 +1,117 @@
+//! Validated robot geometry, motion limits and the evaluation grid.
+//!
+//! These are the types every backend consumes. They are built only through
+//! [`crate::config`], which guarantees the invariants documented here.
+
+use glam::DVec3;
+use serde::Serialize;
+
+/// A four-cable point-mass camera robot (PHYSICS.md, "Robot").
+///
+/// Invariants (checked by `config`): all values finite, `mass > 0`,
+/// `gravity >= 0`, `0 <= tension_min < tension_max`, pulleys pairwise distinct.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    /// Pulley exit points B_i, m. Cable i runs from the platform to `pulleys[i]`.
+    pub pulleys: [DVec3; 4],
+    /// Platform mass m, kg.
+    pub mass: f64,
+    /// Gravitational acceleration g, m/s², acting along −z.
+    pub gravity: f64,
+    /// Lower cable tension limit t_min, N.
+    pub tension_min: f64,
+    /// Upper cable tension limit t_max, N.
+    pub tension_max: f64,
+    /// External force W_e on the platform, N.
+    pub external_force: DVec3,
+}
+
+impl Robot {
+    /// Pulleys of a square rig: masts of height `h` at the corners of a square
+    /// of side `b` centred on the origin, ordered counter-clockwise from (+,+).
+    pub fn square_pulleys(h: f64, b: f64) -> [DVec3; 4] {
+        let s = b / 2.0;
+        [
+            DVec3::new(s, s, h),
+            DVec3::new(-s, s, h),
+            DVec3::new(-s, -s, h),
+            DVec3::new(s, -s, h),
+        ]
+    }
+
+    /// Axis-aligned bounding box of the pulleys (min, max).
+    pub fn pulley_bounds(&self) -> (DVec3, DVec3) {
+        let lo = self.pulleys.iter().fold(DVec3::INFINITY, |a, p| a.min(*p));
+        let hi = self.pulleys.iter().fold(DVec3::NEG_INFINITY, |a, p| a.max(*p));
+        (lo, hi)
+    }
+
+    /// Gravity wrench W_g = m·(0, 0, −g), N (eq. 4).
+    pub fn gravity_force(&self) -> DVec3 {
+        DVec3::new(0.0, 0.0, -self.mass * self.gravity)
+    }
+}
+
+/// Motion requirements: the acceleration magnitude of the six inertial cases.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// a, m/s² (>= 0).
+    pub acceleration: f64,
+}
+
+/// A node grid: both ends of each axis included, uniform spacing.
+///
+/// Node (k, j, i) sits at `origin + (i, j, k) · spacing`; volumes are stored
+/// with i fastest (C order, shape (nz, ny, nx)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Grid {
+    pub nx: usize,
+    pub ny: usize,
+    pub nz: usize,
+    /// Node spacing, m (the same on all three axes).
+    #[serde(rename = "spacing_m")]
+    pub spacing: f64,
+    /// Position of node (0, 0, 0), m.
+    #[serde(rename = "origin_m", serialize_with = "serialize_dvec3")]
+    pub origin: DVec3,
+}
+
+impl Grid {
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nx * self.ny * self.nz
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Position of node (i, j, k), m.
+    #[inline(always)]
+    pub fn node(&self, i: usize, j: usize, k: usize) -> DVec3 {
+        self.origin + DVec3::new(i as f64, j as f64, k as f64) * self.spacing
+    }
+
+    /// Linear index of node (i, j, k) in a C-order (nz, ny, nx) volume.
+    #[inline]
+    pub fn index(&self, i: usize, j: usize, k: usize) -> usize {
+        (k * self.ny + j) * self.nx + i
+    }
+
+    /// Volume represented by one node, m³.
+    pub fn cell_volume(&self) -> f64 {
+        self.spacing.powi(3)
+    }
+
+    /// Number of nodes on an axis from `lo` to `hi` (both included when `hi`
+    /// is a whole number of spacings away; otherwise the last node is the one
+    /// just below `hi`). The small slack keeps 50/0.1 from losing its last node
+    /// to rounding.
+    pub fn nodes_on_axis(lo: f64, hi: f64, spacing: f64) -> f64 {
+        ((hi - lo) / spacing + 1e-9).floor() + 1.0
+    }
+}
+
+pub(crate) fn serialize_dvec3<S: serde::Serializer>(v: &DVec3, s: S) -> Result<S::Ok, S::Error> {
+    v.to_array().serialize(s)
+}

@@ -1,0 +1,122 @@
+//! Load cases and the bit layout of the workspace bitmask volume.
+//!
+//! This is the single definition shared by every backend: bit `b` of a voxel
+//! is set when the pose is feasible for `LoadCase::ALL[b]`.
+
+use glam::DVec3;
+
+/// A load case, named by the direction of the platform acceleration Ẍ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum LoadCase {
+    /// Ẍ = 0.
+    Static = 0,
+    PlusX = 1,
+    MinusX = 2,
+    PlusY = 3,
+    MinusY = 4,
+    PlusZ = 5,
+    MinusZ = 6,
+}
+
+/// Bit 0: the static workspace.
+pub const STATIC_BIT: u8 = 1 << LoadCase::Static as u8;
+/// Bits 1–6: the six inertial cases; the dynamic workspace has all of them set.
+pub const DYNAMIC_MASK: u8 = 0b0111_1110;
+
+impl LoadCase {
+    /// All cases in bit order.
+    pub const ALL: [LoadCase; 7] = [
+        LoadCase::Static,
+        LoadCase::PlusX,
+        LoadCase::MinusX,
+        LoadCase::PlusY,
+        LoadCase::MinusY,
+        LoadCase::PlusZ,
+        LoadCase::MinusZ,
+    ];
+
+    /// The six inertial cases whose intersection is the dynamic workspace.
+    pub const DYNAMIC: [LoadCase; 6] = [
+        LoadCase::PlusX,
+        LoadCase::MinusX,
+        LoadCase::PlusY,
+        LoadCase::MinusY,
+        LoadCase::PlusZ,
+        LoadCase::MinusZ,
+    ];
+
+    /// This case's bit in the bitmask volume.
+    #[inline(always)]
+    pub const fn bit(self) -> u8 {
+        1 << self as u8
+    }
+
+    /// Short label, as used in `summary.json` (`static`, `+x`, … `-z`).
+    pub const fn label(self) -> &'static str {
+        match self {
+            LoadCase::Static => "static",
+            LoadCase::PlusX => "+x",
+            LoadCase::MinusX => "-x",
+            LoadCase::PlusY => "+y",
+            LoadCase::MinusY => "-y",
+            LoadCase::PlusZ => "+z",
+            LoadCase::MinusZ => "-z",
+        }
+    }
+
+    /// Unit direction of Ẍ (zero for the static case).
+    #[inline(always)]
+    pub const fn direction(self) -> DVec3 {
+        match self {
+            LoadCase::Static => DVec3::ZERO,
+            LoadCase::PlusX => DVec3::X,
+            LoadCase::MinusX => DVec3::NEG_X,
+            LoadCase::PlusY => DVec3::Y,
+            LoadCase::MinusY => DVec3::NEG_Y,
+            LoadCase::PlusZ => DVec3::Z,
+            LoadCase::MinusZ => DVec3::NEG_Z,
+        }
+    }
+
+    /// Platform acceleration Ẍ for acceleration magnitude `a`, m/s².
+    #[inline(always)]
+    pub fn acceleration(self, a: f64) -> DVec3 {
+        self.direction() * a
+    }
+
+    /// The case whose acceleration is this one mirrored by `m`, a signed
+    /// permutation of the axes (used by symmetry tests and by the sections).
+    pub fn mapped(self, map: impl Fn(DVec3) -> DVec3) -> LoadCase {
+        let d = map(self.direction());
+        *LoadCase::ALL.iter().find(|c| c.direction() == d).expect("axis maps preserve the six directions")
+    }
+}
+
+/// Apply an axis map to every bit of a voxel's mask.
+pub fn map_mask(mask: u8, map: impl Fn(DVec3) -> DVec3 + Copy) -> u8 {
+    LoadCase::ALL
+        .iter()
+        .filter(|c| mask & c.bit() != 0)
+        .fold(mask & !0x7f, |m, c| m | c.mapped(map).bit())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bits_are_the_documented_layout() {
+        let bits: Vec<u8> = LoadCase::ALL.iter().map(|c| c.bit()).collect();
+        assert_eq!(bits, [1, 2, 4, 8, 16, 32, 64]);
+        assert_eq!(LoadCase::DYNAMIC.iter().fold(0, |m, c| m | c.bit()), DYNAMIC_MASK);
+    }
+
+    #[test]
+    fn mirroring_x_swaps_plus_and_minus_x() {
+        let flip_x = |d: DVec3| DVec3::new(-d.x, d.y, d.z);
+        assert_eq!(map_mask(LoadCase::PlusX.bit() | STATIC_BIT, flip_x), LoadCase::MinusX.bit() | STATIC_BIT);
+        let swap_xy = |d: DVec3| DVec3::new(d.y, d.x, d.z);
+        assert_eq!(map_mask(LoadCase::MinusY.bit(), swap_xy), LoadCase::MinusX.bit());
+    }
+}

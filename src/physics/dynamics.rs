@@ -1,0 +1,32 @@
+//! The platform's equation of motion (eq. 4).
+
+use glam::DVec3;
+
+use crate::geometry::Robot;
+
+/// Eq. (4): m Ẍ = J t + W_g + W_e, so the cables must supply
+/// f = m Ẍ − W_g − W_e for platform acceleration Ẍ (m/s²), in N.
+#[inline(always)]
+pub fn required_force(robot: &Robot, acceleration: DVec3) -> DVec3 {
+    acceleration * robot.mass - robot.gravity_force() - robot.external_force
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hovering_needs_the_weight() {
+        let robot = Robot {
+            pulleys: Robot::square_pulleys(15.0, 50.0),
+            mass: 26.5,
+            gravity: 9.8,
+            tension_min: 10.0,
+            tension_max: 980.0,
+            external_force: DVec3::ZERO,
+        };
+        assert_eq!(required_force(&robot, DVec3::ZERO), DVec3::new(0.0, 0.0, 26.5 * 9.8));
+        // Accelerating upward at g doubles it.
+        assert!((required_force(&robot, DVec3::Z * 9.8).z - 2.0 * 26.5 * 9.8).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,22 @@
+//! The physics of PHYSICS.md, in f64, one equation per function with the
+//! paper's equation number in its doc comment.
+//!
+//! - [`structure`]: cable vectors and lengths (eqs. 1–2), structure matrix J,
+//!   cable rates (eq. 3), null vector and pseudo-inverse (eq. 5).
+//! - [`dynamics`]: the required cable force (eq. 4).
+//! - [`tensions`]: t = t_d + λn (eq. 5), the λ interval (eq. 6), minimum
+//!   2-norm tensions.
+//! - [`zonotope`]: the hyperplane-shifting test and capacity margin (section 2).
+//! - [`pose`]: all seven load cases at one pose (the CPU backend's kernel).
+
+pub mod dynamics;
+pub mod pose;
+pub mod structure;
+pub mod tensions;
+pub mod zonotope;
+
+pub use dynamics::required_force;
+pub use pose::PoseEvaluator;
+pub use structure::{RANK_EPS, StructureMatrix};
+pub use tensions::{Degenerate, LambdaInterval, TensionSolution, solve};
+pub use zonotope::Zonotope;

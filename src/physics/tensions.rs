@@ -1,0 +1,184 @@
+//! Cable tensions: the general solution (eq. 5), the admissible range of its
+//! free parameter under the tension limits (eq. 6), and the minimum 2-norm
+//! tension distribution.
+
+use glam::DVec3;
+
+use super::dynamics::required_force;
+use super::structure::{StructureMatrix, is_full_rank};
+use crate::geometry::Robot;
+
+/// Eq. (5), particular part: t_d = J⁺ f, the minimum-norm solution of J t = f.
+/// `pinv` holds the rows of J⁺ ([`StructureMatrix::pseudo_inverse`]).
+#[inline(always)]
+pub fn particular_tensions(pinv: &[DVec3; 4], force: DVec3) -> [f64; 4] {
+    pinv.map(|row| row.dot(force))
+}
+
+/// Eq. (5), general solution: t = t_d + λ·n.
+#[inline(always)]
+pub fn general_tensions(t_d: &[f64; 4], n: &[f64; 4], lambda: f64) -> [f64; 4] {
+    [t_d[0] + lambda * n[0], t_d[1] + lambda * n[1], t_d[2] + lambda * n[2], t_d[3] + lambda * n[3]]
+}
+
+/// The interval [λ_l, λ_u] of λ for which t_d + λ·n respects the limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LambdaInterval {
+    pub lower: f64,
+    pub upper: f64,
+}
+
+impl LambdaInterval {
+    /// Non-empty interval: some tension distribution within limits exists.
+    #[inline(always)]
+    pub fn is_feasible(&self) -> bool {
+        self.lower <= self.upper
+    }
+
+    /// The minimum 2-norm choice λ* = clamp(0, λ_l, λ_u). Because t_d lies in
+    /// the row space of J it is orthogonal to n, so ‖t_d + λn‖² = ‖t_d‖² +
+    /// λ²‖n‖² is smallest at the admissible λ nearest 0. Only meaningful when
+    /// the interval is feasible.
+    #[inline(always)]
+    pub fn min_norm_lambda(&self) -> f64 {
+        0.0f64.max(self.lower).min(self.upper)
+    }
+}
+
+/// Eq. (6): t_min ≤ t_d,i + λ n_i ≤ t_max for every cable gives, for each i
+/// with n_i ≠ 0, the ratios (t_min − t_d,i)/n_i and (t_max − t_d,i)/n_i;
+/// λ_l is the largest of the smaller ratios, λ_u the smallest of the larger.
+/// A cable with n_i = 0 is not moved by λ and needs t_min ≤ t_d,i ≤ t_max.
+#[inline(always)]
+pub fn lambda_interval(t_d: &[f64; 4], n: &[f64; 4], t_min: f64, t_max: f64) -> LambdaInterval {
+    let mut lower = f64::NEG_INFINITY;
+    let mut upper = f64::INFINITY;
+    for i in 0..4 {
+        let inv = 1.0 / n[i];
+        let r_min = (t_min - t_d[i]) * inv;
+        let r_max = (t_max - t_d[i]) * inv;
+        // n_i > 0 keeps the order of the two limits, n_i < 0 reverses it.
+        let (lo, hi) = if n[i] > 0.0 { (r_min, r_max) } else { (r_max, r_min) };
+        let inside = (t_d[i] >= t_min) & (t_d[i] <= t_max);
+        let (lo, hi) = if n[i] == 0.0 {
+            if inside { (f64::NEG_INFINITY, f64::INFINITY) } else { (f64::INFINITY, f64::NEG_INFINITY) }
+        } else {
+            (lo, hi)
+        };
+        lower = if lo > lower { lo } else { lower };
+        upper = if hi < upper { hi } else { upper };
+    }
+    LambdaInterval { lower, upper }
+}
+
+/// Everything the tension solver knows about one pose under one load.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TensionSolution {
+    pub structure: StructureMatrix,
+    /// Required cable force f (eq. 4), N.
+    pub force: DVec3,
+    /// Particular solution t_d = J⁺ f, N.
+    pub particular: [f64; 4],
+    /// Null vector n of J.
+    pub null_vector: [f64; 4],
+    /// Admissible λ (eq. 6).
+    pub interval: LambdaInterval,
+}
+
+impl TensionSolution {
+    pub fn is_feasible(&self) -> bool {
+        self.interval.is_feasible()
+    }
+
+    /// Minimum 2-norm tensions within limits, N; `None` when infeasible.
+    pub fn min_norm_tensions(&self) -> Option<[f64; 4]> {
+        self.is_feasible()
+            .then(|| general_tensions(&self.particular, &self.null_vector, self.interval.min_norm_lambda()))
+    }
+}
+
+/// Why a pose has no tension solution at all.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Degenerate {
+    /// The platform is at pulley `i` (0-based): u_i is undefined.
+    AtPulley(usize),
+    /// rank J < 3 (e.g. all cables horizontal at pulley height).
+    RankDeficient,
+}
+
+/// Solve the tensions of the robot at `x` accelerating at `acceleration`
+/// (eqs. 4–6).
+pub fn solve(robot: &Robot, x: DVec3, acceleration: DVec3) -> Result<TensionSolution, Degenerate> {
+    let structure = StructureMatrix::at(&robot.pulleys, x).ok_or_else(|| {
+        let i = robot.pulleys.iter().position(|b| *b == x).unwrap_or(0);
+        Degenerate::AtPulley(i)
+    })?;
+    let null_vector = structure.null_vector();
+    if !is_full_rank(&null_vector) {
+        return Err(Degenerate::RankDeficient);
+    }
+    let force = required_force(robot, acceleration);
+    let particular = particular_tensions(&structure.pseudo_inverse(), force);
+    let interval = lambda_interval(&particular, &null_vector, robot.tension_min, robot.tension_max);
+    Ok(TensionSolution { structure, force, particular, null_vector, interval })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table1() -> Robot {
+        Robot {
+            pulleys: Robot::square_pulleys(15.0, 50.0),
+            mass: 26.5,
+            gravity: 9.8,
+            tension_min: 10.0,
+            tension_max: 980.0,
+            external_force: DVec3::ZERO,
+        }
+    }
+
+    #[test]
+    fn centre_hover_shares_the_weight_equally() {
+        // At the centre all cables are alike: each carries W / (4 u_z).
+        let robot = table1();
+        let x = DVec3::new(0.0, 0.0, 5.0);
+        let s = solve(&robot, x, DVec3::ZERO).unwrap();
+        let t = s.min_norm_tensions().unwrap();
+        let l = (25.0f64 * 25.0 * 2.0 + 100.0).sqrt();
+        let expected = 26.5 * 9.8 / (4.0 * 10.0 / l);
+        for ti in t {
+            assert!((ti - expected).abs() < 1e-9 * expected, "{ti} vs {expected}");
+        }
+    }
+
+    #[test]
+    fn particular_solution_is_orthogonal_to_the_null_vector() {
+        let s = solve(&table1(), DVec3::new(7.0, -3.0, 2.0), DVec3::X * 2.0).unwrap();
+        let dot: f64 = (0..4).map(|i| s.particular[i] * s.null_vector[i]).sum();
+        assert!(dot.abs() < 1e-10, "{dot}");
+    }
+
+    #[test]
+    fn a_cable_the_null_vector_leaves_alone_is_checked_directly() {
+        let t_d = [500.0, 100.0, 100.0, 100.0];
+        let ok = lambda_interval(&t_d, &[0.0, 1.0, 1.0, 1.0], 10.0, 980.0);
+        assert!(ok.is_feasible());
+        let over = lambda_interval(&[990.0, 100.0, 100.0, 100.0], &[0.0, 1.0, 1.0, 1.0], 10.0, 980.0);
+        assert!(!over.is_feasible());
+    }
+
+    #[test]
+    fn min_norm_lambda_is_zero_when_admissible() {
+        let i = LambdaInterval { lower: -2.0, upper: 3.0 };
+        assert_eq!(i.min_norm_lambda(), 0.0);
+        assert_eq!(LambdaInterval { lower: 1.5, upper: 3.0 }.min_norm_lambda(), 1.5);
+        assert_eq!(LambdaInterval { lower: -4.0, upper: -1.0 }.min_norm_lambda(), -1.0);
+    }
+
+    #[test]
+    fn pulley_height_is_rank_deficient() {
+        assert_eq!(solve(&table1(), DVec3::new(0.0, 0.0, 15.0), DVec3::ZERO), Err(Degenerate::RankDeficient));
+        assert_eq!(solve(&table1(), DVec3::new(-25.0, 25.0, 15.0), DVec3::ZERO), Err(Degenerate::AtPulley(1)));
+    }
+}

@@ -1,0 +1,207 @@
+//! The workspace bitmask volume, its counts, and `summary.json`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{Config, Scenario};
+use crate::error::{Bytes, Error, Result};
+use crate::geometry::Grid;
+use crate::load::{DYNAMIC_MASK, LoadCase};
+
+/// One u8 per grid node, bit b set when the pose is feasible for
+/// `LoadCase::ALL[b]`; C order, shape (nz, ny, nx).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorkspaceVolume {
+    pub grid: Grid,
+    pub data: Vec<u8>,
+}
+
+impl WorkspaceVolume {
+    /// A zeroed volume for `grid`, refusing grids that do not fit in memory
+    /// (with the numbers) instead of letting the allocator abort.
+    pub fn zeroed(grid: Grid) -> Result<Self> {
+        Ok(WorkspaceVolume { grid, data: allocate_zeroed::<u8>(grid.len())? })
+    }
+
+    #[inline]
+    pub fn get(&self, i: usize, j: usize, k: usize) -> u8 {
+        self.data[self.grid.index(i, j, k)]
+    }
+
+    /// Number of nodes feasible for each load case, and in the dynamic
+    /// workspace (all six inertial cases).
+    pub fn counts(&self) -> Counts {
+        let mut per_bit = [0u64; 8];
+        let mut dynamic = 0u64;
+        for &m in &self.data {
+            for (b, c) in per_bit.iter_mut().enumerate() {
+                *c += ((m >> b) & 1) as u64;
+            }
+            dynamic += (m & DYNAMIC_MASK == DYNAMIC_MASK) as u64;
+        }
+        Counts::from_bits(&per_bit, dynamic)
+    }
+}
+
+/// Allocate `len` zeroed elements, checking available memory first.
+pub fn allocate_zeroed<T: Default + Clone>(len: usize) -> Result<Vec<T>> {
+    let needed = (len as u64).saturating_mul(std::mem::size_of::<T>() as u64);
+    if let Some(available) = available_memory() {
+        if needed > available {
+            return Err(Error::GridTooLarge { nodes: len, needed: Bytes(needed), available: Bytes(available) });
+        }
+    }
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)
+        .map_err(|_| Error::GridTooLarge { nodes: len, needed: Bytes(needed), available: Bytes(available_memory().unwrap_or(0)) })?;
+    v.resize(len, T::default());
+    Ok(v)
+}
+
+/// Memory cablespace may use for one volume, bytes: the kernel's
+/// `MemAvailable` (Linux), lowered by `CABLESPACE_MEMORY_LIMIT` when set
+/// (bytes, or with a K/M/G/T suffix, e.g. `2G`). `None` where neither is known.
+pub fn available_memory() -> Option<u64> {
+    let from_kernel = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
+        let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+        let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kib * 1024)
+    });
+    let from_env = std::env::var("CABLESPACE_MEMORY_LIMIT").ok().and_then(|v| parse_size(&v));
+    match (from_kernel, from_env) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Parse `123`, `64K`, `512M`, `2G`, `1T` (binary units).
+fn parse_size(s: &str) -> Option<u64> {
+    let s = s.trim();
+    let (digits, shift) = match s.chars().last()?.to_ascii_uppercase() {
+        'K' => (&s[..s.len() - 1], 10),
+        'M' => (&s[..s.len() - 1], 20),
+        'G' => (&s[..s.len() - 1], 30),
+        'T' => (&s[..s.len() - 1], 40),
+        _ => (s, 0),
+    };
+    digits.trim().parse::<u64>().ok()?.checked_mul(1u64 << shift)
+}
+
+/// Node counts per load case (the `counts` object of summary.json).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Counts {
+    #[serde(rename = "static")]
+    pub static_: u64,
+    #[serde(rename = "+x")]
+    pub plus_x: u64,
+    #[serde(rename = "-x")]
+    pub minus_x: u64,
+    #[serde(rename = "+y")]
+    pub plus_y: u64,
+    #[serde(rename = "-y")]
+    pub minus_y: u64,
+    #[serde(rename = "+z")]
+    pub plus_z: u64,
+    #[serde(rename = "-z")]
+    pub minus_z: u64,
+    /// Nodes feasible for all six inertial cases.
+    pub dynamic: u64,
+}
+
+impl Counts {
+    fn from_bits(per_bit: &[u64; 8], dynamic: u64) -> Self {
+        let c = |case: LoadCase| per_bit[case as usize];
+        Counts {
+            static_: c(LoadCase::Static),
+            plus_x: c(LoadCase::PlusX),
+            minus_x: c(LoadCase::MinusX),
+            plus_y: c(LoadCase::PlusY),
+            minus_y: c(LoadCase::MinusY),
+            plus_z: c(LoadCase::PlusZ),
+            minus_z: c(LoadCase::MinusZ),
+            dynamic,
+        }
+    }
+
+    /// Count for one load case.
+    pub fn case(&self, case: LoadCase) -> u64 {
+        match case {
+            LoadCase::Static => self.static_,
+            LoadCase::PlusX => self.plus_x,
+            LoadCase::MinusX => self.minus_x,
+            LoadCase::PlusY => self.plus_y,
+            LoadCase::MinusY => self.minus_y,
+            LoadCase::PlusZ => self.plus_z,
+            LoadCase::MinusZ => self.minus_z,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VolumesM3 {
+    #[serde(rename = "static")]
+    pub static_: f64,
+    pub dynamic: f64,
+}
+
+/// `summary.json`: the stable description of one workspace computation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub grid: GridSummary,
+    pub backend: String,
+    pub counts: Counts,
+    /// count × dx·dy·dz.
+    pub volume_m3: VolumesM3,
+    /// dynamic / static node count (null when the static workspace is empty).
+    pub dynamic_static_ratio: Option<f64>,
+    pub elapsed_s: f64,
+    /// Grid points evaluated per second (all seven load cases per point).
+    pub points_per_second: f64,
+    pub cablespace_version: String,
+    /// The effective configuration the volume was computed from.
+    pub config: Config,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GridSummary {
+    pub nx: usize,
+    pub ny: usize,
+    pub nz: usize,
+    pub spacing_m: f64,
+    pub origin_m: [f64; 3],
+}
+
+impl Summary {
+    pub fn new(scenario: &Scenario, volume: &WorkspaceVolume, backend: &str, elapsed_s: f64) -> Self {
+        let g = volume.grid;
+        let counts = volume.counts();
+        let cell = g.cell_volume();
+        Summary {
+            grid: GridSummary { nx: g.nx, ny: g.ny, nz: g.nz, spacing_m: g.spacing, origin_m: g.origin.to_array() },
+            backend: backend.to_string(),
+            counts,
+            volume_m3: VolumesM3 { static_: counts.static_ as f64 * cell, dynamic: counts.dynamic as f64 * cell },
+            dynamic_static_ratio: (counts.static_ > 0).then(|| counts.dynamic as f64 / counts.static_ as f64),
+            elapsed_s,
+            points_per_second: if elapsed_s > 0.0 { g.len() as f64 / elapsed_s } else { 0.0 },
+            cablespace_version: env!("CARGO_PKG_VERSION").to_string(),
+            config: scenario.config.clone(),
+        }
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("summary serialises") + "\n"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_with_binary_suffixes() {
+        assert_eq!(parse_size("123"), Some(123));
+        assert_eq!(parse_size("64K"), Some(64 << 10));
+        assert_eq!(parse_size("2g"), Some(2 << 30));
+        assert_eq!(parse_size("x"), None);
+    }
+}

@@ -1,0 +1,223 @@
+//! The command-line tool as a user sees it: outputs, and a clear exit-2 error
+//! with no file left behind for every kind of bad input.
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use serde_json::Value;
+
+fn cablespace() -> Command {
+    let mut c = Command::cargo_bin("cablespace").unwrap();
+    c.env_remove("CABLESPACE_MEMORY_LIMIT");
+    c
+}
+
+/// Read a u8 `.npy` file without the writer's library: (shape, data).
+fn read_npy_u8(path: &Path) -> (Vec<usize>, Vec<u8>) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..6], b"\x93NUMPY", "not an npy file");
+    let (major, header_len, start) = match bytes[6] {
+        1 => (1, u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        v => (v, u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize, 12),
+    };
+    assert!(major <= 3);
+    let header = std::str::from_utf8(&bytes[start..start + header_len]).unwrap();
+    assert!(header.contains("'descr': '|u1'"), "{header}");
+    assert!(header.contains("'fortran_order': False"), "{header}");
+    let shape_text = header.split("'shape': (").nth(1).unwrap().split(')').next().unwrap();
+    let shape: Vec<usize> = shape_text.split(',').filter(|s| !s.trim().is_empty()).map(|s| s.trim().parse().unwrap()).collect();
+    (shape, bytes[start + header_len..].to_vec())
+}
+
+#[test]
+fn volume_writes_a_numpy_volume_and_a_summary_that_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("res");
+    cablespace()
+        .args(["volume", "--set", "grid.spacing=1", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("dynamic / static"));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (shape, data) = read_npy_u8(&out.join("workspace.npy"));
+    assert_eq!(shape, vec![16, 51, 51]);
+    assert_eq!(data.len(), 16 * 51 * 51);
+    let g = &summary["grid"];
+    assert_eq!((g["nx"].as_u64(), g["ny"].as_u64(), g["nz"].as_u64()), (Some(51), Some(51), Some(16)));
+    assert_eq!(g["spacing_m"].as_f64(), Some(1.0));
+    assert_eq!(g["origin_m"], serde_json::json!([-25.0, -25.0, 0.0]));
+    let count = |bit: u8| data.iter().filter(|&&m| m & (1 << bit) != 0).count() as u64;
+    for (bit, key) in ["static", "+x", "-x", "+y", "-y", "+z", "-z"].iter().enumerate() {
+        assert_eq!(summary["counts"][key].as_u64(), Some(count(bit as u8)), "{key}");
+    }
+    let dynamic = data.iter().filter(|&&m| m & 0x7e == 0x7e).count() as u64;
+    assert_eq!(summary["counts"]["dynamic"].as_u64(), Some(dynamic));
+    assert_eq!(summary["volume_m3"]["dynamic"].as_f64(), Some(dynamic as f64));
+    let ratio = summary["dynamic_static_ratio"].as_f64().unwrap();
+    assert!((ratio - dynamic as f64 / count(0) as f64).abs() < 1e-15);
+    for key in ["backend", "elapsed_s", "points_per_second"] {
+        assert!(!summary[key].is_null(), "summary.json lacks {key}");
+    }
+    // No temporary files are left beside the outputs.
+    let mut names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(names, ["summary.json", "workspace.npy"]);
+}
+
+#[test]
+fn run_is_the_main_job_on_table1_into_out() {
+    let dir = tempfile::tempdir().unwrap();
+    cablespace()
+        .current_dir(dir.path())
+        .arg("run")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("H = 15 m, B = 50 m").and(predicate::str::contains("81.37 %")));
+    assert!(dir.path().join("out/workspace.npy").is_file());
+    assert!(dir.path().join("out/summary.json").is_file());
+}
+
+#[test]
+fn tensions_reports_every_load_case_at_a_pose() {
+    let out = cablespace().args(["tensions", "--at", "0,0,5", "--json"]).assert().success();
+    let report: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 7);
+    let t = cases[0]["min_norm_tensions_n"].as_array().unwrap();
+    // Centre hover: the weight shared equally, W / (4 u_z) with u_z = 10/√1350.
+    let expected = 26.5 * 9.8 / (4.0 * 10.0 / 1350f64.sqrt());
+    for ti in t {
+        assert!((ti.as_f64().unwrap() - expected).abs() < 1e-9);
+    }
+    cablespace()
+        .args(["tensions", "--at", "-24,-24,14.9"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("λ_l").and(predicate::str::contains("no")));
+    cablespace()
+        .args(["tensions", "--at", "25,25,15"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("at pulley 1"));
+}
+
+/// Run `volume` with `args` into a fresh directory; assert exit 2, a message
+/// containing `needle`, no panic, and no output left behind.
+fn rejects(args: &[&str], needle: &str) {
+    rejects_with(args, needle, &[]);
+}
+
+fn rejects_with(args: &[&str], needle: &str, env: &[(&str, &str)]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut cmd = cablespace();
+    cmd.current_dir(dir.path()).arg("volume").args(args).arg("--out").arg(&out);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let assert = cmd.assert().code(2);
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(stderr.contains(needle), "stderr lacks `{needle}`:\n{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.trim().lines().count() <= 3, "error should be one short paragraph:\n{stderr}");
+    assert!(!out.exists(), "output directory left behind for {args:?}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "files left behind for {args:?}");
+}
+
+fn config_file(text: &str) -> tempfile::NamedTempFile {
+    let f = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
+    std::fs::write(f.path(), text).unwrap();
+    f
+}
+
+const GOOD: &str = "[robot]\nmast_height = 15\nmast_spacing = 50\nmass = 26.5\ntension_min = 10\ntension_max = 980\n[motion]\nacceleration = 2\n";
+
+#[test]
+fn malformed_toml_is_rejected() {
+    let f = config_file("[robot\nmass = 1");
+    rejects(&["--config", f.path().to_str().unwrap()], "not valid TOML");
+}
+
+#[test]
+fn unknown_keys_are_named() {
+    let f = config_file(&format!("{GOOD}[grid]\nspacin = 0.5\n"));
+    rejects(&["--config", f.path().to_str().unwrap()], "spacin");
+    rejects(&["--set", "robot.masss=3"], "masss");
+}
+
+#[test]
+fn missing_config_file_is_reported() {
+    rejects(&["--config", "/nonexistent/robot.toml"], "cannot read config file");
+}
+
+#[test]
+fn nan_and_negative_values_are_rejected() {
+    rejects(&["--set", "robot.mass=nan"], "robot.mass = NaN is not a finite number");
+    rejects(&["--set", "robot.mass=-1"], "robot.mass = -1 must be positive");
+    rejects(&["--set", "robot.mast_height=-15"], "robot.mast_height = -15 must be positive");
+    rejects(&["--set", "motion.acceleration=-2"], "must not be negative");
+    rejects(&["--set", "robot.tension_min=-10"], "must not be negative");
+    rejects(&["--set", "grid.x=[-inf, 5]"], "not a finite number");
+}
+
+#[test]
+fn tension_limits_must_be_ordered() {
+    rejects(&["--set", "robot.tension_min=980", "--set", "robot.tension_max=10"], "must be less than robot.tension_max");
+    rejects(&["--set", "robot.tension_min=500", "--set", "robot.tension_max=500"], "must be less than");
+}
+
+#[test]
+fn coincident_pulleys_are_rejected() {
+    let f = config_file(
+        "[robot]\npulleys = [[25, 25, 15], [-25, 25, 15], [25, 25, 15], [25, -25, 15]]\nmass = 26.5\ntension_min = 10\ntension_max = 980\n[motion]\nacceleration = 2\n",
+    );
+    rejects(&["--config", f.path().to_str().unwrap()], "pulleys 1 and 3 coincide");
+}
+
+#[test]
+fn empty_and_zero_spacing_grids_are_rejected() {
+    rejects(&["--set", "grid.spacing=0"], "grid.spacing = 0 must be positive");
+    rejects(&["--set", "grid.x=[10, -10]"], "is empty");
+}
+
+#[test]
+fn grids_beyond_memory_are_refused_with_the_numbers() {
+    // 5001 × 5001 × 1501 nodes = 37.5 GB of bitmask, beyond this 24 GiB machine.
+    rejects(&["--set", "grid.spacing=0.01"], "too large for this machine");
+    // The same check under an explicit budget.
+    rejects_with(&["--set", "grid.spacing=0.1"], "only 1.0 MiB is available", &[("CABLESPACE_MEMORY_LIMIT", "1M")]);
+    // Beyond any machine: refused while validating.
+    rejects(&["--set", "grid.spacing=0.001"], "more than the");
+}
+
+#[test]
+fn unwritable_output_is_reported_before_computing() {
+    for out in ["/proc/cablespace-out", "/dev/null/sub"] {
+        let assert = cablespace().args(["volume", "--out", out]).assert().code(2);
+        let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(stderr.contains("cannot write output"), "{stderr}");
+    }
+    // An existing file where the directory should be is left untouched.
+    let f = config_file("keep me");
+    let assert = cablespace().args(["volume", "--out"]).arg(f.path()).assert().code(2);
+    assert!(String::from_utf8_lossy(&assert.get_output().stderr).contains("not a directory"));
+    assert_eq!(std::fs::read_to_string(f.path()).unwrap(), "keep me");
+}
+
+#[test]
+fn bad_flags_exit_2() {
+    cablespace().args(["volume", "--set", "robot.mass"]).assert().code(2).stderr(predicate::str::contains("key=value"));
+    cablespace().args(["tensions", "--at", "1,2"]).assert().code(2).stderr(predicate::str::contains("three"));
+    cablespace().args(["volume", "--backend", "quantum"]).assert().code(2);
+}
+
+#[test]
+fn config_prints_the_effective_configuration() {
+    cablespace()
+        .args(["config", "--set", "robot.mast_height=4"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("mast_height = 4.0"));
+}

@@ -1,0 +1,67 @@
+//! Shared helpers for the integration tests: seeded random robots and poses.
+#![allow(dead_code)]
+
+use cablespace::config::{self, Scenario, Source};
+use cablespace::geometry::{Motion, Robot};
+use glam::DVec3;
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+
+pub fn rng(seed: u64) -> StdRng {
+    StdRng::seed_from_u64(seed)
+}
+
+/// The built-in Table 1 scenario with overrides.
+pub fn table1(overrides: &[&str]) -> Scenario {
+    let o: Vec<_> = overrides.iter().map(|s| s.parse().unwrap()).collect();
+    config::load(Source::Default, &o).unwrap()
+}
+
+/// A random valid robot: a jittered rectangle of pulleys at unequal heights,
+/// random mass, limits, acceleration and (sometimes) an external force.
+pub fn random_robot(rng: &mut StdRng) -> (Robot, Motion) {
+    let h = rng.random_range(3.0..40.0);
+    let (bx, by) = (rng.random_range(10.0..120.0), rng.random_range(10.0..120.0));
+    let corners = [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)];
+    let pulleys = corners.map(|(sx, sy)| {
+        DVec3::new(
+            sx * bx / 2.0 * rng.random_range(0.85..1.15),
+            sy * by / 2.0 * rng.random_range(0.85..1.15),
+            h * rng.random_range(0.7..1.3),
+        )
+    });
+    let mass = rng.random_range(2.0..100.0);
+    let gravity = 9.8;
+    let weight = mass * gravity;
+    let tension_min = rng.random_range(0.0..0.2) * weight;
+    let tension_max = tension_min + weight * rng.random_range(0.5..20.0);
+    let external_force = if rng.random_bool(0.3) {
+        DVec3::new(rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2)) * weight
+    } else {
+        DVec3::ZERO
+    };
+    let robot = Robot { pulleys, mass, gravity, tension_min, tension_max, external_force };
+    (robot, Motion { acceleration: rng.random_range(0.0..10.0) })
+}
+
+/// A random pose in the robot's bounding box (slightly enlarged), above ground.
+pub fn random_pose(rng: &mut StdRng, robot: &Robot) -> DVec3 {
+    let (lo, hi) = robot.pulley_bounds();
+    let pad = (hi - lo) * 0.05;
+    DVec3::new(
+        rng.random_range(lo.x - pad.x..hi.x + pad.x),
+        rng.random_range(lo.y - pad.y..hi.y + pad.y),
+        rng.random_range(0.0..hi.z * 1.02),
+    )
+}
+
+/// A random unit vector.
+pub fn random_direction(rng: &mut StdRng) -> DVec3 {
+    loop {
+        let v = DVec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let l = v.length();
+        if l > 0.1 && l <= 1.0 {
+            return v / l;
+        }
+    }
+}

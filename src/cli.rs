@@ -12,7 +12,7 @@ use cablespace::backend::{self, BackendChoice};
 use cablespace::config::{self, Override, Scenario, Source};
 use cablespace::load::LoadCase;
 use cablespace::output::{OutputDir, write_npy_u8};
-use cablespace::physics::{self, Degenerate, Zonotope};
+use cablespace::physics::{self, Degenerate, V3, Zonotope};
 use cablespace::volume::Summary;
 
 #[derive(Debug, Parser)]
@@ -218,7 +218,7 @@ struct PoseReport {
 fn tensions(args: &TensionsArgs) -> Result<()> {
     let s = args.scenario.load()?;
     let x = args.at;
-    let lengths = physics::structure::cable_lengths(&physics::structure::cable_vectors(&s.robot.pulleys, x));
+    let lengths = physics::structure::cable_lengths(&physics::structure::cable_vectors(&s.robot.pulleys.map(V3::from), x.into()));
     let structure = physics::StructureMatrix::at(&s.robot.pulleys, x);
     let zonotope = structure.map(|j| Zonotope::new(&j, s.robot.tension_min, s.robot.tension_max));
     let mut degenerate = None;
@@ -227,7 +227,7 @@ fn tensions(args: &TensionsArgs) -> Result<()> {
         .map(|&case| {
             let acc = case.acceleration(s.motion.acceleration);
             let force = physics::required_force(&s.robot, acc);
-            let margin = zonotope.map(|z| z.margin(force)).filter(|m| m.is_finite());
+            let margin = zonotope.map(|z| z.margin(force.into())).filter(|m| m.is_finite());
             let (feasible, interval, t) = match physics::solve(&s.robot, x, acc) {
                 Ok(sol) => (
                     sol.is_feasible(),

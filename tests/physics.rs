@@ -27,7 +27,7 @@ fn lambda_interval_and_hyperplane_shifting_agree_outside_a_thin_band() {
                 let by_lambda = physics::solve(&robot, x, acc).map(|s| s.is_feasible()).unwrap_or(false);
                 let force = physics::required_force(&robot, acc);
                 let margin = StructureMatrix::at(&robot.pulleys, x)
-                    .map(|j| Zonotope::new(&j, robot.tension_min, robot.tension_max).margin(force))
+                    .map(|j| Zonotope::new(&j, robot.tension_min, robot.tension_max).margin(force.into()))
                     .unwrap_or(f64::NEG_INFINITY);
                 let by_facets = margin >= 0.0;
                 checked += 1;
@@ -66,12 +66,12 @@ fn tensions_solve_j_t_equals_f_within_limits_and_with_minimum_norm() {
             // The particular solution and every member of the family solve J t = f.
             for lambda in [0.0, 1.0, -3.0] {
                 let t = tensions::general_tensions(&sol.particular, &sol.null_vector, lambda * scale);
-                let r = (sol.structure.apply(&t) - sol.force).length() / scale;
+                let r = sol.residual(&t).length() / scale;
                 assert!(r < 1e-9, "residual {r} at {x:?}");
             }
             let Some(t) = sol.min_norm_tensions() else { continue };
             solved += 1;
-            let r = (sol.structure.apply(&t) - sol.force).length() / sol.force.length().max(1e-300);
+            let r = sol.residual(&t).length() / sol.force.length().max(1e-300);
             worst_residual = worst_residual.max(r);
             assert!(r < 1e-9, "min-norm residual {r} at {x:?}");
             let tol = 1e-9 * robot.tension_max;
@@ -105,23 +105,24 @@ fn capacity_margin_is_the_radius_of_the_force_ball_the_cables_can_add() {
         let Some(j) = StructureMatrix::at(&robot.pulleys, x) else { continue };
         let z = Zonotope::new(&j, robot.tension_min, robot.tension_max);
         let f = physics::required_force(&robot, LoadCase::PlusX.acceleration(motion.acceleration));
-        let r = z.margin(f);
+        let r = z.margin(f.into());
         if !(r > 1e-3 * robot.tension_max) {
             continue;
         }
         tested += 1;
         let n = j.null_vector();
-        let pinv = j.pseudo_inverse();
+        let pinv = j.pseudo_inverse(&n);
         let feasible = |force: DVec3| {
-            let t_d = tensions::particular_tensions(&pinv, force);
+            let t_d = tensions::particular_tensions(&pinv, force.into());
             tensions::lambda_interval(&t_d, &n, robot.tension_min, robot.tension_max).is_feasible()
         };
         for _ in 0..8 {
             let d = random_direction(&mut rng);
             assert!(feasible(f + d * 0.999 * r), "inside the margin ball but infeasible at {x:?}");
         }
-        let (slab, toward_upper) = z.binding_slab(f).unwrap();
-        let out = if toward_upper { slab.normal } else { -slab.normal };
+        let (_, slab, toward_upper) = z.binding_slab(f.into()).unwrap();
+        let normal = DVec3::from(slab.normal);
+        let out = if toward_upper { normal } else { -normal };
         assert!(!feasible(f + out * 1.001 * r), "beyond the binding facet but feasible at {x:?}");
     }
 }

@@ -1,7 +1,8 @@
 //! The CPU backend: the f64 reference, one rayon task per grid row.
 //!
-//! The row loop calls [`PoseEvaluator::mask`], which is branch-free, so the
-//! compiler vectorises it across poses. The loop is compiled three times
+//! The row loop evaluates eight poses at a time through
+//! [`PoseEvaluator::masks8`], the same branch-free code as the scalar
+//! reference on eight lanes, which the compiler maps to vector registers. The loop is compiled three times
 //! (baseline x86-64, AVX2+FMA, AVX-512) and the best one the processor has is
 //! picked at run time. Rust never contracts a·b + c into an FMA on its own,
 //! so all three produce identical bits.
@@ -12,7 +13,7 @@ use rayon::prelude::*;
 use crate::config::Scenario;
 use crate::error::Result;
 use crate::geometry::Grid;
-use crate::physics::PoseEvaluator;
+use crate::physics::{F64x8, LANES, PoseEvaluator, Real, V3};
 use crate::volume::WorkspaceVolume;
 
 /// Evaluate the scenario's grid into a bitmask volume on the current rayon
@@ -42,8 +43,21 @@ pub fn fill(eval: &PoseEvaluator, grid: &Grid, out: &mut [u8], progress: &Progre
     progress.set_position(progress.length().unwrap_or(0));
 }
 
-/// The instruction set the row kernel runs with on this processor.
+/// The instruction set the row kernel runs with on this processor
+/// (`CABLESPACE_SIMD=baseline|avx2` lowers it, for benchmarks).
 pub fn simd_level() -> &'static str {
+    static LEVEL: std::sync::OnceLock<&'static str> = std::sync::OnceLock::new();
+    LEVEL.get_or_init(|| {
+        let best = detect_simd_level();
+        match std::env::var("CABLESPACE_SIMD").as_deref() {
+            Ok("baseline") => "baseline",
+            Ok("avx2") if best == "avx512" => "avx2",
+            _ => best,
+        }
+    })
+}
+
+fn detect_simd_level() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512dq") {
@@ -74,10 +88,22 @@ fn fill_row(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8
     fill_row_generic(eval, grid, j, k, out)
 }
 
+/// Eight poses per step along the row; the tail is padded with the row's
+/// last node and its extra results dropped.
 #[inline(always)]
 fn fill_row_generic(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
-    for (i, m) in out.iter_mut().enumerate() {
-        *m = eval.mask(grid.node(i, j, k));
+    let start = grid.node(0, j, k);
+    let last = out.len() - 1;
+    for (chunk_index, chunk) in out.chunks_mut(LANES).enumerate() {
+        let i0 = chunk_index * LANES;
+        // Same arithmetic as Grid::node, lane by lane, so positions are bit-identical.
+        let mut xs = F64x8::splat(0.0);
+        for (l, x) in xs.0.iter_mut().enumerate() {
+            *x = grid.node((i0 + l).min(last), j, k).x;
+        }
+        let x = V3::new(xs, F64x8::splat(start.y), F64x8::splat(start.z));
+        let masks = eval.masks8(x);
+        chunk.copy_from_slice(&masks[..chunk.len()]);
     }
 }
 

@@ -4,6 +4,7 @@
 use glam::DVec3;
 
 use super::dynamics::required_force;
+use super::real::{F64x8, LANES, Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
 use super::tensions::{lambda_interval, particular_tensions};
 use super::zonotope::Zonotope;
@@ -13,53 +14,81 @@ use crate::load::LoadCase;
 /// Per-robot constants for evaluating many poses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseEvaluator {
-    pub pulleys: [DVec3; 4],
+    pub pulleys: [V3<f64>; 4],
     pub tension_min: f64,
     pub tension_max: f64,
     /// Required cable force f (eq. 4) of each load case, in bit order.
-    pub forces: [DVec3; 7],
+    pub forces: [V3<f64>; 7],
 }
 
 impl PoseEvaluator {
     pub fn new(robot: &Robot, motion: &Motion) -> Self {
         PoseEvaluator {
-            pulleys: robot.pulleys,
+            pulleys: robot.pulleys.map(V3::from),
             tension_min: robot.tension_min,
             tension_max: robot.tension_max,
-            forces: LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration))),
+            forces: LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)).into()),
         }
     }
 
-    /// Feasibility bitmask of pose `x` (bit layout of [`LoadCase`]) by the
-    /// λ-interval method (eqs. 5–6). Bit-identical to [`super::tensions::solve`]
-    /// for each case's acceleration, since it calls the same functions.
+    /// Feasibility of each load case (bit order) by the λ-interval method
+    /// (eqs. 5–6), false where J is degenerate. Calls exactly the functions
+    /// [`super::tensions::solve`] calls, so each lane's result is
+    /// bit-identical to it.
+    #[inline(always)]
+    pub fn feasibility<T: Real>(&self, x: V3<T>) -> [T::Mask; 7] {
+        let pulleys = map4(&self.pulleys, V3::splat_from);
+        let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
+        let n = j.null_vector();
+        let pinv = j.pseudo_inverse(&n);
+        let valid = defined & is_full_rank(&n);
+        let (t_min, t_max) = (T::splat(self.tension_min), T::splat(self.tension_max));
+        let mut feasible = [valid; 7];
+        for (case, out) in feasible.iter_mut().enumerate() {
+            let t_d = particular_tensions(&pinv, V3::splat_from(self.forces[case]));
+            *out = valid & lambda_interval(&t_d, &n, t_min, t_max).is_feasible();
+        }
+        feasible
+    }
+
+    /// Feasibility bitmask of pose `x` (bit layout of [`LoadCase`]).
     #[inline(always)]
     pub fn mask(&self, x: DVec3) -> u8 {
-        let (j, defined) = StructureMatrix::at_unchecked(&self.pulleys, x);
-        let n = j.null_vector();
-        let pinv = j.pseudo_inverse();
-        let mut mask = 0u8;
-        for (bit, force) in self.forces.iter().enumerate() {
-            let t_d = particular_tensions(&pinv, *force);
-            let feasible = lambda_interval(&t_d, &n, self.tension_min, self.tension_max).is_feasible();
-            mask |= (feasible as u8) << bit;
+        let f = self.feasibility::<f64>(x.into());
+        (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
+    }
+
+    /// Bitmasks of eight poses at once (vectorised by the compiler).
+    #[inline(always)]
+    pub fn masks8(&self, x: V3<F64x8>) -> [u8; LANES] {
+        let f = self.feasibility::<F64x8>(x);
+        let mut masks = [0u8; LANES];
+        for (bit, case) in f.iter().enumerate() {
+            for lane in 0..LANES {
+                masks[lane] |= (case.0[lane] as u8) << bit;
+            }
         }
-        let valid = defined & is_full_rank(&n);
-        mask & (0u8.wrapping_sub(valid as u8))
+        masks
     }
 
     /// Capacity margin of each load case at `x` by the hyperplane-shifting
     /// test (section 2), N, in bit order; `-inf` where J is degenerate.
     #[inline(always)]
-    pub fn margins(&self, x: DVec3) -> [f64; 7] {
-        let (j, defined) = StructureMatrix::at_unchecked(&self.pulleys, x);
-        let z = Zonotope::new(&j, self.tension_min, self.tension_max);
-        self.forces.map(|f| if defined { z.margin(f) } else { f64::NEG_INFINITY })
+    pub fn margins<T: Real>(&self, x: V3<T>) -> [T; 7] {
+        let pulleys = map4(&self.pulleys, V3::splat_from);
+        let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
+        let z = Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max));
+        let undefined = T::splat(f64::NEG_INFINITY);
+        let mut margins = [undefined; 7];
+        for (case, out) in margins.iter_mut().enumerate() {
+            *out = T::select(defined, z.margin(V3::splat_from(self.forces[case])), undefined);
+        }
+        margins
     }
 
     /// Feasibility bitmask of `x` by the hyperplane-shifting test: the second,
     /// independent implementation of [`Self::mask`].
     pub fn mask_by_facets(&self, x: DVec3) -> u8 {
-        self.margins(x).iter().enumerate().fold(0u8, |m, (bit, d)| m | (((*d >= 0.0) as u8) << bit))
+        self.margins::<f64>(x.into()).iter().enumerate().fold(0u8, |m, (bit, d)| m | (((*d >= 0.0) as u8) << bit))
     }
 }

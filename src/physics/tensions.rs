@@ -5,34 +5,35 @@
 use glam::DVec3;
 
 use super::dynamics::required_force;
+use super::real::{Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
 use crate::geometry::Robot;
 
 /// Eq. (5), particular part: t_d = J⁺ f, the minimum-norm solution of J t = f.
 /// `pinv` holds the rows of J⁺ ([`StructureMatrix::pseudo_inverse`]).
 #[inline(always)]
-pub fn particular_tensions(pinv: &[DVec3; 4], force: DVec3) -> [f64; 4] {
-    pinv.map(|row| row.dot(force))
+pub fn particular_tensions<T: Real>(pinv: &[V3<T>; 4], force: V3<T>) -> [T; 4] {
+    map4(pinv, |row| row.dot(force))
 }
 
 /// Eq. (5), general solution: t = t_d + λ·n.
 #[inline(always)]
-pub fn general_tensions(t_d: &[f64; 4], n: &[f64; 4], lambda: f64) -> [f64; 4] {
+pub fn general_tensions<T: Real>(t_d: &[T; 4], n: &[T; 4], lambda: T) -> [T; 4] {
     [t_d[0] + lambda * n[0], t_d[1] + lambda * n[1], t_d[2] + lambda * n[2], t_d[3] + lambda * n[3]]
 }
 
 /// The interval [λ_l, λ_u] of λ for which t_d + λ·n respects the limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LambdaInterval {
-    pub lower: f64,
-    pub upper: f64,
+pub struct LambdaInterval<T = f64> {
+    pub lower: T,
+    pub upper: T,
 }
 
-impl LambdaInterval {
+impl<T: Real> LambdaInterval<T> {
     /// Non-empty interval: some tension distribution within limits exists.
     #[inline(always)]
-    pub fn is_feasible(&self) -> bool {
-        self.lower <= self.upper
+    pub fn is_feasible(&self) -> T::Mask {
+        self.lower.less_eq(self.upper)
     }
 
     /// The minimum 2-norm choice λ* = clamp(0, λ_l, λ_u). Because t_d lies in
@@ -40,33 +41,33 @@ impl LambdaInterval {
     /// λ²‖n‖² is smallest at the admissible λ nearest 0. Only meaningful when
     /// the interval is feasible.
     #[inline(always)]
-    pub fn min_norm_lambda(&self) -> f64 {
-        0.0f64.max(self.lower).min(self.upper)
+    pub fn min_norm_lambda(&self) -> T {
+        T::zero().max_of(self.lower).min_of(self.upper)
     }
 }
 
 /// Eq. (6): t_min ≤ t_d,i + λ n_i ≤ t_max for every cable gives, for each i
 /// with n_i ≠ 0, the ratios (t_min − t_d,i)/n_i and (t_max − t_d,i)/n_i;
 /// λ_l is the largest of the smaller ratios, λ_u the smallest of the larger.
+///
 /// A cable with n_i = 0 is not moved by λ and needs t_min ≤ t_d,i ≤ t_max.
+/// IEEE arithmetic gives exactly that without a branch: 1/(±0) = ±∞ makes
+/// the pair (−∞, +∞) when t_d,i is within limits and an empty pair when it
+/// is not; ordering the pair by the sign of 1/n_i (not of n_i) handles −0 and
+/// +0 alike, and the NaN of 0·∞ at an exact limit is ignored by
+/// `max_of`/`min_of`, as an unconstrained cable should be.
 #[inline(always)]
-pub fn lambda_interval(t_d: &[f64; 4], n: &[f64; 4], t_min: f64, t_max: f64) -> LambdaInterval {
-    let mut lower = f64::NEG_INFINITY;
-    let mut upper = f64::INFINITY;
+pub fn lambda_interval<T: Real>(t_d: &[T; 4], n: &[T; 4], t_min: T, t_max: T) -> LambdaInterval<T> {
+    let mut lower = T::splat(f64::NEG_INFINITY);
+    let mut upper = T::splat(f64::INFINITY);
     for i in 0..4 {
-        let inv = 1.0 / n[i];
+        let inv = T::splat(1.0) / n[i];
         let r_min = (t_min - t_d[i]) * inv;
         let r_max = (t_max - t_d[i]) * inv;
         // n_i > 0 keeps the order of the two limits, n_i < 0 reverses it.
-        let (lo, hi) = if n[i] > 0.0 { (r_min, r_max) } else { (r_max, r_min) };
-        let inside = (t_d[i] >= t_min) & (t_d[i] <= t_max);
-        let (lo, hi) = if n[i] == 0.0 {
-            if inside { (f64::NEG_INFINITY, f64::INFINITY) } else { (f64::INFINITY, f64::NEG_INFINITY) }
-        } else {
-            (lo, hi)
-        };
-        lower = if lo > lower { lo } else { lower };
-        upper = if hi < upper { hi } else { upper };
+        let positive = inv.greater(T::zero());
+        lower = lower.max_of(T::select(positive, r_min, r_max));
+        upper = upper.min_of(T::select(positive, r_max, r_min));
     }
     LambdaInterval { lower, upper }
 }
@@ -74,7 +75,7 @@ pub fn lambda_interval(t_d: &[f64; 4], n: &[f64; 4], t_min: f64, t_max: f64) -> 
 /// Everything the tension solver knows about one pose under one load.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TensionSolution {
-    pub structure: StructureMatrix,
+    pub structure: StructureMatrix<f64>,
     /// Required cable force f (eq. 4), N.
     pub force: DVec3,
     /// Particular solution t_d = J⁺ f, N.
@@ -88,6 +89,11 @@ pub struct TensionSolution {
 impl TensionSolution {
     pub fn is_feasible(&self) -> bool {
         self.interval.is_feasible()
+    }
+
+    /// Residual J·t − f of tensions `t`, N.
+    pub fn residual(&self, t: &[f64; 4]) -> DVec3 {
+        DVec3::from(self.structure.apply(t)) - self.force
     }
 
     /// Minimum 2-norm tensions within limits, N; `None` when infeasible.
@@ -110,7 +116,7 @@ pub enum Degenerate {
 /// (eqs. 4–6).
 pub fn solve(robot: &Robot, x: DVec3, acceleration: DVec3) -> Result<TensionSolution, Degenerate> {
     let structure = StructureMatrix::at(&robot.pulleys, x).ok_or_else(|| {
-        let i = robot.pulleys.iter().position(|b| *b == x).unwrap_or(0);
+        let i = robot.pulleys.iter().position(|b| b.distance(x) == 0.0).unwrap_or(0);
         Degenerate::AtPulley(i)
     })?;
     let null_vector = structure.null_vector();
@@ -118,7 +124,7 @@ pub fn solve(robot: &Robot, x: DVec3, acceleration: DVec3) -> Result<TensionSolu
         return Err(Degenerate::RankDeficient);
     }
     let force = required_force(robot, acceleration);
-    let particular = particular_tensions(&structure.pseudo_inverse(), force);
+    let particular = particular_tensions(&structure.pseudo_inverse(&null_vector), force.into());
     let interval = lambda_interval(&particular, &null_vector, robot.tension_min, robot.tension_max);
     Ok(TensionSolution { structure, force, particular, null_vector, interval })
 }
@@ -159,21 +165,32 @@ mod tests {
         assert!(dot.abs() < 1e-10, "{dot}");
     }
 
+    /// λ interval with Table 1 limits.
+    fn interval(t_d: [f64; 4], n: [f64; 4]) -> LambdaInterval<f64> {
+        lambda_interval(&t_d, &n, 10.0, 980.0)
+    }
+
     #[test]
     fn a_cable_the_null_vector_leaves_alone_is_checked_directly() {
-        let t_d = [500.0, 100.0, 100.0, 100.0];
-        let ok = lambda_interval(&t_d, &[0.0, 1.0, 1.0, 1.0], 10.0, 980.0);
-        assert!(ok.is_feasible());
-        let over = lambda_interval(&[990.0, 100.0, 100.0, 100.0], &[0.0, 1.0, 1.0, 1.0], 10.0, 980.0);
-        assert!(!over.is_feasible());
+        assert!(interval([500.0, 100.0, 100.0, 100.0], [0.0, 1.0, 1.0, 1.0]).is_feasible());
+        assert!(!interval([990.0, 100.0, 100.0, 100.0], [0.0, 1.0, 1.0, 1.0]).is_feasible());
+        assert!(!interval([5.0, 100.0, 100.0, 100.0], [-0.0, 1.0, 1.0, 1.0]).is_feasible());
+        // Exactly at a limit, with either zero, is within limits; the other
+        // cables alone bound λ.
+        for zero in [0.0, -0.0] {
+            for t in [10.0, 500.0, 980.0] {
+                let at = interval([t, 100.0, 100.0, 100.0], [zero, 1.0, 1.0, 1.0]);
+                assert_eq!((at.lower, at.upper), (-90.0, 880.0), "t_d = {t}, n = {zero}");
+            }
+        }
     }
 
     #[test]
     fn min_norm_lambda_is_zero_when_admissible() {
-        let i = LambdaInterval { lower: -2.0, upper: 3.0 };
-        assert_eq!(i.min_norm_lambda(), 0.0);
-        assert_eq!(LambdaInterval { lower: 1.5, upper: 3.0 }.min_norm_lambda(), 1.5);
-        assert_eq!(LambdaInterval { lower: -4.0, upper: -1.0 }.min_norm_lambda(), -1.0);
+        let lambda = |lower: f64, upper: f64| LambdaInterval { lower, upper }.min_norm_lambda();
+        assert_eq!(lambda(-2.0, 3.0), 0.0);
+        assert_eq!(lambda(1.5, 3.0), 1.5);
+        assert_eq!(lambda(-4.0, -1.0), -1.0);
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! The CPU backend: the f64 reference, one rayon task per grid row.
 //!
-//! The row loop evaluates eight poses at a time through
-//! [`PoseEvaluator::masks8`], the same branch-free code as the scalar
-//! reference on eight lanes, which the compiler maps to vector registers. The loop is compiled three times
+//! The row loop evaluates [`LANES`] poses at a time through
+//! [`PoseEvaluator::lane_masks`], the same branch-free code as the scalar
+//! reference on several lanes, which the compiler maps to vector registers. The loop is compiled three times
 //! (baseline x86-64, AVX2+FMA, AVX-512) and the best one the processor has is
 //! picked at run time. Rust never contracts a·b + c into an FMA on its own,
 //! so all three produce identical bits.
@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use crate::config::Scenario;
 use crate::error::Result;
 use crate::geometry::Grid;
-use crate::physics::{F64x8, LANES, PoseEvaluator, Real, V3};
+use crate::physics::{F64xN, LANES, PoseEvaluator, Real, V3};
 use crate::volume::WorkspaceVolume;
 
 /// Evaluate the scenario's grid into a bitmask volume on the current rayon
@@ -88,7 +88,7 @@ fn fill_row(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8
     fill_row_generic(eval, grid, j, k, out)
 }
 
-/// Eight poses per step along the row; the tail is padded with the row's
+/// [`LANES`] poses per step along the row; the tail is padded with the row's
 /// last node and its extra results dropped.
 #[inline(always)]
 fn fill_row_generic(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
@@ -97,12 +97,12 @@ fn fill_row_generic(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: 
     for (chunk_index, chunk) in out.chunks_mut(LANES).enumerate() {
         let i0 = chunk_index * LANES;
         // Same arithmetic as Grid::node, lane by lane, so positions are bit-identical.
-        let mut xs = F64x8::splat(0.0);
+        let mut xs = F64xN::splat(0.0);
         for (l, x) in xs.0.iter_mut().enumerate() {
             *x = grid.node((i0 + l).min(last), j, k).x;
         }
-        let x = V3::new(xs, F64x8::splat(start.y), F64x8::splat(start.z));
-        let masks = eval.masks8(x);
+        let x = V3::new(xs, F64xN::splat(start.y), F64xN::splat(start.z));
+        let masks = eval.lane_masks(x);
         chunk.copy_from_slice(&masks[..chunk.len()]);
     }
 }

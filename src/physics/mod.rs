@@ -8,7 +8,7 @@
 //!   2-norm tensions.
 //! - [`zonotope`]: the hyperplane-shifting test and capacity margin (section 2).
 //! - [`pose`]: all seven load cases at one pose (the CPU backend's kernel).
-//! - [`real`]: the number types (f64, eight f64 lanes, f32) all of it runs on.
+//! - [`real`]: the number types (f64, f64 lanes, f32) all of it runs on.
 
 pub mod dynamics;
 pub mod pose;
@@ -21,5 +21,5 @@ pub use dynamics::required_force;
 pub use pose::PoseEvaluator;
 pub use structure::{RANK_EPS, StructureMatrix};
 pub use tensions::{Degenerate, LambdaInterval, TensionSolution, solve};
-pub use real::{F64x8, LANES, Real, V3};
+pub use real::{F64xN, LANES, Real, V3};
 pub use zonotope::Zonotope;

@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use super::dynamics::required_force;
-use super::real::{F64x8, LANES, Real, V3, map4};
+use super::real::{F64xN, LANES, Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
 use super::tensions::{lambda_interval, particular_tensions};
 use super::zonotope::Zonotope;
@@ -58,10 +58,10 @@ impl PoseEvaluator {
         (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
     }
 
-    /// Bitmasks of eight poses at once (vectorised by the compiler).
+    /// Bitmasks of [`LANES`] poses at once (vectorised by the compiler).
     #[inline(always)]
-    pub fn masks8(&self, x: V3<F64x8>) -> [u8; LANES] {
-        let f = self.feasibility::<F64x8>(x);
+    pub fn lane_masks(&self, x: V3<F64xN>) -> [u8; LANES] {
+        let f = self.feasibility::<F64xN>(x);
         let mut masks = [0u8; LANES];
         for (bit, case) in f.iter().enumerate() {
             for lane in 0..LANES {

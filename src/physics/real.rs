@@ -1,7 +1,7 @@
 //! The number types the physics is written over, so that each equation is
 //! written once and runs as
 //! - `f64`: the reference API (`solve`, `tensions`, tests),
-//! - `F64x8`: eight poses per instruction in the CPU backend (the compiler
+//! - `F64xN`: [`LANES`] poses per instruction in the CPU backend (the compiler
 //!   turns the lane loops into AVX2/AVX-512 vectors; lanes are independent,
 //!   so every lane's bits equal the scalar `f64` result),
 //! - `f32`: the CPU twin of the GPU shader.
@@ -97,17 +97,18 @@ macro_rules! scalar_real {
 scalar_real!(f64);
 scalar_real!(f32);
 
-/// Number of lanes of [`F64x8`].
+/// Number of lanes of [`F64xN`].
 pub const LANES: usize = 4;
 
-/// Eight f64 lanes.
+/// [`LANES`] f64 lanes. Four keeps every live value of the kernel in AVX
+/// registers; eight spills.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C, align(64))]
-pub struct F64x8(pub [f64; LANES]);
+pub struct F64xN(pub [f64; LANES]);
 
-/// One flag per lane of [`F64x8`].
+/// One flag per lane of [`F64xN`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Mask8(pub [bool; LANES]);
+pub struct MaskN(pub [bool; LANES]);
 
 // Lane loops are written out (no `array::map`/`from_fn`, whose closures the
 // inliner may leave as calls inside the AVX-512 kernel).
@@ -133,43 +134,43 @@ pub fn map4<A: Copy, B>(a: &[A; 4], f: impl Fn(A) -> B) -> [B; 4] {
     [f(a[0]), f(a[1]), f(a[2]), f(a[3])]
 }
 
-lanewise!(Add, add, F64x8, +);
-lanewise!(Sub, sub, F64x8, -);
-lanewise!(Mul, mul, F64x8, *);
-lanewise!(Div, div, F64x8, /);
-lanewise!(BitAnd, bitand, Mask8, &);
-lanewise!(BitOr, bitor, Mask8, |);
+lanewise!(Add, add, F64xN, +);
+lanewise!(Sub, sub, F64xN, -);
+lanewise!(Mul, mul, F64xN, *);
+lanewise!(Div, div, F64xN, /);
+lanewise!(BitAnd, bitand, MaskN, &);
+lanewise!(BitOr, bitor, MaskN, |);
 
-impl Neg for F64x8 {
-    type Output = F64x8;
+impl Neg for F64xN {
+    type Output = F64xN;
     #[inline(always)]
-    fn neg(self) -> F64x8 {
+    fn neg(self) -> F64xN {
         let mut r = self.0;
         for v in &mut r {
             *v = -*v;
         }
-        F64x8(r)
+        F64xN(r)
     }
 }
 
-impl Not for Mask8 {
-    type Output = Mask8;
+impl Not for MaskN {
+    type Output = MaskN;
     #[inline(always)]
-    fn not(self) -> Mask8 {
+    fn not(self) -> MaskN {
         let mut r = self.0;
         for v in &mut r {
             *v = !*v;
         }
-        Mask8(r)
+        MaskN(r)
     }
 }
 
-impl Real for F64x8 {
-    type Mask = Mask8;
+impl Real for F64xN {
+    type Mask = MaskN;
 
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        F64x8([v; LANES])
+        F64xN([v; LANES])
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -177,7 +178,7 @@ impl Real for F64x8 {
         for v in &mut r {
             *v = v.sqrt();
         }
-        F64x8(r)
+        F64xN(r)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -185,39 +186,39 @@ impl Real for F64x8 {
         for v in &mut r {
             *v = v.abs();
         }
-        F64x8(r)
+        F64xN(r)
     }
     #[inline(always)]
-    fn less(self, o: Self) -> Mask8 {
+    fn less(self, o: Self) -> MaskN {
         let mut r = [false; LANES];
         for i in 0..LANES {
             r[i] = self.0[i] < o.0[i];
         }
-        Mask8(r)
+        MaskN(r)
     }
     #[inline(always)]
-    fn less_eq(self, o: Self) -> Mask8 {
+    fn less_eq(self, o: Self) -> MaskN {
         let mut r = [false; LANES];
         for i in 0..LANES {
             r[i] = self.0[i] <= o.0[i];
         }
-        Mask8(r)
+        MaskN(r)
     }
     #[inline(always)]
-    fn equal(self, o: Self) -> Mask8 {
+    fn equal(self, o: Self) -> MaskN {
         let mut r = [false; LANES];
         for i in 0..LANES {
             r[i] = self.0[i] == o.0[i];
         }
-        Mask8(r)
+        MaskN(r)
     }
     #[inline(always)]
-    fn select(m: Mask8, a: Self, b: Self) -> Self {
+    fn select(m: MaskN, a: Self, b: Self) -> Self {
         let mut r = b.0;
         for i in 0..LANES {
             r[i] = if m.0[i] { a.0[i] } else { b.0[i] };
         }
-        F64x8(r)
+        F64xN(r)
     }
 }
 
@@ -310,8 +311,8 @@ mod tests {
 
     #[test]
     fn lanes_compute_like_scalars() {
-        let a = F64x8([1.0, -2.0, 3.5, f64::NAN]);
-        let b = F64x8::splat(2.0);
+        let a = F64xN([1.0, -2.0, 3.5, f64::NAN]);
+        let b = F64xN::splat(2.0);
         for i in 0..LANES {
             let (x, y) = (a.0[i], b.0[i]);
             assert_eq!((a / b).0[i].to_bits(), (x / y).to_bits());

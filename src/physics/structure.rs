@@ -2,7 +2,7 @@
 //! J and its kinematics (eq. 3), its null vector and pseudo-inverse (eq. 5).
 //!
 //! Written over [`Real`] and branch-free: the CPU backend evaluates it for
-//! eight poses per instruction.
+//! several poses per instruction.
 
 use glam::DVec3;
 

@@ -1,6 +1,8 @@
 //! Command-line interface: flags are parsed here, validated into a scenario
 //! and an output plan, then handed to the library.
 
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
@@ -9,7 +11,8 @@ use glam::DVec3;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use cablespace::backend::{self, BackendChoice};
-use cablespace::config::{self, Override, Scenario, Source};
+use cablespace::config::{self, Config, Override, Scenario, Source};
+use cablespace::geometry::{Motion, Robot};
 use cablespace::load::LoadCase;
 use cablespace::output::{OutputDir, write_npy_u8};
 use cablespace::physics::{self, Degenerate, V3, Zonotope};
@@ -92,12 +95,26 @@ fn parse_point(s: &str) -> Result<DVec3, String> {
 }
 
 impl ScenarioArgs {
-    pub fn load(&self) -> Result<Scenario> {
-        let source = match &self.config {
+    fn source(&self) -> Source<'_> {
+        match &self.config {
             Some(p) => Source::File(p),
             None => Source::Default,
-        };
-        Ok(config::load(source, &self.set)?)
+        }
+    }
+
+    pub fn load(&self) -> Result<Scenario> {
+        Ok(config::load(self.source(), &self.set)?)
+    }
+}
+
+/// Write to standard output. A closed pipe (`| head`) ends output quietly;
+/// any other failure (e.g. a full disk behind a redirect) is an error.
+fn emit(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(cablespace::Error::Output { path: "standard output".into(), source: e }.into()),
     }
 }
 
@@ -105,10 +122,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Run(args) | Command::Volume(args) => volume(&args, cli.quiet),
         Command::Tensions(args) => tensions(&args),
-        Command::Config(args) => {
-            print!("{}", args.load()?.config.to_toml());
-            Ok(())
-        }
+        Command::Config(args) => emit(&args.load()?.config.to_toml()),
     }
 }
 
@@ -142,40 +156,60 @@ fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
     let volume = &evaluation.volume;
     let summary = Summary::new(&scenario, volume, &evaluation.backend, evaluation.elapsed_s);
     let g = volume.grid;
-    let npy = out
-        .write_with("workspace.npy", |w| write_npy_u8(w, &[g.nz as u64, g.ny as u64, g.nx as u64], &volume.data))
-        .context("writing the workspace volume")?;
-    // summary.json last: its presence means the volume beside it is complete.
-    let json = out.write("summary.json", summary.to_json().as_bytes()).context("writing the summary")?;
+    let written = (|| -> Result<_> {
+        // summary.json is the completion marker: drop the old one before the
+        // new volume lands, and write the new one last.
+        out.remove("summary.json")?;
+        let shape = [g.nz as u64, g.ny as u64, g.nx as u64];
+        let npy = out
+            .write_with("workspace.npy", |w| write_npy_u8(w, &shape, &volume.data))
+            .context("writing the workspace volume")?;
+        let json = out.write("summary.json", summary.to_json().as_bytes()).context("writing the summary")?;
+        Ok((npy, json))
+    })();
+    let (npy, json) = match written {
+        Ok(paths) => paths,
+        Err(e) => {
+            out.abandon();
+            return Err(e);
+        }
+    };
     if !quiet {
-        print_summary(&scenario, &summary);
-        println!("wrote {} and {}", npy.display(), json.display());
+        let mut text = summary_text(&scenario, &summary);
+        writeln!(text, "wrote {} and {}", npy.display(), json.display())?;
+        emit(&text)?;
     }
     Ok(())
 }
 
 /// One line describing the robot.
-pub fn describe_robot(s: &Scenario) -> String {
-    let r = &s.config.robot;
+pub fn describe_robot(config: &Config, robot: &Robot, motion: &Motion) -> String {
+    let r = &config.robot;
     let rig = match (r.mast_height, r.mast_spacing) {
         (Some(h), Some(b)) => format!("square rig H = {h} m, B = {b} m"),
         _ => {
-            let p: Vec<String> =
-                s.robot.pulleys.iter().map(|b| format!("({}, {}, {})", b.x, b.y, b.z)).collect();
+            let p: Vec<String> = robot.pulleys.iter().map(|b| format!("({}, {}, {})", b.x, b.y, b.z)).collect();
             format!("pulleys {}", p.join(" "))
         }
     };
     format!(
         "{rig}, m = {} kg, t = [{}, {}] N, a = {} m/s², g = {} m/s²",
-        s.robot.mass, s.robot.tension_min, s.robot.tension_max, s.motion.acceleration, s.robot.gravity
+        robot.mass, robot.tension_min, robot.tension_max, motion.acceleration, robot.gravity
     )
 }
 
-fn print_summary(s: &Scenario, summary: &Summary) {
+/// Whether the scenario's rig and motion are the paper's Table 1.
+fn is_table1(s: &Scenario) -> bool {
+    config::load(Source::Default, &[]).is_ok_and(|t| t.robot == s.robot && t.motion == s.motion)
+}
+
+fn summary_text(s: &Scenario, summary: &Summary) -> String {
     let g = &summary.grid;
     let c = &summary.counts;
-    println!("robot: {}", describe_robot(s));
-    println!(
+    let mut t = String::new();
+    let _ = writeln!(t, "robot: {}", describe_robot(&s.config, &s.robot, &s.motion));
+    let _ = writeln!(
+        t,
         "grid: {} × {} × {} = {} nodes at {} m spacing; backend {}",
         g.nx,
         g.ny,
@@ -184,16 +218,22 @@ fn print_summary(s: &Scenario, summary: &Summary) {
         g.spacing_m,
         summary.backend
     );
-    println!("static workspace:  {:>10} nodes  {:>12.1} m³", c.static_, summary.volume_m3.static_);
-    println!("dynamic workspace: {:>10} nodes  {:>12.1} m³", c.dynamic, summary.volume_m3.dynamic);
-    match summary.dynamic_static_ratio {
-        Some(r) => println!("dynamic / static:  {:.2} %  (paper, Table 1: 81.4 %)", 100.0 * r),
-        None => println!("dynamic / static:  undefined (the static workspace is empty)"),
-    }
+    let _ = writeln!(t, "static workspace:  {:>10} nodes  {:>12.1} m³", c.static_, summary.volume_m3.static_);
+    let _ = writeln!(t, "dynamic workspace: {:>10} nodes  {:>12.1} m³", c.dynamic, summary.volume_m3.dynamic);
+    let paper = if is_table1(s) { "  (paper, Table 1: 81.4 %)" } else { "" };
+    let _ = match summary.dynamic_static_ratio {
+        Some(r) => writeln!(t, "dynamic / static:  {:.2} %{paper}", 100.0 * r),
+        None => writeln!(t, "dynamic / static:  undefined (the static workspace is empty)"),
+    };
     let per_case: Vec<String> =
         LoadCase::DYNAMIC.iter().map(|&case| format!("{} {}", case.label(), c.case(case))).collect();
-    println!("per load case:     {}", per_case.join(", "));
-    println!("evaluated in {:.3} s ({:.3e} grid points/s, 7 load cases each)", summary.elapsed_s, summary.points_per_second);
+    let _ = writeln!(t, "per load case:     {}", per_case.join(", "));
+    let _ = writeln!(
+        t,
+        "evaluated in {:.3} s ({:.3e} grid points/s, 7 load cases each)",
+        summary.elapsed_s, summary.points_per_second
+    );
+    t
 }
 
 #[derive(serde::Serialize)]
@@ -205,6 +245,8 @@ struct CaseReport {
     lambda_interval: Option<[f64; 2]>,
     min_norm_tensions_n: Option<[f64; 4]>,
     margin_n: Option<f64>,
+    /// margin / m: the acceleration the pose can add in every direction.
+    margin_acceleration_m_s2: Option<f64>,
 }
 
 #[derive(serde::Serialize)]
@@ -216,19 +258,27 @@ struct PoseReport {
 }
 
 fn tensions(args: &TensionsArgs) -> Result<()> {
-    let s = args.scenario.load()?;
+    // A single pose needs no grid: validate only the rig and the motion.
+    let (config, robot, motion) = config::load_rig(args.scenario.source(), &args.scenario.set)?;
     let x = args.at;
-    let lengths = physics::structure::cable_lengths(&physics::structure::cable_vectors(&s.robot.pulleys.map(V3::from), x.into()));
-    let structure = physics::StructureMatrix::at(&s.robot.pulleys, x);
-    let zonotope = structure.map(|j| Zonotope::new(&j, s.robot.tension_min, s.robot.tension_max));
+    let lengths = physics::structure::cable_lengths(&physics::structure::cable_vectors(&robot.pulleys.map(V3::from), x.into()));
+    if lengths.iter().any(|l| !l.is_finite()) {
+        return Err(cablespace::Error::Invalid(format!(
+            "--at {},{},{} is too far from the rig for its cable lengths to be represented",
+            x.x, x.y, x.z
+        ))
+        .into());
+    }
+    let structure = physics::StructureMatrix::at(&robot.pulleys, x);
+    let zonotope = structure.map(|j| Zonotope::new(&j, robot.tension_min, robot.tension_max));
     let mut degenerate = None;
     let cases = LoadCase::ALL
         .iter()
         .map(|&case| {
-            let acc = case.acceleration(s.motion.acceleration);
-            let force = physics::required_force(&s.robot, acc);
+            let acc = case.acceleration(motion.acceleration);
+            let force = physics::required_force(&robot, acc);
             let margin = zonotope.map(|z| z.margin(force.into())).filter(|m| m.is_finite());
-            let (feasible, interval, t) = match physics::solve(&s.robot, x, acc) {
+            let (feasible, interval, t) = match physics::solve(&robot, x, acc) {
                 Ok(sol) => (
                     sol.is_feasible(),
                     Some([sol.interval.lower, sol.interval.upper]),
@@ -250,44 +300,57 @@ fn tensions(args: &TensionsArgs) -> Result<()> {
                 lambda_interval: interval,
                 min_norm_tensions_n: t,
                 margin_n: margin,
+                margin_acceleration_m_s2: margin.map(|m| m / robot.mass),
             }
         })
         .collect::<Vec<_>>();
     let report = PoseReport { position_m: x.to_array(), cable_lengths_m: lengths, degenerate, cases };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-        return Ok(());
+        return emit(&(serde_json::to_string_pretty(&report)? + "\n"));
     }
-    println!("robot: {}", describe_robot(&s));
-    println!("pose X = ({}, {}, {}) m", x.x, x.y, x.z);
-    println!(
-        "cable lengths: {}",
-        lengths.iter().enumerate().map(|(i, l)| format!("L{} = {l:.4} m", i + 1)).collect::<Vec<_>>().join(", ")
-    );
+    let mut t = String::new();
+    writeln!(t, "robot: {}", describe_robot(&config, &robot, &motion))?;
+    writeln!(t, "pose X = ({}, {}, {}) m", x.x, x.y, x.z)?;
+    let cables: Vec<String> = lengths.iter().enumerate().map(|(i, l)| format!("L{} = {l:.4} m", i + 1)).collect();
+    writeln!(t, "cable lengths: {}", cables.join(", "))?;
     if let Some(d) = &report.degenerate {
-        println!("degenerate pose: {d}; infeasible for every load case");
-        return Ok(());
+        writeln!(t, "degenerate pose: {d}; infeasible for every load case")?;
+        return emit(&t);
     }
-    println!(
-        "{:<7} {:<9} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9} {:>10}",
-        "case", "feasible", "λ_l", "λ_u", "t1 N", "t2 N", "t3 N", "t4 N", "margin N"
-    );
+    writeln!(
+        t,
+        "{:<7} {:<9} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10}",
+        "case", "feasible", "λ_l", "λ_u", "t1 N", "t2 N", "t3 N", "t4 N", "margin N", "a_add m/s²"
+    )?;
     for c in &report.cases {
         let [lo, hi] = c.lambda_interval.unwrap_or([f64::NAN; 2]);
-        let t = c.min_norm_tensions_n.map(|t| t.map(|v| format!("{v:.2}"))).unwrap_or_else(|| ["-".to_string(), "-".into(), "-".into(), "-".into()]);
-        println!(
-            "{:<7} {:<9} {:>12.5e} {:>12.5e} {:>9} {:>9} {:>9} {:>9} {:>10.3}",
+        let dash = || "-".to_string();
+        let t4 = c.min_norm_tensions_n.map(|t| t.map(|v| format!("{v:.2}"))).unwrap_or_else(|| [dash(), dash(), dash(), dash()]);
+        writeln!(
+            t,
+            "{:<7} {:<9} {:>12.5e} {:>12.5e} {:>9} {:>9} {:>9} {:>9} {:>10.3} {:>10.3}",
             c.case,
             if c.feasible { "yes" } else { "no" },
             lo,
             hi,
-            t[0],
-            t[1],
-            t[2],
-            t[3],
-            c.margin_n.unwrap_or(f64::NAN)
-        );
+            t4[0],
+            t4[1],
+            t4[2],
+            t4[3],
+            c.margin_n.unwrap_or(f64::NAN),
+            c.margin_acceleration_m_s2.unwrap_or(f64::NAN)
+        )?;
     }
-    println!("tensions are the minimum 2-norm distribution (λ* = clamp(0, λ_l, λ_u)); margin is the hyperplane-shifting capacity margin, negative when infeasible");
-    Ok(())
+    writeln!(t, "cables: 1 → pulley ({}), 2 → ({}), 3 → ({}), 4 → ({})", pulley(&robot, 0), pulley(&robot, 1), pulley(&robot, 2), pulley(&robot, 3))?;
+    writeln!(
+        t,
+        "tensions: minimum 2-norm distribution (λ* = clamp(0, λ_l, λ_u)); margin: hyperplane-shifting capacity margin \
+         (negative when infeasible); a_add = margin / m, the acceleration the pose can add in every direction"
+    )?;
+    emit(&t)
+}
+
+fn pulley(robot: &Robot, i: usize) -> String {
+    let b = robot.pulleys[i];
+    format!("{}, {}, {}", b.x, b.y, b.z)
 }

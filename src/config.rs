@@ -171,6 +171,21 @@ impl Source<'_> {
 
 /// Load, override and validate a configuration.
 pub fn load(source: Source<'_>, overrides: &[Override]) -> Result<Scenario, Error> {
+    let (config, origin) = parse(source, overrides)?;
+    config.validate().map_err(|message| Error::ConfigInvalid { origin, message })
+}
+
+/// Load and validate only the rig and motion (for single-pose commands, which
+/// need no grid).
+pub fn load_rig(source: Source<'_>, overrides: &[Override]) -> Result<(Config, Robot, Motion), Error> {
+    let (config, origin) = parse(source, overrides)?;
+    let (robot, motion) = config.validate_rig().map_err(|message| Error::ConfigInvalid { origin, message })?;
+    Ok((config, robot, motion))
+}
+
+/// Source text → TOML table → overrides → integers widened → typed config.
+/// Returns the config and a description of where it came from.
+fn parse(source: Source<'_>, overrides: &[Override]) -> Result<(Config, String), Error> {
     let name = source.name();
     let origin = if overrides.is_empty() { name.clone() } else { format!("{name} with --set overrides") };
     let text = match &source {
@@ -188,7 +203,7 @@ pub fn load(source: Source<'_>, overrides: &[Override]) -> Result<Scenario, Erro
     widen_integers(&mut table);
     let config = Config::deserialize(toml::Value::Table(table))
         .map_err(|e| Error::ConfigSchema { origin: origin.clone(), message: one_line(&e.to_string()) })?;
-    config.validate().map_err(|message| Error::ConfigInvalid { origin, message })
+    Ok((config, origin))
 }
 
 fn one_line(s: &str) -> String {
@@ -233,6 +248,13 @@ impl Config {
     /// Check every invariant of [`Robot`], [`Motion`] and [`Grid`]; the message
     /// names the offending key and value.
     pub fn validate(&self) -> Result<Scenario, String> {
+        let (robot, motion) = self.validate_rig()?;
+        let grid = self.grid.resolve(&robot)?;
+        Ok(Scenario { config: self.clone(), robot, motion, grid })
+    }
+
+    /// Check the invariants of [`Robot`] and [`Motion`] (not the grid).
+    pub fn validate_rig(&self) -> Result<(Robot, Motion), String> {
         let r = &self.robot;
         let pulleys = match (r.pulleys, r.mast_height, r.mast_spacing) {
             (Some(p), None, None) => {
@@ -244,7 +266,9 @@ impl Config {
                 p.map(DVec3::from_array)
             }
             (Some(_), _, _) => {
-                return Err("give either robot.pulleys or robot.mast_height + robot.mast_spacing, not both".into());
+                return Err("give either robot.pulleys or robot.mast_height + robot.mast_spacing, not both \
+                            (to set pulleys from the command line, start from a config file that has no mast_height/mast_spacing)"
+                    .into());
             }
             (None, Some(h), Some(b)) => {
                 positive("robot.mast_height", h)?;
@@ -291,8 +315,7 @@ impl Config {
             tension_max: r.tension_max,
             external_force: DVec3::from_array(r.external_force),
         };
-        let grid = self.grid.resolve(&robot)?;
-        Ok(Scenario { config: self.clone(), robot, motion: Motion { acceleration: self.motion.acceleration }, grid })
+        Ok((robot, Motion { acceleration: self.motion.acceleration }))
     }
 }
 
@@ -313,11 +336,11 @@ impl GridSection {
             finite(&format!("{key}[0]"), *a)?;
             finite(&format!("{key}[1]"), *b)?;
             if b < a {
-                return Err(format!("{key} = [{a}, {b}] is empty: the upper bound is below the lower one"));
+                return Err(format!("{key} = [{}, {}] is empty: the upper bound is below the lower one", num(*a), num(*b)));
             }
             let n = Grid::nodes_on_axis(*a, *b, self.spacing);
             if n > u32::MAX as f64 {
-                return Err(format!("{key} with spacing {} m needs {n:.3e} nodes: too many", self.spacing));
+                return Err(format!("{key} with spacing {} m needs {n:.3e} nodes: too many", num(self.spacing)));
             }
             total *= n;
             counts[axis] = n as usize;
@@ -325,7 +348,7 @@ impl GridSection {
         if total > MAX_GRID_NODES {
             return Err(format!(
                 "the grid has {}×{}×{} = {total:.3e} nodes at spacing {} m, more than the {MAX_GRID_NODES:.3e} cablespace accepts; use a coarser grid.spacing or smaller bounds",
-                counts[0], counts[1], counts[2], self.spacing
+                counts[0], counts[1], counts[2], num(self.spacing)
             ));
         }
         Ok(Grid {
@@ -338,18 +361,24 @@ impl GridSection {
     }
 }
 
+/// A number as a person would write it: plain, or in exponent form when
+/// very large or small.
+pub fn num(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) { format!("{v}") } else { format!("{v:e}") }
+}
+
 fn finite(key: &str, v: f64) -> Result<(), String> {
     if v.is_finite() { Ok(()) } else { Err(format!("{key} = {v} is not a finite number")) }
 }
 
 fn positive(key: &str, v: f64) -> Result<(), String> {
     finite(key, v)?;
-    if v > 0.0 { Ok(()) } else { Err(format!("{key} = {v} must be positive")) }
+    if v > 0.0 { Ok(()) } else { Err(format!("{key} = {} must be positive", num(v))) }
 }
 
 fn non_negative(key: &str, v: f64) -> Result<(), String> {
     finite(key, v)?;
-    if v >= 0.0 { Ok(()) } else { Err(format!("{key} = {v} must not be negative")) }
+    if v >= 0.0 { Ok(()) } else { Err(format!("{key} = {} must not be negative", num(v))) }
 }
 
 #[cfg(test)]

@@ -21,9 +21,9 @@ pub enum Error {
     Override { raw: String, message: String },
 
     #[error(
-        "the grid is too large for this machine: {nodes} nodes need {needed} of memory for the volume, but only {available} is available; use a coarser grid.spacing or smaller grid bounds"
+        "the grid is too large: {nodes} nodes need {needed} of memory for the volume, but only {available} {by}; use a coarser grid.spacing or smaller grid bounds"
     )]
-    GridTooLarge { nodes: usize, needed: Bytes, available: Bytes },
+    GridTooLarge { nodes: usize, needed: Bytes, available: Bytes, by: &'static str },
 
     #[error("cannot write output {path}")]
     Output { path: PathBuf, source: std::io::Error },

@@ -10,8 +10,43 @@ use std::io::{self, BufWriter, Write};
 
 use npyz::WriterBuilder;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use crate::error::{Error, Result};
+
+/// Paths to remove if the process is interrupted: temporary files being
+/// written, and directories this run created (removed only if empty).
+static PENDING: Mutex<Pending> = Mutex::new(Pending { files: Vec::new(), dirs: Vec::new() });
+
+struct Pending {
+    files: Vec<PathBuf>,
+    dirs: Vec<PathBuf>,
+}
+
+fn pending() -> std::sync::MutexGuard<'static, Pending> {
+    PENDING.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Remove every pending temporary file and empty directory this process
+/// created. Called on SIGINT/SIGTERM (see [`install_interrupt_cleanup`]).
+pub fn cleanup_pending() {
+    let mut p = pending();
+    for f in p.files.drain(..) {
+        let _ = std::fs::remove_file(f);
+    }
+    for d in p.dirs.drain(..).rev() {
+        let _ = std::fs::remove_dir(d);
+    }
+}
+
+/// On Ctrl-C or SIGTERM, remove partial outputs and exit with status 130.
+pub fn install_interrupt_cleanup() {
+    let _ = ctrlc::set_handler(|| {
+        cleanup_pending();
+        eprintln!("interrupted: partial outputs removed");
+        std::process::exit(130);
+    });
+}
 
 /// A directory that has been checked writable.
 #[derive(Debug)]
@@ -43,6 +78,7 @@ impl OutputDir {
                 out.abandon();
                 return Err(Error::output(&dir, e));
             }
+            pending().dirs.push(dir.clone());
             created.push(dir);
         }
         let out = OutputDir { path, created };
@@ -63,19 +99,46 @@ impl OutputDir {
     }
 
     /// Write `name` atomically: `fill` writes the contents into a temporary
-    /// file, which is flushed, synced and renamed onto `name`.
+    /// file, which is flushed, synced and renamed onto `name`. The file gets
+    /// the usual 0644 permissions (less the umask), not tempfile's 0600.
     pub fn write_with(&self, name: &str, fill: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>) -> Result<PathBuf> {
         let target = self.path.join(name);
         let fail = |e: io::Error| Error::output(&target, e);
-        let tmp = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".tmp").tempfile_in(&self.path).map_err(fail)?;
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let tmp = builder.tempfile_in(&self.path).map_err(fail)?;
         let (file, tmp_path) = tmp.into_parts();
-        let mut w = BufWriter::new(file);
-        fill(&mut w).map_err(fail)?;
-        w.flush().map_err(fail)?;
-        let file = w.into_inner().map_err(|e| fail(e.into_error()))?;
-        file.sync_all().map_err(fail)?;
-        tmp_path.persist(&target).map_err(|e| fail(e.error))?;
+        let tmp_name = tmp_path.to_path_buf();
+        pending().files.push(tmp_name.clone());
+        let result = (|| {
+            let mut w = BufWriter::new(file);
+            fill(&mut w)?;
+            w.flush()?;
+            let file = w.into_inner().map_err(|e| e.into_error())?;
+            file.sync_all()?;
+            tmp_path.persist(&target).map_err(|e| e.error)
+        })();
+        // Renamed into place, or removed when the TempPath dropped.
+        pending().files.retain(|p| p != &tmp_name);
+        result.map_err(fail)?;
         Ok(target)
+    }
+
+    /// Remove `name` if present (e.g. a completion marker about to be
+    /// superseded).
+    pub fn remove(&self, name: &str) -> Result<()> {
+        let target = self.path.join(name);
+        match std::fs::remove_file(&target) {
+            Ok(()) => Ok(()),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+            Err(e) => Err(Error::output(target, e)),
+        }
     }
 
     /// Write bytes atomically.
@@ -89,6 +152,7 @@ impl OutputDir {
         for dir in self.created.iter().rev() {
             let _ = std::fs::remove_dir(dir);
         }
+        pending().dirs.retain(|d| !self.created.contains(d));
     }
 }
 

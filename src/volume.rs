@@ -42,48 +42,70 @@ impl WorkspaceVolume {
     }
 }
 
-/// Allocate `len` zeroed elements, checking available memory first.
+/// Allocate `len` zeroed elements, checking the memory budget first.
 pub fn allocate_zeroed<T: Default + Clone>(len: usize) -> Result<Vec<T>> {
     let needed = (len as u64).saturating_mul(std::mem::size_of::<T>() as u64);
-    if let Some(available) = available_memory() {
-        if needed > available {
-            return Err(Error::GridTooLarge { nodes: len, needed: Bytes(needed), available: Bytes(available) });
-        }
+    let budget = memory_budget()?;
+    let too_large =
+        || Error::GridTooLarge { nodes: len, needed: Bytes(needed), available: Bytes(budget.bytes.unwrap_or(0)), by: budget.source };
+    if budget.bytes.is_some_and(|available| needed > available) {
+        return Err(too_large());
     }
     let mut v = Vec::new();
-    v.try_reserve_exact(len)
-        .map_err(|_| Error::GridTooLarge { nodes: len, needed: Bytes(needed), available: Bytes(available_memory().unwrap_or(0)) })?;
+    v.try_reserve_exact(len).map_err(|_| too_large())?;
     v.resize(len, T::default());
     Ok(v)
 }
 
-/// Memory cablespace may use for one volume, bytes: the kernel's
-/// `MemAvailable` (Linux), lowered by `CABLESPACE_MEMORY_LIMIT` when set
-/// (bytes, or with a K/M/G/T suffix, e.g. `2G`). `None` where neither is known.
-pub fn available_memory() -> Option<u64> {
-    let from_kernel = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
+/// How much memory one volume may take, and who said so.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MemoryBudget {
+    /// Bytes; `None` where unknown.
+    pub bytes: Option<u64>,
+    pub source: &'static str,
+}
+
+/// The kernel's `MemAvailable` (Linux), lowered by `CABLESPACE_MEMORY_LIMIT`
+/// when set (bytes, or a number with a K/M/G/T suffix in binary units, e.g.
+/// `2G`, `512MiB`, `1.5G`).
+pub fn memory_budget() -> Result<MemoryBudget> {
+    let kernel = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
         let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
         let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
         Some(kib * 1024)
     });
-    let from_env = std::env::var("CABLESPACE_MEMORY_LIMIT").ok().and_then(|v| parse_size(&v));
-    match (from_kernel, from_env) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    }
+    let env = match std::env::var("CABLESPACE_MEMORY_LIMIT") {
+        Ok(v) => Some(parse_size(&v).ok_or_else(|| {
+            Error::Invalid(format!(
+                "CABLESPACE_MEMORY_LIMIT=`{v}` is not a size: give bytes, or a number with K, M, G or T (binary units), e.g. 2G"
+            ))
+        })?),
+        Err(_) => None,
+    };
+    Ok(match (kernel, env) {
+        (Some(k), Some(e)) if e < k => MemoryBudget { bytes: Some(e), source: "is allowed by CABLESPACE_MEMORY_LIMIT" },
+        (Some(k), _) => MemoryBudget { bytes: Some(k), source: "is available on this machine" },
+        (None, Some(e)) => MemoryBudget { bytes: Some(e), source: "is allowed by CABLESPACE_MEMORY_LIMIT" },
+        (None, None) => MemoryBudget { bytes: None, source: "is available on this machine" },
+    })
 }
 
-/// Parse `123`, `64K`, `512M`, `2G`, `1T` (binary units).
+/// Parse `123`, `64K`, `512MiB`, `2G`, `1.5T` (binary units).
 fn parse_size(s: &str) -> Option<u64> {
     let s = s.trim();
-    let (digits, shift) = match s.chars().last()?.to_ascii_uppercase() {
-        'K' => (&s[..s.len() - 1], 10),
-        'M' => (&s[..s.len() - 1], 20),
-        'G' => (&s[..s.len() - 1], 30),
-        'T' => (&s[..s.len() - 1], 40),
-        _ => (s, 0),
+    let digits_end = s.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(s.len());
+    let (number, unit) = s.split_at(digits_end);
+    let value: f64 = number.parse().ok()?;
+    let shift = match unit.trim().to_ascii_uppercase().as_str() {
+        "" | "B" => 0,
+        "K" | "KB" | "KIB" => 10,
+        "M" | "MB" | "MIB" => 20,
+        "G" | "GB" | "GIB" => 30,
+        "T" | "TB" | "TIB" => 40,
+        _ => return None,
     };
-    digits.trim().parse::<u64>().ok()?.checked_mul(1u64 << shift)
+    let bytes = value * (1u64 << shift) as f64;
+    (bytes.is_finite() && bytes >= 0.0 && bytes < u64::MAX as f64).then_some(bytes as u64)
 }
 
 /// Node counts per load case (the `counts` object of summary.json).
@@ -157,6 +179,8 @@ pub struct Summary {
     /// Grid points evaluated per second (all seven load cases per point).
     pub points_per_second: f64,
     pub cablespace_version: String,
+    /// Pulley exit points B_1..B_4 as used (derived from H/B for square rigs), m.
+    pub pulleys_m: [[f64; 3]; 4],
     /// The effective configuration the volume was computed from.
     pub config: Config,
 }
@@ -167,7 +191,10 @@ pub struct GridSummary {
     pub ny: usize,
     pub nz: usize,
     pub spacing_m: f64,
+    /// Position of node (0, 0, 0), m.
     pub origin_m: [f64; 3],
+    /// Position of the last node (nx−1, ny−1, nz−1), m.
+    pub max_m: [f64; 3],
 }
 
 impl Summary {
@@ -176,7 +203,14 @@ impl Summary {
         let counts = volume.counts();
         let cell = g.cell_volume();
         Summary {
-            grid: GridSummary { nx: g.nx, ny: g.ny, nz: g.nz, spacing_m: g.spacing, origin_m: g.origin.to_array() },
+            grid: GridSummary {
+                nx: g.nx,
+                ny: g.ny,
+                nz: g.nz,
+                spacing_m: g.spacing,
+                origin_m: g.origin.to_array(),
+                max_m: g.node(g.nx.saturating_sub(1), g.ny.saturating_sub(1), g.nz.saturating_sub(1)).to_array(),
+            },
             backend: backend.to_string(),
             counts,
             volume_m3: VolumesM3 { static_: counts.static_ as f64 * cell, dynamic: counts.dynamic as f64 * cell },
@@ -184,6 +218,7 @@ impl Summary {
             elapsed_s,
             points_per_second: if elapsed_s > 0.0 { g.len() as f64 / elapsed_s } else { 0.0 },
             cablespace_version: env!("CARGO_PKG_VERSION").to_string(),
+            pulleys_m: scenario.robot.pulleys.map(|b| b.to_array()),
             config: scenario.config.clone(),
         }
     }
@@ -202,6 +237,10 @@ mod tests {
         assert_eq!(parse_size("123"), Some(123));
         assert_eq!(parse_size("64K"), Some(64 << 10));
         assert_eq!(parse_size("2g"), Some(2 << 30));
-        assert_eq!(parse_size("x"), None);
+        assert_eq!(parse_size("512MiB"), Some(512 << 20));
+        assert_eq!(parse_size("1.5K"), Some(1536));
+        for bad in ["x", "", "-1", "1e3", "1Q", "K"] {
+            assert_eq!(parse_size(bad), None, "{bad}");
+        }
     }
 }

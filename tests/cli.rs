@@ -185,9 +185,10 @@ fn empty_and_zero_spacing_grids_are_rejected() {
 #[test]
 fn grids_beyond_memory_are_refused_with_the_numbers() {
     // 5001 × 5001 × 1501 nodes = 37.5 GB of bitmask, beyond this 24 GiB machine.
-    rejects(&["--set", "grid.spacing=0.01"], "too large for this machine");
+    rejects(&["--set", "grid.spacing=0.01"], "is available on this machine");
     // The same check under an explicit budget.
-    rejects_with(&["--set", "grid.spacing=0.1"], "only 1.0 MiB is available", &[("CABLESPACE_MEMORY_LIMIT", "1M")]);
+    rejects_with(&["--set", "grid.spacing=0.1"], "only 1.0 MiB is allowed by CABLESPACE_MEMORY_LIMIT", &[("CABLESPACE_MEMORY_LIMIT", "1M")]);
+    rejects_with(&[], "CABLESPACE_MEMORY_LIMIT=`lots` is not a size", &[("CABLESPACE_MEMORY_LIMIT", "lots")]);
     // Beyond any machine: refused while validating.
     rejects(&["--set", "grid.spacing=0.001"], "more than the");
 }
@@ -220,4 +221,93 @@ fn config_prints_the_effective_configuration() {
         .assert()
         .success()
         .stdout(predicate::str::contains("mast_height = 4.0"));
+}
+
+#[test]
+fn outputs_are_world_readable_and_a_rerun_never_pairs_a_new_volume_with_an_old_summary() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("res");
+    cablespace().args(["volume", "-q", "--set", "grid.spacing=1", "--out"]).arg(&out).assert().success();
+    for f in ["summary.json", "workspace.npy"] {
+        let mode = std::fs::metadata(out.join(f)).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode & 0o444, 0o444, "{f} has mode {mode:o}");
+    }
+    // The old summary is removed before a new volume is written, so a rerun
+    // that cannot replace it stops before touching the volume: here
+    // summary.json is a directory, and the old volume survives unchanged.
+    let old_volume = std::fs::read(out.join("workspace.npy")).unwrap();
+    std::fs::remove_file(out.join("summary.json")).unwrap();
+    std::fs::create_dir(out.join("summary.json")).unwrap();
+    std::fs::write(out.join("summary.json/keep"), "x").unwrap();
+    cablespace()
+        .args(["volume", "-q", "--set", "grid.spacing=1", "--set", "robot.mass=40", "--out"])
+        .arg(&out)
+        .assert()
+        .code(2);
+    assert_eq!(std::fs::read(out.join("workspace.npy")).unwrap(), old_volume);
+}
+
+#[test]
+fn stdout_failures_are_errors_and_closed_pipes_are_not() {
+    let bin = assert_cmd::cargo::cargo_bin("cablespace");
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let out = std::process::Command::new(&bin).arg("config").stdout(full).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("standard output") && !stderr.contains("panicked"), "{stderr}");
+    // A reader that stops early is not an error.
+    let mut child = std::process::Command::new(&bin)
+        .args(["tensions", "--at", "1,2,3", "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn single_pose_commands_ignore_the_grid_and_the_paper_label_is_for_table1_only() {
+    cablespace().args(["tensions", "--at", "0,0,5", "--set", "grid.spacing=1e-9"]).assert().success();
+    cablespace()
+        .args(["tensions", "--at", "1e308,0,0"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("too far"));
+    let dir = tempfile::tempdir().unwrap();
+    cablespace()
+        .current_dir(dir.path())
+        .args(["volume", "--set", "robot.mass=40", "--set", "grid.spacing=1"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("dynamic / static").and(predicate::str::contains("paper").not()));
+}
+
+#[test]
+fn an_interrupted_run_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("big");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("cablespace"))
+        .args(["volume", "-q", "--set", "grid.spacing=0.05", "--out"])
+        .arg(&out)
+        .spawn()
+        .unwrap();
+    // Wait until the run has created its output directory, then stop it.
+    let t0 = std::time::Instant::now();
+    while !out.exists() && t0.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(out.exists(), "the run never started");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    unsafe { libc_kill(child.id() as i32, 15) };
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    assert!(!out.exists(), "output directory left behind");
+}
+
+unsafe extern "C" {
+    #[link_name = "kill"]
+    fn libc_kill(pid: i32, sig: i32) -> i32;
 }

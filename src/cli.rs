@@ -10,11 +10,12 @@ use clap::{Args, Parser, Subcommand};
 use glam::DVec3;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use cablespace::backend::{self, BackendChoice};
+use cablespace::backend::{BackendChoice, Engine, EvalOptions, cpu, gpu};
+use cablespace::error::Bytes;
 use cablespace::config::{self, Config, Override, Scenario, Source};
 use cablespace::geometry::{Motion, Robot};
 use cablespace::load::LoadCase;
-use cablespace::output::{OutputDir, write_npy_u8};
+use cablespace::output::{OutputDir, write_npy_f32, write_npy_u8};
 use cablespace::physics::{self, Degenerate, V3, Zonotope};
 use cablespace::volume::Summary;
 
@@ -46,6 +47,36 @@ pub enum Command {
     Tensions(TensionsArgs),
     /// Print the effective configuration (file plus --set overrides) as TOML.
     Config(ScenarioArgs),
+    /// List the GPU adapters found (name, backend, type, driver, limits) and the CPU backend.
+    Info(InfoArgs),
+    /// Throughput of the GPU backend, the CPU backend on all cores and on one core, in one run.
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Approximate grid sizes (nodes) of Table 1 grids, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1e5,1e6,1e7,3e7")]
+    pub sizes: Vec<f64>,
+    /// Repeats per measurement (the best is reported).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// auto: include the GPU when an adapter exists; cpu: CPU only; gpu: require it.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: BackendChoice,
+    /// GPU adapter name (part of it), as for `volume`.
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Also write the results as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -62,9 +93,15 @@ pub struct ScenarioArgs {
 pub struct VolumeArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Backend that evaluates the grid.
-    #[arg(long, value_enum, default_value = "cpu")]
+    /// Backend that evaluates the grid: auto uses a GPU adapter when one exists, else the CPU.
+    #[arg(long, value_enum, default_value = "auto")]
     pub backend: BackendChoice,
+    /// GPU adapter to use: a case-insensitive part of its name (see `cablespace info`; default: the best one, or WGPU_ADAPTER_NAME).
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Also write margin.npy: the dynamic capacity margin per node (N, f32; min over the six inertial cases).
+    #[arg(long)]
+    pub margin: bool,
     /// Output directory (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
@@ -123,6 +160,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Run(args) | Command::Volume(args) => volume(&args, cli.quiet),
         Command::Tensions(args) => tensions(&args),
         Command::Config(args) => emit(&args.load()?.config.to_toml()),
+        Command::Info(args) => info(&args),
+        Command::Bench(args) => bench(&args, cli.quiet),
     }
 }
 
@@ -144,42 +183,129 @@ fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
     let scenario = args.scenario.load()?;
     // Fail on an unwritable destination before computing anything.
     let out = OutputDir::prepare(&args.out)?;
-    let bar = progress_bar(quiet, "workspace");
-    let evaluation = match backend::evaluate(&scenario, args.backend, &bar) {
-        Ok(e) => e,
+    let result = compute_and_write(args, &scenario, &out, quiet);
+    match result {
+        Ok(text) => {
+            if !quiet {
+                emit(&text)?;
+            }
+            Ok(())
+        }
         Err(e) => {
             out.abandon();
-            return Err(e.into());
+            Err(e)
         }
-    };
+    }
+}
+
+/// Evaluate and write the outputs; returns the human summary.
+fn compute_and_write(args: &VolumeArgs, scenario: &Scenario, out: &OutputDir, quiet: bool) -> Result<String> {
+    let (engine, note) = Engine::select(args.backend, args.adapter.as_deref())?;
+    if let (Some(note), false) = (&note, quiet) {
+        eprintln!("note: {note}");
+    }
+    let bar = progress_bar(quiet, "workspace");
+    let options = EvalOptions { margin: args.margin, ..Default::default() };
+    let evaluation = engine.evaluate(scenario, options, &bar)?;
     bar.finish_and_clear();
     let volume = &evaluation.volume;
-    let summary = Summary::new(&scenario, volume, &evaluation.backend, evaluation.elapsed_s);
+    let summary = Summary::new(scenario, volume, &evaluation.backend, evaluation.elapsed_s);
     let g = volume.grid;
-    let written = (|| -> Result<_> {
-        // summary.json is the completion marker: drop the old one before the
-        // new volume lands, and write the new one last.
-        out.remove("summary.json")?;
-        let shape = [g.nz as u64, g.ny as u64, g.nx as u64];
-        let npy = out
-            .write_with("workspace.npy", |w| write_npy_u8(w, &shape, &volume.data))
-            .context("writing the workspace volume")?;
-        let json = out.write("summary.json", summary.to_json().as_bytes()).context("writing the summary")?;
-        Ok((npy, json))
-    })();
-    let (npy, json) = match written {
-        Ok(paths) => paths,
-        Err(e) => {
-            out.abandon();
-            return Err(e);
-        }
-    };
-    if !quiet {
-        let mut text = summary_text(&scenario, &summary);
-        writeln!(text, "wrote {} and {}", npy.display(), json.display())?;
-        emit(&text)?;
+    let shape = [g.nz as u64, g.ny as u64, g.nx as u64];
+    // summary.json is the completion marker: drop the old one (and a stale
+    // margin volume) before new volumes land, and write the new one last.
+    out.remove("summary.json")?;
+    out.remove("margin.npy")?;
+    let mut written = vec![
+        out.write_with("workspace.npy", |w| write_npy_u8(w, &shape, &volume.data)).context("writing the workspace volume")?,
+    ];
+    if let Some(margin) = &evaluation.margin {
+        written.push(out.write_with("margin.npy", |w| write_npy_f32(w, &shape, margin)).context("writing the margin volume")?);
     }
-    Ok(())
+    written.push(out.write("summary.json", summary.to_json().as_bytes()).context("writing the summary")?);
+    let mut text = summary_text(scenario, &summary);
+    let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    writeln!(text, "wrote {}", names.join(", "))?;
+    Ok(text)
+}
+
+fn bench(args: &BenchArgs, quiet: bool) -> Result<()> {
+    if let Some(bad) = args.sizes.iter().find(|s| !(s.is_finite() && **s >= 1.0 && **s <= 2e9)) {
+        return Err(cablespace::Error::Invalid(format!("--sizes: {bad} is not a grid size between 1 and 2e9 nodes")).into());
+    }
+    let out = match &args.json {
+        Some(path) => {
+            let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+            Some((OutputDir::prepare(dir)?, path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default()))
+        }
+        None => None,
+    };
+    let (engine, note) = Engine::select(args.backend, args.adapter.as_deref())?;
+    if let Some(note) = note {
+        eprintln!("note: {note}");
+    }
+    let gpu = match &engine {
+        Engine::Gpu(g) => Some(g.as_ref()),
+        Engine::Cpu => None,
+    };
+    let bar = progress_bar(quiet, "bench");
+    let report = cablespace::bench::run(&args.sizes, args.repeat, gpu, &bar)?;
+    bar.finish_and_clear();
+    let mut t = String::new();
+    writeln!(t, "CPU: {}", report.cpu)?;
+    writeln!(t, "GPU: {}", report.gpu.as_deref().unwrap_or("none"))?;
+    writeln!(t, "best of {} runs; 7 load cases per grid point\n", report.repeats)?;
+    t.push_str(&report.to_markdown());
+    if let Some(last) = report.sizes.last() {
+        let fastest = last.measurements.iter().map(|m| m.points_per_second).fold(0.0, f64::max);
+        let per_solve = 1.0 / (fastest * 7.0);
+        writeln!(
+            t,
+            "\nlargest grid: fastest backend {:.3e} points/s = {:.2e} s per tension solve (one pose, one load case), {:.0}× faster than the paper's 0.39 ms",
+            fastest,
+            per_solve,
+            cablespace::bench::PAPER_SOLVE_S / per_solve
+        )?;
+    }
+    if let Some((dir, name)) = out {
+        dir.write(&name, (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
+    }
+    emit(&t)
+}
+
+fn info(args: &InfoArgs) -> Result<()> {
+    let adapters = gpu::list_adapters();
+    if args.json {
+        let report = serde_json::json!({
+            "cablespace_version": env!("CARGO_PKG_VERSION"),
+            "cpu_backend": cpu::describe(),
+            "gpu_adapters": adapters,
+        });
+        return emit(&(serde_json::to_string_pretty(&report)? + "\n"));
+    }
+    let mut t = String::new();
+    writeln!(t, "cablespace {}", env!("CARGO_PKG_VERSION"))?;
+    writeln!(t, "CPU backend: {}", cpu::describe())?;
+    if adapters.is_empty() {
+        writeln!(t, "GPU adapters: none found; {}", gpu::INSTALL_HINT)?;
+    } else {
+        writeln!(t, "GPU adapters (best first; --backend auto uses the first, --adapter NAME picks another):")?;
+    }
+    for (i, a) in adapters.iter().enumerate() {
+        writeln!(t, "  {}. {}", i + 1, a.describe())?;
+        writeln!(
+            t,
+            "     max storage binding {}, max buffer {}, {} workgroups per dimension, {} invocations per workgroup, f64 in shaders: {}, timestamp queries: {}",
+            Bytes(a.max_storage_buffer_binding_size),
+            Bytes(a.max_buffer_size),
+            a.max_compute_workgroups_per_dimension,
+            a.max_compute_invocations_per_workgroup,
+            if a.shader_f64 { "yes" } else { "no" },
+            if a.timestamp_query { "yes" } else { "no" },
+        )?;
+    }
+    writeln!(t, "WGPU_BACKEND (e.g. vulkan, gl) restricts the backends searched.")?;
+    emit(&t)
 }
 
 /// One line describing the robot.

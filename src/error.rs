@@ -28,11 +28,23 @@ pub enum Error {
     #[error("cannot write output {path}")]
     Output { path: PathBuf, source: std::io::Error },
 
+    #[error("no GPU adapter found; {0}. The CPU backend (--backend cpu) needs none")]
+    NoGpuAdapter(String),
+
+    #[error("GPU failure: {0}")]
+    Gpu(String),
+
     #[error("{0}")]
     Invalid(String),
 }
 
 impl Error {
+    /// Whether the user can fix this (exit code 2). A device that fails
+    /// mid-run is not the user's doing (exit code 1).
+    pub fn is_user_error(&self) -> bool {
+        !matches!(self, Error::Gpu(_))
+    }
+
     pub(crate) fn output(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Output { path: path.into(), source }
     }

@@ -9,6 +9,7 @@
 //! layer over this library.
 
 pub mod backend;
+pub mod bench;
 pub mod config;
 pub mod error;
 pub mod geometry;

@@ -11,8 +11,8 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            // Library errors are all caused (and fixable) by the user.
-            if e.chain().any(|c| c.downcast_ref::<cablespace::Error>().is_some()) {
+            let user_error = e.chain().any(|c| c.downcast_ref::<cablespace::Error>().is_some_and(|e| e.is_user_error()));
+            if user_error {
                 ExitCode::from(2)
             } else {
                 ExitCode::FAILURE

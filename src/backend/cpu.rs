@@ -13,7 +13,9 @@ use rayon::prelude::*;
 use crate::config::Scenario;
 use crate::error::Result;
 use crate::geometry::Grid;
-use crate::physics::{F64xN, LANES, PoseEvaluator, Real, V3};
+#[cfg(target_arch = "x86_64")]
+use crate::physics::simd::F64x4;
+use crate::physics::{F64xN, LANES, LaneVector, PoseEvaluator, V3};
 use crate::volume::WorkspaceVolume;
 
 /// Evaluate the scenario's grid into a bitmask volume on the current rayon
@@ -23,6 +25,25 @@ pub fn evaluate(scenario: &Scenario, progress: &ProgressBar) -> Result<Workspace
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
     fill(&eval, &scenario.grid, &mut volume.data, progress);
     Ok(volume)
+}
+
+/// The dynamic capacity margin of every node (min over the six inertial
+/// cases of the hyperplane-shifting margin), N, as f32 for output.
+pub fn dynamic_margin(scenario: &Scenario, progress: &ProgressBar) -> Result<Vec<f32>> {
+    let grid = scenario.grid;
+    let mut out = crate::volume::allocate_zeroed::<f32>(grid.len())?;
+    let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
+    progress.set_length((grid.ny * grid.nz) as u64);
+    progress.set_position(0);
+    out.par_chunks_mut(grid.nx.max(1)).with_min_len(4).enumerate().for_each(|(row, line)| {
+        let (j, k) = (row % grid.ny, row / grid.ny);
+        for (i, m) in line.iter_mut().enumerate() {
+            let margins = eval.margins::<f64>(grid.node(i, j, k).into());
+            *m = margins[1..].iter().fold(f64::INFINITY, |acc, &d| if d < acc { d } else { acc }) as f32;
+        }
+        progress.inc(1);
+    });
+    Ok(out)
 }
 
 /// Fill `out` (one byte per node of `grid`, C order) with feasibility masks.
@@ -85,24 +106,24 @@ fn fill_row(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8
             _ => {}
         }
     }
-    fill_row_generic(eval, grid, j, k, out)
+    fill_row_lanes::<LANES, F64xN>(eval, grid, j, k, out)
 }
 
-/// [`LANES`] poses per step along the row; the tail is padded with the row's
+/// `N` poses per step along the row; the tail is padded with the row's
 /// last node and its extra results dropped.
 #[inline(always)]
-fn fill_row_generic(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
+fn fill_row_lanes<const N: usize, T: LaneVector<N>>(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
     let start = grid.node(0, j, k);
+    let (y, z) = (T::splat(start.y), T::splat(start.z));
     let last = out.len() - 1;
-    for (chunk_index, chunk) in out.chunks_mut(LANES).enumerate() {
-        let i0 = chunk_index * LANES;
+    for (chunk_index, chunk) in out.chunks_mut(N).enumerate() {
+        let i0 = chunk_index * N;
         // Same arithmetic as Grid::node, lane by lane, so positions are bit-identical.
-        let mut xs = F64xN::splat(0.0);
-        for (l, x) in xs.0.iter_mut().enumerate() {
+        let mut xs = [0.0; N];
+        for (l, x) in xs.iter_mut().enumerate() {
             *x = grid.node((i0 + l).min(last), j, k).x;
         }
-        let x = V3::new(xs, F64xN::splat(start.y), F64xN::splat(start.z));
-        let masks = eval.lane_masks(x);
+        let masks = eval.lane_masks::<N, T>(V3::new(T::from_lanes(xs), y, z));
         chunk.copy_from_slice(&masks[..chunk.len()]);
     }
 }
@@ -110,11 +131,11 @@ fn fill_row_generic(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn fill_row_avx2(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
-    fill_row_generic(eval, grid, j, k, out)
+    fill_row_lanes::<4, F64x4>(eval, grid, j, k, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
 unsafe fn fill_row_avx512(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
-    fill_row_generic(eval, grid, j, k, out)
+    fill_row_lanes::<4, F64x4>(eval, grid, j, k, out)
 }

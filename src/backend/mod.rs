@@ -1,37 +1,96 @@
-//! Backends evaluate a scenario's grid into a [`crate::volume::WorkspaceVolume`].
+//! Backends evaluate a scenario's grid into a [`WorkspaceVolume`] (and, on
+//! request, the dynamic capacity-margin volume).
 //!
 //! - [`cpu`]: the f64 reference, parallel over all cores.
+//! - [`gpu`]: WGSL compute in f32 on any wgpu adapter.
 
 pub mod cpu;
+pub mod gpu;
 
 use indicatif::ProgressBar;
 
 use crate::config::Scenario;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::volume::WorkspaceVolume;
 
-/// Which backend evaluates the volume.
+/// Which backend the user asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum BackendChoice {
+    /// The GPU backend when an adapter exists, else the CPU backend.
+    Auto,
     /// f64 reference on all CPU cores.
     Cpu,
+    /// f32 WGSL compute on a GPU adapter (an error when none is found).
+    Gpu,
+}
+
+/// Options shared by the backends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EvalOptions {
+    /// Also compute the dynamic capacity margin (min over the six inertial
+    /// cases), N.
+    pub margin: bool,
+    /// GPU only: cap on nodes per slab.
+    pub max_slab_points: Option<u64>,
+}
+
+/// A backend ready to evaluate scenarios (the GPU one holds an open device,
+/// so batches reuse it).
+pub enum Engine {
+    Cpu,
+    Gpu(Box<gpu::GpuBackend>),
 }
 
 /// The result of a volume evaluation and what produced it.
 pub struct Evaluation {
     pub volume: WorkspaceVolume,
-    /// Human-readable backend description for summary.json.
+    /// Dynamic capacity margin per node, N (f32), when asked for.
+    pub margin: Option<Vec<f32>>,
+    /// Backend description for summary.json.
     pub backend: String,
     pub elapsed_s: f64,
 }
 
-/// Evaluate `scenario` on the chosen backend.
-pub fn evaluate(scenario: &Scenario, choice: BackendChoice, progress: &ProgressBar) -> Result<Evaluation> {
-    match choice {
-        BackendChoice::Cpu => {
-            let t0 = std::time::Instant::now();
-            let volume = cpu::evaluate(scenario, progress)?;
-            Ok(Evaluation { volume, backend: cpu::describe(), elapsed_s: t0.elapsed().as_secs_f64() })
+impl Engine {
+    /// Resolve the user's choice. With `Auto`, a missing adapter falls back
+    /// to the CPU and the returned note says so.
+    pub fn select(choice: BackendChoice, adapter: Option<&str>) -> Result<(Engine, Option<String>)> {
+        match choice {
+            BackendChoice::Cpu => Ok((Engine::Cpu, None)),
+            BackendChoice::Gpu => Ok((Engine::Gpu(Box::new(gpu::GpuBackend::open(adapter)?)), None)),
+            BackendChoice::Auto => match gpu::GpuBackend::open(adapter) {
+                Ok(g) => Ok((Engine::Gpu(Box::new(g)), None)),
+                Err(Error::NoGpuAdapter(_)) => {
+                    Ok((Engine::Cpu, Some(format!("no GPU adapter found, using the CPU backend ({})", gpu::INSTALL_HINT))))
+                }
+                Err(e) => Err(e),
+            },
         }
+    }
+
+    pub fn describe(&self) -> String {
+        match self {
+            Engine::Cpu => cpu::describe(),
+            Engine::Gpu(g) => g.describe(),
+        }
+    }
+
+    /// Evaluate `scenario`.
+    pub fn evaluate(&self, scenario: &Scenario, options: EvalOptions, progress: &ProgressBar) -> Result<Evaluation> {
+        let t0 = std::time::Instant::now();
+        let (volume, margin) = match self {
+            Engine::Cpu => {
+                let volume = cpu::evaluate(scenario, progress)?;
+                let margin = if options.margin { Some(cpu::dynamic_margin(scenario, progress)?) } else { None };
+                (volume, margin)
+            }
+            Engine::Gpu(g) => {
+                let gpu_options =
+                    gpu::GpuOptions { margin: options.margin, max_slab_points: options.max_slab_points, skip_readback: false };
+                let out = g.run(scenario, gpu_options, progress)?;
+                (out.volume, out.margin)
+            }
+        };
+        Ok(Evaluation { volume, margin, backend: self.describe(), elapsed_s: t0.elapsed().as_secs_f64() })
     }
 }

@@ -13,6 +13,7 @@
 pub mod dynamics;
 pub mod pose;
 pub mod real;
+pub(crate) mod simd;
 pub mod structure;
 pub mod tensions;
 pub mod zonotope;
@@ -21,5 +22,5 @@ pub use dynamics::required_force;
 pub use pose::PoseEvaluator;
 pub use structure::{RANK_EPS, StructureMatrix};
 pub use tensions::{Degenerate, LambdaInterval, TensionSolution, solve};
-pub use real::{F64xN, LANES, Real, V3};
+pub use real::{F64xN, LANES, LaneVector, Real, V3};
 pub use zonotope::Zonotope;

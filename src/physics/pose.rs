@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use super::dynamics::required_force;
-use super::real::{F64xN, LANES, Real, V3, map4};
+use super::real::{LaneVector, Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
 use super::tensions::{lambda_interval, particular_tensions};
 use super::zonotope::Zonotope;
@@ -37,7 +37,7 @@ impl PoseEvaluator {
     /// bit-identical to it.
     #[inline(always)]
     pub fn feasibility<T: Real>(&self, x: V3<T>) -> [T::Mask; 7] {
-        let pulleys = map4(&self.pulleys, V3::splat_from);
+        let pulleys = map4!(self.pulleys, |b| V3::splat_from(b));
         let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
         let n = j.null_vector();
         let pinv = j.pseudo_inverse(&n);
@@ -58,14 +58,14 @@ impl PoseEvaluator {
         (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
     }
 
-    /// Bitmasks of [`LANES`] poses at once (vectorised by the compiler).
+    /// Bitmasks of `N` poses at once, one per lane.
     #[inline(always)]
-    pub fn lane_masks(&self, x: V3<F64xN>) -> [u8; LANES] {
-        let f = self.feasibility::<F64xN>(x);
-        let mut masks = [0u8; LANES];
+    pub fn lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {
+        let f = self.feasibility::<T>(x);
+        let mut masks = [0u8; N];
         for (bit, case) in f.iter().enumerate() {
-            for lane in 0..LANES {
-                masks[lane] |= (case.0[lane] as u8) << bit;
+            for (lane, ok) in T::mask_lanes(*case).into_iter().enumerate() {
+                masks[lane] |= (ok as u8) << bit;
             }
         }
         masks
@@ -75,7 +75,7 @@ impl PoseEvaluator {
     /// test (section 2), N, in bit order; `-inf` where J is degenerate.
     #[inline(always)]
     pub fn margins<T: Real>(&self, x: V3<T>) -> [T; 7] {
-        let pulleys = map4(&self.pulleys, V3::splat_from);
+        let pulleys = map4!(self.pulleys, |b| V3::splat_from(b));
         let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
         let z = Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max));
         let undefined = T::splat(f64::NEG_INFINITY);

@@ -97,6 +97,23 @@ macro_rules! scalar_real {
 scalar_real!(f64);
 scalar_real!(f32);
 
+/// A [`Real`] made of `N` f64 lanes (the CPU backend's kernel type).
+pub trait LaneVector<const N: usize>: Real {
+    fn from_lanes(v: [f64; N]) -> Self;
+    fn mask_lanes(m: Self::Mask) -> [bool; N];
+}
+
+impl LaneVector<LANES> for F64xN {
+    #[inline(always)]
+    fn from_lanes(v: [f64; LANES]) -> Self {
+        F64xN(v)
+    }
+    #[inline(always)]
+    fn mask_lanes(m: MaskN) -> [bool; LANES] {
+        m.0
+    }
+}
+
 /// Number of lanes of [`F64xN`].
 pub const LANES: usize = 4;
 
@@ -128,11 +145,34 @@ macro_rules! lanewise {
     };
 }
 
-/// `f` applied to each of four elements, without `array::map`.
-#[inline(always)]
-pub fn map4<A: Copy, B>(a: &[A; 4], f: impl Fn(A) -> B) -> [B; 4] {
-    [f(a[0]), f(a[1]), f(a[2]), f(a[3])]
+/// `[f(a[0]), f(a[1]), f(a[2]), f(a[3])]` written out by the macro: no
+/// closure, so nothing on the kernel's hot path is left as a call (a closure
+/// is compiled without the kernel's AVX features and cannot take its
+/// intrinsics inline).
+macro_rules! map4 {
+    ($a:expr, |$x:ident| $body:expr) => {{
+        let a = $a;
+        [
+            {
+                let $x = a[0];
+                $body
+            },
+            {
+                let $x = a[1];
+                $body
+            },
+            {
+                let $x = a[2];
+                $body
+            },
+            {
+                let $x = a[3];
+                $body
+            },
+        ]
+    }};
 }
+pub(crate) use map4;
 
 lanewise!(Add, add, F64xN, +);
 lanewise!(Sub, sub, F64xN, -);

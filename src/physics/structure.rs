@@ -16,13 +16,13 @@ pub const RANK_EPS: f64 = 1e-12;
 /// Eq. (1): cable vectors L_i = B_i − X, from the platform to each pulley.
 #[inline(always)]
 pub fn cable_vectors<T: Real>(pulleys: &[V3<T>; 4], x: V3<T>) -> [V3<T>; 4] {
-    map4(pulleys, |b| b - x)
+    map4!(pulleys, |b| b - x)
 }
 
 /// Eq. (2): cable lengths ‖L_i‖.
 #[inline(always)]
 pub fn cable_lengths<T: Real>(vectors: &[V3<T>; 4]) -> [T; 4] {
-    map4(vectors, |l| l.length())
+    map4!(vectors, |l| l.length())
 }
 
 /// The structure matrix J = [u_1 u_2 u_3 u_4] (3×4), u_i = L_i/‖L_i‖.
@@ -87,7 +87,7 @@ impl<T: Real> StructureMatrix<T> {
 
     /// Eq. (3): cable length rates L̇ = −Jᵀ Ẋ for platform velocity Ẋ, m/s.
     pub fn cable_rates(&self, velocity: V3<T>) -> [T; 4] {
-        map4(&self.u, |u| -u.dot(velocity))
+        map4!(self.u, |u| -u.dot(velocity))
     }
 
     /// The null vector of J (eq. 5): n_i = (−1)^i · det(J with column i
@@ -135,7 +135,7 @@ impl<T: Real> StructureMatrix<T> {
     #[inline(always)]
     pub fn pseudo_inverse(&self, n: &[T; 4]) -> [V3<T>; 4] {
         let g = self.gram_inverse(n);
-        map4(&self.u, |u| g.apply(u))
+        map4!(self.u, |u| g.apply(u))
     }
 }
 

@@ -13,7 +13,7 @@ use crate::geometry::Robot;
 /// `pinv` holds the rows of J⁺ ([`StructureMatrix::pseudo_inverse`]).
 #[inline(always)]
 pub fn particular_tensions<T: Real>(pinv: &[V3<T>; 4], force: V3<T>) -> [T; 4] {
-    map4(pinv, |row| row.dot(force))
+    map4!(pinv, |row| row.dot(force))
 }
 
 /// Eq. (5), general solution: t = t_d + λ·n.

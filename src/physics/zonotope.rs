@@ -94,10 +94,11 @@ impl<T: Real> Zonotope<T> {
     /// add in every direction. `-inf` when rank J < 3.
     #[inline(always)]
     pub fn margin(&self, force: V3<T>) -> T {
-        let mut m = T::splat(f64::INFINITY);
+        let inf = T::splat(f64::INFINITY);
+        let mut m = inf;
         for slab in &self.slabs {
-            let d = slab.margin(force);
-            m = T::select(slab.defined & d.less(m), d, m);
+            // A pair that spans no plane bounds nothing.
+            m = m.min_of(T::select(slab.defined, slab.margin(force), inf));
         }
         T::select(self.full_rank, m, T::splat(f64::NEG_INFINITY))
     }

@@ -1,0 +1,100 @@
+//! The shader's inputs, and its CPU twin.
+//!
+//! [`FeasibilityParams`] is the uniform block of `shaders/feasibility.wgsl`,
+//! built from the same [`PoseEvaluator`] (robot, tension limits, load-case
+//! forces) and [`Grid`] the CPU backend uses, so the two cannot disagree on
+//! what they compute. [`twin_node`] is what the shader computes at one node:
+//! the generic physics at `f32` with pulleys relative to the grid origin.
+
+use bytemuck::{Pod, Zeroable};
+use rayon::prelude::*;
+
+use crate::config::Scenario;
+use crate::geometry::Grid;
+use crate::physics::{PoseEvaluator, RANK_EPS, V3};
+
+/// The WGSL `Params` struct (std140-compatible: vec4 arrays, then scalars).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct FeasibilityParams {
+    /// Pulleys relative to the grid origin, m (w unused).
+    pub pulleys: [[f32; 4]; 4],
+    /// Required cable force of each load case in bit order, N (w unused).
+    pub forces: [[f32; 4]; 7],
+    pub spacing: f32,
+    pub tension_min: f32,
+    pub tension_max: f32,
+    pub rank_eps: f32,
+    pub nx: u32,
+    pub ny: u32,
+    /// First grid row (j + ny·k) of the slab.
+    pub first_row: u32,
+    /// Nodes in the slab.
+    pub points: u32,
+    /// Workgroups along x of the 2-D dispatch.
+    pub groups_x: u32,
+    pub _pad: [u32; 3],
+}
+
+/// The evaluator with pulleys expressed relative to the grid origin: the
+/// platform's position is then `index · spacing`, small numbers that f32
+/// holds exactly for dyadic spacings, and cable vectors lose nothing to the
+/// rig's absolute coordinates.
+pub fn relative_evaluator(scenario: &Scenario) -> PoseEvaluator {
+    let mut eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
+    let o = V3::from(scenario.grid.origin);
+    eval.pulleys = eval.pulleys.map(|b| b - o);
+    eval
+}
+
+impl FeasibilityParams {
+    /// Parameters for the whole grid (slab fields zero; see [`Self::for_slab`]).
+    pub fn new(scenario: &Scenario) -> Self {
+        let eval = relative_evaluator(scenario);
+        let v4 = |v: V3<f64>| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+        FeasibilityParams {
+            pulleys: eval.pulleys.map(v4),
+            forces: eval.forces.map(v4),
+            spacing: scenario.grid.spacing as f32,
+            tension_min: eval.tension_min as f32,
+            tension_max: eval.tension_max as f32,
+            rank_eps: RANK_EPS as f32,
+            nx: scenario.grid.nx as u32,
+            ny: scenario.grid.ny as u32,
+            first_row: 0,
+            points: 0,
+            groups_x: 0,
+            _pad: [0; 3],
+        }
+    }
+
+    pub fn for_slab(&self, first_row: u32, points: u32, groups_x: u32) -> Self {
+        FeasibilityParams { first_row, points, groups_x, ..*self }
+    }
+}
+
+/// What the shader computes at node (i, j, k): the feasibility bitmask and
+/// the dynamic capacity margin (min over the six inertial cases), in f32.
+#[inline]
+pub fn twin_node(eval: &PoseEvaluator, spacing: f32, i: usize, j: usize, k: usize) -> (u8, f32) {
+    let x = V3::new(i as f32 * spacing, j as f32 * spacing, k as f32 * spacing);
+    let margins = eval.margins::<f32>(x);
+    let mask = margins.iter().enumerate().fold(0u8, |m, (bit, d)| m | (((*d >= 0.0) as u8) << bit));
+    let dynamic = margins[1..].iter().fold(f32::INFINITY, |acc, &d| if d < acc { d } else { acc });
+    (mask, dynamic)
+}
+
+/// The twin over a whole grid: (bitmask volume, dynamic margin volume).
+pub fn twin_volume(scenario: &Scenario) -> (Vec<u8>, Vec<f32>) {
+    let grid: Grid = scenario.grid;
+    let eval = relative_evaluator(scenario);
+    let spacing = grid.spacing as f32;
+    let nodes: Vec<(u8, f32)> = (0..grid.len())
+        .into_par_iter()
+        .map(|n| {
+            let (i, row) = (n % grid.nx, n / grid.nx);
+            twin_node(&eval, spacing, i, row % grid.ny, row / grid.ny)
+        })
+        .collect();
+    nodes.into_iter().unzip()
+}

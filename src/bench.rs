@@ -1,0 +1,142 @@
+//! Throughput benchmark: grid-point evaluations per second (all seven load
+//! cases per point) for the GPU backend, the CPU backend on all cores and on
+//! one core, measured in the same run on the same grids.
+
+use std::time::Instant;
+
+use indicatif::ProgressBar;
+use serde::Serialize;
+
+use crate::backend::{cpu, gpu};
+use crate::config::{self, Override, Scenario, Source};
+use crate::error::{Error, Result};
+
+/// The paper's mean time per tension solve (one pose, one load case), s.
+pub const PAPER_SOLVE_S: f64 = 0.39e-3;
+
+/// One backend on one grid: the best of the repeats.
+#[derive(Debug, Clone, Serialize)]
+pub struct Measurement {
+    pub backend: String,
+    pub points: usize,
+    /// Best wall time of a whole evaluation (GPU: dispatch + readback), s.
+    pub seconds: f64,
+    pub points_per_second: f64,
+    /// GPU only: best wall time of the dispatches alone (no readback), s.
+    pub compute_seconds: Option<f64>,
+    /// GPU only: `seconds − compute_seconds`, the readback's share, s.
+    pub transfer_seconds: Option<f64>,
+    pub compute_points_per_second: Option<f64>,
+}
+
+/// All backends on one grid size.
+#[derive(Debug, Clone, Serialize)]
+pub struct SizeReport {
+    pub spacing_m: f64,
+    pub points: usize,
+    pub measurements: Vec<Measurement>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    pub cpu: String,
+    pub gpu: Option<String>,
+    pub repeats: usize,
+    pub sizes: Vec<SizeReport>,
+}
+
+/// The Table 1 grid spacing that gives about `points` nodes.
+pub fn spacing_for(points: f64) -> Result<Scenario> {
+    let nodes = |s: f64| (50.0 / s + 1.0).floor().powi(2) * ((15.0 / s + 1e-9).floor() + 1.0);
+    let (mut lo, mut hi) = (1e-3f64, 50.0f64);
+    for _ in 0..60 {
+        let mid = (lo * hi).sqrt();
+        if nodes(mid) > points { lo = mid } else { hi = mid }
+    }
+    let o: Override = format!("grid.spacing={hi}").parse()?;
+    config::load(Source::Default, &[o])
+}
+
+fn best_of<T>(repeats: usize, mut run: impl FnMut() -> Result<T>) -> Result<f64> {
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats.max(1) {
+        let t0 = Instant::now();
+        run()?;
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    Ok(best)
+}
+
+fn measurement(backend: &str, points: usize, seconds: f64, compute: Option<f64>) -> Measurement {
+    Measurement {
+        backend: backend.to_string(),
+        points,
+        seconds,
+        points_per_second: points as f64 / seconds,
+        compute_seconds: compute,
+        transfer_seconds: compute.map(|c| (seconds - c).max(0.0)),
+        compute_points_per_second: compute.map(|c| points as f64 / c),
+    }
+}
+
+/// Run the benchmark on grids of about `sizes` nodes. `gpu`: the backend to
+/// time, if any. `progress` ticks once per (size, backend).
+pub fn run(sizes: &[f64], repeats: usize, gpu: Option<&gpu::GpuBackend>, progress: &ProgressBar) -> Result<BenchReport> {
+    let one_core = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| Error::Invalid(format!("cannot start a one-thread pool: {e}")))?;
+    let hidden = ProgressBar::hidden();
+    progress.set_length((sizes.len() * if gpu.is_some() { 3 } else { 2 }) as u64);
+    let mut reports = Vec::new();
+    for &size in sizes {
+        let scenario = spacing_for(size)?;
+        let points = scenario.grid.len();
+        let mut measurements = Vec::new();
+        if let Some(g) = gpu {
+            // Warm-up: first dispatches compile and allocate.
+            g.run(&scenario, gpu::GpuOptions::default(), &hidden)?;
+            let total = best_of(repeats, || g.run(&scenario, gpu::GpuOptions::default(), &hidden))?;
+            let dispatch_only = gpu::GpuOptions { skip_readback: true, ..Default::default() };
+            let compute = best_of(repeats, || g.run(&scenario, dispatch_only, &hidden))?;
+            measurements.push(measurement("gpu", points, total, Some(compute.min(total))));
+            progress.inc(1);
+        }
+        let all = best_of(repeats, || cpu::evaluate(&scenario, &hidden))?;
+        measurements.push(measurement(&format!("cpu, {} threads", rayon::current_num_threads()), points, all, None));
+        progress.inc(1);
+        let single = best_of(repeats, || one_core.install(|| cpu::evaluate(&scenario, &hidden)))?;
+        measurements.push(measurement("cpu, 1 thread", points, single, None));
+        progress.inc(1);
+        reports.push(SizeReport { spacing_m: scenario.grid.spacing, points, measurements });
+    }
+    Ok(BenchReport { cpu: cpu::describe(), gpu: gpu.map(|g| g.describe()), repeats, sizes: reports })
+}
+
+impl BenchReport {
+    /// A Markdown table (the one in README.md).
+    pub fn to_markdown(&self) -> String {
+        let mut t = String::new();
+        t.push_str("| grid points | spacing (m) | backend | time (s) | points/s | compute only (s) | readback (s) | vs CPU all cores |\n");
+        t.push_str("|---|---|---|---|---|---|---|---|\n");
+        for s in &self.sizes {
+            let cpu_all = s.measurements.iter().find(|m| m.backend.starts_with("cpu,") && !m.backend.ends_with("1 thread"));
+            for m in &s.measurements {
+                let ratio = cpu_all.map(|c| m.points_per_second / c.points_per_second).unwrap_or(f64::NAN);
+                let opt = |v: Option<f64>| v.map(|v| format!("{v:.4}")).unwrap_or_else(|| "–".into());
+                t.push_str(&format!(
+                    "| {} | {:.4} | {} | {:.4} | {:.3e} | {} | {} | {:.2}× |\n",
+                    s.points,
+                    s.spacing_m,
+                    m.backend,
+                    m.seconds,
+                    m.points_per_second,
+                    opt(m.compute_seconds),
+                    opt(m.transfer_seconds),
+                    ratio
+                ));
+            }
+        }
+        t
+    }
+}

@@ -8,18 +8,29 @@
 // Formulation (f32): the hyperplane-shifting test of the paper's section 2.
 // Every quantity is a dot or cross product of unit vectors and forces (no
 // matrix inverse, no division by a small determinant), so f32 keeps its
-// relative precision everywhere except within ~1e-6 of a facet.
+// relative precision everywhere except within ~1e-6 of a facet. The six
+// inertial cases reuse the static projection: q̂ᵀf_c = q̂ᵀf_0 + m·a·q̂ᵀd_c.
 //
 // Output: one byte per node (bit b: feasible for load case b, the layout of
 // `load::LoadCase`), four nodes packed per u32 word (little-endian, so the
 // words read back as the CPU backend's byte volume); optionally the capacity
 // margin (N) of the dynamic workspace, min over the six inertial cases.
 
+// `load::LoadCase::axis_sign`: the case's acceleration is sign · a · e_axis.
+struct LoadCase {
+    sign: f32,
+    axis: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
 struct Params {
     // Pulley exit points relative to the grid origin, m (w unused).
     pulleys: array<vec4<f32>, 4>,
-    // Required cable force f of each load case in bit order, N (w unused).
-    forces: array<vec4<f32>, 7>,
+    // The load cases in bit order.
+    cases: array<LoadCase, 7>,
+    // Static required cable force f_0, N (xyz); inertial force m·a, N (w).
+    static_force: vec4<f32>,
     spacing: f32,
     tension_min: f32,
     tension_max: f32,
@@ -40,7 +51,8 @@ struct Params {
 @group(0) @binding(1) var<storage, read_write> masks: array<u32>;
 @group(0) @binding(2) var<storage, read_write> margins: array<f32>;
 
-// Specialised at pipeline creation: write the margin volume or not.
+// Specialised at pipeline creation: write the margin volume or not (without
+// it, the margin arithmetic below is dead code and compiled away).
 override WRITE_MARGIN: bool = false;
 
 const WORKGROUP: u32 = 256u;
@@ -67,42 +79,43 @@ struct Slab {
     normal: vec3<f32>,
     lower: f32,
     upper: f32,
-    defined: bool,
-    minor_nonzero: bool,
 }
 
-// `Zonotope::new`, one cable pair (a, b) with the other cables k, l.
-fn facet_slab(ua: vec3<f32>, ub: vec3<f32>, uk: vec3<f32>, ul: vec3<f32>) -> Slab {
-    let q = cross3(ua, ub);
+// `FacetSlab::new`: pair normal q = u_a × u_b and the other cables'
+// unnormalised projections (3×3 minors of J).
+fn facet_slab(q: vec3<f32>, minor_k: f32, minor_l: f32) -> Slab {
+    let inf = bitcast<f32>(0x7f800000u);
     let norm = sqrt(dot3(q, q));
-    let mk = dot3(q, uk);
-    let ml = dot3(q, ul);
-    var s: Slab;
-    s.minor_nonzero = abs(mk) > params.rank_eps || abs(ml) > params.rank_eps;
+    let defined = norm > params.rank_eps;
     let inv = 1.0 / norm;
-    let pk = mk * inv;
-    let pl = ml * inv;
+    let pk = minor_k * inv;
+    let pl = minor_l * inv;
     let k_pos = pk > 0.0;
     let l_pos = pl > 0.0;
     let t_min = params.tension_min;
     let t_max = params.tension_max;
-    s.lower = select(pk * t_max, pk * t_min, k_pos) + select(pl * t_max, pl * t_min, l_pos);
-    s.upper = select(pk * t_min, pk * t_max, k_pos) + select(pl * t_min, pl * t_max, l_pos);
-    s.normal = vec3<f32>(q.x * inv, q.y * inv, q.z * inv);
-    s.defined = norm > params.rank_eps;
+    let lower = select(pk * t_max, pk * t_min, k_pos) + select(pl * t_max, pl * t_min, l_pos);
+    let upper = select(pk * t_min, pk * t_max, k_pos) + select(pl * t_min, pl * t_max, l_pos);
+    let normal = vec3<f32>(q.x * inv, q.y * inv, q.z * inv);
+    var s: Slab;
+    s.normal = vec3<f32>(select(0.0, normal.x, defined), select(0.0, normal.y, defined), select(0.0, normal.z, defined));
+    s.lower = select(-inf, lower, defined);
+    s.upper = select(inf, upper, defined);
     return s;
 }
 
-struct NodeResult {
-    mask: u32,
-    dynamic_margin: f32,
+// `FacetSlab::load_case_projections`, one case: q̂ᵀf_0 + m·a·(sign · q̂[axis]).
+fn project(s: Slab, s0: f32, c: LoadCase) -> f32 {
+    return s0 + params.static_force.w * (c.sign * s.normal[c.axis]);
 }
 
-// `FacetSlab::margin`, skipped (+inf) where the pair spans no plane.
-fn slab_margin(s: Slab, f: vec3<f32>, inf: f32) -> f32 {
-    let v = dot3(s.normal, f);
-    let d = min_of(v - s.lower, s.upper - v);
-    return select(inf, d, s.defined);
+// `FacetSlab::margin_at`.
+fn margin_at(s: Slab, v: f32) -> f32 {
+    return min_of(v - s.lower, s.upper - v);
+}
+
+fn inside(s: Slab, v: f32) -> bool {
+    return v >= s.lower && v <= s.upper;
 }
 
 // Unit vector toward one pulley (eqs. 1-2); w = 0 where the cable has zero length.
@@ -110,6 +123,11 @@ fn unit_toward(pulley: vec3<f32>, x: vec3<f32>) -> vec4<f32> {
     let l = pulley - x;
     let len = sqrt(dot3(l, l));
     return vec4<f32>(l.x / len, l.y / len, l.z / len, select(0.0, 1.0, len > 0.0));
+}
+
+struct NodeResult {
+    mask: u32,
+    dynamic_margin: f32,
 }
 
 fn evaluate(local: u32) -> NodeResult {
@@ -133,35 +151,57 @@ fn evaluate(local: u32) -> NodeResult {
     let u2 = w2.xyz;
     let u3 = w3.xyz;
 
-    // `Zonotope::new`, pairs in `zonotope::PAIRS` order.
-    let s0 = facet_slab(u0, u1, u2, u3);
-    let s1 = facet_slab(u0, u2, u1, u3);
-    let s2 = facet_slab(u0, u3, u1, u2);
-    let s3 = facet_slab(u1, u2, u0, u3);
-    let s4 = facet_slab(u1, u3, u0, u2);
-    let s5 = facet_slab(u2, u3, u0, u1);
-    let full_rank = s0.minor_nonzero || s1.minor_nonzero || s2.minor_nonzero || s3.minor_nonzero
-        || s4.minor_nonzero || s5.minor_nonzero;
+    // `Zonotope::new`: the four minors from two cross products, then the
+    // slabs in `zonotope::PAIRS` order.
+    let c01 = cross3(u0, u1);
+    let c23 = cross3(u2, u3);
+    let d0 = dot3(u1, c23);
+    let d1 = dot3(u0, c23);
+    let d2 = dot3(c01, u3);
+    let d3 = dot3(c01, u2);
+    let eps = params.rank_eps;
+    let full_rank = abs(d0) > eps || abs(d1) > eps || abs(d2) > eps || abs(d3) > eps;
+    let s0 = facet_slab(c01, d3, d2);
+    let s1 = facet_slab(cross3(u0, u2), -d3, d1);
+    let s2 = facet_slab(cross3(u0, u3), -d2, -d1);
+    let s3 = facet_slab(cross3(u1, u2), d3, d0);
+    let s4 = facet_slab(cross3(u1, u3), d2, -d0);
+    let s5 = facet_slab(c23, d1, d0);
+    let f0 = params.static_force.xyz;
+    let v0 = dot3(s0.normal, f0);
+    let v1 = dot3(s1.normal, f0);
+    let v2 = dot3(s2.normal, f0);
+    let v3 = dot3(s3.normal, f0);
+    let v4 = dot3(s4.normal, f0);
+    let v5 = dot3(s5.normal, f0);
 
     let inf = bitcast<f32>(0x7f800000u);
     var result: NodeResult;
     result.mask = 0u;
     result.dynamic_margin = inf;
     for (var case_index = 0u; case_index < 7u; case_index++) {
-        let f = params.forces[case_index].xyz;
-        // `Zonotope::margin`: the running minimum over the defined slabs.
-        var m = inf;
-        m = min_of(m, slab_margin(s0, f, inf));
-        m = min_of(m, slab_margin(s1, f, inf));
-        m = min_of(m, slab_margin(s2, f, inf));
-        m = min_of(m, slab_margin(s3, f, inf));
-        m = min_of(m, slab_margin(s4, f, inf));
-        m = min_of(m, slab_margin(s5, f, inf));
-        m = select(-inf, m, full_rank);
-        // `PoseEvaluator::margins`: undefined at a pulley.
-        m = select(-inf, m, defined);
-        result.mask = result.mask | (u32(m >= 0.0) << case_index);
-        if (case_index > 0u) {
+        let c = params.cases[case_index];
+        let p0 = project(s0, v0, c);
+        let p1 = project(s1, v1, c);
+        let p2 = project(s2, v2, c);
+        let p3 = project(s3, v3, c);
+        let p4 = project(s4, v4, c);
+        let p5 = project(s5, v5, c);
+        // `Zonotope::load_case_feasibility` and `PoseEvaluator::feasibility_by_facets`.
+        let ok = full_rank && defined && inside(s0, p0) && inside(s1, p1) && inside(s2, p2) && inside(s3, p3)
+            && inside(s4, p4) && inside(s5, p5);
+        result.mask = result.mask | (u32(ok) << case_index);
+        if (WRITE_MARGIN && case_index > 0u) {
+            // `Zonotope::load_case_margins` and `PoseEvaluator::margins`.
+            var m = inf;
+            m = min_of(m, margin_at(s0, p0));
+            m = min_of(m, margin_at(s1, p1));
+            m = min_of(m, margin_at(s2, p2));
+            m = min_of(m, margin_at(s3, p3));
+            m = min_of(m, margin_at(s4, p4));
+            m = min_of(m, margin_at(s5, p5));
+            m = select(-inf, m, full_rank);
+            m = select(-inf, m, defined);
             result.dynamic_margin = min_of(result.dynamic_margin, m);
         }
     }

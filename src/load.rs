@@ -79,6 +79,16 @@ impl LoadCase {
         }
     }
 
+    /// The direction as (axis, sign): Ẍ = sign · a · e_axis (sign 0 for the
+    /// static case). Backends that exploit linearity use this form.
+    pub fn axis_sign(self) -> (usize, f64) {
+        let d = self.direction();
+        match (0..3).find(|&axis| d[axis] != 0.0) {
+            Some(axis) => (axis, d[axis]),
+            None => (0, 0.0),
+        }
+    }
+
     /// Platform acceleration Ẍ for acceleration magnitude `a`, m/s².
     #[inline(always)]
     pub fn acceleration(self, a: f64) -> DVec3 {
@@ -110,6 +120,16 @@ mod tests {
         let bits: Vec<u8> = LoadCase::ALL.iter().map(|c| c.bit()).collect();
         assert_eq!(bits, [1, 2, 4, 8, 16, 32, 64]);
         assert_eq!(LoadCase::DYNAMIC.iter().fold(0, |m, c| m | c.bit()), DYNAMIC_MASK);
+    }
+
+    #[test]
+    fn axis_sign_reproduces_the_direction() {
+        for case in LoadCase::ALL {
+            let (axis, sign) = case.axis_sign();
+            let mut d = DVec3::ZERO;
+            d[axis] = sign;
+            assert_eq!(d, case.direction(), "{case:?}");
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@ use crate::config::Scenario;
 use crate::error::Result;
 use crate::geometry::Grid;
 #[cfg(target_arch = "x86_64")]
-use crate::physics::simd::F64x4;
+use crate::physics::simd::{F64x4, F64x8};
 use crate::physics::{F64xN, LANES, LaneVector, PoseEvaluator, V3};
 use crate::volume::WorkspaceVolume;
 
@@ -137,5 +137,5 @@ unsafe fn fill_row_avx2(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, o
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
 unsafe fn fill_row_avx512(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
-    fill_row_lanes::<4, F64x4>(eval, grid, j, k, out)
+    fill_row_lanes::<8, F64x8>(eval, grid, j, k, out)
 }

@@ -19,6 +19,8 @@ pub struct PoseEvaluator {
     pub tension_max: f64,
     /// Required cable force f (eq. 4) of each load case, in bit order.
     pub forces: [V3<f64>; 7],
+    /// m·a: how far the inertial cases' forces are from the static one, N.
+    pub inertial: f64,
 }
 
 impl PoseEvaluator {
@@ -28,6 +30,7 @@ impl PoseEvaluator {
             tension_min: robot.tension_min,
             tension_max: robot.tension_max,
             forces: LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)).into()),
+            inertial: robot.mass * motion.acceleration,
         }
     }
 
@@ -75,20 +78,37 @@ impl PoseEvaluator {
     /// test (section 2), N, in bit order; `-inf` where J is degenerate.
     #[inline(always)]
     pub fn margins<T: Real>(&self, x: V3<T>) -> [T; 7] {
-        let pulleys = map4!(self.pulleys, |b| V3::splat_from(b));
-        let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
-        let z = Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max));
-        let undefined = T::splat(f64::NEG_INFINITY);
-        let mut margins = [undefined; 7];
-        for (case, out) in margins.iter_mut().enumerate() {
-            *out = T::select(defined, z.margin(V3::splat_from(self.forces[case])), undefined);
+        let (z, defined) = self.zonotope(x);
+        let mut m = z.load_case_margins(V3::splat_from(self.forces[0]), T::splat(self.inertial));
+        for value in &mut m {
+            *value = T::select(defined, *value, T::splat(f64::NEG_INFINITY));
         }
-        margins
+        m
     }
 
-    /// Feasibility bitmask of `x` by the hyperplane-shifting test: the second,
-    /// independent implementation of [`Self::mask`].
+    /// Feasibility of each load case at `x` by the hyperplane-shifting test:
+    /// the second, independent implementation of [`Self::feasibility`];
+    /// equal to `margins(x) >= 0`.
+    #[inline(always)]
+    pub fn feasibility_by_facets<T: Real>(&self, x: V3<T>) -> [T::Mask; 7] {
+        let (z, defined) = self.zonotope(x);
+        let mut ok = z.load_case_feasibility(V3::splat_from(self.forces[0]), T::splat(self.inertial));
+        for value in &mut ok {
+            *value = *value & defined;
+        }
+        ok
+    }
+
+    /// Bitmask of `x` by the hyperplane-shifting test.
     pub fn mask_by_facets(&self, x: DVec3) -> u8 {
-        self.margins::<f64>(x.into()).iter().enumerate().fold(0u8, |m, (bit, d)| m | (((*d >= 0.0) as u8) << bit))
+        let f = self.feasibility_by_facets::<f64>(x.into());
+        (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
+    }
+
+    #[inline(always)]
+    fn zonotope<T: Real>(&self, x: V3<T>) -> (Zonotope<T>, T::Mask) {
+        let pulleys = map4!(self.pulleys, |b| V3::splat_from(b));
+        let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
+        (Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max)), defined)
     }
 }

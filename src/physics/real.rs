@@ -282,6 +282,16 @@ impl<T: Real> V3<T> {
         V3 { x: T::splat(v.x), y: T::splat(v.y), z: T::splat(v.z) }
     }
 
+    /// Component `axis` (0, 1, 2 for x, y, z).
+    #[inline(always)]
+    pub fn component(self, axis: usize) -> T {
+        match axis {
+            0 => self.x,
+            1 => self.y,
+            _ => self.z,
+        }
+    }
+
     #[inline(always)]
     pub fn dot(self, o: Self) -> T {
         self.x * o.x + self.y * o.y + self.z * o.z

@@ -1,4 +1,4 @@
-//! Explicit AVX lanes for the CPU backend's kernel.
+//! Explicit AVX2 and AVX-512 lanes for the CPU backend's kernel.
 //!
 //! With plain `[f64; 4]` lanes the compiler is free to vectorise along the
 //! wrong dimension (it packed the four cables of one pose into a register and
@@ -116,5 +116,110 @@ impl LaneVector<4> for F64x4 {
         // SAFETY: see the module documentation.
         let bits = unsafe { _mm256_movemask_pd(m.0) };
         [bits & 1 != 0, bits & 2 != 0, bits & 4 != 0, bits & 8 != 0]
+    }
+}
+
+/// Eight f64 lanes in an AVX-512 register.
+#[derive(Clone, Copy)]
+pub(crate) struct F64x8(__m512d);
+
+/// Eight lane flags in an AVX-512 mask register.
+#[derive(Clone, Copy)]
+pub(crate) struct Mask8(__mmask8);
+
+binary!(Add, add, F64x8, _mm512_add_pd);
+binary!(Sub, sub, F64x8, _mm512_sub_pd);
+binary!(Mul, mul, F64x8, _mm512_mul_pd);
+binary!(Div, div, F64x8, _mm512_div_pd);
+
+impl BitAnd for Mask8 {
+    type Output = Mask8;
+    #[inline(always)]
+    fn bitand(self, o: Mask8) -> Mask8 {
+        Mask8(self.0 & o.0)
+    }
+}
+
+impl BitOr for Mask8 {
+    type Output = Mask8;
+    #[inline(always)]
+    fn bitor(self, o: Mask8) -> Mask8 {
+        Mask8(self.0 | o.0)
+    }
+}
+
+impl Not for Mask8 {
+    type Output = Mask8;
+    #[inline(always)]
+    fn not(self) -> Mask8 {
+        Mask8(!self.0)
+    }
+}
+
+impl Neg for F64x8 {
+    type Output = F64x8;
+    #[inline(always)]
+    fn neg(self) -> F64x8 {
+        // SAFETY: see the module documentation. Flips the sign bit, like f64 negation.
+        F64x8(unsafe {
+            _mm512_castsi512_pd(_mm512_xor_epi64(_mm512_castpd_si512(self.0), _mm512_set1_epi64(i64::MIN)))
+        })
+    }
+}
+
+impl Real for F64x8 {
+    type Mask = Mask8;
+
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        // SAFETY: see the module documentation.
+        F64x8(unsafe { _mm512_set1_pd(v) })
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        // SAFETY: see the module documentation.
+        F64x8(unsafe { _mm512_sqrt_pd(self.0) })
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        // SAFETY: see the module documentation. Clears the sign bit, like f64::abs.
+        F64x8(unsafe { _mm512_abs_pd(self.0) })
+    }
+    #[inline(always)]
+    fn less(self, o: Self) -> Mask8 {
+        // SAFETY: see the module documentation. Ordered: false with a NaN, as `<`.
+        Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn less_eq(self, o: Self) -> Mask8 {
+        // SAFETY: see the module documentation.
+        Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn equal(self, o: Self) -> Mask8 {
+        // SAFETY: see the module documentation.
+        Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn select(m: Mask8, a: Self, b: Self) -> Self {
+        // SAFETY: see the module documentation. The blend takes its second operand where the mask is set.
+        F64x8(unsafe { _mm512_mask_blend_pd(m.0, b.0, a.0) })
+    }
+}
+
+impl LaneVector<8> for F64x8 {
+    #[inline(always)]
+    fn from_lanes(v: [f64; 8]) -> Self {
+        // SAFETY: see the module documentation.
+        F64x8(unsafe { _mm512_loadu_pd(v.as_ptr()) })
+    }
+
+    #[inline(always)]
+    fn mask_lanes(m: Mask8) -> [bool; 8] {
+        let mut lanes = [false; 8];
+        for (i, lane) in lanes.iter_mut().enumerate() {
+            *lane = m.0 & (1 << i) != 0;
+        }
+        lanes
     }
 }

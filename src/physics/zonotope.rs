@@ -12,6 +12,7 @@
 
 use super::real::{Real, V3};
 use super::structure::{RANK_EPS, StructureMatrix};
+use crate::load::LoadCase;
 
 /// The six cable pairs (a, b) and, for each, the two other cables.
 pub const PAIRS: [((usize, usize), (usize, usize)); 6] = [
@@ -26,23 +27,66 @@ pub const PAIRS: [((usize, usize), (usize, usize)); 6] = [
 /// One pair of opposite facets of the available-force zonotope: the slab
 /// lower ≤ q̂ᵀf ≤ upper.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FacetSlab<T: Real = f64> {
-    /// Unit normal q̂ = (u_a × u_b)/‖u_a × u_b‖.
+pub struct FacetSlab<T = f64> {
+    /// Unit normal q̂ = (u_a × u_b)/‖u_a × u_b‖; zero where u_a ∥ u_b.
     pub normal: V3<T>,
-    /// Γ⁺_min − Γ⁻_max, N.
+    /// Γ⁺_min − Γ⁻_max, N; −∞ where u_a ∥ u_b (the pair bounds nothing).
     pub lower: T,
-    /// Γ⁺_max − Γ⁻_min, N.
+    /// Γ⁺_max − Γ⁻_min, N; +∞ where u_a ∥ u_b.
     pub upper: T,
-    /// False where u_a ∥ u_b: the pair spans no plane and bounds nothing.
-    pub defined: T::Mask,
 }
 
 impl<T: Real> FacetSlab<T> {
+    /// One pair (a, b): normal q = u_a × u_b, and the unnormalised
+    /// projections q·u_k, q·u_l of the other two cables (3×3 minors of J).
+    #[inline(always)]
+    fn new(q: V3<T>, minor_k: T, minor_l: T, t_min: T, t_max: T) -> Self {
+        let norm = q.length();
+        let defined = norm.greater(T::splat(RANK_EPS));
+        let inv = T::splat(1.0) / norm;
+        let (pk, pl) = (minor_k * inv, minor_l * inv);
+        // Each cable adds [p·t_min, p·t_max], ordered by the sign of p.
+        let (k_pos, l_pos) = (pk.greater(T::zero()), pl.greater(T::zero()));
+        let lower = T::select(k_pos, pk * t_min, pk * t_max) + T::select(l_pos, pl * t_min, pl * t_max);
+        let upper = T::select(k_pos, pk * t_max, pk * t_min) + T::select(l_pos, pl * t_max, pl * t_min);
+        let normal = q.scale(inv);
+        let zero = T::zero();
+        FacetSlab {
+            normal: V3::new(
+                T::select(defined, normal.x, zero),
+                T::select(defined, normal.y, zero),
+                T::select(defined, normal.z, zero),
+            ),
+            lower: T::select(defined, lower, T::splat(f64::NEG_INFINITY)),
+            upper: T::select(defined, upper, T::splat(f64::INFINITY)),
+        }
+    }
+
+    /// Signed distance of a projection s = q̂ᵀf inside the slab, N.
+    #[inline(always)]
+    pub fn margin_at(&self, s: T) -> T {
+        (s - self.lower).min_of(self.upper - s)
+    }
+
     /// Signed distance of f inside the slab, N (negative outside).
     #[inline(always)]
     pub fn margin(&self, force: V3<T>) -> T {
-        let s = self.normal.dot(force);
-        (s - self.lower).min_of(self.upper - s)
+        self.margin_at(self.normal.dot(force))
+    }
+
+    /// The projections q̂ᵀf_c of the seven load-case forces (bit order).
+    /// They differ from the static force f_0 by m·a along one axis, so by
+    /// linearity q̂ᵀf_c = q̂ᵀf_0 + m·a·(sign_c · q̂[axis_c]) with
+    /// (axis_c, sign_c) = [`LoadCase::axis_sign`].
+    #[inline(always)]
+    pub fn load_case_projections(&self, static_force: V3<T>, inertial: T) -> [T; 7] {
+        let s0 = self.normal.dot(static_force);
+        let mut s = [s0; 7];
+        for (value, case) in s.iter_mut().zip(LoadCase::ALL) {
+            let (axis, sign) = case.axis_sign();
+            *value = s0 + inertial * (T::splat(sign) * self.normal.component(axis));
+        }
+        s
     }
 }
 
@@ -51,39 +95,36 @@ impl<T: Real> FacetSlab<T> {
 pub struct Zonotope<T: Real = f64> {
     /// Slab of each pair in [`PAIRS`] order.
     pub slabs: [FacetSlab<T>; 6],
-    /// rank J = 3: some pair's normal has a non-zero projection on another
-    /// cable, i.e. the zonotope is full-dimensional.
+    /// rank J = 3: some 3×3 minor is non-zero, i.e. the zonotope is
+    /// full-dimensional.
     pub full_rank: T::Mask,
 }
 
 impl<T: Real> Zonotope<T> {
     /// Build the facet slabs (section 2): for each pair, the Γ sums of the
-    /// other two cables' projections onto q̂.
+    /// other two cables' projections onto q̂. The projections q·u_k are the
+    /// four 3×3 minors D_i = det(J without column i), up to sign, so they are
+    /// computed once from two cross products.
     #[inline(always)]
     pub fn new(j: &StructureMatrix<T>, t_min: T, t_max: T) -> Self {
+        let [u0, u1, u2, u3] = j.u;
+        let c01 = u0.cross(u1);
+        let c23 = u2.cross(u3);
+        let d0 = u1.dot(c23); // det(u1, u2, u3)
+        let d1 = u0.dot(c23); // det(u0, u2, u3)
+        let d2 = c01.dot(u3); // det(u0, u1, u3)
+        let d3 = c01.dot(u2); // det(u0, u1, u2)
         let eps = T::splat(RANK_EPS);
-        let slab = |((a, b), (k, l)): ((usize, usize), (usize, usize))| {
-            let q = j.u[a].cross(j.u[b]);
-            let norm = q.length();
-            // Unnormalised projections are the 3×3 minors of J.
-            let (mk, ml) = (q.dot(j.u[k]), q.dot(j.u[l]));
-            let minor_nonzero = mk.abs().greater(eps) | ml.abs().greater(eps);
-            let inv = T::splat(1.0) / norm;
-            let (pk, pl) = (mk * inv, ml * inv);
-            // Each cable adds [p·t_min, p·t_max], ordered by the sign of p.
-            let (k_pos, l_pos) = (pk.greater(T::zero()), pl.greater(T::zero()));
-            let lower = T::select(k_pos, pk * t_min, pk * t_max) + T::select(l_pos, pl * t_min, pl * t_max);
-            let upper = T::select(k_pos, pk * t_max, pk * t_min) + T::select(l_pos, pl * t_max, pl * t_min);
-            (FacetSlab { normal: q.scale(inv), lower, upper, defined: norm.greater(eps) }, minor_nonzero)
-        };
-        let (s0, r0) = slab(PAIRS[0]);
-        let (s1, r1) = slab(PAIRS[1]);
-        let (s2, r2) = slab(PAIRS[2]);
-        let (s3, r3) = slab(PAIRS[3]);
-        let (s4, r4) = slab(PAIRS[4]);
-        let (s5, r5) = slab(PAIRS[5]);
-        let slabs = [s0, s1, s2, s3, s4, s5];
-        let full_rank = r0 | r1 | r2 | r3 | r4 | r5;
+        let full_rank = d0.abs().greater(eps) | d1.abs().greater(eps) | d2.abs().greater(eps) | d3.abs().greater(eps);
+        // Pairs in PAIRS order; (q·u_k, q·u_l) by the sign of each permutation.
+        let slabs = [
+            FacetSlab::new(c01, d3, d2, t_min, t_max),
+            FacetSlab::new(u0.cross(u2), -d3, d1, t_min, t_max),
+            FacetSlab::new(u0.cross(u3), -d2, -d1, t_min, t_max),
+            FacetSlab::new(u1.cross(u2), d3, d0, t_min, t_max),
+            FacetSlab::new(u1.cross(u3), d2, -d0, t_min, t_max),
+            FacetSlab::new(c23, d1, d0, t_min, t_max),
+        ];
         Zonotope { slabs, full_rank }
     }
 
@@ -94,11 +135,9 @@ impl<T: Real> Zonotope<T> {
     /// add in every direction. `-inf` when rank J < 3.
     #[inline(always)]
     pub fn margin(&self, force: V3<T>) -> T {
-        let inf = T::splat(f64::INFINITY);
-        let mut m = inf;
+        let mut m = T::splat(f64::INFINITY);
         for slab in &self.slabs {
-            // A pair that spans no plane bounds nothing.
-            m = m.min_of(T::select(slab.defined, slab.margin(force), inf));
+            m = m.min_of(slab.margin(force));
         }
         T::select(self.full_rank, m, T::splat(f64::NEG_INFINITY))
     }
@@ -108,6 +147,40 @@ impl<T: Real> Zonotope<T> {
     pub fn contains(&self, force: V3<T>) -> T::Mask {
         self.margin(force).greater_eq(T::zero())
     }
+
+    /// [`Self::margin`] of the seven load cases (bit order), from the static
+    /// force f_0 and the inertial force magnitude m·a.
+    #[inline(always)]
+    pub fn load_case_margins(&self, static_force: V3<T>, inertial: T) -> [T; 7] {
+        let mut m = [T::splat(f64::INFINITY); 7];
+        for slab in &self.slabs {
+            let s = slab.load_case_projections(static_force, inertial);
+            for case in 0..7 {
+                m[case] = m[case].min_of(slab.margin_at(s[case]));
+            }
+        }
+        let undefined = T::splat(f64::NEG_INFINITY);
+        for value in &mut m {
+            *value = T::select(self.full_rank, *value, undefined);
+        }
+        m
+    }
+
+    /// Feasibility of the seven load cases (bit order) by comparisons alone:
+    /// lower ≤ s ≤ upper for every slab. For finite numbers s − lower ≥ 0
+    /// exactly when s ≥ lower, so this equals `load_case_margins(..) >= 0`
+    /// bit for bit, at a third of the cost.
+    #[inline(always)]
+    pub fn load_case_feasibility(&self, static_force: V3<T>, inertial: T) -> [T::Mask; 7] {
+        let mut ok = [self.full_rank; 7];
+        for slab in &self.slabs {
+            let s = slab.load_case_projections(static_force, inertial);
+            for case in 0..7 {
+                ok[case] = ok[case] & s[case].greater_eq(slab.lower) & s[case].less_eq(slab.upper);
+            }
+        }
+        ok
+    }
 }
 
 impl Zonotope<f64> {
@@ -116,7 +189,7 @@ impl Zonotope<f64> {
     /// (cables toward t_max) than its lower one.
     pub fn binding_slab(&self, force: V3<f64>) -> Option<(usize, &FacetSlab<f64>, bool)> {
         (0..6)
-            .filter(|&i| self.slabs[i].defined)
+            .filter(|&i| self.slabs[i].lower.is_finite())
             .min_by(|&a, &b| self.slabs[a].margin(force).total_cmp(&self.slabs[b].margin(force)))
             .map(|i| {
                 let s = &self.slabs[i];

@@ -11,16 +11,30 @@ use rayon::prelude::*;
 
 use crate::config::Scenario;
 use crate::geometry::Grid;
+use crate::load::LoadCase;
 use crate::physics::{PoseEvaluator, RANK_EPS, V3};
 
-/// The WGSL `Params` struct (std140-compatible: vec4 arrays, then scalars).
+/// One load case as the shader sees it: Ẍ = sign · a · e_axis
+/// ([`LoadCase::axis_sign`]).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuLoadCase {
+    pub sign: f32,
+    pub axis: u32,
+    pub _pad: [u32; 2],
+}
+
+/// The WGSL `Params` struct (uniform layout: 16-byte aligned arrays first).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct FeasibilityParams {
     /// Pulleys relative to the grid origin, m (w unused).
     pub pulleys: [[f32; 4]; 4],
-    /// Required cable force of each load case in bit order, N (w unused).
-    pub forces: [[f32; 4]; 7],
+    /// The load cases in bit order.
+    pub cases: [GpuLoadCase; 7],
+    /// Required cable force of the static case f_0, N (xyz), and the inertial
+    /// force magnitude m·a, N (w).
+    pub static_force: [f32; 4],
     pub spacing: f32,
     pub tension_min: f32,
     pub tension_max: f32,
@@ -51,10 +65,14 @@ impl FeasibilityParams {
     /// Parameters for the whole grid (slab fields zero; see [`Self::for_slab`]).
     pub fn new(scenario: &Scenario) -> Self {
         let eval = relative_evaluator(scenario);
-        let v4 = |v: V3<f64>| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+        let v4 = |v: V3<f64>, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
         FeasibilityParams {
-            pulleys: eval.pulleys.map(v4),
-            forces: eval.forces.map(v4),
+            pulleys: eval.pulleys.map(|b| v4(b, 0.0)),
+            cases: LoadCase::ALL.map(|c| {
+                let (axis, sign) = c.axis_sign();
+                GpuLoadCase { sign: sign as f32, axis: axis as u32, _pad: [0; 2] }
+            }),
+            static_force: v4(eval.forces[0], eval.inertial),
             spacing: scenario.grid.spacing as f32,
             tension_min: eval.tension_min as f32,
             tension_max: eval.tension_max as f32,
@@ -78,8 +96,9 @@ impl FeasibilityParams {
 #[inline]
 pub fn twin_node(eval: &PoseEvaluator, spacing: f32, i: usize, j: usize, k: usize) -> (u8, f32) {
     let x = V3::new(i as f32 * spacing, j as f32 * spacing, k as f32 * spacing);
+    let feasible = eval.feasibility_by_facets::<f32>(x);
+    let mask = feasible.iter().enumerate().fold(0u8, |m, (bit, ok)| m | ((*ok as u8) << bit));
     let margins = eval.margins::<f32>(x);
-    let mask = margins.iter().enumerate().fold(0u8, |m, (bit, d)| m | (((*d >= 0.0) as u8) << bit));
     let dynamic = margins[1..].iter().fold(f32::INFINITY, |acc, &d| if d < acc { d } else { acc });
     (mask, dynamic)
 }

@@ -8,7 +8,9 @@
 // Formulation (f32): the hyperplane-shifting test of the paper's section 2.
 // Every quantity is a dot or cross product of unit vectors and forces (no
 // matrix inverse, no division by a small determinant), so f32 keeps its
-// relative precision everywhere except within ~1e-6 of a facet. The six
+// relative precision everywhere except within ~1e-6 of a facet. The facet
+// test itself is scale-free: slabs stay in the units of q = u_a × u_b and
+// only the margin is divided by ‖q‖. The six
 // inertial cases reuse the static projection: q̂ᵀf_c = q̂ᵀf_0 + m·a·q̂ᵀd_c.
 //
 // Output: one byte per node (bit b: feasible for load case b, the layout of
@@ -16,29 +18,29 @@
 // words read back as the CPU backend's byte volume); optionally the capacity
 // margin (N) of the dynamic workspace, min over the six inertial cases.
 
-// `load::LoadCase::axis_sign`: the case's acceleration is sign · a · e_axis.
-struct LoadCase {
-    sign: f32,
-    axis: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
 struct Params {
     // Pulley exit points relative to the grid origin, m (w unused).
     pulleys: array<vec4<f32>, 4>,
-    // The load cases in bit order.
-    cases: array<LoadCase, 7>,
+    // Bit of each load case (`load::LoadCase`): for axis a (x, y, z),
+    // axis_bits[a].x is the bit of acceleration +a·e_a, .y that of −a·e_a;
+    // static_bit.x is the static case's.
+    axis_bits: array<vec4<u32>, 3>,
+    static_bit: vec4<u32>,
     // Static required cable force f_0, N (xyz); inertial force m·a, N (w).
     static_force: vec4<f32>,
     spacing: f32,
     tension_min: f32,
     tension_max: f32,
     rank_eps: f32,
+    pair_eps_sq: f32,
+    // 1/nx and 1/ny, for index arithmetic without integer division.
+    inv_nx: f32,
+    inv_ny: f32,
     nx: u32,
     ny: u32,
-    // First grid row (j + ny·k) of this slab, and its node count.
-    first_row: u32,
+    // First row (j, k) of this slab, and its node count.
+    first_j: u32,
+    first_k: u32,
     points: u32,
     // Workgroups along x of the (2-D) dispatch.
     groups_x: u32,
@@ -77,52 +79,41 @@ fn min_of(a: f32, b: f32) -> f32 {
 
 struct Slab {
     normal: vec3<f32>,
-    lower: f32,
-    upper: f32,
+    center: f32,
+    half_width: f32,
+    inv_norm: f32,
 }
 
-// `FacetSlab::new`: pair normal q = u_a × u_b and the other cables'
-// unnormalised projections (3×3 minors of J).
-fn facet_slab(q: vec3<f32>, minor_k: f32, minor_l: f32) -> Slab {
+// `FacetSlab::new`: q = u_a × u_b (not normalised) and the other cables'
+// projections q·u_k, q·u_l (3×3 minors of J); the slab is center ± half_width.
+fn facet_slab(q: vec3<f32>, minor_k: f32, minor_l: f32, t_mid: f32, t_half: f32) -> Slab {
     let inf = bitcast<f32>(0x7f800000u);
-    let norm = sqrt(dot3(q, q));
-    let defined = norm > params.rank_eps;
-    let inv = 1.0 / norm;
-    let pk = minor_k * inv;
-    let pl = minor_l * inv;
-    let k_pos = pk > 0.0;
-    let l_pos = pl > 0.0;
-    let t_min = params.tension_min;
-    let t_max = params.tension_max;
-    let lower = select(pk * t_max, pk * t_min, k_pos) + select(pl * t_max, pl * t_min, l_pos);
-    let upper = select(pk * t_min, pk * t_max, k_pos) + select(pl * t_min, pl * t_max, l_pos);
-    let normal = vec3<f32>(q.x * inv, q.y * inv, q.z * inv);
+    let norm_sq = dot3(q, q);
+    let defined = norm_sq > params.pair_eps_sq;
     var s: Slab;
-    s.normal = vec3<f32>(select(0.0, normal.x, defined), select(0.0, normal.y, defined), select(0.0, normal.z, defined));
-    s.lower = select(-inf, lower, defined);
-    s.upper = select(inf, upper, defined);
+    s.normal = q;
+    s.center = select(0.0, (minor_k + minor_l) * t_mid, defined);
+    s.half_width = select(inf, (abs(minor_k) + abs(minor_l)) * t_half, defined);
+    s.inv_norm = 1.0 / sqrt(norm_sq);
     return s;
 }
 
-// `FacetSlab::load_case_projections`, one case: q̂ᵀf_0 + m·a·(sign · q̂[axis]).
-fn project(s: Slab, s0: f32, c: LoadCase) -> f32 {
-    return s0 + params.static_force.w * (c.sign * s.normal[c.axis]);
-}
-
-// `FacetSlab::margin_at`.
+// `FacetSlab::margin_at`, N.
 fn margin_at(s: Slab, v: f32) -> f32 {
-    return min_of(v - s.lower, s.upper - v);
+    return (s.half_width - abs(v - s.center)) * s.inv_norm;
 }
 
+// `FacetSlab::contains_at`.
 fn inside(s: Slab, v: f32) -> bool {
-    return v >= s.lower && v <= s.upper;
+    return abs(v - s.center) <= s.half_width;
 }
 
 // Unit vector toward one pulley (eqs. 1-2); w = 0 where the cable has zero length.
 fn unit_toward(pulley: vec3<f32>, x: vec3<f32>) -> vec4<f32> {
     let l = pulley - x;
     let len = sqrt(dot3(l, l));
-    return vec4<f32>(l.x / len, l.y / len, l.z / len, select(0.0, 1.0, len > 0.0));
+    let inv = 1.0 / len;
+    return vec4<f32>(l.x * inv, l.y * inv, l.z * inv, select(0.0, 1.0, len > 0.0));
 }
 
 struct NodeResult {
@@ -130,11 +121,29 @@ struct NodeResult {
     dynamic_margin: f32,
 }
 
+// (n / d, n % d) for n < 2^24. Vector integer division is slow on CPU
+// adapters (lavapipe), so divide in f32: n is exact, and the product's
+// relative error of 2^-23 leaves the quotient at most one off (exact for
+// d = 1), which exact integer arithmetic then corrects.
+fn divmod(n: u32, d: u32, inv_d: f32) -> vec2<u32> {
+    let ni = i32(n);
+    let di = i32(d);
+    var q = i32(f32(ni) * inv_d);
+    var r = ni - q * di;
+    q = select(q, q - 1, r < 0);
+    r = select(r, r + di, r < 0);
+    q = select(q, q + 1, r >= di);
+    r = select(r, r - di, r >= di);
+    return vec2<u32>(u32(q), u32(r));
+}
+
 fn evaluate(local: u32) -> NodeResult {
-    let row = params.first_row + local / params.nx;
-    let i = local % params.nx;
-    let j = row % params.ny;
-    let k = row / params.ny;
+    // Slabs hold < 2^24 nodes, so `divmod` is exact here.
+    let row_i = divmod(local, params.nx, params.inv_nx);
+    let i = row_i.y;
+    let k_j = divmod(params.first_j + row_i.x, params.ny, params.inv_ny);
+    let j = k_j.y;
+    let k = params.first_k + k_j.x;
     // Node position relative to the grid origin.
     let x = vec3<f32>(f32(i) * params.spacing, f32(j) * params.spacing, f32(k) * params.spacing);
 
@@ -161,12 +170,14 @@ fn evaluate(local: u32) -> NodeResult {
     let d3 = dot3(c01, u2);
     let eps = params.rank_eps;
     let full_rank = abs(d0) > eps || abs(d1) > eps || abs(d2) > eps || abs(d3) > eps;
-    let s0 = facet_slab(c01, d3, d2);
-    let s1 = facet_slab(cross3(u0, u2), -d3, d1);
-    let s2 = facet_slab(cross3(u0, u3), -d2, -d1);
-    let s3 = facet_slab(cross3(u1, u2), d3, d0);
-    let s4 = facet_slab(cross3(u1, u3), d2, -d0);
-    let s5 = facet_slab(c23, d1, d0);
+    let t_mid = (params.tension_min + params.tension_max) * 0.5;
+    let t_half = (params.tension_max - params.tension_min) * 0.5;
+    let s0 = facet_slab(c01, d3, d2, t_mid, t_half);
+    let s1 = facet_slab(cross3(u0, u2), -d3, d1, t_mid, t_half);
+    let s2 = facet_slab(cross3(u0, u3), -d2, -d1, t_mid, t_half);
+    let s3 = facet_slab(cross3(u1, u2), d3, d0, t_mid, t_half);
+    let s4 = facet_slab(cross3(u1, u3), d2, -d0, t_mid, t_half);
+    let s5 = facet_slab(c23, d1, d0, t_mid, t_half);
     let f0 = params.static_force.xyz;
     let v0 = dot3(s0.normal, f0);
     let v1 = dot3(s1.normal, f0);
@@ -176,33 +187,49 @@ fn evaluate(local: u32) -> NodeResult {
     let v5 = dot3(s5.normal, f0);
 
     let inf = bitcast<f32>(0x7f800000u);
+    let valid = full_rank && defined;
     var result: NodeResult;
-    result.mask = 0u;
+    // Static case: the projections themselves.
+    let ok_static = valid && inside(s0, v0) && inside(s1, v1) && inside(s2, v2) && inside(s3, v3) && inside(s4, v4)
+        && inside(s5, v5);
+    result.mask = u32(ok_static) << params.static_bit.x;
     result.dynamic_margin = inf;
-    for (var case_index = 0u; case_index < 7u; case_index++) {
-        let c = params.cases[case_index];
-        let p0 = project(s0, v0, c);
-        let p1 = project(s1, v1, c);
-        let p2 = project(s2, v2, c);
-        let p3 = project(s3, v3, c);
-        let p4 = project(s4, v4, c);
-        let p5 = project(s5, v5, c);
-        // `Zonotope::load_case_feasibility` and `PoseEvaluator::feasibility_by_facets`.
-        let ok = full_rank && defined && inside(s0, p0) && inside(s1, p1) && inside(s2, p2) && inside(s3, p3)
-            && inside(s4, p4) && inside(s5, p5);
-        result.mask = result.mask | (u32(ok) << case_index);
-        if (WRITE_MARGIN && case_index > 0u) {
-            // `Zonotope::load_case_margins` and `PoseEvaluator::margins`.
-            var m = inf;
-            m = min_of(m, margin_at(s0, p0));
-            m = min_of(m, margin_at(s1, p1));
-            m = min_of(m, margin_at(s2, p2));
-            m = min_of(m, margin_at(s3, p3));
-            m = min_of(m, margin_at(s4, p4));
-            m = min_of(m, margin_at(s5, p5));
-            m = select(-inf, m, full_rank);
-            m = select(-inf, m, defined);
-            result.dynamic_margin = min_of(result.dynamic_margin, m);
+    // `FacetSlab::load_case_projections`: the inertial cases ±m·a·e_axis
+    // shift each projection by ±m·a·q[axis].
+    let ma = params.static_force.w;
+    for (var axis = 0u; axis < 3u; axis++) {
+        let t0 = ma * s0.normal[axis];
+        let t1 = ma * s1.normal[axis];
+        let t2 = ma * s2.normal[axis];
+        let t3 = ma * s3.normal[axis];
+        let t4 = ma * s4.normal[axis];
+        let t5 = ma * s5.normal[axis];
+        // `Zonotope::load_case_feasibility`, `PoseEvaluator::feasibility_by_facets`.
+        let ok_plus = valid && inside(s0, v0 + t0) && inside(s1, v1 + t1) && inside(s2, v2 + t2)
+            && inside(s3, v3 + t3) && inside(s4, v4 + t4) && inside(s5, v5 + t5);
+        let ok_minus = valid && inside(s0, v0 - t0) && inside(s1, v1 - t1) && inside(s2, v2 - t2)
+            && inside(s3, v3 - t3) && inside(s4, v4 - t4) && inside(s5, v5 - t5);
+        let bits = params.axis_bits[axis];
+        result.mask = result.mask | (u32(ok_plus) << bits.x) | (u32(ok_minus) << bits.y);
+        if (WRITE_MARGIN) {
+            // `Zonotope::load_case_margins`, `PoseEvaluator::margins`, then
+            // the minimum over the inertial cases.
+            var m_plus = inf;
+            m_plus = min_of(m_plus, margin_at(s0, v0 + t0));
+            m_plus = min_of(m_plus, margin_at(s1, v1 + t1));
+            m_plus = min_of(m_plus, margin_at(s2, v2 + t2));
+            m_plus = min_of(m_plus, margin_at(s3, v3 + t3));
+            m_plus = min_of(m_plus, margin_at(s4, v4 + t4));
+            m_plus = min_of(m_plus, margin_at(s5, v5 + t5));
+            var m_minus = inf;
+            m_minus = min_of(m_minus, margin_at(s0, v0 - t0));
+            m_minus = min_of(m_minus, margin_at(s1, v1 - t1));
+            m_minus = min_of(m_minus, margin_at(s2, v2 - t2));
+            m_minus = min_of(m_minus, margin_at(s3, v3 - t3));
+            m_minus = min_of(m_minus, margin_at(s4, v4 - t4));
+            m_minus = min_of(m_minus, margin_at(s5, v5 - t5));
+            result.dynamic_margin = min_of(result.dynamic_margin, select(-inf, m_plus, valid));
+            result.dynamic_margin = min_of(result.dynamic_margin, select(-inf, m_minus, valid));
         }
     }
     return result;

@@ -121,7 +121,7 @@ fn capacity_margin_is_the_radius_of_the_force_ball_the_cables_can_add() {
             assert!(feasible(f + d * 0.999 * r), "inside the margin ball but infeasible at {x:?}");
         }
         let (_, slab, toward_upper) = z.binding_slab(f.into()).unwrap();
-        let normal = DVec3::from(slab.normal);
+        let normal = DVec3::from(slab.unit_normal());
         let out = if toward_upper { normal } else { -normal };
         assert!(!feasible(f + out * 1.001 * r), "beyond the binding facet but feasible at {x:?}");
     }

@@ -72,7 +72,13 @@ impl<T: Real> StructureMatrix<T> {
     pub fn at_unchecked(pulleys: &[V3<T>; 4], x: V3<T>) -> (Self, T::Mask) {
         let l = cable_vectors(pulleys, x);
         let lengths = cable_lengths(&l);
-        let u = [l[0].div(lengths[0]), l[1].div(lengths[1]), l[2].div(lengths[2]), l[3].div(lengths[3])];
+        let one = T::splat(1.0);
+        let u = [
+            l[0].scale(one / lengths[0]),
+            l[1].scale(one / lengths[1]),
+            l[2].scale(one / lengths[2]),
+            l[3].scale(one / lengths[3]),
+        ];
         let zero = T::zero();
         let defined =
             lengths[0].greater(zero) & lengths[1].greater(zero) & lengths[2].greater(zero) & lengths[3].greater(zero);

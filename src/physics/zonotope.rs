@@ -24,48 +24,61 @@ pub const PAIRS: [((usize, usize), (usize, usize)); 6] = [
     ((2, 3), (0, 1)),
 ];
 
+/// A pair whose cross product has ‖q‖² below this spans no plane.
+pub const PAIR_EPS_SQ: f64 = RANK_EPS * RANK_EPS;
+
 /// One pair of opposite facets of the available-force zonotope: the slab
-/// lower ≤ q̂ᵀf ≤ upper.
+/// |qᵀf − center| ≤ half_width, kept in the units of q = u_a × u_b (not
+/// normalised: the feasibility test is scale-free and needs no square root);
+/// distances in newtons come from multiplying by 1/‖q‖.
+///
+/// The other two cables k, l project to p = qᵀu and each contributes
+/// [p·t_min, p·t_max] (ordered by the sign of p), so the slab is
+/// [Γ⁺_min − Γ⁻_max, Γ⁺_max − Γ⁻_min] = center ± half_width with
+/// center = (p_k + p_l)·(t_min + t_max)/2 and
+/// half_width = (|p_k| + |p_l|)·(t_max − t_min)/2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FacetSlab<T = f64> {
-    /// Unit normal q̂ = (u_a × u_b)/‖u_a × u_b‖; zero where u_a ∥ u_b.
+    /// q = u_a × u_b.
     pub normal: V3<T>,
-    /// Γ⁺_min − Γ⁻_max, N; −∞ where u_a ∥ u_b (the pair bounds nothing).
-    pub lower: T,
-    /// Γ⁺_max − Γ⁻_min, N; +∞ where u_a ∥ u_b.
-    pub upper: T,
+    /// Centre of the slab along q, ‖q‖·N; 0 where u_a ∥ u_b.
+    pub center: T,
+    /// Half-width of the slab along q, ‖q‖·N; +∞ where u_a ∥ u_b (the pair
+    /// spans no plane and bounds nothing).
+    pub half_width: T,
+    /// 1/‖q‖.
+    pub inv_norm: T,
 }
 
 impl<T: Real> FacetSlab<T> {
-    /// One pair (a, b): normal q = u_a × u_b, and the unnormalised
-    /// projections q·u_k, q·u_l of the other two cables (3×3 minors of J).
+    /// One pair (a, b): q = u_a × u_b, and the other two cables' projections
+    /// q·u_k, q·u_l (3×3 minors of J).
     #[inline(always)]
-    fn new(q: V3<T>, minor_k: T, minor_l: T, t_min: T, t_max: T) -> Self {
-        let norm = q.length();
-        let defined = norm.greater(T::splat(RANK_EPS));
-        let inv = T::splat(1.0) / norm;
-        let (pk, pl) = (minor_k * inv, minor_l * inv);
-        // Each cable adds [p·t_min, p·t_max], ordered by the sign of p.
-        let (k_pos, l_pos) = (pk.greater(T::zero()), pl.greater(T::zero()));
-        let lower = T::select(k_pos, pk * t_min, pk * t_max) + T::select(l_pos, pl * t_min, pl * t_max);
-        let upper = T::select(k_pos, pk * t_max, pk * t_min) + T::select(l_pos, pl * t_max, pl * t_min);
-        let normal = q.scale(inv);
-        let zero = T::zero();
+    fn new(q: V3<T>, minor_k: T, minor_l: T, t_mid: T, t_half: T) -> Self {
+        let norm_sq = q.dot(q);
+        let defined = norm_sq.greater(T::splat(PAIR_EPS_SQ));
+        let center = (minor_k + minor_l) * t_mid;
+        let half_width = (minor_k.abs() + minor_l.abs()) * t_half;
         FacetSlab {
-            normal: V3::new(
-                T::select(defined, normal.x, zero),
-                T::select(defined, normal.y, zero),
-                T::select(defined, normal.z, zero),
-            ),
-            lower: T::select(defined, lower, T::splat(f64::NEG_INFINITY)),
-            upper: T::select(defined, upper, T::splat(f64::INFINITY)),
+            normal: q,
+            center: T::select(defined, center, T::zero()),
+            half_width: T::select(defined, half_width, T::splat(f64::INFINITY)),
+            inv_norm: T::splat(1.0) / norm_sq.sqrt(),
         }
     }
 
-    /// Signed distance of a projection s = q̂ᵀf inside the slab, N.
+    /// Signed distance inside the slab of a projection s = qᵀf, N.
     #[inline(always)]
     pub fn margin_at(&self, s: T) -> T {
-        (s - self.lower).min_of(self.upper - s)
+        (self.half_width - (s - self.center).abs()) * self.inv_norm
+    }
+
+    /// Whether a projection s = qᵀf lies in the slab. Equal to
+    /// `margin_at(s) >= 0` bit for bit (for finite numbers h − d ≥ 0 exactly
+    /// when d ≤ h, and 1/‖q‖ > 0 keeps the sign), without the margin's cost.
+    #[inline(always)]
+    pub fn contains_at(&self, s: T) -> T::Mask {
+        (s - self.center).abs().less_eq(self.half_width)
     }
 
     /// Signed distance of f inside the slab, N (negative outside).
@@ -74,9 +87,15 @@ impl<T: Real> FacetSlab<T> {
         self.margin_at(self.normal.dot(force))
     }
 
-    /// The projections q̂ᵀf_c of the seven load-case forces (bit order).
+    /// The slab's unit normal q̂.
+    #[inline(always)]
+    pub fn unit_normal(&self) -> V3<T> {
+        self.normal.scale(self.inv_norm)
+    }
+
+    /// The projections qᵀf_c of the seven load-case forces (bit order).
     /// They differ from the static force f_0 by m·a along one axis, so by
-    /// linearity q̂ᵀf_c = q̂ᵀf_0 + m·a·(sign_c · q̂[axis_c]) with
+    /// linearity qᵀf_c = qᵀf_0 + m·a·(sign_c · q[axis_c]) with
     /// (axis_c, sign_c) = [`LoadCase::axis_sign`].
     #[inline(always)]
     pub fn load_case_projections(&self, static_force: V3<T>, inertial: T) -> [T; 7] {
@@ -107,6 +126,8 @@ impl<T: Real> Zonotope<T> {
     /// computed once from two cross products.
     #[inline(always)]
     pub fn new(j: &StructureMatrix<T>, t_min: T, t_max: T) -> Self {
+        let half = T::splat(0.5);
+        let (t_mid, t_half) = ((t_min + t_max) * half, (t_max - t_min) * half);
         let [u0, u1, u2, u3] = j.u;
         let c01 = u0.cross(u1);
         let c23 = u2.cross(u3);
@@ -118,12 +139,12 @@ impl<T: Real> Zonotope<T> {
         let full_rank = d0.abs().greater(eps) | d1.abs().greater(eps) | d2.abs().greater(eps) | d3.abs().greater(eps);
         // Pairs in PAIRS order; (q·u_k, q·u_l) by the sign of each permutation.
         let slabs = [
-            FacetSlab::new(c01, d3, d2, t_min, t_max),
-            FacetSlab::new(u0.cross(u2), -d3, d1, t_min, t_max),
-            FacetSlab::new(u0.cross(u3), -d2, -d1, t_min, t_max),
-            FacetSlab::new(u1.cross(u2), d3, d0, t_min, t_max),
-            FacetSlab::new(u1.cross(u3), d2, -d0, t_min, t_max),
-            FacetSlab::new(c23, d1, d0, t_min, t_max),
+            FacetSlab::new(c01, d3, d2, t_mid, t_half),
+            FacetSlab::new(u0.cross(u2), -d3, d1, t_mid, t_half),
+            FacetSlab::new(u0.cross(u3), -d2, -d1, t_mid, t_half),
+            FacetSlab::new(u1.cross(u2), d3, d0, t_mid, t_half),
+            FacetSlab::new(u1.cross(u3), d2, -d0, t_mid, t_half),
+            FacetSlab::new(c23, d1, d0, t_mid, t_half),
         ];
         Zonotope { slabs, full_rank }
     }
@@ -166,17 +187,16 @@ impl<T: Real> Zonotope<T> {
         m
     }
 
-    /// Feasibility of the seven load cases (bit order) by comparisons alone:
-    /// lower ≤ s ≤ upper for every slab. For finite numbers s − lower ≥ 0
-    /// exactly when s ≥ lower, so this equals `load_case_margins(..) >= 0`
-    /// bit for bit, at a third of the cost.
+    /// Feasibility of the seven load cases (bit order): every slab contains
+    /// the projection. Equals `load_case_margins(..) >= 0` bit for bit
+    /// ([`FacetSlab::contains_at`]), at a fraction of the cost.
     #[inline(always)]
     pub fn load_case_feasibility(&self, static_force: V3<T>, inertial: T) -> [T::Mask; 7] {
         let mut ok = [self.full_rank; 7];
         for slab in &self.slabs {
             let s = slab.load_case_projections(static_force, inertial);
             for case in 0..7 {
-                ok[case] = ok[case] & s[case].greater_eq(slab.lower) & s[case].less_eq(slab.upper);
+                ok[case] = ok[case] & slab.contains_at(s[case]);
             }
         }
         ok
@@ -189,12 +209,11 @@ impl Zonotope<f64> {
     /// (cables toward t_max) than its lower one.
     pub fn binding_slab(&self, force: V3<f64>) -> Option<(usize, &FacetSlab<f64>, bool)> {
         (0..6)
-            .filter(|&i| self.slabs[i].lower.is_finite())
+            .filter(|&i| self.slabs[i].half_width.is_finite())
             .min_by(|&a, &b| self.slabs[a].margin(force).total_cmp(&self.slabs[b].margin(force)))
             .map(|i| {
                 let s = &self.slabs[i];
-                let v = s.normal.dot(force);
-                (i, s, s.upper - v < v - s.lower)
+                (i, s, s.normal.dot(force) > s.center)
             })
     }
 }
@@ -216,9 +235,12 @@ mod tests {
         let z = Zonotope::new(&j, 0.0, 10.0);
         let slab = z.slabs[0];
         assert_eq!(PAIRS[0].0, (0, 1));
-        assert!((DVec3::from(slab.normal) - DVec3::Z).length() < 1e-15);
-        assert!((slab.lower - (-10.0 * s)).abs() < 1e-12);
-        assert!((slab.upper - 10.0).abs() < 1e-12);
+        assert!((DVec3::from(slab.unit_normal()) - DVec3::Z).length() < 1e-15);
+        // |q| = 1 here, so the bounds are already in newtons: [−10/√3, 10].
+        assert!((slab.center - slab.half_width - (-10.0 * s)).abs() < 1e-12);
+        assert!((slab.center + slab.half_width - 10.0).abs() < 1e-12);
+        // f = 4·e_z: 4 + 10/√3 above the lower facet, 6 below the upper one.
+        assert!((slab.margin(DVec3::new(0.0, 0.0, 4.0).into()) - 6.0).abs() < 1e-12);
     }
 
     #[test]

@@ -6,6 +6,8 @@
 //! case-insensitive substring) or else by kind: discrete, integrated,
 //! virtual, then CPU (software) adapters, native APIs before GL.
 
+use std::sync::{Arc, Mutex};
+
 use serde::Serialize;
 
 use crate::error::Error;
@@ -63,6 +65,20 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     pub adapter: AdapterReport,
     pub limits: wgpu::Limits,
+    /// Errors wgpu reported asynchronously (its default is to panic).
+    errors: Arc<Mutex<Vec<String>>>,
+}
+
+impl GpuContext {
+    /// Turn any error wgpu reported since the last check into an `Err`.
+    pub fn check(&self, doing: &str) -> Result<(), Error> {
+        let mut errors = self.errors.lock().unwrap_or_else(|p| p.into_inner());
+        if errors.is_empty() {
+            return Ok(());
+        }
+        let all = errors.drain(..).collect::<Vec<_>>().join("; ");
+        Err(Error::Gpu(format!("{doing} on {}: {all}", self.adapter.describe())))
+    }
 }
 
 fn instance() -> wgpu::Instance {
@@ -136,5 +152,14 @@ pub fn open(name: Option<&str>) -> Result<GpuContext, Error> {
         trace: wgpu::Trace::Off,
     }))
     .map_err(|e| Error::Gpu(format!("could not open a device on {}: {e}", report.describe())))?;
-    Ok(GpuContext { device, queue, adapter: report, limits })
+    let errors = Arc::new(Mutex::new(Vec::new()));
+    let sink = errors.clone();
+    device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+        sink.lock().unwrap_or_else(|p| p.into_inner()).push(one_line(&e.to_string()));
+    }));
+    Ok(GpuContext { device, queue, adapter: report, limits, errors })
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }

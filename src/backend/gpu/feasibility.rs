@@ -57,7 +57,8 @@ pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, margin: bool, max_slab_poi
     let by_buffers = buffer_limit / bytes_per_point;
     let max_groups = limits.max_compute_workgroups_per_dimension as u64;
     let by_dispatch = max_groups * max_groups * WORKGROUP;
-    let cap = [DEFAULT_SLAB_POINTS, by_buffers, by_dispatch, u32::MAX as u64, max_slab_points.unwrap_or(u64::MAX)]
+    // The shader's index arithmetic is exact below 2^24 nodes per slab.
+    let cap = [DEFAULT_SLAB_POINTS, by_buffers, by_dispatch, 1 << 24, max_slab_points.unwrap_or(u64::MAX)]
         .into_iter()
         .min()
         .unwrap_or(DEFAULT_SLAB_POINTS)
@@ -114,7 +115,7 @@ struct InFlight {
 }
 
 impl FeasibilityPipeline {
-    pub fn new(ctx: &GpuContext) -> Self {
+    pub fn new(ctx: &GpuContext) -> Result<Self> {
         let device = &ctx.device;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("feasibility.wgsl"),
@@ -165,7 +166,9 @@ impl FeasibilityPipeline {
                 cache: None,
             })
         };
-        FeasibilityPipeline { masks_only: pipeline(false), with_margin: pipeline(true), layout }
+        let compiled = FeasibilityPipeline { masks_only: pipeline(false), with_margin: pipeline(true), layout };
+        ctx.check("compiling the feasibility shader")?;
+        Ok(compiled)
     }
 
     fn slot(&self, ctx: &GpuContext, slab_points: u64, margin: bool) -> Slot {
@@ -209,6 +212,7 @@ impl FeasibilityPipeline {
         }
         let base = FeasibilityParams::new(scenario);
         let slots = [self.slot(ctx, plan.slab_points, options.margin), self.slot(ctx, plan.slab_points, options.margin)];
+        ctx.check("allocating slab buffers")?;
         let pipeline = if options.margin { &self.with_margin } else { &self.masks_only };
         let max_groups = ctx.limits.max_compute_workgroups_per_dimension as u64;
         progress.set_length(plan.slabs);
@@ -225,7 +229,7 @@ impl FeasibilityPipeline {
             let groups = points.div_ceil(WORKGROUP);
             let groups_x = groups.min(max_groups);
             let groups_y = groups.div_ceil(groups_x);
-            let params = base.for_slab(first_row as u32, points as u32, groups_x as u32);
+            let params = base.for_slab(first_row, points as u32, groups_x as u32);
             ctx.queue.write_buffer(&slot.uniform, 0, bytemuck::bytes_of(&params));
             let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("slab") });
             {
@@ -264,6 +268,7 @@ impl FeasibilityPipeline {
                 wait(ctx, s)?;
             }
         }
+        ctx.check("evaluating the grid")?;
         Ok(GpuOutput { volume, margin, timings: GpuTimings { slabs: plan.slabs, total_s: t0.elapsed().as_secs_f64() } })
     }
 }

@@ -28,7 +28,7 @@ impl GpuBackend {
     /// pipelines.
     pub fn open(name: Option<&str>) -> Result<Self> {
         let context = context::open(name)?;
-        let pipeline = feasibility::FeasibilityPipeline::new(&context);
+        let pipeline = feasibility::FeasibilityPipeline::new(&context)?;
         Ok(GpuBackend { context, pipeline })
     }
 

@@ -12,17 +12,8 @@ use rayon::prelude::*;
 use crate::config::Scenario;
 use crate::geometry::Grid;
 use crate::load::LoadCase;
+use crate::physics::zonotope::PAIR_EPS_SQ;
 use crate::physics::{PoseEvaluator, RANK_EPS, V3};
-
-/// One load case as the shader sees it: Ẍ = sign · a · e_axis
-/// ([`LoadCase::axis_sign`]).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuLoadCase {
-    pub sign: f32,
-    pub axis: u32,
-    pub _pad: [u32; 2],
-}
 
 /// The WGSL `Params` struct (uniform layout: 16-byte aligned arrays first).
 #[repr(C)]
@@ -30,8 +21,10 @@ pub struct GpuLoadCase {
 pub struct FeasibilityParams {
     /// Pulleys relative to the grid origin, m (w unused).
     pub pulleys: [[f32; 4]; 4],
-    /// The load cases in bit order.
-    pub cases: [GpuLoadCase; 7],
+    /// Bit of each load case: `axis_bits[a] = [bit of +a·e_a, bit of −a·e_a, 0, 0]`.
+    pub axis_bits: [[u32; 4]; 3],
+    /// `[bit of the static case, 0, 0, 0]`.
+    pub static_bit: [u32; 4],
     /// Required cable force of the static case f_0, N (xyz), and the inertial
     /// force magnitude m·a, N (w).
     pub static_force: [f32; 4],
@@ -39,16 +32,24 @@ pub struct FeasibilityParams {
     pub tension_min: f32,
     pub tension_max: f32,
     pub rank_eps: f32,
+    pub pair_eps_sq: f32,
+    /// 1/nx and 1/ny (the shader divides indices in f32, then corrects).
+    pub inv_nx: f32,
+    pub inv_ny: f32,
     pub nx: u32,
     pub ny: u32,
-    /// First grid row (j + ny·k) of the slab.
-    pub first_row: u32,
-    /// Nodes in the slab.
+    /// First row (j, k) of the slab.
+    pub first_j: u32,
+    pub first_k: u32,
+    /// Nodes in the slab (< 2^24: the shader's index arithmetic needs it).
     pub points: u32,
     /// Workgroups along x of the 2-D dispatch.
     pub groups_x: u32,
     pub _pad: [u32; 3],
 }
+
+// WGSL rounds a uniform struct up to 16 bytes; the Rust side must match.
+const _: () = assert!(std::mem::size_of::<FeasibilityParams>() % 16 == 0);
 
 /// The evaluator with pulleys expressed relative to the grid origin: the
 /// platform's position is then `index · spacing`, small numbers that f32
@@ -61,6 +62,14 @@ pub fn relative_evaluator(scenario: &Scenario) -> PoseEvaluator {
     eval
 }
 
+/// The bit of the load case with `LoadCase::axis_sign() == (axis, sign)`.
+/// The shader evaluates the static case and ± each axis; this is where each
+/// lands in the mask.
+fn bit_of(axis: usize, sign: f64) -> u32 {
+    let matches = |c: &&LoadCase| if sign == 0.0 { c.axis_sign().1 == 0.0 } else { c.axis_sign() == (axis, sign) };
+    LoadCase::ALL.iter().find(matches).map(|c| *c as u32).expect("the load cases are static and ± each axis")
+}
+
 impl FeasibilityParams {
     /// Parameters for the whole grid (slab fields zero; see [`Self::for_slab`]).
     pub fn new(scenario: &Scenario) -> Self {
@@ -68,26 +77,36 @@ impl FeasibilityParams {
         let v4 = |v: V3<f64>, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
         FeasibilityParams {
             pulleys: eval.pulleys.map(|b| v4(b, 0.0)),
-            cases: LoadCase::ALL.map(|c| {
-                let (axis, sign) = c.axis_sign();
-                GpuLoadCase { sign: sign as f32, axis: axis as u32, _pad: [0; 2] }
-            }),
+            axis_bits: [0, 1, 2].map(|axis| [bit_of(axis, 1.0), bit_of(axis, -1.0), 0, 0]),
+            static_bit: [bit_of(0, 0.0), 0, 0, 0],
             static_force: v4(eval.forces[0], eval.inertial),
             spacing: scenario.grid.spacing as f32,
             tension_min: eval.tension_min as f32,
             tension_max: eval.tension_max as f32,
             rank_eps: RANK_EPS as f32,
+            pair_eps_sq: PAIR_EPS_SQ as f32,
+            inv_nx: 1.0 / scenario.grid.nx as f32,
+            inv_ny: 1.0 / scenario.grid.ny as f32,
             nx: scenario.grid.nx as u32,
             ny: scenario.grid.ny as u32,
-            first_row: 0,
+            first_j: 0,
+            first_k: 0,
             points: 0,
             groups_x: 0,
             _pad: [0; 3],
         }
     }
 
-    pub fn for_slab(&self, first_row: u32, points: u32, groups_x: u32) -> Self {
-        FeasibilityParams { first_row, points, groups_x, ..*self }
+    /// The slab starting at grid row `first_row` (= j + ny·k).
+    pub fn for_slab(&self, first_row: u64, points: u32, groups_x: u32) -> Self {
+        let ny = self.ny as u64;
+        FeasibilityParams {
+            first_j: (first_row % ny) as u32,
+            first_k: (first_row / ny) as u32,
+            points,
+            groups_x,
+            ..*self
+        }
     }
 }
 

@@ -1,8 +1,32 @@
 #!/usr/bin/env bash
 # The whole cablespace test suite: unit tests, physics and workspace checks,
-# and the command-line tests. Extra arguments go to `cargo test`.
+# the GPU backend against the CPU reference, and the command-line tests.
+# Extra arguments go to `cargo test`.
+#
+# The GPU tests need a Vulkan adapter. Without a GPU, Mesa's software
+# adapter lavapipe serves; when its packages are missing and we are root
+# (CI), they are installed here. The GPU tests fail, never skip, without one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+vulkan_packages=(mesa-vulkan-drivers libvulkan1)
+missing=()
+for p in "${vulkan_packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "installing the software Vulkan driver: ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  else
+    echo "warning: ${missing[*]} not installed and not root: the GPU tests will fail unless another Vulkan driver is present" >&2
+  fi
+fi
+
+# Quieten Mesa's device-select layer ("XDG_RUNTIME_DIR is invalid").
+export NODEVICE_SELECT=1
 
 # One optimised build serves the library, the binary and every test.
 cargo test --release --no-fail-fast "$@"

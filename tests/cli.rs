@@ -311,3 +311,39 @@ unsafe extern "C" {
     #[link_name = "kill"]
     fn libc_kill(pid: i32, sig: i32) -> i32;
 }
+
+#[test]
+fn backend_gpu_without_an_adapter_is_a_clear_error_and_auto_falls_back_to_the_cpu() {
+    // WGPU_BACKEND=dx12 on Linux: no adapter can exist.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let assert = cablespace()
+        .env("WGPU_BACKEND", "dx12")
+        .args(["volume", "--backend", "gpu", "--set", "grid.spacing=1", "--out"])
+        .arg(&out)
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(stderr.contains("no GPU adapter found") && stderr.contains("mesa-vulkan-drivers"), "{stderr}");
+    assert!(stderr.contains("--backend cpu"), "{stderr}");
+    assert!(!out.exists());
+    let assert = cablespace()
+        .env("WGPU_BACKEND", "dx12")
+        .args(["volume", "--set", "grid.spacing=1", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(stderr.contains("using the CPU backend"), "{stderr}");
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["backend"].as_str().unwrap().starts_with("cpu"), "{summary}");
+}
+
+#[test]
+fn an_unknown_adapter_name_lists_the_adapters() {
+    cablespace()
+        .args(["volume", "--backend", "gpu", "--adapter", "no-such-gpu-anywhere", "--set", "grid.spacing=1", "--out", "/tmp/x"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("no-such-gpu-anywhere"));
+}

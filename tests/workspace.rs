@@ -103,3 +103,31 @@ fn dynamic_to_static_ratio_converges_near_the_papers_81_4_percent() {
     }
     assert!((rows[2] - rows[1]).abs() < (rows[1] - rows[0]).abs(), "ratio does not converge: {rows:?}");
 }
+
+#[test]
+fn the_f32_gpu_formulation_matches_the_f64_reference_outside_a_thin_band() {
+    // The GPU shader's CPU twin: runs without a GPU, so the f32 formulation
+    // is measured on every machine.
+    use cablespace::backend::gpu::twin;
+    for (name, s) in [("Table 1 at 0.5 m", table1(&["grid.spacing=0.5"])), ("Table 1 at 0.37 m", table1(&["grid.spacing=0.37"]))] {
+        let (mask, _) = twin::twin_volume(&s);
+        let reference = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
+        let eval = PoseEvaluator::new(&s.robot, &s.motion);
+        let band = 1e-4 * s.robot.tension_max;
+        let g = s.grid;
+        let mut mismatched = 0;
+        for k in 0..g.nz {
+            for j in 0..g.ny {
+                for i in 0..g.nx {
+                    let n = g.index(i, j, k);
+                    if mask[n] != reference.data[n] {
+                        mismatched += 1;
+                        let m = min_abs_margin(&eval, &g, i, j, k);
+                        assert!(m < band, "{name}: f32 and f64 differ at ({i},{j},{k}) with margin {m} N");
+                    }
+                }
+            }
+        }
+        println!("{name}: f32 twin vs f64 reference: {mismatched} of {} voxels differ, all within |margin| < {band} N", g.len());
+    }
+}

@@ -314,3 +314,36 @@ fn read_back(ctx: &GpuContext, slot: &Slot, slab: &InFlight, volume: &mut Worksp
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    fn grid(nx: usize, ny: usize, nz: usize) -> Grid {
+        Grid { nx, ny, nz, spacing: 1.0, origin: DVec3::ZERO }
+    }
+
+    #[test]
+    fn slabs_respect_buffer_and_dispatch_limits() {
+        let limits = wgpu::Limits { max_storage_buffer_binding_size: 4000, max_buffer_size: 1 << 30, ..Default::default() };
+        // Margins take 4 bytes a node: 1000 nodes a slab, i.e. 27 rows of 37.
+        let plan = plan_slabs(&grid(37, 10, 10), &limits, true, None).unwrap();
+        assert_eq!(plan.rows_per_slab, 27);
+        assert_eq!(plan.slabs, 4);
+        assert!(plan.slab_points * 4 <= 4000);
+        // Masks alone take 1 byte: 4000 nodes.
+        let plan = plan_slabs(&grid(37, 10, 10), &limits, false, None).unwrap();
+        assert_eq!(plan.slabs, 1);
+        // A caller's cap wins when smaller.
+        let plan = plan_slabs(&grid(37, 10, 10), &limits, false, Some(100)).unwrap();
+        assert_eq!((plan.rows_per_slab, plan.slabs), (2, 50));
+    }
+
+    #[test]
+    fn a_row_longer_than_a_slab_is_refused_with_the_numbers() {
+        let limits = wgpu::Limits { max_storage_buffer_binding_size: 400, ..Default::default() };
+        let e = plan_slabs(&grid(500, 2, 2), &limits, true, None).unwrap_err().to_string();
+        assert!(e.contains("500 nodes") && e.contains("100 nodes"), "{e}");
+    }
+}

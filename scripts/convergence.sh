@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Convergence of the Table 1 workspace figures with grid spacing.
 # Usage: scripts/convergence.sh [SPACING ...]   (default: 1 0.5 0.25 0.125 0.0625)
+# BACKEND=gpu to run on the GPU backend (default: the f64 CPU reference).
 # Prints a Markdown table (the one in README.md) from each run's summary.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +13,7 @@ trap 'rm -rf "$tmp"' EXIT
 echo "| spacing (m) | nodes | static nodes | dynamic nodes | static volume (m³) | dynamic volume (m³) | dynamic / static | time (s) |"
 echo "|---|---|---|---|---|---|---|---|"
 for s in "${spacings[@]}"; do
-  ./target/release/cablespace volume --quiet --set "grid.spacing=$s" ${EXTRA_ARGS:-} --out "$tmp/$s"
+  ./target/release/cablespace volume --quiet --backend "${BACKEND:-cpu}" --set "grid.spacing=$s" ${EXTRA_ARGS:-} --out "$tmp/$s"
   python3 - "$tmp/$s/summary.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))

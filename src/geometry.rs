@@ -46,6 +46,20 @@ impl Robot {
         (lo, hi)
     }
 
+    /// The paper's Table 1 robot, for unit tests (the shipped default is
+    /// `assets/table1.toml`).
+    #[cfg(test)]
+    pub(crate) fn table1() -> Robot {
+        Robot {
+            pulleys: Robot::square_pulleys(15.0, 50.0),
+            mass: 26.5,
+            gravity: 9.8,
+            tension_min: 10.0,
+            tension_max: 980.0,
+            external_force: DVec3::ZERO,
+        }
+    }
+
     /// Gravity wrench W_g = m·(0, 0, −g), N (eq. 4).
     pub fn gravity_force(&self) -> DVec3 {
         DVec3::new(0.0, 0.0, -self.mass * self.gravity)

@@ -17,14 +17,7 @@ mod tests {
 
     #[test]
     fn hovering_needs_the_weight() {
-        let robot = Robot {
-            pulleys: Robot::square_pulleys(15.0, 50.0),
-            mass: 26.5,
-            gravity: 9.8,
-            tension_min: 10.0,
-            tension_max: 980.0,
-            external_force: DVec3::ZERO,
-        };
+        let robot = Robot::table1();
         assert_eq!(required_force(&robot, DVec3::ZERO), DVec3::new(0.0, 0.0, 26.5 * 9.8));
         // Accelerating upward at g doubles it.
         assert!((required_force(&robot, DVec3::Z * 9.8).z - 2.0 * 26.5 * 9.8).abs() < 1e-12);

@@ -34,6 +34,17 @@ pub struct StructureMatrix<T = f64> {
     pub lengths: [T; 4],
 }
 
+/// The 3×3 minors of J and the two cross products they were built from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Minors<T> {
+    /// D_i = det(J with column i removed).
+    pub d: [T; 4],
+    /// u_0 × u_1.
+    pub c01: V3<T>,
+    /// u_2 × u_3.
+    pub c23: V3<T>,
+}
+
 /// The symmetric 3×3 matrix (J Jᵀ)⁻¹, by its six distinct entries.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SymmetricInverse<T> {
@@ -96,17 +107,31 @@ impl<T: Real> StructureMatrix<T> {
         map4!(self.u, |u| -u.dot(velocity))
     }
 
-    /// The null vector of J (eq. 5): n_i = (−1)^i · det(J with column i
-    /// removed), 0-based i. J·n = 0 identically; n = 0 exactly when rank J < 3.
+    /// The four 3×3 minors D_i = det(J with column i removed), from two
+    /// cross products (returned too: they are the pair normals u_0 × u_1 and
+    /// u_2 × u_3 of the hyperplane-shifting test).
+    #[inline(always)]
+    pub fn minors(&self) -> Minors<T> {
+        let [u0, u1, u2, u3] = self.u;
+        let c01 = u0.cross(u1);
+        let c23 = u2.cross(u3);
+        Minors {
+            d: [
+                u1.dot(c23), // det(u1, u2, u3)
+                u0.dot(c23), // det(u0, u2, u3)
+                c01.dot(u3), // det(u0, u1, u3)
+                c01.dot(u2), // det(u0, u1, u2)
+            ],
+            c01,
+            c23,
+        }
+    }
+
+    /// The null vector of J (eq. 5): n_i = (−1)^i · D_i, 0-based i.
+    /// J·n = 0 identically; n = 0 exactly when rank J < 3.
     #[inline(always)]
     pub fn null_vector(&self) -> [T; 4] {
-        let [u0, u1, u2, u3] = self.u;
-        let c23 = u2.cross(u3);
-        let c01 = u0.cross(u1);
-        let d0 = u1.dot(c23); // det(u1, u2, u3)
-        let d1 = u0.dot(c23); // det(u0, u2, u3)
-        let d2 = c01.dot(u3); // det(u0, u1, u3)
-        let d3 = c01.dot(u2); // det(u0, u1, u2)
+        let [d0, d1, d2, d3] = self.minors().d;
         [d0, -d1, d2, -d3]
     }
 

@@ -134,14 +134,7 @@ mod tests {
     use super::*;
 
     fn table1() -> Robot {
-        Robot {
-            pulleys: Robot::square_pulleys(15.0, 50.0),
-            mass: 26.5,
-            gravity: 9.8,
-            tension_min: 10.0,
-            tension_max: 980.0,
-            external_force: DVec3::ZERO,
-        }
+        Robot::table1()
     }
 
     #[test]

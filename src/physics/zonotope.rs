@@ -11,7 +11,7 @@
 //! other.
 
 use super::real::{Real, V3};
-use super::structure::{RANK_EPS, StructureMatrix};
+use super::structure::{Minors, RANK_EPS, StructureMatrix};
 use crate::load::LoadCase;
 
 /// The six cable pairs (a, b) and, for each, the two other cables.
@@ -129,12 +129,7 @@ impl<T: Real> Zonotope<T> {
         let half = T::splat(0.5);
         let (t_mid, t_half) = ((t_min + t_max) * half, (t_max - t_min) * half);
         let [u0, u1, u2, u3] = j.u;
-        let c01 = u0.cross(u1);
-        let c23 = u2.cross(u3);
-        let d0 = u1.dot(c23); // det(u1, u2, u3)
-        let d1 = u0.dot(c23); // det(u0, u2, u3)
-        let d2 = c01.dot(u3); // det(u0, u1, u3)
-        let d3 = c01.dot(u2); // det(u0, u1, u2)
+        let Minors { d: [d0, d1, d2, d3], c01, c23 } = j.minors();
         let eps = T::splat(RANK_EPS);
         let full_rank = d0.abs().greater(eps) | d1.abs().greater(eps) | d2.abs().greater(eps) | d3.abs().greater(eps);
         // Pairs in PAIRS order; (q·u_k, q·u_l) by the sign of each permutation.

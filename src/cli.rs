@@ -17,6 +17,7 @@ use cablespace::geometry::{Motion, Robot};
 use cablespace::load::LoadCase;
 use cablespace::output::{OutputDir, write_npy_f32, write_npy_u8};
 use cablespace::physics::{self, Degenerate, V3, Zonotope};
+use cablespace::report::SectionOptions;
 use cablespace::volume::Summary;
 
 #[derive(Debug, Parser)]
@@ -39,10 +40,14 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// The main job: the workspace of the robot (default: Table 1) into ./out, with a summary.
-    Run(VolumeArgs),
+    /// The main job: volume, summary and every section figure of the robot (default: Table 1) into ./out.
+    Run(SectionsArgs),
     /// Compute the workspace bitmask volume: writes DIR/workspace.npy and DIR/summary.json.
     Volume(VolumeArgs),
+    /// Section figures and data: top surfaces, 3-D view, transversals, ground footprint versus mast height.
+    Sections(SectionsArgs),
+    /// Ground footprint (z = 0) of the static and dynamic workspaces for a range of mast heights.
+    FootprintSweep(SweepArgs),
     /// Cable lengths, λ interval, minimum 2-norm tensions and margin at one pose, for each load case.
     Tensions(TensionsArgs),
     /// Print the effective configuration (file plus --set overrides) as TOML.
@@ -59,8 +64,8 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "1e5,1e6,1e7,3e7")]
     pub sizes: Vec<f64>,
     /// Repeats per measurement (the best is reported).
-    #[arg(long, default_value_t = 3)]
-    pub repeat: usize,
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub repeat: u32,
     /// auto: include the GPU when an adapter exists; cpu: CPU only; gpu: require it.
     #[arg(long, value_enum, default_value = "auto")]
     pub backend: BackendChoice,
@@ -105,6 +110,48 @@ pub struct VolumeArgs {
     /// Output directory (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct SectionsArgs {
+    #[command(flatten)]
+    pub volume: VolumeArgs,
+    /// Mast heights of the footprint sweep, m: start:stop:step or a comma-separated list.
+    #[arg(long, value_name = "RANGE", default_value = "1:15:0.5", allow_hyphen_values = true)]
+    pub heights: ValueList,
+    /// Ground grid spacing of the footprint sweep, m.
+    #[arg(long, value_name = "M", default_value_t = 0.1)]
+    pub footprint_spacing: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Mast heights, m: start:stop:step or a comma-separated list.
+    #[arg(long, value_name = "RANGE", default_value = "1:15:0.5", allow_hyphen_values = true)]
+    pub heights: ValueList,
+    /// Ground grid spacing, m.
+    #[arg(long, value_name = "M", default_value_t = 0.1)]
+    pub spacing: f64,
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: BackendChoice,
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Output directory (created if missing).
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// A list of values given as one flag: `start:stop:step` or `a,b,c`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValueList(pub Vec<f64>);
+
+impl std::str::FromStr for ValueList {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        config::parse_values(s).map(ValueList)
+    }
 }
 
 #[derive(Debug, Args)]
@@ -157,7 +204,10 @@ fn emit(text: &str) -> Result<()> {
 
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run(args) | Command::Volume(args) => volume(&args, cli.quiet),
+        Command::Volume(args) => volume(&args, cli.quiet),
+        Command::Run(args) => sections(&args, true, cli.quiet),
+        Command::Sections(args) => sections(&args, false, cli.quiet),
+        Command::FootprintSweep(args) => footprint_sweep(&args, cli.quiet),
         Command::Tensions(args) => tensions(&args),
         Command::Config(args) => emit(&args.load()?.config.to_toml()),
         Command::Info(args) => info(&args),
@@ -183,9 +233,17 @@ fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
     let scenario = args.scenario.load()?;
     // Fail on an unwritable destination before computing anything.
     let out = OutputDir::prepare(&args.out)?;
-    let result = compute_and_write(args, &scenario, &out, quiet);
+    let result = select_engine(args.backend, args.adapter.as_deref(), quiet)
+        .and_then(|engine| compute_and_write(args, &scenario, &engine, &out, quiet).map(|(text, _)| text));
+    finish(out, result, "summary.json", quiet)
+}
+
+/// Commit the outputs of a run that succeeded (`marker` last) and print its
+/// summary, or clean up after one that failed.
+fn finish(out: OutputDir, result: Result<String>, marker: &str, quiet: bool) -> Result<()> {
     match result {
         Ok(text) => {
+            out.commit(Some(marker))?;
             if !quiet {
                 emit(&text)?;
             }
@@ -198,12 +256,130 @@ fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
     }
 }
 
-/// Evaluate and write the outputs; returns the human summary.
-fn compute_and_write(args: &VolumeArgs, scenario: &Scenario, out: &OutputDir, quiet: bool) -> Result<String> {
-    let (engine, note) = Engine::select(args.backend, args.adapter.as_deref())?;
+fn select_engine(choice: BackendChoice, adapter: Option<&str>, quiet: bool) -> Result<Engine> {
+    let (engine, note) = Engine::select(choice, adapter)?;
     if let (Some(note), false) = (&note, quiet) {
         eprintln!("note: {note}");
     }
+    Ok(engine)
+}
+
+fn sections(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
+    let scenario = args.volume.scenario.load()?;
+    if !(args.footprint_spacing.is_finite() && args.footprint_spacing > 0.0) {
+        return Err(cablespace::Error::Invalid(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)).into());
+    }
+    let out = OutputDir::prepare(&args.volume.out)?;
+    let result = (|| -> Result<String> {
+        let engine = select_engine(args.volume.backend, args.volume.adapter.as_deref(), quiet)?;
+        let (mut text, volume) = if with_volume {
+            compute_and_write(&args.volume, &scenario, &engine, &out, quiet)?
+        } else {
+            let bar = progress_bar(quiet, "workspace");
+            let ev = engine.evaluate(&scenario, EvalOptions::default(), &bar)?;
+            bar.finish_and_clear();
+            (String::new(), ev.volume)
+        };
+        let bar = progress_bar(quiet, "sections");
+        let options = SectionOptions { heights: args.heights.0.clone(), footprint_spacing: args.footprint_spacing };
+        let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, &out, &bar)?;
+        bar.finish_and_clear();
+        text.push_str(&findings_text(&findings, is_table1(&scenario)));
+        writeln!(text, "wrote the section figures and data to {}", out.path().display())?;
+        Ok(text)
+    })();
+    finish(out, result, if with_volume { "summary.json" } else { "sections.json" }, quiet)
+}
+
+fn footprint_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
+    let scenario = args.scenario.load()?;
+    if !(args.spacing.is_finite() && args.spacing > 0.0) {
+        return Err(cablespace::Error::Invalid(format!("--spacing {} must be a positive number of metres", args.spacing)).into());
+    }
+    // Validate every height before any work.
+    for h in &args.heights.0 {
+        cablespace::sections::footprint::ground_scenario(&scenario, *h, args.spacing)?;
+    }
+    let out = OutputDir::prepare(&args.out)?;
+    let result = (|| -> Result<String> {
+        let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;
+        let raster = cablespace::report::Rasterizer::new(&engine)?;
+        let bar = progress_bar(quiet, "footprints");
+        let f = cablespace::report::write_footprint_sweep(&scenario, &args.heights.0, args.spacing, &engine, &raster, &out, &bar)?;
+        bar.finish_and_clear();
+        let mut text = String::new();
+        writeln!(text, "{:>6} {:>14} {:>10} {:>9} {:>14} {:>11} {:>9}", "H (m)", "dyn area m²", "dyn side m", "dyn fill", "static area m²", "st. side m", "st. fill")?;
+        let o = |v: Option<f64>, p: usize| v.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
+        for r in &f.rows {
+            writeln!(
+                text,
+                "{:>6} {:>14.1} {:>10} {:>9} {:>14.1} {:>11} {:>9}",
+                r.h_m,
+                r.dynamic.area_m2,
+                o(r.dynamic.side_m, 2),
+                o(r.dynamic.bbox_fill, 4),
+                r.static_.area_m2,
+                o(r.static_.side_m, 2),
+                o(r.static_.bbox_fill, 4)
+            )?;
+        }
+        text.push_str(&footprint_text(&f, is_table1(&scenario)));
+        writeln!(text, "wrote footprint_sweep.csv, footprint_sweep.json, footprints.png, footprint_vs_height.png to {}", out.path().display())?;
+        Ok(text)
+    })();
+    finish(out, result, "footprint_sweep.json", quiet)
+}
+
+fn footprint_text(f: &cablespace::report::FootprintFindings, table1: bool) -> String {
+    let o = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "n/a".into());
+    let paper = |s: &str| if table1 { format!(" (paper: {s})") } else { String::new() };
+    format!(
+        "ground footprint, dynamic: side {} m at H = 4 m{}, {} m at H = 15 m{}; area change 4 → 15 m: {} %{}; area/bounding box ≥ 0.99 from H = {} m up{}\n",
+        o(f.side_at_4_m),
+        paper("48 m"),
+        o(f.side_at_15_m),
+        paper("45 m"),
+        o(f.area_change_4_to_15_percent),
+        paper("about −12 %"),
+        o(f.rectangular_from_m),
+        paper("a rectangle for H > 4 m, concave edges below")
+    )
+}
+
+fn findings_text(f: &cablespace::report::Findings, table1: bool) -> String {
+    let mut t = String::new();
+    let ts = &f.top_surface;
+    let _ = writeln!(
+        t,
+        "top surface (dynamic): centre {} m, highest {:.2} m at ({}, {}), largest asymmetry under the square's mirrors {:.2e} m",
+        ts.centre_top_m.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into()),
+        ts.max_top_m,
+        ts.max_top_at_m[0],
+        ts.max_top_at_m[1],
+        ts.max_asymmetry_m
+    );
+    for tr in &f.transversals {
+        let cases: Vec<String> = tr.binding_cases.iter().map(|(c, n)| format!("{c} at {n}")).collect();
+        let fd = tr.finding;
+        let _ = writeln!(
+            t,
+            "{} transversal: {} points, capped by {}; a cable at t_max at {} points, the shortest one at {} of them",
+            tr.line.label(),
+            fd.points,
+            cases.join(", "),
+            fd.at_t_max,
+            fd.shortest_at_t_max
+        );
+    }
+    if let Some(fp) = &f.footprint {
+        t.push_str(&footprint_text(fp, table1));
+    }
+    let _ = writeln!(t, "rasters: {}", f.rasters);
+    t
+}
+
+/// Evaluate and write the volume outputs; returns the human summary and the volume.
+fn compute_and_write(args: &VolumeArgs, scenario: &Scenario, engine: &Engine, out: &OutputDir, quiet: bool) -> Result<(String, cablespace::volume::WorkspaceVolume)> {
     let bar = progress_bar(quiet, "workspace");
     let options = EvalOptions { margin: args.margin, ..Default::default() };
     let evaluation = engine.evaluate(scenario, options, &bar)?;
@@ -212,10 +388,11 @@ fn compute_and_write(args: &VolumeArgs, scenario: &Scenario, out: &OutputDir, qu
     let summary = Summary::new(scenario, volume, &evaluation.backend, evaluation.elapsed_s);
     let g = volume.grid;
     let shape = [g.nz as u64, g.ny as u64, g.nx as u64];
-    // summary.json is the completion marker: drop the old one (and a stale
-    // margin volume) before new volumes land, and write the new one last.
-    out.remove("summary.json")?;
-    out.remove("margin.npy")?;
+    // Nothing lands before the commit, which puts summary.json (the
+    // completion marker) last; a margin volume from an earlier run goes.
+    if evaluation.margin.is_none() {
+        out.remove("margin.npy");
+    }
     let mut written = vec![
         out.write_with("workspace.npy", |w| write_npy_u8(w, &shape, &volume.data)).context("writing the workspace volume")?,
     ];
@@ -226,30 +403,33 @@ fn compute_and_write(args: &VolumeArgs, scenario: &Scenario, out: &OutputDir, qu
     let mut text = summary_text(scenario, &summary);
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     writeln!(text, "wrote {}", names.join(", "))?;
-    Ok(text)
+    Ok((text, evaluation.volume))
 }
 
 fn bench(args: &BenchArgs, quiet: bool) -> Result<()> {
     if let Some(bad) = args.sizes.iter().find(|s| !(s.is_finite() && **s >= 1.0 && **s <= 2e9)) {
         return Err(cablespace::Error::Invalid(format!("--sizes: {bad} is not a grid size between 1 and 2e9 nodes")).into());
     }
+    // Check the JSON destination before the benchmark, not after.
     let out = match &args.json {
         Some(path) => {
+            let name = path.file_name().map(|n| n.to_string_lossy().to_string()).filter(|_| !path.is_dir());
+            let Some(name) = name else {
+                let e = std::io::Error::new(std::io::ErrorKind::IsADirectory, "--json needs a file name, not a directory");
+                return Err(cablespace::Error::Output { path: path.clone(), source: e }.into());
+            };
             let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-            Some((OutputDir::prepare(dir)?, path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default()))
+            Some((OutputDir::prepare(dir)?, name))
         }
         None => None,
     };
-    let (engine, note) = Engine::select(args.backend, args.adapter.as_deref())?;
-    if let Some(note) = note {
-        eprintln!("note: {note}");
-    }
+    let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;
     let gpu = match &engine {
         Engine::Gpu(g) => Some(g.as_ref()),
         Engine::Cpu => None,
     };
     let bar = progress_bar(quiet, "bench");
-    let report = cablespace::bench::run(&args.sizes, args.repeat, gpu, &bar)?;
+    let report = cablespace::bench::run(&args.sizes, args.repeat as usize, gpu, &bar)?;
     bar.finish_and_clear();
     let mut t = String::new();
     writeln!(t, "CPU: {}", report.cpu)?;
@@ -267,10 +447,13 @@ fn bench(args: &BenchArgs, quiet: bool) -> Result<()> {
             cablespace::bench::PAPER_SOLVE_S / per_solve
         )?;
     }
+    // The table first: a failing JSON write must not lose the measurements.
+    emit(&t)?;
     if let Some((dir, name)) = out {
         dir.write(&name, (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
+        dir.commit(None)?;
     }
-    emit(&t)
+    Ok(())
 }
 
 fn info(args: &InfoArgs) -> Result<()> {
@@ -324,9 +507,12 @@ pub fn describe_robot(config: &Config, robot: &Robot, motion: &Motion) -> String
     )
 }
 
-/// Whether the scenario's rig and motion are the paper's Table 1.
+/// Whether the scenario's rig, motion and grid bounds are the paper's Table 1
+/// (any spacing), so that the paper's figures apply.
 fn is_table1(s: &Scenario) -> bool {
-    config::load(Source::Default, &[]).is_ok_and(|t| t.robot == s.robot && t.motion == s.motion)
+    let g = &s.config.grid;
+    let default_bounds = g.x.is_none() && g.y.is_none() && g.z.is_none();
+    default_bounds && config::load(Source::Default, &[]).is_ok_and(|t| t.robot == s.robot && t.motion == s.motion)
 }
 
 fn summary_text(s: &Scenario, summary: &Summary) -> String {

@@ -361,6 +361,36 @@ impl GridSection {
     }
 }
 
+/// Parse a list of values: `start:stop:step` (stop included when it is a
+/// whole number of steps away, within 1e-9 of a step) or comma-separated
+/// numbers, e.g. `1:15:0.5` or `4,8,15`.
+pub fn parse_values(s: &str) -> Result<Vec<f64>, String> {
+    let number = |t: &str| t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{t}` is not a finite number"));
+    let parts: Vec<&str> = s.split(':').collect();
+    let values = match parts[..] {
+        [start, stop, step] => {
+            let (start, stop, step) = (number(start)?, number(stop)?, number(step)?);
+            if step <= 0.0 {
+                return Err(format!("the step of `{s}` must be positive"));
+            }
+            if stop < start {
+                return Err(format!("`{s}` is empty: stop is below start"));
+            }
+            let n = ((stop - start) / step + 1e-9).floor();
+            if n > 1e6 {
+                return Err(format!("`{s}` has {n:.0} values; at most a million"));
+            }
+            (0..=n as usize).map(|i| start + i as f64 * step).collect()
+        }
+        [_] => s.split(',').map(number).collect::<Result<Vec<_>, _>>()?,
+        _ => return Err(format!("`{s}` is neither start:stop:step nor a comma-separated list")),
+    };
+    if values.is_empty() {
+        return Err(format!("`{s}` gives no values"));
+    }
+    Ok(values)
+}
+
 /// A number as a person would write it: plain, or in exponent form when
 /// very large or small.
 pub fn num(v: f64) -> String {
@@ -387,6 +417,16 @@ mod tests {
 
     fn set(s: &str) -> Override {
         s.parse().unwrap()
+    }
+
+    #[test]
+    fn value_lists_and_ranges_parse() {
+        assert_eq!(parse_values("1:2:0.5").unwrap(), vec![1.0, 1.5, 2.0]);
+        assert_eq!(parse_values("4,8,15").unwrap(), vec![4.0, 8.0, 15.0]);
+        assert_eq!(parse_values("1:15:0.5").unwrap().len(), 29);
+        for bad in ["1:0:1", "1:2:0", "1:2", "a,b", "1:2:-1", ""] {
+            assert!(parse_values(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

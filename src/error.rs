@@ -34,6 +34,9 @@ pub enum Error {
     #[error("GPU failure: {0}")]
     Gpu(String),
 
+    #[error("drawing a figure failed: {0}")]
+    Render(String),
+
     #[error("{0}")]
     Invalid(String),
 }
@@ -42,7 +45,7 @@ impl Error {
     /// Whether the user can fix this (exit code 2). A device that fails
     /// mid-run is not the user's doing (exit code 1).
     pub fn is_user_error(&self) -> bool {
-        !matches!(self, Error::Gpu(_))
+        !matches!(self, Error::Gpu(_) | Error::Render(_))
     }
 
     pub(crate) fn output(path: impl Into<PathBuf>, source: std::io::Error) -> Self {

@@ -15,7 +15,10 @@ pub mod error;
 pub mod geometry;
 pub mod load;
 pub mod output;
+pub mod sections;
 pub mod physics;
+pub mod render;
+pub mod report;
 pub mod volume;
 
 pub use error::{Error, Result};

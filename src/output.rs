@@ -1,9 +1,10 @@
 //! Output directories and atomic file writes.
 //!
-//! Every file cablespace writes goes through [`OutputDir::write_with`]: the
-//! bytes go to a temporary file in the same directory, which is renamed over
-//! the target only when complete. A failed or interrupted run leaves either
-//! the old file or none, never a partial one.
+//! An [`OutputDir`] is a transaction: every file is first written in full to
+//! a temporary file beside its target ([`OutputDir::write_with`]), and only
+//! [`OutputDir::commit`] renames them all into place (the completion marker,
+//! e.g. `summary.json`, last). A run that fails or is interrupted before the
+//! commit leaves the directory as it was: the old files, or nothing.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -48,12 +49,16 @@ pub fn install_interrupt_cleanup() {
     });
 }
 
-/// A directory that has been checked writable.
+/// A directory that has been checked writable, and the files staged for it.
 #[derive(Debug)]
 pub struct OutputDir {
     path: PathBuf,
     /// Directories this run created, deepest last (removed by `abandon`).
     created: Vec<PathBuf>,
+    /// Complete files waiting for `commit`, in the order they were written.
+    staged: std::cell::RefCell<Vec<(tempfile::TempPath, PathBuf)>>,
+    /// Files to delete at `commit` (superseded outputs).
+    removals: std::cell::RefCell<Vec<PathBuf>>,
 }
 
 impl OutputDir {
@@ -74,14 +79,14 @@ impl OutputDir {
         }
         for dir in missing.into_iter().rev() {
             if let Err(e) = std::fs::create_dir(&dir) {
-                let out = OutputDir { path: path.clone(), created };
+                let out = OutputDir::new(path.clone(), created);
                 out.abandon();
                 return Err(Error::output(&dir, e));
             }
             pending().dirs.push(dir.clone());
             created.push(dir);
         }
-        let out = OutputDir { path, created };
+        let out = OutputDir::new(path, created);
         if !out.path.is_dir() {
             let e = io::Error::new(io::ErrorKind::NotADirectory, "exists and is not a directory");
             return Err(Error::output(&out.path, e));
@@ -94,13 +99,18 @@ impl OutputDir {
         Ok(out)
     }
 
+    fn new(path: PathBuf, created: Vec<PathBuf>) -> Self {
+        OutputDir { path, created, staged: Default::default(), removals: Default::default() }
+    }
+
     pub fn path(&self) -> &Path {
         &self.path
     }
 
-    /// Write `name` atomically: `fill` writes the contents into a temporary
-    /// file, which is flushed, synced and renamed onto `name`. The file gets
-    /// the usual 0644 permissions (less the umask), not tempfile's 0600.
+    /// Stage `name`: `fill` writes the contents into a temporary file beside
+    /// it, which is flushed and synced; [`Self::commit`] renames it into
+    /// place. The file gets the usual 0644 permissions (less the umask), not
+    /// tempfile's 0600. Returns the path the file will have.
     pub fn write_with(&self, name: &str, fill: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>) -> Result<PathBuf> {
         let target = self.path.join(name);
         let fail = |e: io::Error| Error::output(&target, e);
@@ -114,41 +124,79 @@ impl OutputDir {
         }
         let tmp = builder.tempfile_in(&self.path).map_err(fail)?;
         let (file, tmp_path) = tmp.into_parts();
-        let tmp_name = tmp_path.to_path_buf();
-        pending().files.push(tmp_name.clone());
-        let result = (|| {
+        pending().files.push(tmp_path.to_path_buf());
+        let written = (|| {
             let mut w = BufWriter::new(file);
             fill(&mut w)?;
             w.flush()?;
             let file = w.into_inner().map_err(|e| e.into_error())?;
-            file.sync_all()?;
-            tmp_path.persist(&target).map_err(|e| e.error)
+            file.sync_all()
         })();
-        // Renamed into place, or removed when the TempPath dropped.
-        pending().files.retain(|p| p != &tmp_name);
-        result.map_err(fail)?;
+        if let Err(e) = written {
+            let name = tmp_path.to_path_buf();
+            drop(tmp_path); // deletes the temporary file
+            pending().files.retain(|p| p != &name);
+            return Err(fail(e));
+        }
+        let mut staged = self.staged.borrow_mut();
+        // A second write of the same name replaces the first.
+        staged.retain(|(_, t)| t != &target);
+        staged.push((tmp_path, target.clone()));
         Ok(target)
     }
 
-    /// Remove `name` if present (e.g. a completion marker about to be
-    /// superseded).
-    pub fn remove(&self, name: &str) -> Result<()> {
-        let target = self.path.join(name);
-        match std::fs::remove_file(&target) {
-            Ok(()) => Ok(()),
-            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
-            Err(e) => Err(Error::output(target, e)),
-        }
+    /// Delete `name` at commit, if present (an output this run supersedes
+    /// without rewriting, e.g. a margin volume from an earlier run).
+    pub fn remove(&self, name: &str) {
+        self.removals.borrow_mut().push(self.path.join(name));
     }
 
-    /// Write bytes atomically.
+    /// Put every staged file in place: removals first, then the files in the
+    /// order they were written, `marker` (e.g. `summary.json`) last, so its
+    /// presence means everything beside it is complete. The marker is
+    /// removed first of all, so an old marker never vouches for new files.
+    pub fn commit(self, marker: Option<&str>) -> Result<Vec<PathBuf>> {
+        let marker = marker.map(|m| self.path.join(m));
+        let mut removals = self.removals.take();
+        removals.extend(marker.clone());
+        for path in removals {
+            match std::fs::remove_file(&path) {
+                Ok(()) => {}
+                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+                Err(e) => return Err(Error::output(path, e)),
+            }
+        }
+        let mut staged = self.staged.take();
+        if let Some(m) = &marker {
+            let (last, mut rest): (Vec<_>, Vec<_>) = staged.into_iter().partition(|(_, t)| t == m);
+            rest.extend(last);
+            staged = rest;
+        }
+        let mut done = Vec::new();
+        for (tmp, target) in staged {
+            let name = tmp.to_path_buf();
+            let result = tmp.persist(&target);
+            pending().files.retain(|p| p != &name);
+            result.map_err(|e| Error::output(&target, e.error))?;
+            done.push(target);
+        }
+        pending().dirs.retain(|d| !self.created.contains(d));
+        Ok(done)
+    }
+
+    /// Stage bytes.
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<PathBuf> {
         self.write_with(name, |w| w.write_all(bytes))
     }
 
-    /// Remove the directories this run created, if they are still empty
-    /// (used when a run fails before writing its outputs).
+    /// Give up: staged files are deleted, and the directories this run
+    /// created are removed if empty.
     pub fn abandon(self) {
+        for (tmp, _) in self.staged.take() {
+            let name = tmp.to_path_buf();
+            drop(tmp);
+            pending().files.retain(|p| p != &name);
+        }
         for dir in self.created.iter().rev() {
             let _ = std::fs::remove_dir(dir);
         }
@@ -190,13 +238,36 @@ mod tests {
     fn failed_write_leaves_nothing() {
         let dir = tempfile::tempdir().unwrap();
         let out = OutputDir::prepare(dir.path().join("a/b")).unwrap();
+        out.write("good.txt", b"complete").unwrap();
         let r = out.write_with("x.bin", |w| {
             w.write_all(b"partial")?;
             Err(io::Error::other("disk full"))
         });
         assert!(r.is_err());
-        assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0);
+        // Nothing is in place before the commit; abandoning cleans up.
+        let names: Vec<_> = std::fs::read_dir(out.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert!(names.iter().all(|n| n.to_string_lossy().ends_with(".tmp")), "{names:?}");
         out.abandon();
         assert!(!dir.path().join("a").exists());
+    }
+
+    #[test]
+    fn commit_puts_the_marker_last_and_replaces_the_old_one() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("summary.json"), "old").unwrap();
+        std::fs::write(dir.path().join("stale.npy"), "old").unwrap();
+        let out = OutputDir::prepare(dir.path()).unwrap();
+        out.write("summary.json", b"new").unwrap();
+        out.write("data.npy", b"data").unwrap();
+        out.remove("stale.npy");
+        // Before the commit the old files are untouched.
+        assert_eq!(std::fs::read_to_string(dir.path().join("summary.json")).unwrap(), "old");
+        let done = out.commit(Some("summary.json")).unwrap();
+        assert_eq!(done.last().unwrap().file_name().unwrap(), "summary.json");
+        assert_eq!(std::fs::read_to_string(dir.path().join("summary.json")).unwrap(), "new");
+        assert!(!dir.path().join("stale.npy").exists());
+        let mut names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        names.sort();
+        assert_eq!(names, ["data.npy", "summary.json"]);
     }
 }

@@ -42,17 +42,25 @@ impl WorkspaceVolume {
     }
 }
 
+/// Refuse `needed` bytes for a grid of `nodes` nodes when they exceed the
+/// memory budget, with the numbers.
+pub fn check_memory(nodes: usize, needed: u64) -> Result<()> {
+    let budget = memory_budget()?;
+    if budget.bytes.is_some_and(|available| needed > available) {
+        return Err(Error::GridTooLarge { nodes, needed: Bytes(needed), available: Bytes(budget.bytes.unwrap_or(0)), by: budget.source });
+    }
+    Ok(())
+}
+
 /// Allocate `len` zeroed elements, checking the memory budget first.
 pub fn allocate_zeroed<T: Default + Clone>(len: usize) -> Result<Vec<T>> {
     let needed = (len as u64).saturating_mul(std::mem::size_of::<T>() as u64);
-    let budget = memory_budget()?;
-    let too_large =
-        || Error::GridTooLarge { nodes: len, needed: Bytes(needed), available: Bytes(budget.bytes.unwrap_or(0)), by: budget.source };
-    if budget.bytes.is_some_and(|available| needed > available) {
-        return Err(too_large());
-    }
+    check_memory(len, needed)?;
     let mut v = Vec::new();
-    v.try_reserve_exact(len).map_err(|_| too_large())?;
+    v.try_reserve_exact(len).map_err(|_| {
+        let available = memory_budget().ok().and_then(|b| b.bytes).unwrap_or(0);
+        Error::GridTooLarge { nodes: len, needed: Bytes(needed), available: Bytes(available), by: "is available on this machine" }
+    })?;
     v.resize(len, T::default());
     Ok(v)
 }

@@ -347,3 +347,67 @@ fn an_unknown_adapter_name_lists_the_adapters() {
         .code(2)
         .stderr(predicate::str::contains("no-such-gpu-anywhere"));
 }
+
+#[test]
+fn sections_writes_every_figure_and_data_file_as_valid_png_and_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sec");
+    let assert = cablespace()
+        .args(["sections", "--set", "grid.spacing=1", "--heights", "3,4,15", "--footprint-spacing", "0.5", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8_lossy(&assert.get_output().stdout).to_string();
+    assert!(stdout.contains("median transversal") && stdout.contains("ground footprint"), "{stdout}");
+    let mut names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    let expected = [
+        "footprint_sweep.csv",
+        "footprint_sweep.json",
+        "footprint_vs_height.png",
+        "footprints.png",
+        "sections.json",
+        "top_surface.csv",
+        "top_surface_difference.png",
+        "top_surface_dynamic.png",
+        "top_surface_static.png",
+        "transversal_diagonal.csv",
+        "transversal_diagonal.png",
+        "transversal_median.csv",
+        "transversal_median.png",
+        "view3d.png",
+    ];
+    assert_eq!(names, expected);
+    for name in names.iter().filter(|n| n.ends_with(".png")) {
+        let bytes = std::fs::read(out.join(name)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name}");
+        let (w, h) = (u32::from_be_bytes(bytes[16..20].try_into().unwrap()), u32::from_be_bytes(bytes[20..24].try_into().unwrap()));
+        assert!(w >= 400 && h >= 200, "{name} is {w}×{h}");
+    }
+    let sweep = std::fs::read_to_string(out.join("footprint_sweep.csv")).unwrap();
+    assert!(sweep.starts_with("H_m,dynamic_area_m2,dynamic_side_m,dynamic_bbox_fill,"), "{sweep}");
+    assert_eq!(sweep.lines().count(), 4);
+    let findings: Value = serde_json::from_str(&std::fs::read_to_string(out.join("sections.json")).unwrap()).unwrap();
+    assert!(findings["footprint"]["side_at_15_m"].as_f64().is_some());
+}
+
+#[test]
+fn footprint_sweep_rejects_bad_heights_and_explicit_pulleys() {
+    for bad in ["15:1:0.5", "1:15:0", "a,b", "1:15"] {
+        cablespace().args(["footprint-sweep", "--heights", bad, "--out", "/tmp/never"]).assert().code(2);
+    }
+    rejects_sweep(&["--heights", "-1,4"], "mast_height = -1 must be positive");
+    let f = config_file(
+        "[robot]\npulleys = [[25, 25, 15], [-25, 25, 15], [-25, -25, 15], [25, -25, 15]]\nmass = 26.5\ntension_min = 10\ntension_max = 980\n[motion]\nacceleration = 2\n",
+    );
+    rejects_sweep(&["--config", f.path().to_str().unwrap()], "mast_height and mast_spacing");
+}
+
+fn rejects_sweep(args: &[&str], needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let assert = cablespace().arg("footprint-sweep").args(args).arg("--out").arg(&out).assert().code(2);
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(stderr.contains(needle), "{stderr}");
+    assert!(!out.exists());
+}

@@ -89,8 +89,10 @@ fn table1_at_quarter_metre_matches_the_cpu_reference_outside_the_band() {
     let out = g.run(&s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
     let reference = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
     let c = compare(&s, &out.volume.data, &reference.data);
+    // The twin runs the shader's arithmetic on the CPU: on lavapipe it agrees
+    // bit for bit; a GPU that fuses multiply-adds may differ on the boundary.
     let (twin_mask, _) = twin::twin_volume(&s);
-    let twin_differs = twin_mask.iter().zip(&out.volume.data).filter(|(a, b)| a != b).count();
+    let twin_differs = compare(&s, &out.volume.data, &twin_mask).mismatched;
     println!(
         "Table 1 at 0.25 m on {}: {} voxels, {} within |margin| < {BAND}·t_max, {} GPU/CPU mismatches (largest |margin| among them {:.3e} N); GPU vs its CPU twin: {twin_differs} differ",
         g.context.adapter.describe(),

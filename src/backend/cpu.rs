@@ -35,6 +35,7 @@ pub fn dynamic_margin(scenario: &Scenario, progress: &ProgressBar) -> Result<Vec
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
     progress.set_length((grid.ny * grid.nz) as u64);
     progress.set_position(0);
+    progress.set_message("margin");
     out.par_chunks_mut(grid.nx.max(1)).with_min_len(4).enumerate().for_each(|(row, line)| {
         let (j, k) = (row % grid.ny, row / grid.ny);
         for (i, m) in line.iter_mut().enumerate() {

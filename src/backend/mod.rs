@@ -56,13 +56,18 @@ impl Engine {
     /// to the CPU and the returned note says so.
     pub fn select(choice: BackendChoice, adapter: Option<&str>) -> Result<(Engine, Option<String>)> {
         match choice {
-            BackendChoice::Cpu => Ok((Engine::Cpu, None)),
+            BackendChoice::Cpu => {
+                let note = adapter.map(|a| format!("--adapter {a} is ignored with --backend cpu"));
+                Ok((Engine::Cpu, note))
+            }
             BackendChoice::Gpu => Ok((Engine::Gpu(Box::new(gpu::GpuBackend::open(adapter)?)), None)),
             BackendChoice::Auto => match gpu::GpuBackend::open(adapter) {
                 Ok(g) => Ok((Engine::Gpu(Box::new(g)), None)),
-                Err(Error::NoGpuAdapter(_)) => {
-                    Ok((Engine::Cpu, Some(format!("no GPU adapter found, using the CPU backend ({})", gpu::INSTALL_HINT))))
+                Err(Error::NoGpuAdapter(hint)) => {
+                    Ok((Engine::Cpu, Some(format!("no GPU adapter found, using the CPU backend ({hint})"))))
                 }
+                // A driver that fails to open a device is no reason to stop.
+                Err(Error::Gpu(why)) => Ok((Engine::Cpu, Some(format!("{why}; using the CPU backend")))),
                 Err(e) => Err(e),
             },
         }
@@ -77,6 +82,10 @@ impl Engine {
 
     /// Evaluate `scenario`.
     pub fn evaluate(&self, scenario: &Scenario, options: EvalOptions, progress: &ProgressBar) -> Result<Evaluation> {
+        // The volume and the margin together must fit the memory budget.
+        let nodes = scenario.grid.len();
+        let per_node = 1 + if options.margin { std::mem::size_of::<f32>() } else { 0 };
+        crate::volume::check_memory(nodes, nodes as u64 * per_node as u64)?;
         let t0 = std::time::Instant::now();
         let (volume, margin) = match self {
             Engine::Cpu => {

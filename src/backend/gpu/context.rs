@@ -119,20 +119,33 @@ pub fn open(name: Option<&str>) -> Result<GpuContext, Error> {
     let instance = instance();
     let mut found = adapters(&instance);
     if found.is_empty() {
-        return Err(Error::NoGpuAdapter(INSTALL_HINT.to_string()));
+        let hint = match std::env::var("WGPU_BACKEND") {
+            Ok(b) => format!("WGPU_BACKEND={b} limited the search; unset it, or {INSTALL_HINT}"),
+            Err(_) => INSTALL_HINT.to_string(),
+        };
+        return Err(Error::NoGpuAdapter(hint));
     }
     found.sort_by_key(|a| rank(&a.get_info()));
-    let wanted = name.map(str::to_string).or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok()).filter(|n| !n.is_empty());
-    let adapter = match &wanted {
+    // An adapter is named "<name> (<backend>)", so `--adapter gl` or
+    // `--adapter "llvmpipe (vulkan"` can tell two drivers of one device apart.
+    let label = |a: &wgpu::Adapter| {
+        let info = a.get_info();
+        format!("{} ({})", info.name, info.backend.to_str())
+    };
+    let (wanted, from) = match name {
+        Some(n) => (Some(n.to_string()), "--adapter"),
+        None => (std::env::var("WGPU_ADAPTER_NAME").ok(), "WGPU_ADAPTER_NAME"),
+    };
+    let adapter = match wanted.filter(|n| !n.is_empty()) {
         None => found.swap_remove(0),
         Some(w) => {
             let needle = w.to_lowercase();
-            let names: Vec<String> = found.iter().map(|a| a.get_info().name).collect();
-            match found.iter().position(|a| a.get_info().name.to_lowercase().contains(&needle)) {
+            match found.iter().position(|a| label(a).to_lowercase().contains(&needle)) {
                 Some(i) => found.swap_remove(i),
                 None => {
+                    let names: Vec<String> = found.iter().map(label).collect();
                     return Err(Error::Invalid(format!(
-                        "no GPU adapter matches `{w}`; found: {} (see `cablespace info`)",
+                        "no GPU adapter matches {from} `{w}`; found: {} (see `cablespace info`)",
                         names.join(", ")
                     )));
                 }

@@ -66,7 +66,7 @@ pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, margin: bool, max_slab_poi
         & !3;
     if nx > cap {
         return Err(Error::Invalid(format!(
-            "a grid row of {nx} nodes exceeds the GPU slab limit of {cap} nodes (device buffers: {buffer_limit} bytes); use fewer nodes along x"
+            "a grid row of {nx} nodes exceeds the GPU backend's slab of at most {cap} nodes (its index arithmetic stops at 2^24 nodes, device buffers at {buffer_limit} bytes); use fewer nodes along x, or --backend cpu"
         )));
     }
     let rows_per_slab = (cap / nx).max(1);

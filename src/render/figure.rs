@@ -1,0 +1,333 @@
+//! Figures a person reads without the code: axes in metres, ticks, colour
+//! bars, legends and titles (plotters, with the DejaVu Sans font shipped in
+//! `assets/fonts`) drawn around a raster, encoded as PNG.
+
+use std::io::Write;
+use std::ops::Range;
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{Colormap, Raster};
+use crate::error::{Error, Result};
+
+const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+const FAMILY: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The font is compiled in; failing to parse it is a build defect.
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+fn drawing<T, E: std::fmt::Debug>(r: std::result::Result<T, E>) -> Result<T> {
+    r.map_err(|e| Error::Render(format!("{e:?}")))
+}
+
+/// An RGB image ready to be written as PNG.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Figure {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<u8>,
+}
+
+impl Figure {
+    fn blank(width: u32, height: u32) -> Self {
+        Figure { width, height, rgb: vec![255; (width * height * 3) as usize] }
+    }
+
+    /// Copy a raster into the figure with its top-left corner at (x0, y0).
+    fn blit(&mut self, raster: &Raster, x0: i32, y0: i32) {
+        for y in 0..raster.height as i32 {
+            for x in 0..raster.width as i32 {
+                let (fx, fy) = (x0 + x, y0 + y);
+                if fx < 0 || fy < 0 || fx >= self.width as i32 || fy >= self.height as i32 {
+                    continue;
+                }
+                let p = raster.pixels[(y as u32 * raster.width + x as u32) as usize];
+                let o = ((fy as u32 * self.width + fx as u32) * 3) as usize;
+                self.rgb[o..o + 3].copy_from_slice(&p[..3]);
+            }
+        }
+    }
+
+    pub fn write_png(&self, w: &mut impl Write) -> std::io::Result<()> {
+        use image::ImageEncoder;
+        image::codecs::png::PngEncoder::new(w)
+            .write_image(&self.rgb, self.width, self.height, image::ExtendedColorType::Rgb8)
+            .map_err(std::io::Error::other)
+    }
+}
+
+fn text(size: u32) -> TextStyle<'static> {
+    (FAMILY, size).into_font().color(&BLACK)
+}
+
+/// A title, and the lines after a newline as smaller subtitles.
+fn draw_title(area: &DrawingArea<BitMapBackend, Shift>, title: &str) -> Result<()> {
+    for (n, line) in title.lines().enumerate() {
+        let (size, y) = if n == 0 { (17, 10) } else { (13, 16 + 18 * n as i32) };
+        drawing(area.draw_text(line, &text(size), (12, y)))?;
+    }
+    Ok(())
+}
+
+/// A colour bar: the map, the values at its ends, and what they measure.
+pub struct ColorBar<'a> {
+    pub colormap: &'a Colormap,
+    pub range: (f64, f64),
+    pub label: &'a str,
+}
+
+/// Legend entries drawn under a plot: a swatch and a label.
+pub type Legend<'a> = &'a [([u8; 4], &'a str)];
+
+const LEFT: u32 = 78;
+const BOTTOM: u32 = 58;
+/// Room for a title and a subtitle line.
+const TOP: u32 = 62;
+const RIGHT: u32 = 18;
+const BAR: u32 = 120;
+const LEGEND_ROW: u32 = 24;
+
+/// A raster over x ∈ `x`, y ∈ `y` (m) with axes, an optional colour bar,
+/// a legend and a title. The raster is placed pixel for pixel.
+pub fn map_figure(raster: &Raster, x: Range<f64>, y: Range<f64>, bar: Option<ColorBar>, legend: Legend, title: &str) -> Result<Figure> {
+    register_font();
+    let legend_h = if legend.is_empty() { 0 } else { LEGEND_ROW + 6 };
+    let bar_w = if bar.is_some() { BAR } else { 0 };
+    let (w, h) = (LEFT + raster.width + RIGHT + bar_w, TOP + raster.height + BOTTOM + legend_h);
+    let mut fig = Figure::blank(w, h);
+    let plot_origin;
+    {
+        let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
+        drawing(root.fill(&WHITE))?;
+        draw_title(&root, title)?;
+        let (main, side) = root.split_horizontally(LEFT + raster.width + RIGHT);
+        let (chart_area, legend_area) = main.split_vertically(TOP + raster.height + BOTTOM);
+        let mut chart = drawing(
+            ChartBuilder::on(&chart_area)
+                .margin_top(TOP)
+                .margin_right(RIGHT)
+                .x_label_area_size(BOTTOM)
+                .y_label_area_size(LEFT)
+                .build_cartesian_2d(x.clone(), y.clone()),
+        )?;
+        drawing(
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc("x (m)")
+                .y_desc("y (m)")
+                .label_style(text(13))
+                .axis_desc_style(text(14))
+                .draw(),
+        )?;
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        plot_origin = (px.start, py.start);
+        if let Some(bar) = &bar {
+            draw_color_bar(&side, bar, raster.height)?;
+        }
+        draw_legend(&legend_area, legend, LEFT as i32)?;
+        drawing(root.present())?;
+    }
+    fig.blit(raster, plot_origin.0, plot_origin.1);
+    Ok(fig)
+}
+
+fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, height: u32) -> Result<()> {
+    let (lo, hi) = bar.range;
+    let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
+    let mut chart = drawing(
+        ChartBuilder::on(area)
+            .margin_top(TOP)
+            .margin_bottom(BOTTOM)
+            .margin_left(4)
+            .margin_right(76)
+            .y_label_area_size(0)
+            .right_y_label_area_size(40)
+            .build_cartesian_2d(0.0..1.0, lo..hi)
+            .map(|c| c.set_secondary_coord(0.0..1.0, lo..hi)),
+    )?;
+    let n = bar.colormap.colors.len();
+    let step = (hi - lo) / n as f64;
+    drawing(chart.draw_series((0..n).map(|i| {
+        let c = bar.colormap.colors[i];
+        let y0 = lo + i as f64 * step;
+        Rectangle::new([(0.0, y0), (1.0, y0 + step)], RGBColor(c[0], c[1], c[2]).filled())
+    })))?;
+    drawing(
+        chart
+            .configure_secondary_axes()
+            .y_desc(bar.label)
+            .label_style(text(12))
+            .axis_desc_style(text(13))
+            .y_labels(8)
+            .draw(),
+    )?;
+    let _ = height;
+    Ok(())
+}
+
+fn draw_legend(area: &DrawingArea<BitMapBackend, Shift>, legend: Legend, x0: i32) -> Result<()> {
+    let mut x = x0;
+    for (color, label) in legend {
+        drawing(area.draw(&Rectangle::new([(x, 4), (x + 16, 20)], RGBColor(color[0], color[1], color[2]).filled())))?;
+        drawing(area.draw(&Rectangle::new([(x, 4), (x + 16, 20)], BLACK.stroke_width(1))))?;
+        drawing(area.draw_text(label, &text(13), (x + 22, 5)))?;
+        x += 30 + 8 * label.chars().count() as i32;
+    }
+    Ok(())
+}
+
+/// A raster with a title and a legend, no axes (the 3-D view).
+pub fn picture_figure(raster: &Raster, legend: Legend, title: &str) -> Result<Figure> {
+    register_font();
+    let legend_h = if legend.is_empty() { 0 } else { LEGEND_ROW + 6 };
+    let (w, h) = (raster.width, TOP + raster.height + legend_h);
+    let mut fig = Figure::blank(w, h);
+    {
+        let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
+        drawing(root.fill(&WHITE))?;
+        draw_title(&root, title)?;
+        let (_, legend_area) = root.split_vertically(TOP + raster.height);
+        draw_legend(&legend_area, legend, 12)?;
+        drawing(root.present())?;
+    }
+    fig.blit(raster, 0, TOP as i32);
+    Ok(fig)
+}
+
+/// One curve of a line plot.
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: RGBColor,
+    /// Dashed reference lines (limits) instead of data.
+    pub dashed: bool,
+    /// Line width, px (wider lines drawn first stay visible under narrower
+    /// ones where curves coincide).
+    pub width: u32,
+}
+
+/// One panel of a line plot.
+pub struct Panel {
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+}
+
+fn range_of(values: impl Iterator<Item = f64>) -> Range<f64> {
+    let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !(lo < hi) {
+        let c = if lo.is_finite() { lo } else { 0.0 };
+        return c - 1.0..c + 1.0;
+    }
+    let pad = (hi - lo) * 0.06;
+    lo - pad..hi + pad
+}
+
+/// Stacked line-plot panels sharing a title, each with axes and a legend.
+pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32) -> Result<Figure> {
+    register_font();
+    let h = TOP + panel_height * panels.len() as u32;
+    let mut fig = Figure::blank(width, h);
+    {
+        let root = BitMapBackend::with_buffer(&mut fig.rgb, (width, h)).into_drawing_area();
+        drawing(root.fill(&WHITE))?;
+        draw_title(&root, title)?;
+        let (_, body) = root.split_vertically(TOP);
+        for (panel, area) in panels.iter().zip(body.split_evenly((panels.len(), 1))) {
+            let x = range_of(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
+            let y = range_of(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+            let mut chart = drawing(
+                ChartBuilder::on(&area)
+                    .margin(12)
+                    .margin_right(24)
+                    .x_label_area_size(46)
+                    .y_label_area_size(70)
+                    .build_cartesian_2d(x, y),
+            )?;
+            drawing(
+                chart
+                    .configure_mesh()
+                    .x_desc(panel.x_label.as_str())
+                    .y_desc(panel.y_label.as_str())
+                    .label_style(text(12))
+                    .axis_desc_style(text(13))
+                    .light_line_style(RGBColor(235, 235, 235))
+                    .draw(),
+            )?;
+            for s in &panel.series {
+                let color = s.color;
+                let style = color.stroke_width(s.width);
+                if s.dashed {
+                    drawing(chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style)))?
+                        .label(s.label.as_str())
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
+                } else {
+                    drawing(chart.draw_series(LineSeries::new(s.points.iter().copied(), style)))?
+                        .label(s.label.as_str())
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
+                }
+            }
+            drawing(
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(RGBColor(160, 160, 160))
+                    .label_font(text(12))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw(),
+            )?;
+        }
+        drawing(root.present())?;
+    }
+    Ok(fig)
+}
+
+/// Small multiples: rasters of equal size in a grid, each with its own
+/// caption, over a common extent; a shared legend and title.
+pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y: Range<f64>, legend: Legend, title: &str) -> Result<Figure> {
+    register_font();
+    let Some((first, _)) = panels.first() else {
+        return Err(Error::Render("no panels".into()));
+    };
+    let (rw, rh) = (first.width, first.height);
+    let rows = panels.len().div_ceil(columns);
+    let (cell_w, cell_h) = (rw + 64, rh + 56);
+    let (w, h) = (cell_w * columns as u32 + 20, TOP + cell_h * rows as u32 + LEGEND_ROW + 12);
+    let mut fig = Figure::blank(w, h);
+    let mut origins = Vec::new();
+    {
+        let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
+        drawing(root.fill(&WHITE))?;
+        draw_title(&root, title)?;
+        for (n, (_, caption)) in panels.iter().enumerate() {
+            let (col, row) = ((n % columns) as u32, (n / columns) as u32);
+            let area = root.clone().shrink((col * cell_w, TOP + row * cell_h), (cell_w, cell_h));
+            let mut chart = drawing(
+                ChartBuilder::on(&area)
+                    .caption(caption.as_str(), text(13))
+                    .margin_right(8)
+                    .x_label_area_size(22)
+                    .y_label_area_size(40)
+                    .build_cartesian_2d(x.clone(), y.clone()),
+            )?;
+            drawing(chart.configure_mesh().disable_mesh().x_labels(3).y_labels(3).label_style(text(10)).draw())?;
+            let (px, py) = chart.plotting_area().get_pixel_range();
+            origins.push((px.start, py.start, (px.end - px.start) as u32, (py.end - py.start) as u32));
+        }
+        let legend_area = root.clone().shrink((0, h - LEGEND_ROW - 10), (w, LEGEND_ROW + 10));
+        draw_legend(&legend_area, legend, 20)?;
+        drawing(root.present())?;
+    }
+    for ((raster, _), (x0, y0, _, _)) in panels.iter().zip(origins) {
+        fig.blit(raster, x0, y0);
+    }
+    Ok(fig)
+}

@@ -1,0 +1,123 @@
+//! The ground footprint versus mast height (paper Fig. 6): for each mast
+//! height H, the workspace at ground level (z = 0) on a 2-D grid, its area,
+//! its side along the median line and how well it fills its bounding box
+//! (1 for a rectangle; concave edges lower it).
+
+use glam::DVec3;
+use serde::Serialize;
+
+use super::{TOLERANCE_M, Workspace, bisect};
+use crate::config::Scenario;
+use crate::error::{Error, Result};
+use crate::geometry::Grid;
+use crate::physics::PoseEvaluator;
+
+/// Figures of one footprint.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FootprintMetrics {
+    /// Ground nodes in the workspace.
+    pub nodes: u64,
+    /// nodes × s², m².
+    pub area_m2: f64,
+    /// Length of the footprint's chord along the median line through the
+    /// rig's centre (bisection at both ends), m; `None` when the centre is
+    /// outside the footprint.
+    pub side_m: Option<f64>,
+    /// area / area of the nodes' bounding box (cells of s × s); `None` when
+    /// empty.
+    pub bbox_fill: Option<f64>,
+}
+
+/// One mast height of the sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FootprintRow {
+    #[serde(rename = "H_m")]
+    pub h_m: f64,
+    pub dynamic: FootprintMetrics,
+    #[serde(rename = "static")]
+    pub static_: FootprintMetrics,
+}
+
+/// The ground-level scenario of a square rig with masts of height `h`: the
+/// same robot and motion, a 2-D grid at z = 0 over the pulley box.
+pub fn ground_scenario(base: &Scenario, h: f64, spacing: f64) -> Result<Scenario> {
+    let mut config = base.config.clone();
+    if config.robot.pulleys.is_some() {
+        return Err(Error::Invalid(
+            "the footprint sweep varies robot.mast_height, so the rig must be given by mast_height and mast_spacing, not pulleys".into(),
+        ));
+    }
+    config.robot.mast_height = Some(h);
+    config.grid.spacing = spacing;
+    config.grid.x = None;
+    config.grid.y = None;
+    config.grid.z = Some([0.0, 0.0]);
+    config.validate().map_err(|message| Error::ConfigInvalid { origin: format!("footprint sweep at H = {h} m"), message })
+}
+
+/// Metrics of the footprint of `ws` from a ground-level bitmask.
+pub fn metrics(scenario: &Scenario, masks: &[u8], ws: Workspace) -> FootprintMetrics {
+    let g: Grid = scenario.grid;
+    let (mut nodes, mut lo, mut hi) = (0u64, (usize::MAX, usize::MAX), (0usize, 0usize));
+    for j in 0..g.ny {
+        for i in 0..g.nx {
+            if ws.contains(masks[g.index(i, j, 0)]) {
+                nodes += 1;
+                lo = (lo.0.min(i), lo.1.min(j));
+                hi = (hi.0.max(i), hi.1.max(j));
+            }
+        }
+    }
+    let cell = g.spacing * g.spacing;
+    let area = nodes as f64 * cell;
+    let bbox_fill = (nodes > 0).then(|| area / (((hi.0 - lo.0 + 1) * (hi.1 - lo.1 + 1)) as f64 * cell));
+    let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
+    FootprintMetrics { nodes, area_m2: area, side_m: median_side(&eval, ws, &g), bbox_fill }
+}
+
+/// The chord of the footprint along y = centre through the rig's centre:
+/// walk outward in quarter-spacing steps to the first point outside, then
+/// bisect back to the boundary, on both sides.
+fn median_side(eval: &PoseEvaluator, ws: Workspace, g: &Grid) -> Option<f64> {
+    let (lo, hi) = (g.origin, g.node(g.nx - 1, g.ny - 1, 0));
+    let centre = DVec3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, g.origin.z);
+    if !ws.at(eval, centre) {
+        return None;
+    }
+    let step = g.spacing / 4.0;
+    let reach = |dir: f64| -> f64 {
+        let limit = if dir > 0.0 { hi.x - centre.x } else { centre.x - lo.x };
+        let mut inside = centre;
+        let mut d = 0.0;
+        while d < limit {
+            d = (d + step).min(limit);
+            let p = centre + DVec3::X * dir * d;
+            if !ws.at(eval, p) {
+                return bisect(eval, ws, inside, p, TOLERANCE_M).distance(centre);
+            }
+            inside = p;
+        }
+        limit
+    };
+    Some(reach(1.0) + reach(-1.0))
+}
+
+impl FootprintRow {
+    pub fn csv_header() -> &'static str {
+        "H_m,dynamic_area_m2,dynamic_side_m,dynamic_bbox_fill,static_area_m2,static_side_m,static_bbox_fill\n"
+    }
+
+    pub fn csv_line(&self) -> String {
+        let o = |v: Option<f64>| v.map(|v| format!("{v:.4}")).unwrap_or_default();
+        format!(
+            "{},{:.4},{},{},{:.4},{},{}\n",
+            self.h_m,
+            self.dynamic.area_m2,
+            o(self.dynamic.side_m),
+            o(self.dynamic.bbox_fill),
+            self.static_.area_m2,
+            o(self.static_.side_m),
+            o(self.static_.bbox_fill)
+        )
+    }
+}

@@ -358,7 +358,7 @@ fn transversal_figure(t: &Transversal, title_robot: &str) -> Result<Figure> {
     };
     let f = t.finding;
     let title = format!(
-        "{} transversal of the dynamic top surface (paper Figs. 3c, {}): a cable is at t_max at {} of {} points, and it is the shortest at {} of those\n{title_robot}; tensions of the case that caps the top (curves of equal cables coincide)",
+        "{} transversal of the dynamic top surface (paper Figs. 3c, {})\na cable is at t_max at {} of {} points, and it is the shortest cable at {} of those; tensions of the case that caps the top (curves of equal cables coincide)\n{title_robot}",
         t.line.label(),
         if t.line == Line::Median { 4 } else { 5 },
         f.at_t_max,

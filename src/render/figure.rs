@@ -88,8 +88,8 @@ pub type Legend<'a> = &'a [([u8; 4], &'a str)];
 
 const LEFT: u32 = 78;
 const BOTTOM: u32 = 58;
-/// Room for a title and a subtitle line.
-const TOP: u32 = 62;
+/// Room for a title and two subtitle lines.
+const TOP: u32 = 76;
 const RIGHT: u32 = 18;
 const BAR: u32 = 120;
 const LEGEND_ROW: u32 = 24;

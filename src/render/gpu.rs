@@ -165,16 +165,7 @@ fn run(ctx: &GpuContext, p: &Pipeline, uniform: &[u8], data: &[u8], lut: &[u8], 
         extent,
     );
     let submission = ctx.queue.submit([encoder.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    readback.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    ctx.device
-        .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
-        .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))?;
-    rx.recv()
-        .map_err(|_| Error::Gpu("the GPU dropped a readback".into()))?
-        .map_err(|e| Error::Gpu(format!("mapping the raster failed: {e}")))?;
+    ctx.map_read(&readback, padded as u64 * height as u64, submission)?;
     let mut raster = Raster::new(width, height);
     {
         let mapped = readback.slice(..).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;

@@ -70,6 +70,27 @@ pub struct GpuContext {
 }
 
 impl GpuContext {
+    /// Block until `submission` has finished on the GPU.
+    pub fn wait(&self, submission: wgpu::SubmissionIndex) -> Result<(), Error> {
+        self.device
+            .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
+            .map(|_| ())
+            .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))
+    }
+
+    /// Map the first `bytes` of `buffer` for reading, once `submission`
+    /// (which writes it) has finished.
+    pub fn map_read(&self, buffer: &wgpu::Buffer, bytes: u64, submission: wgpu::SubmissionIndex) -> Result<(), Error> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        buffer.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait(submission)?;
+        rx.recv()
+            .map_err(|_| Error::Gpu("the GPU dropped a readback".into()))?
+            .map_err(|e| Error::Gpu(format!("mapping a readback buffer failed: {e}")))
+    }
+
     /// Turn any error wgpu reported since the last check into an `Err`.
     pub fn check(&self, doing: &str) -> Result<(), Error> {
         let mut errors = self.errors.lock().unwrap_or_else(|p| p.into_inner());

@@ -265,7 +265,7 @@ impl FeasibilityPipeline {
         }
         if options.skip_readback {
             if let Some(s) = last_submission {
-                wait(ctx, s)?;
+                ctx.wait(s)?;
             }
         }
         ctx.check("evaluating the grid")?;
@@ -273,25 +273,9 @@ impl FeasibilityPipeline {
     }
 }
 
-fn wait(ctx: &GpuContext, submission: wgpu::SubmissionIndex) -> Result<()> {
-    ctx.device
-        .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
-        .map(|_| ())
-        .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))
-}
-
 /// Map a slot's staging buffers and copy the slab into the host volumes.
 fn read_back(ctx: &GpuContext, slot: &Slot, slab: &InFlight, volume: &mut WorkspaceVolume, margin: Option<&mut [f32]>) -> Result<()> {
-    let map = |buffer: &wgpu::Buffer, bytes: u64| -> Result<()> {
-        let (tx, rx) = std::sync::mpsc::channel();
-        buffer.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        wait(ctx, slab.submission.clone())?;
-        rx.recv()
-            .map_err(|_| Error::Gpu("the GPU dropped a readback".into()))?
-            .map_err(|e| Error::Gpu(format!("mapping a readback buffer failed: {e}")))
-    };
+    let map = |buffer: &wgpu::Buffer, bytes: u64| ctx.map_read(buffer, bytes, slab.submission.clone());
     let n = slab.points;
     let mask_bytes = (n as u64).div_ceil(4) * 4;
     map(&slot.masks_staging, mask_bytes)?;

@@ -15,7 +15,7 @@ use cablespace::error::Bytes;
 use cablespace::config::{self, Config, Override, Scenario, Source};
 use cablespace::geometry::{Motion, Robot};
 use cablespace::load::LoadCase;
-use cablespace::output::{OutputDir, write_npy_f32, write_npy_u8};
+use cablespace::output::OutputDir;
 use cablespace::physics::{self, Degenerate, V3, Zonotope};
 use cablespace::report::SectionOptions;
 use cablespace::volume::Summary;
@@ -42,7 +42,7 @@ pub struct Cli {
 pub enum Command {
     /// The main job: volume, summary and every section figure of the robot (default: Table 1) into ./out.
     Run(SectionsArgs),
-    /// Compute the workspace bitmask volume: writes DIR/workspace.npy and DIR/summary.json.
+    /// Compute the workspace bitmask volume: writes DIR/workspace.{npy,vti,nrrd} and DIR/summary.json.
     Volume(VolumeArgs),
     /// Section figures and data: top surfaces, 3-D view, transversals, ground footprint versus mast height.
     Sections(SectionsArgs),
@@ -104,9 +104,12 @@ pub struct VolumeArgs {
     /// GPU adapter to use: a case-insensitive part of its name (see `cablespace info`; default: the best one, or WGPU_ADAPTER_NAME).
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
-    /// Also write margin.npy: the dynamic capacity margin per node (N, f32; min over the six inertial cases).
+    /// Also write the margin volume: the dynamic capacity margin per node (N, f32; min over the six inertial cases).
     #[arg(long)]
     pub margin: bool,
+    /// Volume formats, comma-separated: npy (numpy), vti (VTK/ParaView), nrrd (Slicer/ITK).
+    #[arg(long, value_name = "LIST", default_value = "npy")]
+    pub format: FormatList,
     /// Output directory (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
@@ -141,6 +144,17 @@ pub struct SweepArgs {
     /// Output directory (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
+}
+
+/// Export formats given as one flag: `npy,vti,nrrd`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FormatList(pub Vec<cablespace::export::Format>);
+
+impl std::str::FromStr for FormatList {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        cablespace::export::parse_formats(s).map(FormatList)
+    }
 }
 
 /// A list of values given as one flag: `start:stop:step` or `a,b,c`.
@@ -386,19 +400,10 @@ fn compute_and_write(args: &VolumeArgs, scenario: &Scenario, engine: &Engine, ou
     bar.finish_and_clear();
     let volume = &evaluation.volume;
     let summary = Summary::new(scenario, volume, &evaluation.backend, evaluation.elapsed_s);
-    let g = volume.grid;
-    let shape = [g.nz as u64, g.ny as u64, g.nx as u64];
     // Nothing lands before the commit, which puts summary.json (the
-    // completion marker) last; a margin volume from an earlier run goes.
-    if evaluation.margin.is_none() {
-        out.remove("margin.npy");
-    }
-    let mut written = vec![
-        out.write_with("workspace.npy", |w| write_npy_u8(w, &shape, &volume.data)).context("writing the workspace volume")?,
-    ];
-    if let Some(margin) = &evaluation.margin {
-        written.push(out.write_with("margin.npy", |w| write_npy_f32(w, &shape, margin)).context("writing the margin volume")?);
-    }
+    // completion marker) last; volumes of formats not asked for this time go.
+    let mut written = cablespace::export::stage_volumes(out, &volume.grid, &volume.data, evaluation.margin.as_deref(), &args.format.0)
+        .context("writing the volumes")?;
     written.push(out.write("summary.json", summary.to_json().as_bytes()).context("writing the summary")?);
     let mut text = summary_text(scenario, &summary);
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();

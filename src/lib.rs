@@ -12,6 +12,7 @@ pub mod backend;
 pub mod bench;
 pub mod config;
 pub mod error;
+pub mod export;
 pub mod geometry;
 pub mod load;
 pub mod output;

@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""Read cablespace's exported volumes with independent readers (numpy, VTK,
+pynrrd) and check them against each other and against summary.json: same
+voxels, same origin, same spacing, counts that match the summary.
+
+Usage: check_exports.py DIR   (DIR from `cablespace volume --format npy,vti,nrrd [--margin]`)
+Prints one line per check; exits 1 on the first mismatch.
+"""
+import json
+import sys
+from pathlib import Path
+
+import nrrd
+import numpy as np
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+
+
+def fail(msg):
+    print(f"FAIL: {msg}")
+    sys.exit(1)
+
+
+def main(out: Path):
+    summary = json.loads((out / "summary.json").read_text())
+    g = summary["grid"]
+    shape = (g["nz"], g["ny"], g["nx"])
+    origin = np.array(g["origin_m"], dtype=float)
+    spacing = float(g["spacing_m"])
+    for name, dtype in [("workspace", np.uint8), ("margin", np.float32)]:
+        if not (out / f"{name}.npy").exists():
+            continue
+        ref = np.load(out / f"{name}.npy")
+        if ref.shape != shape or ref.dtype != dtype:
+            fail(f"{name}.npy is {ref.shape} {ref.dtype}, expected {shape} {np.dtype(dtype)}")
+        reader = vtk.vtkXMLImageDataReader()
+        reader.SetFileName(str(out / f"{name}.vti"))
+        reader.Update()
+        image = reader.GetOutput()
+        if tuple(image.GetDimensions()) != shape[::-1]:
+            fail(f"{name}.vti dimensions {image.GetDimensions()} != {shape[::-1]}")
+        if not np.allclose(image.GetOrigin(), origin, rtol=0, atol=1e-12):
+            fail(f"{name}.vti origin {image.GetOrigin()} != {origin}")
+        if not np.allclose(image.GetSpacing(), [spacing] * 3, rtol=0, atol=1e-12):
+            fail(f"{name}.vti spacing {image.GetSpacing()} != {spacing}")
+        array = image.GetPointData().GetScalars()
+        vti = vtk_to_numpy(array).reshape(shape)
+        if vti.dtype != dtype or not np.array_equal(vti, ref, equal_nan=True):
+            fail(f"{name}.vti voxels differ from {name}.npy")
+        data, header = nrrd.read(str(out / f"{name}.nrrd"))
+        # pynrrd returns the fastest axis first: (nx, ny, nz).
+        data = data.transpose(2, 1, 0)
+        if data.dtype != dtype or not np.array_equal(data, ref, equal_nan=True):
+            fail(f"{name}.nrrd voxels differ from {name}.npy")
+        if not np.allclose(header["space origin"], origin, rtol=0, atol=1e-12):
+            fail(f"{name}.nrrd origin {header['space origin']} != {origin}")
+        if not np.allclose(header["space directions"], np.eye(3) * spacing, rtol=0, atol=1e-12):
+            fail(f"{name}.nrrd space directions {header['space directions'].tolist()}")
+        print(f"ok: {name} npy = vti = nrrd, {ref.size} voxels, origin {origin.tolist()}, spacing {spacing}")
+        if name == "workspace":
+            counts = summary["counts"]
+            static = int(((ref & 1) == 1).sum())
+            dynamic = int(((ref & 0x7E) == 0x7E).sum())
+            if (static, dynamic) != (counts["static"], counts["dynamic"]):
+                fail(f"counts {static}, {dynamic} != summary {counts['static']}, {counts['dynamic']}")
+            print(f"ok: counts match summary.json (static {static}, dynamic {dynamic})")
+        else:
+            bits = np.load(out / "workspace.npy")
+            dynamic = (bits & 0x7E) == 0x7E
+            if not np.array_equal(ref >= 0, dynamic):
+                fail("margin >= 0 is not the dynamic workspace")
+            print("ok: margin >= 0 is exactly the dynamic workspace")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        print(__doc__)
+        sys.exit(2)
+    main(Path(sys.argv[1]))

@@ -1,0 +1,223 @@
+//! Volume exports for the tools engineers already use:
+//!
+//! - `npy`: numpy (`numpy.load`), shape (nz, ny, nx), C order;
+//! - `vti`: VTK XML ImageData (ParaView, VTK, pyvista) with origin and
+//!   spacing, the array as base64 binary (UInt64 header);
+//! - `nrrd`: NRRD 0004 with `space directions` and `space origin` (3D
+//!   Slicer, pynrrd, ITK), raw little-endian data.
+//!
+//! Every format stores the grid's nodes in x-fastest order, which is what
+//! all three call their natural order.
+
+use std::io::{self, Write};
+
+use base64::Engine as _;
+
+use crate::geometry::Grid;
+use crate::output::{write_npy_f32, write_npy_u8};
+
+/// An export format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Format {
+    Npy,
+    Vti,
+    Nrrd,
+}
+
+impl Format {
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Npy => "npy",
+            Format::Vti => "vti",
+            Format::Nrrd => "nrrd",
+        }
+    }
+}
+
+/// The data of one exported volume.
+#[derive(Debug, Clone, Copy)]
+pub enum Values<'a> {
+    /// The bitmask volume.
+    U8(&'a [u8]),
+    /// The capacity-margin volume, N.
+    F32(&'a [f32]),
+}
+
+impl Values<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Values::U8(v) => v.len(),
+            Values::F32(v) => v.len(),
+        }
+    }
+
+    /// Little-endian bytes.
+    fn bytes(&self) -> Vec<u8> {
+        match self {
+            Values::U8(v) => v.to_vec(),
+            Values::F32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+        }
+    }
+}
+
+/// Write `values` on `grid` in `format`; `name` is the array's name inside
+/// formats that have one.
+pub fn write(w: &mut impl Write, format: Format, grid: &Grid, name: &str, values: Values) -> io::Result<()> {
+    assert_eq!(values.len(), grid.len(), "volume and grid disagree");
+    match format {
+        Format::Npy => {
+            let shape = [grid.nz as u64, grid.ny as u64, grid.nx as u64];
+            match values {
+                Values::U8(v) => write_npy_u8(w, &shape, v),
+                Values::F32(v) => write_npy_f32(w, &shape, v),
+            }
+        }
+        Format::Vti => write_vti(w, grid, name, values),
+        Format::Nrrd => write_nrrd(w, grid, name, values),
+    }
+}
+
+fn write_vti(w: &mut impl Write, g: &Grid, name: &str, values: Values) -> io::Result<()> {
+    let (ty, components) = match values {
+        Values::U8(_) => ("UInt8", 1),
+        Values::F32(_) => ("Float32", 1),
+    };
+    let extent = format!("0 {} 0 {} 0 {}", g.nx - 1, g.ny - 1, g.nz - 1);
+    let o = g.origin;
+    let s = g.spacing;
+    // Binary inline data: base64 of a UInt64 byte count followed by the bytes.
+    let data = values.bytes();
+    let mut block = Vec::with_capacity(8 + data.len());
+    block.extend_from_slice(&(data.len() as u64).to_le_bytes());
+    block.extend_from_slice(&data);
+    let encoded = base64::engine::general_purpose::STANDARD.encode(&block);
+    writeln!(w, r#"<?xml version="1.0"?>"#)?;
+    writeln!(w, r#"<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#)?;
+    writeln!(w, r#"  <ImageData WholeExtent="{extent}" Origin="{} {} {}" Spacing="{s} {s} {s}" Direction="1 0 0 0 1 0 0 0 1">"#, o.x, o.y, o.z)?;
+    writeln!(w, r#"    <Piece Extent="{extent}">"#)?;
+    writeln!(w, r#"      <PointData Scalars="{name}">"#)?;
+    writeln!(w, r#"        <DataArray type="{ty}" Name="{name}" NumberOfComponents="{components}" format="binary">"#)?;
+    w.write_all(encoded.as_bytes())?;
+    writeln!(w)?;
+    writeln!(w, "        </DataArray>")?;
+    writeln!(w, "      </PointData>")?;
+    writeln!(w, "      <CellData/>")?;
+    writeln!(w, "    </Piece>")?;
+    writeln!(w, "  </ImageData>")?;
+    writeln!(w, "</VTKFile>")
+}
+
+fn write_nrrd(w: &mut impl Write, g: &Grid, name: &str, values: Values) -> io::Result<()> {
+    let ty = match values {
+        Values::U8(_) => "uint8",
+        Values::F32(_) => "float",
+    };
+    let s = g.spacing;
+    let o = g.origin;
+    writeln!(w, "NRRD0004")?;
+    writeln!(w, "# cablespace {}: {name}", env!("CARGO_PKG_VERSION"))?;
+    writeln!(w, "content: {name}")?;
+    writeln!(w, "type: {ty}")?;
+    writeln!(w, "dimension: 3")?;
+    writeln!(w, "space dimension: 3")?;
+    writeln!(w, "sizes: {} {} {}", g.nx, g.ny, g.nz)?;
+    writeln!(w, "space directions: ({s},0,0) (0,{s},0) (0,0,{s})")?;
+    writeln!(w, "space origin: ({},{},{})", o.x, o.y, o.z)?;
+    writeln!(w, "space units: \"m\" \"m\" \"m\"")?;
+    writeln!(w, "kinds: domain domain domain")?;
+    writeln!(w, "endian: little")?;
+    writeln!(w, "encoding: raw")?;
+    writeln!(w)?;
+    w.write_all(&values.bytes())
+}
+
+/// Parse `npy,vti,nrrd`.
+pub fn parse_formats(s: &str) -> Result<Vec<Format>, String> {
+    use clap::ValueEnum;
+    let mut formats = Vec::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let f = Format::from_str(part, true).map_err(|_| format!("`{part}` is not an export format (npy, vti, nrrd)"))?;
+        if !formats.contains(&f) {
+            formats.push(f);
+        }
+    }
+    if formats.is_empty() {
+        return Err("give at least one format: npy, vti, nrrd".into());
+    }
+    Ok(formats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    fn grid() -> Grid {
+        Grid { nx: 3, ny: 2, nz: 2, spacing: 0.5, origin: DVec3::new(-1.0, 2.0, 0.0) }
+    }
+
+    #[test]
+    fn nrrd_header_then_raw_bytes() {
+        let mut out = Vec::new();
+        let data: Vec<u8> = (0..12).collect();
+        write(&mut out, Format::Nrrd, &grid(), "workspace", Values::U8(&data)).unwrap();
+        let split = out.windows(2).position(|w| w == b"\n\n").unwrap() + 2;
+        let header = String::from_utf8_lossy(&out[..split]);
+        assert!(header.contains("sizes: 3 2 2"), "{header}");
+        assert!(header.contains("space directions: (0.5,0,0) (0,0.5,0) (0,0,0.5)"), "{header}");
+        assert!(header.contains("space origin: (-1,2,0)"), "{header}");
+        assert_eq!(&out[split..], &data[..]);
+    }
+
+    #[test]
+    fn vti_carries_extent_origin_spacing_and_the_bytes() {
+        let mut out = Vec::new();
+        let data: Vec<f32> = (0..12).map(|v| v as f32 - 3.5).collect();
+        write(&mut out, Format::Vti, &grid(), "margin", Values::F32(&data)).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.contains(r#"WholeExtent="0 2 0 1 0 1""#), "{text}");
+        assert!(text.contains(r#"Origin="-1 2 0" Spacing="0.5 0.5 0.5""#), "{text}");
+        let b64 = text.lines().find(|l| !l.trim_start().starts_with('<')).unwrap();
+        let raw = base64::engine::general_purpose::STANDARD.decode(b64).unwrap();
+        assert_eq!(u64::from_le_bytes(raw[..8].try_into().unwrap()), 48);
+        let back: Vec<f32> = raw[8..].chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+        assert_eq!(back, data);
+    }
+
+    #[test]
+    fn formats_parse() {
+        assert_eq!(parse_formats("npy,VTI, nrrd,npy").unwrap(), vec![Format::Npy, Format::Vti, Format::Nrrd]);
+        assert!(parse_formats("stl").is_err());
+        assert!(parse_formats("").is_err());
+    }
+}
+
+/// Stage the workspace volume (and the margin volume, when given) in each
+/// format into `out`, and mark files of the other formats, or a margin
+/// volume not asked for, for removal at commit (so an old file never sits
+/// beside a new summary). Returns the staged paths.
+pub fn stage_volumes(
+    out: &crate::output::OutputDir,
+    grid: &Grid,
+    bitmask: &[u8],
+    margin: Option<&[f32]>,
+    formats: &[Format],
+) -> crate::error::Result<Vec<std::path::PathBuf>> {
+    let mut staged = Vec::new();
+    for format in [Format::Npy, Format::Vti, Format::Nrrd] {
+        let ext = format.extension();
+        let (workspace, margin_name) = (format!("workspace.{ext}"), format!("margin.{ext}"));
+        if !formats.contains(&format) {
+            out.remove(&workspace);
+            out.remove(&margin_name);
+            continue;
+        }
+        staged.push(out.write_with(&workspace, |w| write(w, format, grid, "workspace", Values::U8(bitmask)))?);
+        match margin {
+            Some(m) => staged.push(out.write_with(&margin_name, |w| write(w, format, grid, "margin_n", Values::F32(m)))?),
+            None => out.remove(&margin_name),
+        }
+    }
+    Ok(staged)
+}

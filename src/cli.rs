@@ -56,6 +56,37 @@ pub enum Command {
     Info(InfoArgs),
     /// Throughput of the GPU backend, the CPU backend on all cores and on one core, in one run.
     Bench(BenchArgs),
+    /// Run a study (base robot plus sweep axes or variants): one row per variant in results.csv/json; resumable.
+    Batch(BatchArgs),
+    /// Merge the variant results of batch output directories (shards) into results.csv/json.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BatchArgs {
+    /// The study file (TOML; see assets/studies/).
+    #[arg(value_name = "STUDY.toml")]
+    pub study: PathBuf,
+    /// Output directory (default: results/<study name>).
+    #[arg(long, short, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: BackendChoice,
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Run only variants i, i+n, i+2n, … (0-based; e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT); merge the shards with `cablespace merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<cablespace::study::Shard>,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Batch output directories (shards of one study; one directory may hold them all).
+    #[arg(value_name = "DIR", required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write results.csv and results.json (default: the first DIR).
+    #[arg(long, short, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -226,6 +257,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Config(args) => emit(&args.load()?.config.to_toml()),
         Command::Info(args) => info(&args),
         Command::Bench(args) => bench(&args, cli.quiet),
+        Command::Batch(args) => batch(&args, cli.quiet),
+        Command::Merge(args) => merge(&args, cli.quiet),
     }
 }
 
@@ -409,6 +442,52 @@ fn compute_and_write(args: &VolumeArgs, scenario: &Scenario, engine: &Engine, ou
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     writeln!(text, "wrote {}", names.join(", "))?;
     Ok((text, evaluation.volume))
+}
+
+fn batch(args: &BatchArgs, quiet: bool) -> Result<()> {
+    // Every variant is validated before any work.
+    let study = cablespace::study::load(&args.study)?;
+    let shard = args.shard.unwrap_or(cablespace::study::Shard::ALL);
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&study.name));
+    let out = OutputDir::prepare(&dir)?;
+    let result = (|| -> Result<String> {
+        let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;
+        let bar = if quiet { ProgressBar::hidden() } else { progress_bar(false, "variants") };
+        if !quiet {
+            bar.set_style(
+                ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed} / eta {eta})").expect("static template").progress_chars("=> "),
+            );
+        }
+        let report = cablespace::batch::run(&study, &engine, &out, shard, &bar)?;
+        bar.finish_and_clear();
+        let mut t = String::new();
+        let of = study.variants.iter().filter(|v| shard.contains(v.index)).count();
+        let shard_text = if shard == cablespace::study::Shard::ALL { String::new() } else { format!(" (shard {}/{})", shard.index, shard.count) };
+        writeln!(
+            t,
+            "study {}: {of} of {} variants{shard_text}: ran {}, skipped {} already finished; backend {}",
+            study.name,
+            study.variants.len(),
+            report.ran,
+            report.skipped,
+            engine.describe()
+        )?;
+        let names: Vec<String> = report.written.iter().map(|p| p.display().to_string()).collect();
+        writeln!(t, "wrote {}", names.join(", "))?;
+        Ok(t)
+    })();
+    let marker = if shard == cablespace::study::Shard::ALL { "results.json".to_string() } else { format!("shard-{}-of-{}.json", shard.index, shard.count) };
+    finish(out, result, &marker, quiet)
+}
+
+fn merge(args: &MergeArgs, quiet: bool) -> Result<()> {
+    let dir = args.out.clone().unwrap_or_else(|| args.dirs[0].clone());
+    let out = OutputDir::prepare(&dir)?;
+    let result = (|| -> Result<String> {
+        let rows = cablespace::batch::merge(&args.dirs, &out)?;
+        Ok(format!("merged {} variants from {} directories into {}/results.csv and results.json\n", rows.len(), args.dirs.len(), dir.display()))
+    })();
+    finish(out, result, "results.json", quiet)
 }
 
 fn bench(args: &BenchArgs, quiet: bool) -> Result<()> {

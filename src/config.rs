@@ -128,6 +128,15 @@ impl std::str::FromStr for Override {
 }
 
 impl Override {
+    /// An override from a dotted key and a TOML value (study files).
+    pub fn new(key: &str, value: toml::Value) -> Result<Self, String> {
+        let path: Vec<String> = key.split('.').map(|p| p.trim().to_string()).collect();
+        if path.iter().any(|p| p.is_empty()) {
+            return Err(format!("`{key}` is not a dotted key such as robot.mast_height"));
+        }
+        Ok(Override { raw: format!("{key}={value}"), path, value })
+    }
+
     /// The key as written, e.g. `robot.mast_height`.
     pub fn key(&self) -> String {
         self.path.join(".")

@@ -9,6 +9,7 @@
 //! layer over this library.
 
 pub mod backend;
+pub mod batch;
 pub mod bench;
 pub mod config;
 pub mod error;
@@ -17,6 +18,7 @@ pub mod geometry;
 pub mod load;
 pub mod output;
 pub mod sections;
+pub mod study;
 pub mod physics;
 pub mod render;
 pub mod report;

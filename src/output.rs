@@ -78,13 +78,19 @@ impl OutputDir {
             }
         }
         for dir in missing.into_iter().rev() {
-            if let Err(e) = std::fs::create_dir(&dir) {
-                let out = OutputDir::new(path.clone(), created);
-                out.abandon();
-                return Err(Error::output(&dir, e));
+            match std::fs::create_dir(&dir) {
+                Ok(()) => {
+                    pending().dirs.push(dir.clone());
+                    created.push(dir);
+                }
+                // Another process (a parallel shard) made it first: fine.
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists && dir.is_dir() => {}
+                Err(e) => {
+                    let out = OutputDir::new(path.clone(), created);
+                    out.abandon();
+                    return Err(Error::output(&dir, e));
+                }
             }
-            pending().dirs.push(dir.clone());
-            created.push(dir);
         }
         let out = OutputDir::new(path, created);
         if !out.path.is_dir() {
@@ -105,6 +111,20 @@ impl OutputDir {
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Delete temporary files an earlier run of cablespace left here when it
+    /// was killed outright (SIGKILL, power loss); returns how many.
+    pub fn remove_stale_temporaries(&self) -> usize {
+        let Ok(entries) = std::fs::read_dir(&self.path) else { return 0 };
+        entries
+            .filter_map(|e| e.ok())
+            .filter(|e| {
+                let n = e.file_name().to_string_lossy().to_string();
+                n.starts_with('.') && n.ends_with(".tmp") && e.path().is_file()
+            })
+            .filter(|e| std::fs::remove_file(e.path()).is_ok())
+            .count()
     }
 
     /// Stage `name`: `fill` writes the contents into a temporary file beside

@@ -7,7 +7,7 @@ use indicatif::ProgressBar;
 use plotters::style::RGBColor;
 use serde::Serialize;
 
-use crate::backend::{Engine, EvalOptions};
+use crate::backend::Engine;
 use crate::config::Scenario;
 use crate::error::Result;
 use crate::output::OutputDir;
@@ -209,14 +209,12 @@ pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, eng
     let mut extent_xy = None;
     let colors = Colormap::categorical("footprint", &[crate::render::BACKGROUND, GREY, BLUE]);
     for &h in heights {
-        let s = footprint::ground_scenario(base, h, spacing)?;
-        let ev = engine.evaluate(&s, EvalOptions::default(), &ProgressBar::hidden())?;
-        let masks = &ev.volume.data;
-        rows.push(FootprintRow {
-            h_m: h,
-            dynamic: footprint::metrics(&s, masks, Workspace::Dynamic),
-            static_: footprint::metrics(&s, masks, Workspace::Static),
-        });
+        let mut at_h = base.clone();
+        at_h.config.robot.mast_height = Some(h);
+        footprint::ground_scenario(base, h, spacing)?;
+        let (row, s, masks) = footprint::footprint_row(&at_h, spacing, engine)?;
+        let masks = &masks;
+        rows.push(row);
         // 0 outside, 1 static only, 2 dynamic.
         let field: Vec<f32> = masks
             .iter()

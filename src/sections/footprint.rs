@@ -13,7 +13,7 @@ use crate::geometry::Grid;
 use crate::physics::PoseEvaluator;
 
 /// Figures of one footprint.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct FootprintMetrics {
     /// Ground nodes in the workspace.
     pub nodes: u64,
@@ -29,7 +29,7 @@ pub struct FootprintMetrics {
 }
 
 /// One mast height of the sweep.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct FootprintRow {
     #[serde(rename = "H_m")]
     pub h_m: f64,
@@ -41,18 +41,42 @@ pub struct FootprintRow {
 /// The ground-level scenario of a square rig with masts of height `h`: the
 /// same robot and motion, a 2-D grid at z = 0 over the pulley box.
 pub fn ground_scenario(base: &Scenario, h: f64, spacing: f64) -> Result<Scenario> {
-    let mut config = base.config.clone();
-    if config.robot.pulleys.is_some() {
+    if base.config.robot.pulleys.is_some() {
         return Err(Error::Invalid(
             "the footprint sweep varies robot.mast_height, so the rig must be given by mast_height and mast_spacing, not pulleys".into(),
         ));
     }
-    config.robot.mast_height = Some(h);
+    let mut base = base.clone();
+    base.config.robot.mast_height = Some(h);
+    ground_of(&base, spacing).map_err(|e| match e {
+        Error::ConfigInvalid { message, .. } => Error::ConfigInvalid { origin: format!("footprint sweep at H = {h} m"), message },
+        other => other,
+    })
+}
+
+/// The scenario's robot and motion on a 2-D grid at z = 0 over the pulley box.
+pub fn ground_of(s: &Scenario, spacing: f64) -> Result<Scenario> {
+    let mut config = s.config.clone();
     config.grid.spacing = spacing;
     config.grid.x = None;
     config.grid.y = None;
     config.grid.z = Some([0.0, 0.0]);
-    config.validate().map_err(|message| Error::ConfigInvalid { origin: format!("footprint sweep at H = {h} m"), message })
+    config.validate().map_err(|message| Error::ConfigInvalid { origin: "ground footprint".into(), message })
+}
+
+/// The footprint row of a scenario (its own mast height): evaluate the
+/// ground grid on `engine` and measure both workspaces.
+pub fn footprint_row(s: &Scenario, spacing: f64, engine: &crate::backend::Engine) -> Result<(FootprintRow, Scenario, Vec<u8>)> {
+    let ground = ground_of(s, spacing)?;
+    let ev = engine.evaluate(&ground, crate::backend::EvalOptions::default(), &indicatif::ProgressBar::hidden())?;
+    let masks = ev.volume.data;
+    let h = s.config.robot.mast_height.unwrap_or_else(|| s.robot.pulley_bounds().1.z);
+    let row = FootprintRow {
+        h_m: h,
+        dynamic: metrics(&ground, &masks, Workspace::Dynamic),
+        static_: metrics(&ground, &masks, Workspace::Static),
+    };
+    Ok((row, ground, masks))
 }
 
 /// Metrics of the footprint of `ws` from a ground-level bitmask.
@@ -107,17 +131,20 @@ impl FootprintRow {
         "H_m,dynamic_area_m2,dynamic_side_m,dynamic_bbox_fill,static_area_m2,static_side_m,static_bbox_fill\n"
     }
 
-    pub fn csv_line(&self) -> String {
+    /// The six metrics as CSV fields (no H), as both CSVs write them.
+    pub fn csv_fields(&self) -> [String; 6] {
         let o = |v: Option<f64>| v.map(|v| format!("{v:.4}")).unwrap_or_default();
-        format!(
-            "{},{:.4},{},{},{:.4},{},{}\n",
-            self.h_m,
-            self.dynamic.area_m2,
+        [
+            format!("{:.4}", self.dynamic.area_m2),
             o(self.dynamic.side_m),
             o(self.dynamic.bbox_fill),
-            self.static_.area_m2,
+            format!("{:.4}", self.static_.area_m2),
             o(self.static_.side_m),
-            o(self.static_.bbox_fill)
-        )
+            o(self.static_.bbox_fill),
+        ]
+    }
+
+    pub fn csv_line(&self) -> String {
+        format!("{},{}\n", self.h_m, self.csv_fields().join(","))
     }
 }

@@ -1,0 +1,297 @@
+//! Running a study: every variant (or one shard of them) on one engine,
+//! each into its own directory under `OUT/variants/<hash>/`, then one row
+//! per variant in `OUT/results.csv` and `OUT/results.json`.
+//!
+//! Resuming: a variant's directory is committed with `result.json` last, and
+//! `result.json` records the variant's hash (configuration and output
+//! settings). A rerun skips every variant whose `result.json` carries the
+//! same hash, so an interrupted batch picks up where it stopped and a
+//! changed study recomputes what changed.
+//!
+//! Sharding: `--shard i/n` runs variants i, i+n, i+2n, … and writes
+//! `OUT/shard-i-of-n.json`; `merge` gathers the variant results of
+//! one or more output directories into `results.csv`/`results.json`,
+//! refusing (and naming them) when variants are missing.
+
+use std::path::{Path, PathBuf};
+
+use indicatif::ProgressBar;
+use serde::{Deserialize, Serialize};
+
+use crate::backend::{Engine, EvalOptions};
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::export;
+use crate::output::OutputDir;
+use crate::report::{self, SectionOptions};
+use crate::sections::footprint::{self, FootprintRow};
+use crate::study::{Output, Shard, Study, Variant};
+use crate::volume::{Counts, GridSummary, Summary, VolumesM3};
+
+/// One variant's results: `result.json`, and a row of the results files.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResultRow {
+    pub variant: usize,
+    pub hash: String,
+    /// The values of the study's keys.
+    pub inputs: serde_json::Map<String, serde_json::Value>,
+    pub grid: GridSummary,
+    pub counts: Counts,
+    pub volume_m3: VolumesM3,
+    pub dynamic_static_ratio: Option<f64>,
+    pub backend: String,
+    pub elapsed_s: f64,
+    pub footprint: Option<FootprintRow>,
+    /// Files written for the variant, relative to the batch's output directory.
+    pub files: Vec<String>,
+    /// The variant's effective configuration.
+    pub config: Config,
+}
+
+/// The expanded study, written at the start of every run (`study.json`), so
+/// `merge` knows which variants to expect.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyIndex {
+    pub name: String,
+    pub keys: Vec<String>,
+    pub variants: Vec<IndexEntry>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IndexEntry {
+    pub variant: usize,
+    pub hash: String,
+    pub inputs: serde_json::Map<String, serde_json::Value>,
+}
+
+/// What a run did.
+#[derive(Debug, Clone)]
+pub struct BatchReport {
+    pub ran: usize,
+    pub skipped: usize,
+    pub rows: Vec<ResultRow>,
+    /// The results files written (unsharded runs) or the shard file.
+    pub written: Vec<PathBuf>,
+}
+
+fn inputs_json(v: &Variant) -> serde_json::Map<String, serde_json::Value> {
+    v.inputs.iter().map(|(k, val)| (k.clone(), serde_json::to_value(val).unwrap_or(serde_json::Value::Null))).collect()
+}
+
+fn index(study: &Study) -> StudyIndex {
+    StudyIndex {
+        name: study.name.clone(),
+        keys: study.keys.clone(),
+        variants: study.variants.iter().map(|v| IndexEntry { variant: v.index, hash: v.hash.clone(), inputs: inputs_json(v) }).collect(),
+    }
+}
+
+fn variant_dir(out: &Path, hash: &str) -> PathBuf {
+    out.join("variants").join(hash)
+}
+
+/// The finished result of `hash` under `out`, if any.
+fn finished(out: &Path, hash: &str) -> Option<ResultRow> {
+    let text = std::fs::read_to_string(variant_dir(out, hash).join("result.json")).ok()?;
+    let row: ResultRow = serde_json::from_str(&text).ok()?;
+    (row.hash == hash).then_some(row)
+}
+
+fn json(value: &impl Serialize) -> Vec<u8> {
+    (serde_json::to_string_pretty(value).unwrap_or_default() + "\n").into_bytes()
+}
+
+/// Run the shard's variants of `study` on `engine` into `out`.
+pub fn run(study: &Study, engine: &Engine, out: &OutputDir, shard: Shard, progress: &ProgressBar) -> Result<BatchReport> {
+    // The expanded study, for merge, in place at once (a run killed later
+    // leaves no temporary of it behind).
+    let root = out.path().to_path_buf();
+    let index_dir = OutputDir::prepare(&root)?;
+    index_dir.write("study.json", &json(&index(study)))?;
+    index_dir.commit(None)?;
+    let mine: Vec<&Variant> = study.variants.iter().filter(|v| shard.contains(v.index)).collect();
+    progress.set_length(mine.len() as u64);
+    let (mut ran, mut skipped, mut rows) = (0, 0, Vec::new());
+    for v in mine {
+        let row = match finished(&root, &v.hash) {
+            Some(row) => {
+                skipped += 1;
+                row
+            }
+            None => {
+                ran += 1;
+                run_variant(study, v, engine, &root)?
+            }
+        };
+        rows.push(row);
+        progress.inc(1);
+    }
+    let mut written = Vec::new();
+    if shard == Shard::ALL {
+        written.push(out.write("results.csv", results_csv(&study.keys, &rows)?.as_bytes())?);
+        written.push(out.write("results.json", &json(&rows))?);
+    } else {
+        let name = format!("shard-{}-of-{}.json", shard.index, shard.count);
+        written.push(out.write(&name, &json(&rows))?);
+    }
+    Ok(BatchReport { ran, skipped, rows, written })
+}
+
+/// One variant into `OUT/variants/<hash>/`, committed with `result.json` last.
+fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Result<ResultRow> {
+    let dir = variant_dir(root, &v.hash);
+    let vout = OutputDir::prepare(&dir)?;
+    // A run killed outright may have left temporaries behind.
+    vout.remove_stale_temporaries();
+    let result = (|| -> Result<ResultRow> {
+        let hidden = ProgressBar::hidden();
+        let ev = engine.evaluate(&v.scenario, EvalOptions::default(), &hidden)?;
+        let summary = Summary::new(&v.scenario, &ev.volume, &ev.backend, ev.elapsed_s);
+        let mut files = vec![vout.write("summary.json", summary.to_json().as_bytes())?];
+        if study.outputs.contains(&Output::Volume) {
+            files.extend(export::stage_volumes(&vout, &ev.volume.grid, &ev.volume.data, None, &study.formats)?);
+        }
+        if study.outputs.contains(&Output::Sections) {
+            let options = SectionOptions { heights: Vec::new(), footprint_spacing: study.footprint_spacing };
+            report::write_sections(&v.scenario, &ev.volume, engine, &options, &vout, &hidden)?;
+        }
+        let footprint = if study.outputs.contains(&Output::Footprint) {
+            Some(footprint::footprint_row(&v.scenario, study.footprint_spacing, engine)?.0)
+        } else {
+            None
+        };
+        let rel = |p: &PathBuf| p.strip_prefix(root).unwrap_or(p).display().to_string();
+        let row = ResultRow {
+            variant: v.index,
+            hash: v.hash.clone(),
+            inputs: inputs_json(v),
+            grid: summary.grid,
+            counts: summary.counts,
+            volume_m3: summary.volume_m3,
+            dynamic_static_ratio: summary.dynamic_static_ratio,
+            backend: summary.backend.clone(),
+            elapsed_s: summary.elapsed_s,
+            footprint,
+            files: files.iter().map(rel).collect(),
+            config: v.scenario.config.clone(),
+        };
+        vout.write("result.json", &json(&row))?;
+        Ok(row)
+    })();
+    match result {
+        Ok(row) => {
+            vout.commit(Some("result.json"))?;
+            Ok(row)
+        }
+        Err(e) => {
+            vout.abandon();
+            Err(e)
+        }
+    }
+}
+
+/// Gather the variant results under `dirs` into `out`'s results files.
+pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
+    let Some(first) = dirs.first() else {
+        return Err(Error::Invalid("merge needs at least one batch output directory".into()));
+    };
+    let read_index = |d: &Path| -> Result<StudyIndex> {
+        let p = d.join("study.json");
+        let text = std::fs::read_to_string(&p).map_err(|e| Error::ConfigRead { path: p.clone(), source: e })?;
+        serde_json::from_str(&text).map_err(|e| Error::Invalid(format!("{} is not a cablespace study index: {e}", p.display())))
+    };
+    let study = read_index(first)?;
+    for d in &dirs[1..] {
+        if read_index(d)? != study {
+            return Err(Error::Invalid(format!(
+                "{} holds another study (or another version of it) than {}",
+                d.display(),
+                first.display()
+            )));
+        }
+    }
+    let mut rows = Vec::new();
+    let mut missing = Vec::new();
+    for entry in &study.variants {
+        match dirs.iter().find_map(|d| finished(d, &entry.hash)) {
+            Some(row) => rows.push(row),
+            None => missing.push(entry.variant),
+        }
+    }
+    if !missing.is_empty() {
+        let list: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
+        return Err(Error::Invalid(format!(
+            "{} of {} variants of study `{}` have no result yet (variant {}{}); run the batch (or the shards holding them) again: finished variants are skipped",
+            missing.len(),
+            study.variants.len(),
+            study.name,
+            list.join(", "),
+            if missing.len() > 20 { ", …" } else { "" }
+        )));
+    }
+    out.write("results.csv", results_csv(&study.keys, &rows)?.as_bytes())?;
+    out.write("results.json", &json(&rows))?;
+    out.write("study.json", &json(&study))?;
+    Ok(rows)
+}
+
+/// The results table: inputs, then the summary figures, then the footprint
+/// metrics (formatted as `footprint-sweep` formats them), then timing.
+pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
+    let with_footprint = rows.iter().any(|r| r.footprint.is_some());
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = vec!["variant".into(), "hash".into()];
+    header.extend(keys.iter().cloned());
+    header.extend(
+        ["nodes", "spacing_m", "static_nodes", "dynamic_nodes", "static_m3", "dynamic_m3", "dynamic_static_ratio"].map(String::from),
+    );
+    if with_footprint {
+        header.extend(
+            [
+                "footprint_H_m",
+                "dynamic_area_m2",
+                "dynamic_side_m",
+                "dynamic_bbox_fill",
+                "static_area_m2",
+                "static_side_m",
+                "static_bbox_fill",
+            ]
+            .map(String::from),
+        );
+    }
+    header.extend(["backend", "elapsed_s"].map(String::from));
+    let fail = |e: csv::Error| Error::Invalid(format!("writing CSV: {e}"));
+    w.write_record(&header).map_err(fail)?;
+    for r in rows {
+        let mut rec: Vec<String> = vec![r.variant.to_string(), r.hash.clone()];
+        for k in keys {
+            rec.push(match r.inputs.get(k) {
+                Some(serde_json::Value::String(s)) => s.clone(),
+                Some(v) => v.to_string(),
+                None => String::new(),
+            });
+        }
+        let g = &r.grid;
+        rec.push((g.nx * g.ny * g.nz).to_string());
+        rec.push(g.spacing_m.to_string());
+        rec.push(r.counts.static_.to_string());
+        rec.push(r.counts.dynamic.to_string());
+        rec.push(format!("{:.4}", r.volume_m3.static_));
+        rec.push(format!("{:.4}", r.volume_m3.dynamic));
+        rec.push(r.dynamic_static_ratio.map(|v| format!("{v:.6}")).unwrap_or_default());
+        if with_footprint {
+            match &r.footprint {
+                Some(f) => {
+                    rec.push(f.h_m.to_string());
+                    rec.extend(f.csv_fields());
+                }
+                None => rec.extend(std::iter::repeat_n(String::new(), 7)),
+            }
+        }
+        rec.push(r.backend.clone());
+        rec.push(format!("{:.4}", r.elapsed_s));
+        w.write_record(&rec).map_err(fail)?;
+    }
+    let bytes = w.into_inner().map_err(|e| Error::Invalid(format!("writing CSV: {e}")))?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}

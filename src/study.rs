@@ -1,0 +1,332 @@
+//! Study files: a base robot and the variants to run on it, as sweep axes
+//! (lists or `start:stop:step` ranges over any config key, cartesian
+//! product) or an explicit list.
+//!
+//! ```toml
+//! [study]
+//! name = "mast-height"
+//! outputs = ["footprint"]        # per variant, besides the summary: footprint, volume, sections
+//! footprint_spacing = 0.1        # m, for "footprint"
+//! formats = ["npy"]              # for "volume"
+//!
+//! [base]
+//! config = "table1"              # the built-in robot, or a TOML file relative to the study
+//! set = { "grid.spacing" = 0.5 } # overrides for every variant
+//!
+//! [sweep]
+//! "robot.mast_height" = "1:15:0.5"   # or a list: [4, 8, 15]
+//!
+//! # or instead of [sweep]:
+//! # [[variant]]
+//! # "robot.mass" = 30
+//! # "motion.acceleration" = 3
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::config::{self, Override, Scenario, Source};
+use crate::error::{Error, Result};
+use crate::export::Format;
+
+/// What a variant produces besides its summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Output {
+    /// Ground footprint metrics (`footprint_spacing` grid at z = 0).
+    Footprint,
+    /// The volume files in `formats`.
+    Volume,
+    /// The section figures and data (no footprint sweep).
+    Sections,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    study: StudySection,
+    #[serde(default)]
+    base: BaseSection,
+    #[serde(default)]
+    sweep: Option<toml::Table>,
+    #[serde(default)]
+    variant: Option<Vec<toml::Table>>,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudySection {
+    name: String,
+    #[serde(default)]
+    description: String,
+    #[serde(default)]
+    outputs: Vec<Output>,
+    #[serde(default = "default_footprint_spacing")]
+    footprint_spacing: f64,
+    #[serde(default = "default_formats")]
+    formats: Vec<Format>,
+}
+
+fn default_footprint_spacing() -> f64 {
+    0.1
+}
+
+fn default_formats() -> Vec<Format> {
+    vec![Format::Npy]
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BaseSection {
+    #[serde(default)]
+    config: Option<String>,
+    #[serde(default)]
+    set: toml::Table,
+}
+
+/// A parsed, expanded and validated study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    pub name: String,
+    pub description: String,
+    pub outputs: Vec<Output>,
+    pub footprint_spacing: f64,
+    pub formats: Vec<Format>,
+    /// The keys that vary, in file order (the CSV's input columns).
+    pub keys: Vec<String>,
+    pub variants: Vec<Variant>,
+}
+
+/// One variant: its inputs, its validated scenario and its identity.
+#[derive(Debug, Clone)]
+pub struct Variant {
+    /// Position in the study (0-based).
+    pub index: usize,
+    /// The values of the study's keys, as TOML values.
+    pub inputs: Vec<(String, toml::Value)>,
+    pub scenario: Scenario,
+    /// SHA-256 (hex, 16 digits) of everything that determines its results:
+    /// the effective configuration and the study's output settings.
+    pub hash: String,
+}
+
+fn invalid(origin: &Path, message: impl std::fmt::Display) -> Error {
+    Error::ConfigInvalid { origin: origin.display().to_string(), message: message.to_string() }
+}
+
+/// Parse a study file and expand and validate every variant (so a bad
+/// variant is reported before any work starts).
+pub fn load(path: &Path) -> Result<Study> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::ConfigRead { path: path.to_path_buf(), source: e })?;
+    let file: StudyFile = toml::from_str(&text).map_err(|e| Error::ConfigSchema {
+        origin: path.display().to_string(),
+        message: e.message().split_whitespace().collect::<Vec<_>>().join(" "),
+    })?;
+    let s = &file.study;
+    if s.name.trim().is_empty() || s.name.contains(['/', '\\']) {
+        return Err(invalid(path, "study.name must be a non-empty name without slashes"));
+    }
+    if !(s.footprint_spacing.is_finite() && s.footprint_spacing > 0.0) {
+        return Err(invalid(path, format!("study.footprint_spacing = {} must be positive", s.footprint_spacing)));
+    }
+    let base_path: Option<PathBuf> = match file.base.config.as_deref() {
+        None | Some("table1") => None,
+        Some(p) => Some(path.parent().unwrap_or(Path::new(".")).join(p)),
+    };
+    let base_overrides = table_overrides(path, &file.base.set)?;
+    let (keys, rows) = match (&file.sweep, &file.variant) {
+        (Some(_), Some(_)) => return Err(invalid(path, "give either [sweep] or [[variant]], not both")),
+        (Some(sweep), None) => sweep_rows(path, sweep)?,
+        (None, Some(list)) => variant_rows(path, list)?,
+        (None, None) => (Vec::new(), vec![Vec::new()]),
+    };
+    let mut variants = Vec::with_capacity(rows.len());
+    for (index, inputs) in rows.into_iter().enumerate() {
+        let mut overrides = base_overrides.clone();
+        for (key, value) in &inputs {
+            overrides.push(Override::new(key, value.clone()).map_err(|e| invalid(path, e))?);
+        }
+        let source = match &base_path {
+            Some(p) => Source::File(p),
+            None => Source::Default,
+        };
+        let scenario = config::load(source, &overrides).map_err(|e| match e {
+            Error::ConfigInvalid { message, .. } | Error::ConfigSchema { message, .. } => {
+                invalid(path, format!("variant {index} ({}): {message}", describe_inputs(&inputs)))
+            }
+            other => other,
+        })?;
+        let hash = variant_hash(&scenario, s);
+        variants.push(Variant { index, inputs, scenario, hash });
+    }
+    Ok(Study {
+        name: s.name.clone(),
+        description: s.description.clone(),
+        outputs: s.outputs.clone(),
+        footprint_spacing: s.footprint_spacing,
+        formats: s.formats.clone(),
+        keys,
+        variants,
+    })
+}
+
+/// `key = value, …` for messages.
+pub fn describe_inputs(inputs: &[(String, toml::Value)]) -> String {
+    if inputs.is_empty() {
+        return "the base robot".into();
+    }
+    inputs.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", ")
+}
+
+fn table_overrides(path: &Path, table: &toml::Table) -> Result<Vec<Override>> {
+    table.iter().map(|(k, v)| Override::new(k, v.clone()).map_err(|e| invalid(path, e))).collect()
+}
+
+/// A sweep axis: a range string, a list, or a single value.
+fn axis_values(path: &Path, key: &str, v: &toml::Value) -> Result<Vec<toml::Value>> {
+    match v {
+        toml::Value::String(s) => Ok(config::parse_values(s)
+            .map_err(|e| invalid(path, format!("sweep.\"{key}\": {e}")))?
+            .into_iter()
+            .map(toml::Value::Float)
+            .collect()),
+        toml::Value::Array(a) if a.is_empty() => Err(invalid(path, format!("sweep.\"{key}\" has no values"))),
+        toml::Value::Array(a) => Ok(a.clone()),
+        other => Ok(vec![other.clone()]),
+    }
+}
+
+type Rows = (Vec<String>, Vec<Vec<(String, toml::Value)>>);
+
+fn sweep_rows(path: &Path, sweep: &toml::Table) -> Result<Rows> {
+    let axes: Vec<(String, Vec<toml::Value>)> =
+        sweep.iter().map(|(k, v)| Ok((k.clone(), axis_values(path, k, v)?))).collect::<Result<_>>()?;
+    let total: usize = axes.iter().map(|(_, v)| v.len()).product();
+    if total > 1_000_000 {
+        return Err(invalid(path, format!("the sweep has {total} variants; at most a million")));
+    }
+    // Cartesian product, the last axis varying fastest.
+    let mut rows: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    for (key, values) in &axes {
+        rows = rows
+            .into_iter()
+            .flat_map(|row| {
+                values.iter().map(move |v| {
+                    let mut r = row.clone();
+                    r.push((key.clone(), v.clone()));
+                    r
+                })
+            })
+            .collect();
+    }
+    Ok((axes.into_iter().map(|(k, _)| k).collect(), rows))
+}
+
+fn variant_rows(path: &Path, list: &[toml::Table]) -> Result<Rows> {
+    if list.is_empty() {
+        return Err(invalid(path, "[[variant]] list is empty"));
+    }
+    let mut keys: Vec<String> = Vec::new();
+    for t in list {
+        for k in t.keys() {
+            if !keys.contains(k) {
+                keys.push(k.clone());
+            }
+        }
+    }
+    let rows = list.iter().map(|t| t.iter().map(|(k, v)| (k.clone(), v.clone())).collect()).collect();
+    Ok((keys, rows))
+}
+
+fn variant_hash(scenario: &Scenario, s: &StudySection) -> String {
+    #[derive(Serialize)]
+    struct Identity<'a> {
+        config: &'a config::Config,
+        outputs: &'a [Output],
+        footprint_spacing: f64,
+        formats: &'a [Format],
+        version: &'a str,
+    }
+    let identity = Identity {
+        config: &scenario.config,
+        outputs: &s.outputs,
+        footprint_spacing: s.footprint_spacing,
+        formats: &s.formats,
+        version: env!("CARGO_PKG_VERSION"),
+    };
+    let json = serde_json::to_string(&identity).unwrap_or_default();
+    let digest = Sha256::digest(json.as_bytes());
+    digest.iter().take(8).map(|b| format!("{b:02x}")).collect()
+}
+
+/// `i/n`: this worker runs the variants whose index is i modulo n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}` is not a shard: write i/n with 0 ≤ i < n, e.g. 0/4");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl Shard {
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    pub fn contains(&self, variant: usize) -> bool {
+        variant % self.count == self.index
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn study(text: &str) -> Result<Study> {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.toml");
+        std::fs::write(&p, text).unwrap();
+        load(&p)
+    }
+
+    #[test]
+    fn sweeps_are_cartesian_products_in_file_order() {
+        let s = study("[study]\nname = \"t\"\n[sweep]\n\"robot.mass\" = [20, 30]\n\"motion.acceleration\" = \"1:3:1\"\n").unwrap();
+        assert_eq!(s.keys, ["robot.mass", "motion.acceleration"]);
+        assert_eq!(s.variants.len(), 6);
+        let v = &s.variants[4];
+        assert_eq!((v.scenario.robot.mass, v.scenario.motion.acceleration), (30.0, 2.0));
+        // Distinct configurations, distinct hashes.
+        let mut hashes: Vec<_> = s.variants.iter().map(|v| v.hash.clone()).collect();
+        hashes.dedup();
+        assert_eq!(hashes.len(), 6);
+    }
+
+    #[test]
+    fn a_bad_variant_is_named_before_any_work() {
+        let e = study("[study]\nname = \"t\"\n[[variant]]\n\"robot.mass\" = 20\n[[variant]]\n\"robot.mass\" = -1\n").unwrap_err().to_string();
+        assert!(e.contains("variant 1") && e.contains("robot.mass = -1"), "{e}");
+        let e = study("[study]\nname = \"t\"\n[sweep]\n\"robot.masss\" = [1]\n").unwrap_err().to_string();
+        assert!(e.contains("masss"), "{e}");
+    }
+
+    #[test]
+    fn shards_partition_the_variants() {
+        let s: Shard = "1/3".parse().unwrap();
+        assert_eq!((0..9).filter(|&i| s.contains(i)).collect::<Vec<_>>(), [1, 4, 7]);
+        for bad in ["3/3", "1", "a/b", "0/0"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
+}

@@ -1,0 +1,198 @@
+//! Batch studies: the shipped studies, resuming after a kill, shards run by
+//! two worker processes and merged, bad studies and full disks.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use serde_json::Value;
+
+fn bin() -> PathBuf {
+    assert_cmd::cargo::cargo_bin("cablespace")
+}
+
+fn cablespace(args: &[&str]) -> std::process::Output {
+    Command::new(bin()).args(args).env("NODEVICE_SELECT", "1").output().unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = cablespace(args);
+    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{args:?} failed:\n{text}");
+    text
+}
+
+/// results.json without what legitimately differs between runs.
+fn rows(dir: &Path) -> Vec<Value> {
+    let text = std::fs::read_to_string(dir.join("results.json")).unwrap();
+    let mut rows: Vec<Value> = serde_json::from_str(&text).unwrap();
+    for r in &mut rows {
+        let o = r.as_object_mut().unwrap();
+        o.remove("elapsed_s");
+        o.remove("backend");
+    }
+    rows
+}
+
+fn csv_rows(path: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path).unwrap().lines().map(|l| l.split(',').map(String::from).collect()).collect()
+}
+
+#[test]
+fn the_mast_height_study_matches_footprint_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let (b, f) = (dir.path().join("batch"), dir.path().join("sweep"));
+    ok(&["batch", "assets/studies/mast-height.toml", "--backend", "cpu", "-q", "--out", b.to_str().unwrap()]);
+    ok(&["footprint-sweep", "--backend", "cpu", "-q", "--heights", "1:15:0.5", "--out", f.to_str().unwrap()]);
+    let batch = csv_rows(&b.join("results.csv"));
+    let sweep = csv_rows(&f.join("footprint_sweep.csv"));
+    assert_eq!(batch.len(), 30);
+    assert_eq!(sweep.len(), 30);
+    let col = |name: &str| batch[0].iter().position(|h| h == name).unwrap();
+    let (h, first) = (col("robot.mast_height"), col("dynamic_area_m2"));
+    for (b, s) in batch[1..].iter().zip(&sweep[1..]) {
+        assert_eq!(b[h].parse::<f64>().unwrap(), s[0].parse::<f64>().unwrap());
+        assert_eq!(&b[first..first + 6], &s[1..7], "footprint figures differ at H = {}", s[0]);
+    }
+}
+
+/// A study slow enough on the CPU to be stopped midway.
+fn slow_study(dir: &Path) -> PathBuf {
+    let p = dir.join("slow.toml");
+    std::fs::write(
+        &p,
+        "[study]\nname = \"slow\"\noutputs = [\"volume\"]\nformats = [\"npy\"]\n[base]\nset = { \"grid.spacing\" = 0.15 }\n[sweep]\n\"robot.mass\" = [20, 30, 40]\n\"motion.acceleration\" = [1, 2, 3]\n",
+    )
+    .unwrap();
+    p
+}
+
+fn count_finished(out: &Path) -> usize {
+    std::fs::read_dir(out.join("variants"))
+        .map(|d| d.filter_map(|e| e.ok()).filter(|e| e.path().join("result.json").is_file()).count())
+        .unwrap_or(0)
+}
+
+fn temporaries(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for e in walk(dir) {
+        let n = e.file_name().unwrap().to_string_lossy().to_string();
+        if n.ends_with(".tmp") {
+            found.push(e);
+        }
+    }
+    found
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.extend(walk(&p));
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_killed_batch_resumes_to_identical_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = slow_study(dir.path());
+    let (killed, fresh) = (dir.path().join("killed"), dir.path().join("fresh"));
+    let mut child = Command::new(bin())
+        .args(["batch", study.to_str().unwrap(), "--backend", "cpu", "-q", "--out", killed.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while count_finished(&killed) < 2 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().unwrap(); // SIGKILL: no chance to clean up
+    child.wait().unwrap();
+    let done = count_finished(&killed);
+    assert!((2..9).contains(&done), "{done} variants finished before the kill");
+    assert!(!killed.join("results.json").exists(), "results written by an unfinished batch");
+    let text = ok(&["batch", study.to_str().unwrap(), "--backend", "cpu", "--out", killed.to_str().unwrap()]);
+    assert!(text.contains(&format!("ran {}, skipped {done}", 9 - done)), "{text}");
+    ok(&["batch", study.to_str().unwrap(), "--backend", "cpu", "-q", "--out", fresh.to_str().unwrap()]);
+    assert_eq!(rows(&killed), rows(&fresh));
+    assert_eq!(temporaries(&killed), Vec::<PathBuf>::new(), "temporary files left behind");
+    // A third run does nothing but rewrite the results.
+    let text = ok(&["batch", study.to_str().unwrap(), "--backend", "cpu", "--out", killed.to_str().unwrap()]);
+    assert!(text.contains("ran 0, skipped 9"), "{text}");
+}
+
+#[test]
+fn two_shard_workers_and_merge_equal_one_batch() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = "assets/studies/payload-acceleration.toml";
+    let (shared, single) = (dir.path().join("shared"), dir.path().join("single"));
+    // Two worker processes at once, into one output directory.
+    let workers: Vec<_> = (0..2)
+        .map(|i| {
+            Command::new(bin())
+                .args(["batch", study, "--backend", "cpu", "-q", "--shard", &format!("{i}/2"), "--out", shared.to_str().unwrap()])
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for mut w in workers {
+        assert!(w.wait().unwrap().success());
+    }
+    assert!(shared.join("shard-0-of-2.json").is_file() && shared.join("shard-1-of-2.json").is_file());
+    assert!(!shared.join("results.json").exists());
+    ok(&["merge", shared.to_str().unwrap()]);
+    ok(&["batch", study, "--backend", "cpu", "-q", "--out", single.to_str().unwrap()]);
+    assert_eq!(rows(&shared), rows(&single));
+    assert_eq!(rows(&single).len(), 20);
+    // Shards in separate directories merge too; a missing shard is named.
+    let (a, b, merged) = (dir.path().join("a"), dir.path().join("b"), dir.path().join("merged"));
+    ok(&["batch", study, "--backend", "cpu", "-q", "--shard", "0/3", "--out", a.to_str().unwrap()]);
+    ok(&["batch", study, "--backend", "cpu", "-q", "--shard", "1/3", "--out", b.to_str().unwrap()]);
+    let out = cablespace(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("6 of 20 variants") && stderr.contains("variant 2, 5, 8"), "{stderr}");
+    assert!(!merged.exists());
+}
+
+#[test]
+fn bad_studies_are_rejected_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        ("[study]\nname = \"x\"\n[sweep]\n\"robot.mass\" = \"1:0:1\"\n", "stop is below start"),
+        ("[study]\nname = \"x\"\n[sweep]\n\"robot.mas\" = [1]\n", "robot.mas"),
+        ("[study]\nname = \"x\"\nsurprise = 1\n", "surprise"),
+        ("[study]\nname = \"x\"\n[sweep]\n\"robot.tension_min\" = [10, 2000]\n", "variant 1"),
+        ("[study]\nname = \"x\"\noutputs = [\"everything\"]\n", "everything"),
+    ];
+    for (text, needle) in cases {
+        let p = dir.path().join("s.toml");
+        std::fs::write(&p, text).unwrap();
+        let out_dir = dir.path().join("never");
+        let out = cablespace(&["batch", p.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{text}: {stderr}");
+        assert!(stderr.contains(needle), "{text}: {stderr}");
+        assert!(!out_dir.exists());
+    }
+}
+
+#[test]
+fn a_full_disk_is_a_clear_error_with_nothing_left_behind() {
+    // A file-size limit stands in for a full disk: writes past it fail with
+    // EFBIG (SIGXFSZ ignored), as ENOSPC would.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let script = format!("trap '' XFSZ; ulimit -f 64; exec {} volume -q --backend cpu --out {}", bin().display(), out.display());
+    let run = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("cannot write output") && stderr.contains("workspace.npy"), "{stderr}");
+    assert!(!out.exists(), "output left behind: {:?}", walk(&out));
+}

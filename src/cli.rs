@@ -750,3 +750,26 @@ fn pulley(robot: &Robot, i: usize) -> String {
     let b = robot.pulleys[i];
     format!("{}, {}, {}", b.x, b.y, b.z)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 1024, ..ProptestConfig::default() })]
+
+        /// Any command line parses or is a clap error (exit 2); none panics.
+        #[test]
+        fn any_command_line_parses_or_is_an_error(args in prop::collection::vec(prop::sample::select(vec![
+            "run", "volume", "tensions", "config", "info", "bench", "batch", "merge", "sections", "footprint-sweep",
+            "--set", "robot.mass=2", "grid.spacing=nan", "=", "--at", "1,2,3", "-1,2", "--backend", "gpu", "cpu",
+            "--format", "npy,vti", "nrrd,stl", "--heights", "1:15:0.5", "15:1", "--shard", "0/2", "3/2", "--out",
+            "x", "--margin", "-q", "--repeat", "0", "--sizes", "1e5,abc", "--json", "--adapter", "", "\u{0}", "--",
+        ]), 0..8)) {
+            let mut argv = vec!["cablespace"];
+            argv.extend(args.iter().copied());
+            let _ = Cli::try_parse_from(argv);
+        }
+    }
+}

@@ -251,7 +251,7 @@ fn widen_integers(table: &mut toml::Table) {
 impl Config {
     /// The configuration as TOML text (round-trips through [`load`]).
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# could not serialise config: {e}\n"))
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise config: {e}\n"))
     }
 
     /// Check every invariant of [`Robot`], [`Motion`] and [`Grid`]; the message

@@ -15,6 +15,7 @@ pub mod config;
 pub mod error;
 pub mod export;
 pub mod geometry;
+pub mod import;
 pub mod load;
 pub mod output;
 pub mod sections;

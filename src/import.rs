@@ -1,0 +1,261 @@
+//! Robot files from other tools, as cablespace configurations:
+//!
+//! - **CASPR** (`*_cables.xml`, with the platform mass from the matching
+//!   `*_bodies.xml`): the cable set's `cable_ideal` (or other cable model)
+//!   elements, their `force_min`/`force_max`, and the base (link 0)
+//!   attachment locations as pulleys.
+//! - **WireX** (`.wcrfx`, as WireCenter and cdpyr write it): the geometry
+//!   chains' `base` points as pulleys and the platform's `mass`. A `.wcrfx`
+//!   carries no force limits (WireX keeps them in its algorithm
+//!   configuration), so they are given on the command line.
+//!
+//! cablespace models a point-mass platform on four cables with one tension
+//! range; anything else (another cable count, platform attachment points
+//! that do not coincide, several moving links, per-cable limits) is refused
+//! with what the file has.
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+
+use crate::config::{Config, GridSection, MotionSection, RobotSection};
+use crate::error::{Error, Result};
+
+/// What the user gives that a file may lack.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ImportOptions {
+    /// CASPR bodies file (default: `<name>_bodies.xml` beside `<name>_cables.xml`).
+    pub bodies: Option<PathBuf>,
+    pub tension_min: Option<f64>,
+    pub tension_max: Option<f64>,
+    pub mass: Option<f64>,
+    /// m/s² (default 2, the paper's).
+    pub acceleration: Option<f64>,
+}
+
+/// An imported robot and what was assumed on the way.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Imported {
+    pub config: Config,
+    pub notes: Vec<String>,
+}
+
+impl Imported {
+    /// The configuration as a commented TOML file.
+    pub fn to_toml(&self, source: &Path) -> String {
+        let mut t = format!("# Imported by cablespace {} from {}\n", env!("CARGO_PKG_VERSION"), source.display());
+        for n in &self.notes {
+            t.push_str(&format!("# - {n}\n"));
+        }
+        t.push('\n');
+        t.push_str(&self.config.to_toml());
+        t
+    }
+}
+
+/// Tolerance for "the same platform point", m.
+const SAME_POINT_M: f64 = 1e-6;
+
+fn bad(path: &Path, message: impl std::fmt::Display) -> Error {
+    Error::ConfigInvalid { origin: path.display().to_string(), message: message.to_string() }
+}
+
+fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| Error::ConfigRead { path: path.to_path_buf(), source: e })
+}
+
+fn parse_xml<'a>(path: &Path, text: &'a str) -> Result<roxmltree::Document<'a>> {
+    roxmltree::Document::parse(text).map_err(|e| bad(path, format!("not XML: {e}")))
+}
+
+fn number(path: &Path, what: &str, s: &str) -> Result<f64> {
+    s.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| bad(path, format!("{what} `{}` is not a number", s.trim())))
+}
+
+fn vector(path: &Path, what: &str, s: &str) -> Result<DVec3> {
+    let v: Vec<f64> = s.split_whitespace().map(|p| number(path, what, p)).collect::<Result<_>>()?;
+    match v[..] {
+        [x, y, z] => Ok(DVec3::new(x, y, z)),
+        _ => Err(bad(path, format!("{what} `{}` is not three numbers", s.trim()))),
+    }
+}
+
+/// Import a CASPR cables file or a WireX `.wcrfx`, by content.
+pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported> {
+    let text = read(path)?;
+    let doc = parse_xml(path, &text)?;
+    match doc.root_element().tag_name().name() {
+        "cables" => caspr(path, &doc, options),
+        "models" => wirex(path, &doc, options),
+        other => Err(bad(
+            path,
+            format!("root element <{other}> is neither a CASPR cables file (<cables>) nor a WireX .wcrfx (<models>)"),
+        )),
+    }
+}
+
+struct Cable {
+    name: String,
+    pulley: DVec3,
+    platform: DVec3,
+    limits: Option<(f64, f64)>,
+}
+
+fn caspr(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Result<Imported> {
+    let root = doc.root_element();
+    let set_id = root.attribute("default_cable_set");
+    let sets: Vec<_> = root.children().filter(|n| n.has_tag_name("cable_set")).collect();
+    let set = sets
+        .iter()
+        .find(|s| set_id.is_none() || s.attribute("id") == set_id)
+        .ok_or_else(|| bad(path, format!("no cable_set `{}`", set_id.unwrap_or("?"))))?;
+    let mut notes = vec![format!("CASPR cable set `{}`", set.attribute("id").unwrap_or("?"))];
+    let mut cables = Vec::new();
+    for c in set.children().filter(|n| n.is_element()) {
+        let name = c.attribute("name").unwrap_or("?").to_string();
+        if c.tag_name().name() != "cable_ideal" {
+            notes.push(format!("{name} is a {}; cablespace uses its attachment points as an ideal cable", c.tag_name().name()));
+        }
+        let prop = |tag: &str| -> Option<String> {
+            c.descendants().find(|n| n.has_tag_name(tag)).and_then(|n| n.text()).map(str::to_string)
+        };
+        let limits = match (prop("force_min"), prop("force_max")) {
+            (Some(lo), Some(hi)) => Some((number(path, "force_min", &lo)?, number(path, "force_max", &hi)?)),
+            _ => None,
+        };
+        let (mut pulley, mut platform) = (None, None);
+        for a in c.descendants().filter(|n| n.has_tag_name("attachment")) {
+            let link = a.children().find(|n| n.has_tag_name("link")).and_then(|n| n.text()).unwrap_or("").trim().to_string();
+            let location = a.children().find(|n| n.has_tag_name("location")).and_then(|n| n.text()).unwrap_or("");
+            let p = vector(path, &format!("{name} attachment location"), location)?;
+            match link.as_str() {
+                "0" => pulley = Some(p),
+                "1" => platform = Some(p),
+                other => return Err(bad(path, format!("{name} attaches to link {other}: cablespace models one moving body (link 1)"))),
+            }
+        }
+        let (Some(pulley), Some(platform)) = (pulley, platform) else {
+            return Err(bad(path, format!("{name} needs one attachment on link 0 (the base) and one on link 1 (the platform)")));
+        };
+        cables.push(Cable { name, pulley, platform, limits });
+    }
+    let bodies = options.bodies.clone().or_else(|| {
+        let name = path.file_name()?.to_string_lossy().to_string();
+        let stem = name.strip_suffix("_cables.xml")?;
+        Some(path.with_file_name(format!("{stem}_bodies.xml")))
+    });
+    let mass = match (options.mass, bodies) {
+        (Some(m), _) => {
+            notes.push(format!("mass {m} kg from the command line"));
+            m
+        }
+        (None, Some(b)) => {
+            let text = read(&b)?;
+            let doc = parse_xml(&b, &text)?;
+            let links: Vec<_> = doc.descendants().filter(|n| n.tag_name().name().starts_with("link_")).collect();
+            if links.len() != 1 {
+                return Err(bad(&b, format!("{} moving links: cablespace models one platform", links.len())));
+            }
+            let m = links[0].descendants().find(|n| n.has_tag_name("mass")).and_then(|n| n.text()).ok_or_else(|| bad(&b, "no <mass>"))?;
+            notes.push(format!("mass from {}", b.display()));
+            number(&b, "mass", m)?
+        }
+        (None, None) => return Err(bad(path, "no platform mass: give the CASPR bodies file (--bodies) or --mass")),
+    };
+    finish(path, cables, mass, options, notes)
+}
+
+fn wirex(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Result<Imported> {
+    let robot = doc.descendants().find(|n| n.has_tag_name("robot")).ok_or_else(|| bad(path, "no <robot> in the .wcrfx"))?;
+    let attr_point = |n: roxmltree::Node, what: &str| -> Result<DVec3> {
+        let c = |a: &str| n.attribute(a).ok_or_else(|| bad(path, format!("{what} lacks `{a}`"))).and_then(|v| number(path, what, v));
+        Ok(DVec3::new(c("x")?, c("y")?, c("z")?))
+    };
+    let mut cables = Vec::new();
+    for chain in robot.descendants().filter(|n| n.has_tag_name("chain")) {
+        let id = chain.attribute("id").unwrap_or("?");
+        let base = chain.children().find(|n| n.has_tag_name("base")).ok_or_else(|| bad(path, format!("chain {id} has no <base>")))?;
+        let platform =
+            chain.children().find(|n| n.has_tag_name("platform")).ok_or_else(|| bad(path, format!("chain {id} has no <platform>")))?;
+        cables.push(Cable {
+            name: format!("chain {id}"),
+            pulley: attr_point(base, &format!("chain {id} base"))?,
+            platform: attr_point(platform, &format!("chain {id} platform"))?,
+            limits: None,
+        });
+    }
+    let mut notes = vec![format!("WireX robot `{}`", robot.attribute("name").unwrap_or("?"))];
+    let file_mass = robot.children().find(|n| n.has_tag_name("platform")).and_then(|p| p.attribute("mass"));
+    let mass = match (options.mass, file_mass) {
+        (Some(m), _) => m,
+        (None, Some(m)) => number(path, "platform mass", m)?,
+        (None, None) => return Err(bad(path, "no platform mass in the .wcrfx: give --mass")),
+    };
+    notes.push("a .wcrfx has no force limits (WireX keeps them in the algorithm configuration): they come from the command line".into());
+    finish(path, cables, mass, options, notes)
+}
+
+fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, mut notes: Vec<String>) -> Result<Imported> {
+    if cables.len() != 4 {
+        return Err(bad(path, format!("{} cables: cablespace models four-cable robots", cables.len())));
+    }
+    let p0 = cables[0].platform;
+    if let Some(c) = cables.iter().find(|c| c.platform.distance(p0) > SAME_POINT_M) {
+        return Err(bad(
+            path,
+            format!(
+                "the cables meet the platform at different points ({} at {:?}, {} at {:?}): cablespace models a point-mass platform",
+                cables[0].name,
+                p0.to_array(),
+                c.name,
+                c.platform.to_array()
+            ),
+        ));
+    }
+    if p0.length() > SAME_POINT_M {
+        notes.push(format!("platform attachment point {:?} taken as the platform's position", p0.to_array()));
+    }
+    let from_file = cables.iter().map(|c| c.limits).collect::<Vec<_>>();
+    let (tension_min, tension_max) = match (options.tension_min, options.tension_max) {
+        (Some(lo), Some(hi)) => (lo, hi),
+        (lo, hi) => {
+            let Some(Some(first)) = from_file.first().copied() else {
+                return Err(bad(path, "no cable force limits in the file: give --tension-min and --tension-max"));
+            };
+            if let Some(other) = from_file.iter().find(|l| **l != Some(first)) {
+                return Err(bad(
+                    path,
+                    format!("cables have different force limits ({first:?} and {other:?}): cablespace uses one tension range for all four"),
+                ));
+            }
+            (lo.unwrap_or(first.0), hi.unwrap_or(first.1))
+        }
+    };
+    let acceleration = options.acceleration.unwrap_or(2.0);
+    if options.acceleration.is_none() {
+        notes.push("motion.acceleration = 2 m/s² (the paper's; not in the file)".into());
+    }
+    notes.push("gravity 9.8 m/s² along −z".into());
+    // A grid of about 100 nodes across the rig, at a round spacing.
+    let (lo, hi) = cables.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), c| (a.min(c.pulley), b.max(c.pulley)));
+    let raw = ((hi - lo).max_element() / 100.0).max(1e-6);
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let spacing = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * magnitude).find(|s| *s >= raw).unwrap_or(raw);
+    notes.push(format!("grid.spacing = {spacing} m (about 100 nodes across the rig)"));
+    let config = Config {
+        robot: RobotSection {
+            mast_height: None,
+            mast_spacing: None,
+            pulleys: Some([0, 1, 2, 3].map(|i| cables[i].pulley.to_array())),
+            mass,
+            gravity: 9.8,
+            tension_min,
+            tension_max,
+            external_force: [0.0; 3],
+        },
+        motion: MotionSection { acceleration },
+        grid: GridSection { spacing, ..GridSection::default() },
+    };
+    config.validate().map_err(|message| bad(path, message))?;
+    Ok(Imported { config, notes })
+}

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The whole cablespace test suite: unit tests, physics and workspace checks,
-# the GPU backend against the CPU reference, and the command-line tests.
+# the GPU backend against the CPU reference, exports read by independent
+# readers, batches, the command-line tests, and a study run on a real
+# (local) Slurm cluster.
 # Extra arguments go to `cargo test`.
 #
 # The GPU tests need a Vulkan adapter. Without a GPU, Mesa's software
@@ -47,3 +49,7 @@ export CABLESPACE_PYTHON="$PWD/$venv/bin/python"
 
 # One optimised build serves the library, the binary and every test.
 cargo test --release --no-fail-fast "$@"
+
+# A real single-node Slurm cluster runs a study as a job array (root: it
+# installs slurmd, slurmctld, slurm-client and munge when missing).
+scripts/slurm/test-slurm.sh

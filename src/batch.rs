@@ -101,14 +101,29 @@ fn json(value: &impl Serialize) -> Vec<u8> {
     (serde_json::to_string_pretty(value).unwrap_or_default() + "\n").into_bytes()
 }
 
+/// Write `study.json` into `out` at once (merge and `plan` read it).
+pub fn write_index(study: &Study, root: &Path) -> Result<()> {
+    let index_dir = OutputDir::prepare(root)?;
+    index_dir.write("study.json", &json(&index(study)))?;
+    index_dir.commit(None).map(|_| ())
+}
+
+/// The shards (of `count`) that still have unfinished variants under `out`.
+pub fn incomplete_shards(study: &Study, root: &Path, count: usize) -> Vec<usize> {
+    (0..count)
+        .filter(|&i| {
+            let shard = Shard { index: i, count };
+            study.variants.iter().filter(|v| shard.contains(v.index)).any(|v| finished(root, &v.hash).is_none())
+        })
+        .collect()
+}
+
 /// Run the shard's variants of `study` on `engine` into `out`.
 pub fn run(study: &Study, engine: &Engine, out: &OutputDir, shard: Shard, progress: &ProgressBar) -> Result<BatchReport> {
     // The expanded study, for merge, in place at once (a run killed later
     // leaves no temporary of it behind).
     let root = out.path().to_path_buf();
-    let index_dir = OutputDir::prepare(&root)?;
-    index_dir.write("study.json", &json(&index(study)))?;
-    index_dir.commit(None)?;
+    write_index(study, &root)?;
     let mine: Vec<&Variant> = study.variants.iter().filter(|v| shard.contains(v.index)).collect();
     progress.set_length(mine.len() as u64);
     let (mut ran, mut skipped, mut rows) = (0, 0, Vec::new());

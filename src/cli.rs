@@ -101,8 +101,11 @@ pub struct BatchArgs {
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
     /// Run only variants i, i+n, i+2n, … (0-based; e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT); merge the shards with `cablespace merge`.
-    #[arg(long, value_name = "I/N")]
+    #[arg(long, value_name = "I/N", conflicts_with = "plan")]
     pub shard: Option<cablespace::study::Shard>,
+    /// Do no work: write DIR/study.json and print `variants V` and `incomplete S1 S2 …`, the shards (of N) with unfinished variants.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100000))]
+    pub plan: Option<u32>,
 }
 
 #[derive(Debug, Args)]
@@ -476,6 +479,12 @@ fn batch(args: &BatchArgs, quiet: bool) -> Result<()> {
     let study = cablespace::study::load(&args.study)?;
     let shard = args.shard.unwrap_or(cablespace::study::Shard::ALL);
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&study.name));
+    if let Some(count) = args.plan {
+        cablespace::batch::write_index(&study, &dir)?;
+        let incomplete = cablespace::batch::incomplete_shards(&study, &dir, count as usize);
+        let list: Vec<String> = incomplete.iter().map(|i| i.to_string()).collect();
+        return emit(&format!("variants {}\nincomplete {}\n", study.variants.len(), list.join(" ")));
+    }
     let out = OutputDir::prepare(&dir)?;
     let result = (|| -> Result<String> {
         let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;

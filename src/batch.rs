@@ -41,6 +41,9 @@ pub struct ResultRow {
     pub dynamic_static_ratio: Option<f64>,
     pub backend: String,
     pub elapsed_s: f64,
+    pub points_per_second: f64,
+    /// Pulley exit points as used, m.
+    pub pulleys_m: [[f64; 3]; 4],
     pub footprint: Option<FootprintRow>,
     /// Files written for the variant, relative to the batch's output directory.
     pub files: Vec<String>,
@@ -125,13 +128,23 @@ pub fn run(study: &Study, engine: &Engine, out: &OutputDir, shard: Shard, progre
     let root = out.path().to_path_buf();
     write_index(study, &root)?;
     let mine: Vec<&Variant> = study.variants.iter().filter(|v| shard.contains(v.index)).collect();
+    // Every variant must fit in memory: say which one does not before any work.
+    for v in &mine {
+        let nodes = v.scenario.grid.len();
+        crate::volume::check_memory(nodes, nodes as u64).map_err(|e| {
+            Error::Invalid(format!("variant {} ({}): {e}", v.index, crate::study::describe_inputs(&v.inputs)))
+        })?;
+    }
     progress.set_length(mine.len() as u64);
     let (mut ran, mut skipped, mut rows) = (0, 0, Vec::new());
     for v in mine {
         let row = match finished(&root, &v.hash) {
+            // The stored row may come from an earlier version of the study
+            // (or from an identical variant): its position and inputs are
+            // this study's.
             Some(row) => {
                 skipped += 1;
-                row
+                ResultRow { variant: v.index, inputs: inputs_json(v), ..row }
             }
             None => {
                 ran += 1;
@@ -175,6 +188,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
         } else {
             None
         };
+        files = vout.staged_paths();
         let rel = |p: &PathBuf| p.strip_prefix(root).unwrap_or(p).display().to_string();
         let row = ResultRow {
             variant: v.index,
@@ -186,6 +200,8 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
             dynamic_static_ratio: summary.dynamic_static_ratio,
             backend: summary.backend.clone(),
             elapsed_s: summary.elapsed_s,
+            points_per_second: summary.points_per_second,
+            pulleys_m: summary.pulleys_m,
             footprint,
             files: files.iter().map(rel).collect(),
             config: v.scenario.config.clone(),
@@ -212,7 +228,8 @@ pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
     };
     let read_index = |d: &Path| -> Result<StudyIndex> {
         let p = d.join("study.json");
-        let text = std::fs::read_to_string(&p).map_err(|e| Error::ConfigRead { path: p.clone(), source: e })?;
+        let text = std::fs::read_to_string(&p)
+            .map_err(|_| Error::Invalid(format!("{} is not a cablespace batch output directory (it has no study.json)", d.display())))?;
         serde_json::from_str(&text).map_err(|e| Error::Invalid(format!("{} is not a cablespace study index: {e}", p.display())))
     };
     let study = read_index(first)?;
@@ -229,14 +246,25 @@ pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
     let mut missing = Vec::new();
     for entry in &study.variants {
         match dirs.iter().find_map(|d| finished(d, &entry.hash)) {
-            Some(row) => rows.push(row),
+            Some(row) => rows.push(ResultRow { variant: entry.variant, inputs: entry.inputs.clone(), ..row }),
             None => missing.push(entry.variant),
         }
     }
     if !missing.is_empty() {
         let list: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
+        // Name the shards to rerun when the shard files tell their count.
+        let shard_hint = shard_count(dirs)
+            .map(|n| {
+                let mut shards: Vec<usize> = missing.iter().map(|v| v % n).collect();
+                shards.dedup();
+                shards.sort_unstable();
+                shards.dedup();
+                let names: Vec<String> = shards.iter().map(|i| format!("{i}/{n}")).collect();
+                format!(" (--shard {})", names.join(", "))
+            })
+            .unwrap_or_default();
         return Err(Error::Invalid(format!(
-            "{} of {} variants of study `{}` have no result yet (variant {}{}); run the batch (or the shards holding them) again: finished variants are skipped",
+            "{} of {} variants of study `{}` have no result yet (variant {}{}); run the batch{shard_hint} again: finished variants are skipped",
             missing.len(),
             study.variants.len(),
             study.name,
@@ -250,6 +278,14 @@ pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
     Ok(rows)
 }
 
+/// The shard count of the `shard-i-of-n.json` files in `dirs`, if any.
+fn shard_count(dirs: &[PathBuf]) -> Option<usize> {
+    dirs.iter().filter_map(|d| std::fs::read_dir(d).ok()).flatten().flatten().find_map(|e| {
+        let name = e.file_name().to_string_lossy().to_string();
+        name.strip_prefix("shard-")?.strip_suffix(".json")?.split_once("-of-")?.1.parse().ok()
+    })
+}
+
 /// The results table: inputs, then the summary figures, then the footprint
 /// metrics (formatted as `footprint-sweep` formats them), then timing.
 pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
@@ -257,9 +293,9 @@ pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> = vec!["variant".into(), "hash".into()];
     header.extend(keys.iter().cloned());
-    header.extend(
-        ["nodes", "spacing_m", "static_nodes", "dynamic_nodes", "static_m3", "dynamic_m3", "dynamic_static_ratio"].map(String::from),
-    );
+    header.extend(["nodes", "spacing_m", "static_nodes", "dynamic_nodes"].map(String::from));
+    header.extend(crate::load::LoadCase::DYNAMIC.iter().map(|c| format!("{}_nodes", c.label())));
+    header.extend(["static_m3", "dynamic_m3", "dynamic_static_ratio"].map(String::from));
     if with_footprint {
         header.extend(
             [
@@ -291,6 +327,7 @@ pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
         rec.push(g.spacing_m.to_string());
         rec.push(r.counts.static_.to_string());
         rec.push(r.counts.dynamic.to_string());
+        rec.extend(crate::load::LoadCase::DYNAMIC.iter().map(|c| r.counts.case(*c).to_string()));
         rec.push(format!("{:.4}", r.volume_m3.static_));
         rec.push(format!("{:.4}", r.volume_m3.dynamic));
         rec.push(r.dynamic_static_ratio.map(|v| format!("{v:.6}")).unwrap_or_default());

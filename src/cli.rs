@@ -310,6 +310,7 @@ fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
     let scenario = args.scenario.load()?;
     // Fail on an unwritable destination before computing anything.
     let out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
     let result = select_engine(args.backend, args.adapter.as_deref(), quiet)
         .and_then(|engine| compute_and_write(args, &scenario, &engine, &out, quiet).map(|(text, _)| text));
     finish(out, result, "summary.json", quiet)
@@ -342,11 +343,15 @@ fn select_engine(choice: BackendChoice, adapter: Option<&str>, quiet: bool) -> R
 }
 
 fn sections(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
+    if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy]) {
+        return Err(cablespace::Error::Invalid("--margin and --format choose volume files: they apply to `run` and `volume`, not to `sections`".into()).into());
+    }
     let scenario = args.volume.scenario.load()?;
     if !(args.footprint_spacing.is_finite() && args.footprint_spacing > 0.0) {
         return Err(cablespace::Error::Invalid(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)).into());
     }
     let out = OutputDir::prepare(&args.volume.out)?;
+    out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
         let engine = select_engine(args.volume.backend, args.volume.adapter.as_deref(), quiet)?;
         let (mut text, volume) = if with_volume {
@@ -378,6 +383,7 @@ fn footprint_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
         cablespace::sections::footprint::ground_scenario(&scenario, *h, args.spacing)?;
     }
     let out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
         let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;
         let raster = cablespace::report::Rasterizer::new(&engine)?;
@@ -486,6 +492,10 @@ fn batch(args: &BatchArgs, quiet: bool) -> Result<()> {
         return emit(&format!("variants {}\nincomplete {}\n", study.variants.len(), list.join(" ")));
     }
     let out = OutputDir::prepare(&dir)?;
+    if shard == cablespace::study::Shard::ALL {
+        // Shards may share the directory; an unsharded run owns it.
+        out.remove_stale_temporaries();
+    }
     let result = (|| -> Result<String> {
         let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;
         let bar = if quiet { ProgressBar::hidden() } else { progress_bar(false, "variants") };

@@ -221,7 +221,7 @@ fn one_line(s: &str) -> String {
 
 /// "line L, column C: message" in one line (toml's own Display draws a
 /// multi-line source excerpt).
-fn describe_toml_error(text: &str, e: &toml::de::Error) -> String {
+pub(crate) fn describe_toml_error(text: &str, e: &toml::de::Error) -> String {
     let message = one_line(e.message());
     match e.span() {
         Some(span) => {
@@ -249,6 +249,16 @@ fn widen_integers(table: &mut toml::Table) {
 }
 
 impl Config {
+    /// The value this configuration has at a dotted key (`robot.mass`), if
+    /// it sets one.
+    pub fn value_at(&self, key: &str) -> Option<toml::Value> {
+        let mut v = toml::Value::try_from(self).ok()?;
+        for part in key.split('.') {
+            v = v.as_table_mut()?.remove(part)?;
+        }
+        Some(v)
+    }
+
     /// The configuration as TOML text (round-trips through [`load`]).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise config: {e}\n"))
@@ -389,7 +399,20 @@ pub fn parse_values(s: &str) -> Result<Vec<f64>, String> {
             if n > 1e6 {
                 return Err(format!("`{s}` has {n:.0} values; at most a million"));
             }
-            (0..=n as usize).map(|i| start + i as f64 * step).collect()
+            // start + i·step, rounded to the decimals the range was written
+            // with, so 0.1:0.3:0.1 gives 0.3 and not 0.30000000000000004.
+            let decimals = |t: &str| t.trim().split_once('.').map_or(0, |(_, d)| d.trim_end_matches(|c: char| !c.is_ascii_digit()).len());
+            let places = decimals(parts[0]).max(decimals(parts[2]));
+            (0..=n as usize)
+                .map(|i| {
+                    let v = start + i as f64 * step;
+                    if places <= 12 && !parts[0].contains(['e', 'E']) && !parts[2].contains(['e', 'E']) {
+                        format!("{v:.places$}").parse().unwrap_or(v)
+                    } else {
+                        v
+                    }
+                })
+                .collect()
         }
         [_] => s.split(',').map(number).collect::<Result<Vec<_>, _>>()?,
         _ => return Err(format!("`{s}` is neither start:stop:step nor a comma-separated list")),
@@ -433,6 +456,7 @@ mod tests {
         assert_eq!(parse_values("1:2:0.5").unwrap(), vec![1.0, 1.5, 2.0]);
         assert_eq!(parse_values("4,8,15").unwrap(), vec![4.0, 8.0, 15.0]);
         assert_eq!(parse_values("1:15:0.5").unwrap().len(), 29);
+        assert_eq!(parse_values("0.1:0.3:0.1").unwrap(), vec![0.1, 0.2, 0.3]);
         for bad in ["1:0:1", "1:2:0", "1:2", "a,b", "1:2:-1", ""] {
             assert!(parse_values(bad).is_err(), "{bad}");
         }

@@ -11,7 +11,6 @@
 
 use std::io::{self, Write};
 
-use base64::Engine as _;
 
 use crate::geometry::Grid;
 use crate::output::{write_npy_f32, write_npy_u8};
@@ -52,11 +51,27 @@ impl Values<'_> {
         }
     }
 
-    /// Little-endian bytes.
-    fn bytes(&self) -> Vec<u8> {
+    /// Size of the little-endian data, bytes.
+    fn byte_len(&self) -> usize {
         match self {
-            Values::U8(v) => v.to_vec(),
-            Values::F32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Values::U8(v) => v.len(),
+            Values::F32(v) => v.len() * 4,
+        }
+    }
+
+    /// Write the little-endian data, in chunks (no copy of the whole volume).
+    fn write_le(&self, w: &mut impl Write) -> io::Result<()> {
+        match self {
+            Values::U8(v) => w.write_all(v),
+            Values::F32(v) => {
+                let mut buf = Vec::with_capacity(1 << 16);
+                for chunk in v.chunks(1 << 14) {
+                    buf.clear();
+                    buf.extend(chunk.iter().flat_map(|x| x.to_le_bytes()));
+                    w.write_all(&buf)?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -86,19 +101,20 @@ fn write_vti(w: &mut impl Write, g: &Grid, name: &str, values: Values) -> io::Re
     let extent = format!("0 {} 0 {} 0 {}", g.nx - 1, g.ny - 1, g.nz - 1);
     let o = g.origin;
     let s = g.spacing;
-    // Binary inline data: base64 of a UInt64 byte count followed by the bytes.
-    let data = values.bytes();
-    let mut block = Vec::with_capacity(8 + data.len());
-    block.extend_from_slice(&(data.len() as u64).to_le_bytes());
-    block.extend_from_slice(&data);
-    let encoded = base64::engine::general_purpose::STANDARD.encode(&block);
     writeln!(w, r#"<?xml version="1.0"?>"#)?;
     writeln!(w, r#"<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#)?;
     writeln!(w, r#"  <ImageData WholeExtent="{extent}" Origin="{} {} {}" Spacing="{s} {s} {s}" Direction="1 0 0 0 1 0 0 0 1">"#, o.x, o.y, o.z)?;
     writeln!(w, r#"    <Piece Extent="{extent}">"#)?;
     writeln!(w, r#"      <PointData Scalars="{name}">"#)?;
     writeln!(w, r#"        <DataArray type="{ty}" Name="{name}" NumberOfComponents="{components}" format="binary">"#)?;
-    w.write_all(encoded.as_bytes())?;
+    // Binary inline data: base64 of a UInt64 byte count followed by the
+    // bytes, encoded as it streams out.
+    {
+        let mut encoder = base64::write::EncoderWriter::new(&mut *w, &base64::engine::general_purpose::STANDARD);
+        encoder.write_all(&(values.byte_len() as u64).to_le_bytes())?;
+        values.write_le(&mut encoder)?;
+        encoder.finish()?;
+    }
     writeln!(w)?;
     writeln!(w, "        </DataArray>")?;
     writeln!(w, "      </PointData>")?;
@@ -129,7 +145,7 @@ fn write_nrrd(w: &mut impl Write, g: &Grid, name: &str, values: Values) -> io::R
     writeln!(w, "endian: little")?;
     writeln!(w, "encoding: raw")?;
     writeln!(w)?;
-    w.write_all(&values.bytes())
+    values.write_le(w)
 }
 
 /// Parse `npy,vti,nrrd`.
@@ -151,6 +167,7 @@ pub fn parse_formats(s: &str) -> Result<Vec<Format>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use base64::Engine as _;
     use glam::DVec3;
 
     fn grid() -> Grid {

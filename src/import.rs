@@ -149,6 +149,12 @@ fn caspr(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Res
             notes.push(format!("mass {m} kg from the command line"));
             m
         }
+        (None, Some(b)) if !b.exists() && options.bodies.is_none() => {
+            return Err(bad(
+                path,
+                format!("no platform mass: {} (the CASPR bodies file beside it) does not exist; give --bodies FILE or --mass KG", b.display()),
+            ));
+        }
         (None, Some(b)) => {
             let text = read(&b)?;
             let doc = parse_xml(&b, &text)?;
@@ -215,22 +221,36 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
     if p0.length() > SAME_POINT_M {
         notes.push(format!("platform attachment point {:?} taken as the platform's position", p0.to_array()));
     }
-    let from_file = cables.iter().map(|c| c.limits).collect::<Vec<_>>();
     let (tension_min, tension_max) = match (options.tension_min, options.tension_max) {
-        (Some(lo), Some(hi)) => (lo, hi),
+        (Some(lo), Some(hi)) => {
+            notes.push(format!("tension limits [{lo}, {hi}] N from the command line"));
+            (lo, hi)
+        }
         (lo, hi) => {
-            let Some(Some(first)) = from_file.first().copied() else {
+            let range = |l: Option<(f64, f64)>| l.map_or("none".to_string(), |(a, b)| format!("[{a}, {b}] N"));
+            if cables.iter().all(|c| c.limits.is_none()) {
                 return Err(bad(path, "no cable force limits in the file: give --tension-min and --tension-max"));
-            };
-            if let Some(other) = from_file.iter().find(|l| **l != Some(first)) {
+            }
+            let first = &cables[0];
+            if let Some(other) = cables.iter().find(|c| c.limits != first.limits) {
                 return Err(bad(
                     path,
-                    format!("cables have different force limits ({first:?} and {other:?}): cablespace uses one tension range for all four"),
+                    format!(
+                        "{} has force limits {} and {} has {}: cablespace uses one tension range for all four cables; give it with --tension-min and --tension-max",
+                        first.name,
+                        range(first.limits),
+                        other.name,
+                        range(other.limits)
+                    ),
                 ));
             }
-            (lo.unwrap_or(first.0), hi.unwrap_or(first.1))
+            let (a, b) = first.limits.unwrap_or((0.0, 0.0));
+            (lo.unwrap_or(a), hi.unwrap_or(b))
         }
     };
+    if cables.iter().all(|c| c.pulley.z <= SAME_POINT_M) {
+        notes.push("all pulleys are at z ≤ 0: cablespace's grid starts at the ground z = 0 by default; set grid.z for this rig".into());
+    }
     let acceleration = options.acceleration.unwrap_or(2.0);
     if options.acceleration.is_none() {
         notes.push("motion.acceleration = 2 m/s² (the paper's; not in the file)".into());

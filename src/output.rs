@@ -28,10 +28,7 @@ fn pending() -> std::sync::MutexGuard<'static, Pending> {
     PENDING.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
-/// Remove every pending temporary file and empty directory this process
-/// created. Called on SIGINT/SIGTERM (see [`install_interrupt_cleanup`]).
-pub fn cleanup_pending() {
-    let mut p = pending();
+fn cleanup(p: &mut Pending) {
     for f in p.files.drain(..) {
         let _ = std::fs::remove_file(f);
     }
@@ -40,10 +37,21 @@ pub fn cleanup_pending() {
     }
 }
 
+/// Remove every pending temporary file and empty directory this process
+/// created.
+pub fn cleanup_pending() {
+    cleanup(&mut pending());
+}
+
 /// On Ctrl-C or SIGTERM, remove partial outputs and exit with status 130.
+///
+/// Temporary files and directories are created and registered while holding
+/// the same lock the handler takes, and the handler exits still holding it:
+/// nothing can be created between the cleanup and the exit.
 pub fn install_interrupt_cleanup() {
     let _ = ctrlc::set_handler(|| {
-        cleanup_pending();
+        let mut p = pending();
+        cleanup(&mut p);
         eprintln!("interrupted: partial outputs removed");
         std::process::exit(130);
     });
@@ -78,14 +86,16 @@ impl OutputDir {
             }
         }
         for dir in missing.into_iter().rev() {
+            let mut p = pending();
             match std::fs::create_dir(&dir) {
                 Ok(()) => {
-                    pending().dirs.push(dir.clone());
+                    p.dirs.push(dir.clone());
                     created.push(dir);
                 }
                 // Another process (a parallel shard) made it first: fine.
                 Err(e) if e.kind() == io::ErrorKind::AlreadyExists && dir.is_dir() => {}
                 Err(e) => {
+                    drop(p);
                     let out = OutputDir::new(path.clone(), created);
                     out.abandon();
                     return Err(Error::output(&dir, e));
@@ -97,7 +107,12 @@ impl OutputDir {
             let e = io::Error::new(io::ErrorKind::NotADirectory, "exists and is not a directory");
             return Err(Error::output(&out.path, e));
         }
-        if let Err(e) = tempfile::Builder::new().prefix(".cablespace-probe-").tempfile_in(&out.path) {
+        // (Under the lock, so an interruption cannot strand the probe.)
+        let probe = {
+            let _p = pending();
+            tempfile::Builder::new().prefix(".cablespace-probe-").tempfile_in(&out.path).map(drop)
+        };
+        if let Err(e) = probe {
             let p = out.path.clone();
             out.abandon();
             return Err(Error::output(p, e));
@@ -114,14 +129,17 @@ impl OutputDir {
     }
 
     /// Delete temporary files an earlier run of cablespace left here when it
-    /// was killed outright (SIGKILL, power loss); returns how many.
+    /// was killed outright (SIGKILL, power loss); returns how many. Only for
+    /// directories no other cablespace process is writing (not a batch
+    /// directory shared by shards).
     pub fn remove_stale_temporaries(&self) -> usize {
         let Ok(entries) = std::fs::read_dir(&self.path) else { return 0 };
         entries
             .filter_map(|e| e.ok())
             .filter(|e| {
                 let n = e.file_name().to_string_lossy().to_string();
-                n.starts_with('.') && n.ends_with(".tmp") && e.path().is_file()
+                let ours = (n.starts_with('.') && n.ends_with(".tmp")) || n.starts_with(".cablespace-probe-");
+                ours && e.path().is_file()
             })
             .filter(|e| std::fs::remove_file(e.path()).is_ok())
             .count()
@@ -142,9 +160,13 @@ impl OutputDir {
             use std::os::unix::fs::PermissionsExt;
             builder.permissions(std::fs::Permissions::from_mode(0o644));
         }
-        let tmp = builder.tempfile_in(&self.path).map_err(fail)?;
-        let (file, tmp_path) = tmp.into_parts();
-        pending().files.push(tmp_path.to_path_buf());
+        // Create and register under the lock the interrupt handler takes.
+        let (file, tmp_path) = {
+            let mut p = pending();
+            let (file, tmp_path) = builder.tempfile_in(&self.path).map_err(fail)?.into_parts();
+            p.files.push(tmp_path.to_path_buf());
+            (file, tmp_path)
+        };
         let written = (|| {
             let mut w = BufWriter::new(file);
             fill(&mut w)?;
@@ -195,13 +217,20 @@ impl OutputDir {
         let mut done = Vec::new();
         for (tmp, target) in staged {
             let name = tmp.to_path_buf();
+            let mut p = pending();
             let result = tmp.persist(&target);
-            pending().files.retain(|p| p != &name);
+            p.files.retain(|f| f != &name);
+            drop(p);
             result.map_err(|e| Error::output(&target, e.error))?;
             done.push(target);
         }
         pending().dirs.retain(|d| !self.created.contains(d));
         Ok(done)
+    }
+
+    /// The paths of the files staged so far.
+    pub fn staged_paths(&self) -> Vec<PathBuf> {
+        self.staged.borrow().iter().map(|(_, t)| t.clone()).collect()
     }
 
     /// Stage bytes.

@@ -120,13 +120,23 @@ fn invalid(origin: &Path, message: impl std::fmt::Display) -> Error {
 /// variant is reported before any work starts).
 pub fn load(path: &Path) -> Result<Study> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::ConfigRead { path: path.to_path_buf(), source: e })?;
-    let file: StudyFile = toml::from_str(&text).map_err(|e| Error::ConfigSchema {
-        origin: path.display().to_string(),
+    let origin = format!("study {}", path.display());
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| Error::ConfigSyntax { origin: origin.clone(), message: config::describe_toml_error(&text, &e) })?;
+    let file = StudyFile::deserialize(toml::Value::Table(table)).map_err(|e| Error::ConfigSchema {
+        origin: origin.clone(),
         message: e.message().split_whitespace().collect::<Vec<_>>().join(" "),
     })?;
     let s = &file.study;
-    if s.name.trim().is_empty() || s.name.contains(['/', '\\']) {
-        return Err(invalid(path, "study.name must be a non-empty name without slashes"));
+    let name_ok = !s.name.is_empty()
+        && !s.name.starts_with('.')
+        && s.name.chars().all(|c| c.is_ascii_alphanumeric() || "._-".contains(c));
+    if !name_ok {
+        return Err(invalid(path, format!("study.name `{}` must be letters, digits, `.`, `_` or `-`, not starting with `.` (it names the results directory)", s.name)));
+    }
+    if s.outputs.contains(&Output::Volume) && s.formats.is_empty() {
+        return Err(invalid(path, "outputs has \"volume\" but formats is empty: give e.g. formats = [\"npy\"]"));
     }
     if !(s.footprint_spacing.is_finite() && s.footprint_spacing > 0.0) {
         return Err(invalid(path, format!("study.footprint_spacing = {} must be positive", s.footprint_spacing)));
@@ -154,11 +164,24 @@ pub fn load(path: &Path) -> Result<Study> {
         };
         let scenario = config::load(source, &overrides).map_err(|e| match e {
             Error::ConfigInvalid { message, .. } | Error::ConfigSchema { message, .. } => {
-                invalid(path, format!("variant {index} ({}): {message}", describe_inputs(&inputs)))
+                let hint = if message.contains("expected an array") || message.contains("invalid type") {
+                    " (to sweep a key whose value is an array, list arrays: [[0, 0, 10], [0, 0, 20]])"
+                } else {
+                    ""
+                };
+                invalid(path, format!("variant {index} ({}): {message}{hint}", describe_inputs(&inputs)))
             }
             other => other,
         })?;
         let hash = variant_hash(&scenario, s);
+        // Keys a variant does not set show the value it ran with.
+        let inputs = keys
+            .iter()
+            .map(|k| {
+                let v = inputs.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone());
+                (k.clone(), v.or_else(|| scenario.config.value_at(k)).unwrap_or(toml::Value::String(String::new())))
+            })
+            .collect();
         variants.push(Variant { index, inputs, scenario, hash });
     }
     Ok(Study {

@@ -29,6 +29,8 @@ fn rows(dir: &Path) -> Vec<Value> {
         let o = r.as_object_mut().unwrap();
         o.remove("elapsed_s");
         o.remove("backend");
+        // Throughput depends on the machine's load, not on the physics.
+        o.remove("points_per_second");
     }
     rows
 }

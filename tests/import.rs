@@ -67,7 +67,7 @@ fn what_cablespace_cannot_represent_is_refused_with_what_the_file_has() {
     // Per-cable limits.
     let mixed: Vec<String> = (0..4).map(|i| cable(i, "0 0 0", if i == 1 { 800.0 } else { 500.0 })).collect();
     let p = caspr_file(dir.path(), &mixed);
-    expect(&p, &ImportOptions::default(), "different force limits");
+    expect(&p, &ImportOptions::default(), "one tension range for all four cables");
     // ... which one range on the command line resolves.
     assert_eq!(import(&p, &limits()).unwrap().config.robot.tension_max, 980.0);
     // A valid file imports with the bodies file's mass.

@@ -27,7 +27,7 @@ import json, sys
 def rows(d):
     rows = json.load(open(f"{d}/results.json"))
     for r in rows:
-        r.pop("elapsed_s"); r.pop("backend"); r.pop("files")
+        r.pop("elapsed_s"); r.pop("backend"); r.pop("files"); r.pop("points_per_second")
     return rows
 a, b = rows(sys.argv[1]), rows(sys.argv[2])
 if a != b:

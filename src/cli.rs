@@ -96,10 +96,8 @@ pub struct BatchArgs {
     /// Output directory (default: results/<study name>).
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    #[arg(long, value_enum, default_value = "auto")]
-    pub backend: BackendChoice,
-    #[arg(long, value_name = "NAME")]
-    pub adapter: Option<String>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
     /// Run only variants i, i+n, i+2n, … (0-based; e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT); merge the shards with `cablespace merge`.
     #[arg(long, value_name = "I/N", conflicts_with = "plan")]
     pub shard: Option<cablespace::study::Shard>,
@@ -154,16 +152,23 @@ pub struct ScenarioArgs {
     pub set: Vec<Override>,
 }
 
+/// Which backend evaluates the grids: shared by every command that computes volumes.
 #[derive(Debug, Args)]
-pub struct VolumeArgs {
-    #[command(flatten)]
-    pub scenario: ScenarioArgs,
+pub struct EngineArgs {
     /// Backend that evaluates the grid: auto uses a GPU adapter when one exists, else the CPU.
     #[arg(long, value_enum, default_value = "auto")]
     pub backend: BackendChoice,
     /// GPU adapter to use: a case-insensitive part of its name (see `cablespace info`; default: the best one, or WGPU_ADAPTER_NAME).
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct VolumeArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
     /// Also write the margin volume: the dynamic capacity margin per node (N, f32; min over the six inertial cases).
     #[arg(long)]
     pub margin: bool,
@@ -197,10 +202,8 @@ pub struct SweepArgs {
     /// Ground grid spacing, m.
     #[arg(long, value_name = "M", default_value_t = 0.1)]
     pub spacing: f64,
-    #[arg(long, value_enum, default_value = "auto")]
-    pub backend: BackendChoice,
-    #[arg(long, value_name = "NAME")]
-    pub adapter: Option<String>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
     /// Output directory (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
@@ -311,7 +314,7 @@ fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
     // Fail on an unwritable destination before computing anything.
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
-    let result = select_engine(args.backend, args.adapter.as_deref(), quiet)
+    let result = select_engine(&args.engine, quiet)
         .and_then(|engine| compute_and_write(args, &scenario, &engine, &out, quiet).map(|(text, _)| text));
     finish(out, result, "summary.json", quiet)
 }
@@ -334,7 +337,11 @@ fn finish(out: OutputDir, result: Result<String>, marker: &str, quiet: bool) -> 
     }
 }
 
-fn select_engine(choice: BackendChoice, adapter: Option<&str>, quiet: bool) -> Result<Engine> {
+fn select_engine(args: &EngineArgs, quiet: bool) -> Result<Engine> {
+    select_engine_for(args.backend, args.adapter.as_deref(), quiet)
+}
+
+fn select_engine_for(choice: BackendChoice, adapter: Option<&str>, quiet: bool) -> Result<Engine> {
     let (engine, note) = Engine::select(choice, adapter)?;
     if let (Some(note), false) = (&note, quiet) {
         eprintln!("note: {note}");
@@ -353,7 +360,7 @@ fn sections(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
     let out = OutputDir::prepare(&args.volume.out)?;
     out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
-        let engine = select_engine(args.volume.backend, args.volume.adapter.as_deref(), quiet)?;
+        let engine = select_engine(&args.volume.engine, quiet)?;
         let (mut text, volume) = if with_volume {
             compute_and_write(&args.volume, &scenario, &engine, &out, quiet)?
         } else {
@@ -385,7 +392,7 @@ fn footprint_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
-        let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;
+        let engine = select_engine(&args.engine, quiet)?;
         let raster = cablespace::report::Rasterizer::new(&engine)?;
         let bar = progress_bar(quiet, "footprints");
         let f = cablespace::report::write_footprint_sweep(&scenario, &args.heights.0, args.spacing, &engine, &raster, &out, &bar)?;
@@ -497,7 +504,7 @@ fn batch(args: &BatchArgs, quiet: bool) -> Result<()> {
         out.remove_stale_temporaries();
     }
     let result = (|| -> Result<String> {
-        let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;
+        let engine = select_engine(&args.engine, quiet)?;
         let bar = if quiet { ProgressBar::hidden() } else { progress_bar(false, "variants") };
         if !quiet {
             bar.set_style(
@@ -583,7 +590,7 @@ fn bench(args: &BenchArgs, quiet: bool) -> Result<()> {
         }
         None => None,
     };
-    let engine = select_engine(args.backend, args.adapter.as_deref(), quiet)?;
+    let engine = select_engine_for(args.backend, args.adapter.as_deref(), quiet)?;
     let gpu = match &engine {
         Engine::Gpu(g) => Some(g.as_ref()),
         Engine::Cpu => None,

@@ -2,13 +2,16 @@
 # The Slurm tests (run by scripts/test.sh): a real single-node cluster runs
 # the paper's mast-height study as a job array; the merged results must equal
 # a local `cablespace batch` row for row; a failing array task is reported
-# by name and log, and a rerun completes only its shard.
+# by name and log, and a rerun completes only its shard; a second submit into
+# the same OUT while the first runs is refused.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-bin=$PWD/target/release/cablespace
+bin=${CABLESPACE:-$PWD/target/release/cablespace}
 [ -x "$bin" ] || cargo build --release --quiet
 export NODEVICE_SELECT=1 CABLESPACE_BACKEND=cpu
-export CABLESPACE_SLURM_DIR=${CABLESPACE_SLURM_DIR:-$(mktemp -d /tmp/cablespace-slurm-test.XXXXXX)}
+# Always a cluster of its own (own munged and ports): one already running,
+# e.g. in the default directory, is left alone.
+export CABLESPACE_SLURM_DIR=$(mktemp -d /tmp/cablespace-slurm-test.XXXXXX)
 export SLURM_CONF=$CABLESPACE_SLURM_DIR/slurm.conf
 tmp=$(mktemp -d /tmp/cablespace-slurm-out.XXXXXX)
 study=$PWD/assets/studies/mast-height.toml
@@ -68,7 +71,7 @@ failing_task_is_named_and_rerun_completes_it() {
   if SHARDS=4 scripts/slurm/submit-study.sh "$study" "$out" > "$log" 2>&1; then
     echo "submit-study.sh succeeded with a failing task"; cat "$log"; return 1
   fi
-  grep -q "task 1 of job .* failed (exit 2); log: $out/logs/task-1.log" "$log" || { echo "failure not reported:"; cat "$log"; return 1; }
+  grep -q "task 1 (job [0-9]*) failed (exit 2); log: $out/logs/task-1.log" "$log" || { echo "failure not reported:"; cat "$log"; return 1; }
   for i in 0 2 3; do [ -f "$out/shard-$i-of-4.json" ] || { echo "shard $i lost"; return 1; }; done
   [ ! -f "$out/results.json" ] || { echo "results written despite a failed task"; return 1; }
   rm "$out/variants/$hash"
@@ -77,8 +80,22 @@ failing_task_is_named_and_rerun_completes_it() {
   same_results "$tmp/local" "$out"
 }
 
+second_submit_into_one_out_is_refused() {
+  local out=$tmp/twice log=$tmp/twice.log pid
+  SHARDS=4 scripts/slurm/submit-study.sh "$study" "$out" > "$log" 2>&1 &
+  pid=$!
+  for _ in $(seq 100); do [ -s "$out/logs/job-id" ] && break; sleep 0.1; done
+  if SHARDS=4 scripts/slurm/submit-study.sh "$study" "$out" > "$log.2" 2>&1; then
+    echo "a second submit ran beside the first"; cat "$log.2"; return 1
+  fi
+  grep -q "another submit-study.sh is running for $out" "$log.2" || { echo "not refused:"; cat "$log.2"; return 1; }
+  wait $pid || { cat "$log"; return 1; }
+  same_results "$tmp/local" "$out"
+}
+
 check array_equals_local_batch array_equals_local_batch
 check failing_task_is_named_and_rerun_completes_it failing_task_is_named_and_rerun_completes_it
+check second_submit_into_one_out_is_refused second_submit_into_one_out_is_refused
 
 echo "slurm: $passed passed, $failed failed"
 [ "$failed" = 0 ]

@@ -14,9 +14,13 @@
 // inertial cases reuse the static projection: q̂ᵀf_c = q̂ᵀf_0 + m·a·q̂ᵀd_c.
 //
 // Output: one byte per node (bit b: feasible for load case b, the layout of
-// `load::LoadCase`), four nodes packed per u32 word (little-endian, so the
-// words read back as the CPU backend's byte volume); optionally the capacity
-// margin (N) of the dynamic workspace, min over the six inertial cases.
+// `load::LoadCase`; bit 7 the isotropic workspace when ISOTROPIC), four nodes
+// packed per u32 word (little-endian, so the words read back as the CPU
+// backend's byte volume); optionally the capacity margin (N) of the dynamic
+// workspace, min over the six inertial cases (WRITE_MARGIN); the static
+// capacity margin (N) and, in `aux`, the limit code of its facet
+// (WRITE_CAPABILITY, `physics::capability`); and in `aux` bit 8 whether every
+// acceleration of the set is sustained (WRITE_SET).
 
 struct Params {
     // Pulley exit points relative to the grid origin, m (w unused).
@@ -44,7 +48,8 @@ struct Params {
     points: u32,
     // Workgroups along x of the (2-D) dispatch.
     groups_x: u32,
-    _pad0: u32,
+    // Offset forces m·Ẍ_j of the acceleration set (WRITE_SET), >= 1.
+    set_count: u32,
     _pad1: u32,
     _pad2: u32,
 }
@@ -52,10 +57,16 @@ struct Params {
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> masks: array<u32>;
 @group(0) @binding(2) var<storage, read_write> margins: array<f32>;
+@group(0) @binding(3) var<storage, read_write> capability: array<f32>;
+@group(0) @binding(4) var<storage, read_write> aux: array<u32>;
+@group(0) @binding(5) var<storage, read> set_offsets: array<vec4<f32>>;
 
-// Specialised at pipeline creation: write the margin volume or not (without
-// it, the margin arithmetic below is dead code and compiled away).
+// Specialised at pipeline creation: each output on or off (what is off is
+// dead code and compiled away).
 override WRITE_MARGIN: bool = false;
+override ISOTROPIC: bool = false;
+override WRITE_CAPABILITY: bool = false;
+override WRITE_SET: bool = false;
 
 const WORKGROUP: u32 = 256u;
 const PACKED_WORDS: u32 = 64u; // WORKGROUP / 4
@@ -77,11 +88,18 @@ fn min_of(a: f32, b: f32) -> f32 {
     return select(a, b, b < a);
 }
 
+// `Real::max_of`: b where b > a, else a.
+fn max_of(a: f32, b: f32) -> f32 {
+    return select(a, b, b > a);
+}
+
 struct Slab {
     normal: vec3<f32>,
     center: f32,
     half_width: f32,
     inv_norm: f32,
+    // q·u_k, q·u_l of the other two cables.
+    projections: vec2<f32>,
 }
 
 // `FacetSlab::new`: q = u_a × u_b (not normalised) and the other cables'
@@ -95,7 +113,41 @@ fn facet_slab(q: vec3<f32>, minor_k: f32, minor_l: f32, t_mid: f32, t_half: f32)
     s.center = select(0.0, (minor_k + minor_l) * t_mid, defined);
     s.half_width = select(inf, (abs(minor_k) + abs(minor_l)) * t_half, defined);
     s.inv_norm = 1.0 / sqrt(norm_sq);
+    s.projections = vec2<f32>(minor_k, minor_l);
     return s;
+}
+
+// The limit-code bits of one cable on the facet of slab `s` nearer the
+// projection v (`Zonotope::capability`): bit `cable` at t_max, 4 + cable at t_min.
+fn cable_limit_bits(upper: bool, p: f32, cable: u32) -> u32 {
+    let at_max = (upper && p > 0.0) || (!upper && p < 0.0);
+    let at_min = (upper && p < 0.0) || (!upper && p > 0.0);
+    return select(0u, 1u << cable, at_max) + select(0u, 1u << (4u + cable), at_min);
+}
+
+// The limit code of slab `s` (other cables k, l) for projection v.
+fn facet_code(s: Slab, v: f32, k: u32, l: u32) -> u32 {
+    let upper = v > s.center;
+    return cable_limit_bits(upper, s.projections.x, k) + cable_limit_bits(upper, s.projections.y, l);
+}
+
+// The extremes (lo, hi) of q·o over the acceleration set's offset forces
+// (`Zonotope::contains_all`).
+fn set_extremes(q: vec3<f32>) -> vec2<f32> {
+    var lo = dot3(q, set_offsets[0].xyz);
+    var hi = lo;
+    for (var p = 1u; p < params.set_count; p++) {
+        let d = dot3(q, set_offsets[p].xyz);
+        lo = min_of(lo, d);
+        hi = max_of(hi, d);
+    }
+    return vec2<f32>(lo, hi);
+}
+
+// `Zonotope::contains_all` for one slab: both extremes inside.
+fn holds_set(s: Slab, v: f32) -> bool {
+    let e = set_extremes(s.normal);
+    return inside(s, v + e.y) && inside(s, v + e.x);
 }
 
 // `FacetSlab::margin_at`, N.
@@ -119,6 +171,8 @@ fn unit_toward(pulley: vec3<f32>, x: vec3<f32>) -> vec4<f32> {
 struct NodeResult {
     mask: u32,
     dynamic_margin: f32,
+    static_margin: f32,
+    aux: u32,
 }
 
 // (n / d, n % d) for n < 2^24. Vector integer division is slow on CPU
@@ -194,6 +248,44 @@ fn evaluate(local: u32) -> NodeResult {
         && inside(s5, v5);
     result.mask = u32(ok_static) << params.static_bit.x;
     result.dynamic_margin = inf;
+    result.static_margin = -inf;
+    result.aux = 0u;
+    if (ISOTROPIC || WRITE_CAPABILITY) {
+        // `Zonotope::capability` in `zonotope::PAIRS` order (other cables
+        // (2,3), (1,3), (1,2), (0,3), (0,2), (0,1)); the first smallest wins.
+        var best = inf;
+        var code = 0u;
+        let m0 = margin_at(s0, v0);
+        code = select(code, facet_code(s0, v0, 2u, 3u), m0 < best);
+        best = min_of(best, m0);
+        let m1 = margin_at(s1, v1);
+        code = select(code, facet_code(s1, v1, 1u, 3u), m1 < best);
+        best = min_of(best, m1);
+        let m2 = margin_at(s2, v2);
+        code = select(code, facet_code(s2, v2, 1u, 2u), m2 < best);
+        best = min_of(best, m2);
+        let m3 = margin_at(s3, v3);
+        code = select(code, facet_code(s3, v3, 0u, 3u), m3 < best);
+        best = min_of(best, m3);
+        let m4 = margin_at(s4, v4);
+        code = select(code, facet_code(s4, v4, 0u, 2u), m4 < best);
+        best = min_of(best, m4);
+        let m5 = margin_at(s5, v5);
+        code = select(code, facet_code(s5, v5, 0u, 1u), m5 < best);
+        best = min_of(best, m5);
+        result.static_margin = select(-inf, best, valid);
+        result.aux = select(0u, code, valid);
+        // `capability::is_isotropic`: the margin covers m·a in every direction.
+        let isotropic = result.static_margin >= params.static_force.w;
+        if (ISOTROPIC) {
+            result.mask = result.mask | (u32(isotropic) << 7u);
+        }
+    }
+    if (WRITE_SET) {
+        let ok_set = valid && holds_set(s0, v0) && holds_set(s1, v1) && holds_set(s2, v2) && holds_set(s3, v3)
+            && holds_set(s4, v4) && holds_set(s5, v5);
+        result.aux = result.aux | (u32(ok_set) << 8u);
+    }
     // `FacetSlab::load_case_projections`: the inertial cases ±m·a·e_axis
     // shift each projection by ±m·a·q[axis].
     let ma = params.static_force.w;
@@ -245,6 +337,12 @@ fn main(@builtin(workgroup_id) group_id: vec3<u32>, @builtin(local_invocation_in
         mask = r.mask;
         if (WRITE_MARGIN) {
             margins[local] = r.dynamic_margin;
+        }
+        if (WRITE_CAPABILITY) {
+            capability[local] = r.static_margin;
+        }
+        if (WRITE_CAPABILITY || WRITE_SET) {
+            aux[local] = r.aux;
         }
     }
     node_masks[lid] = mask;

@@ -177,7 +177,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
         let summary = Summary::new(&v.scenario, &ev.volume, &ev.backend, ev.elapsed_s);
         let mut files = vec![vout.write("summary.json", summary.to_json().as_bytes())?];
         if study.outputs.contains(&Output::Volume) {
-            files.extend(export::stage_volumes(&vout, &ev.volume.grid, &ev.volume.data, None, &study.formats)?);
+            files.extend(export::stage_volumes(&vout, &ev.volume.grid, &ev.volume.data, &ev.maps, &study.formats)?);
         }
         if study.outputs.contains(&Output::Sections) {
             let options = SectionOptions { heights: Vec::new(), footprint_spacing: study.footprint_spacing };

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::geometry::{Grid, Motion, Robot};
+use crate::load::AccelerationSet;
 
 /// The paper's Table 1 robot, shipped as `assets/table1.toml`.
 pub const TABLE1_TOML: &str = include_str!("../assets/table1.toml");
@@ -58,7 +59,20 @@ pub struct RobotSection {
 #[serde(deny_unknown_fields)]
 pub struct MotionSection {
     pub acceleration: f64,
+    /// Half-widths (a_x, a_y, a_z) of an acceleration box, m/s²: the
+    /// acceleration-set workspace then holds the poses that sustain every
+    /// acceleration in [−a_x, a_x]×[−a_y, a_y]×[−a_z, a_z].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration_box: Option<[f64; 3]>,
+    /// Acceleration vectors, m/s², the acceleration-set workspace must also
+    /// sustain (e.g. a camera move's).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub acceleration_list: Vec<[f64; 3]>,
 }
+
+/// Most listed accelerations a config may hold (each is tested at every
+/// node; a camera move's samples are reduced to few distinct ones).
+pub const MAX_LISTED_ACCELERATIONS: usize = 4096;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -325,6 +339,7 @@ impl Config {
             finite(&format!("robot.external_force[{c}]"), *v)?;
         }
         non_negative("motion.acceleration", self.motion.acceleration)?;
+        let set = self.motion.acceleration_set()?;
 
         let robot = Robot {
             pulleys,
@@ -334,7 +349,34 @@ impl Config {
             tension_max: r.tension_max,
             external_force: DVec3::from_array(r.external_force),
         };
-        Ok((robot, Motion { acceleration: self.motion.acceleration }))
+        Ok((robot, Motion { acceleration: self.motion.acceleration, set }))
+    }
+}
+
+impl MotionSection {
+    /// The validated acceleration set (box and list).
+    fn acceleration_set(&self) -> Result<AccelerationSet, String> {
+        let half_box = match self.acceleration_box {
+            Some(b) => {
+                for (c, v) in b.iter().enumerate() {
+                    non_negative(&format!("motion.acceleration_box[{c}]"), *v)?;
+                }
+                Some(DVec3::from_array(b))
+            }
+            None => None,
+        };
+        if self.acceleration_list.len() > MAX_LISTED_ACCELERATIONS {
+            return Err(format!(
+                "motion.acceleration_list has {} vectors, more than the {MAX_LISTED_ACCELERATIONS} cablespace tests per node",
+                self.acceleration_list.len()
+            ));
+        }
+        for (i, a) in self.acceleration_list.iter().enumerate() {
+            for (c, v) in a.iter().enumerate() {
+                finite(&format!("motion.acceleration_list[{i}][{c}]"), *v)?;
+            }
+        }
+        Ok(AccelerationSet { half_box, listed: self.acceleration_list.iter().map(|a| DVec3::from_array(*a)).collect() })
     }
 }
 

@@ -210,30 +210,64 @@ mod tests {
     }
 }
 
-/// Stage the workspace volume (and the margin volume, when given) in each
-/// format into `out`, and mark files of the other formats, or a margin
-/// volume not asked for, for removal at commit (so an old file never sits
+/// One exported volume besides the bitmask: its file stem, its array name
+/// inside formats that name arrays, and what it holds.
+pub struct MapFile {
+    pub stem: &'static str,
+    pub array: &'static str,
+    pub meaning: &'static str,
+}
+
+/// Every map a run may write, in `NodeMaps` order.
+pub const MAP_FILES: [MapFile; 5] = [
+    MapFile { stem: "margin", array: "margin_n", meaning: "dynamic capacity margin, N (min over the six inertial cases)" },
+    MapFile { stem: "capability", array: "a_max_m_s2", meaning: "capability a_max: acceleration sustained in every direction, m/s²" },
+    MapFile { stem: "limit", array: "limit_code", meaning: "cables at a limit on the nearest facet: bit i cable i+1 at t_max, bit 4+i at t_min" },
+    MapFile { stem: "set", array: "set_workspace", meaning: "1 where every acceleration of the configured set is sustained" },
+    MapFile { stem: "winch", array: "winch_tension_n", meaning: "largest minimum-2-norm cable tension over the load cases, N (NaN outside)" },
+];
+
+/// The maps of `maps` as exportable values, in [`MAP_FILES`] order.
+pub fn map_values(maps: &crate::volume::NodeMaps) -> [Option<Values<'_>>; 5] {
+    [
+        maps.margin.as_deref().map(Values::F32),
+        maps.capability.as_deref().map(Values::F32),
+        maps.limit.as_deref().map(Values::U8),
+        maps.set.as_deref().map(Values::U8),
+        maps.winch.as_deref().map(Values::F32),
+    ]
+}
+
+/// Stage the workspace volume and each map present in `maps`, in each
+/// format, into `out`; files of formats not asked for, and maps not computed
+/// this time, are marked for removal at commit (so an old file never sits
 /// beside a new summary). Returns the staged paths.
 pub fn stage_volumes(
     out: &crate::output::OutputDir,
     grid: &Grid,
     bitmask: &[u8],
-    margin: Option<&[f32]>,
+    maps: &crate::volume::NodeMaps,
     formats: &[Format],
 ) -> crate::error::Result<Vec<std::path::PathBuf>> {
     let mut staged = Vec::new();
+    let values = map_values(maps);
     for format in [Format::Npy, Format::Vti, Format::Nrrd] {
         let ext = format.extension();
-        let (workspace, margin_name) = (format!("workspace.{ext}"), format!("margin.{ext}"));
+        let workspace = format!("workspace.{ext}");
         if !formats.contains(&format) {
             out.remove(&workspace);
-            out.remove(&margin_name);
+            for file in &MAP_FILES {
+                out.remove(&format!("{}.{ext}", file.stem));
+            }
             continue;
         }
         staged.push(out.write_with(&workspace, |w| write(w, format, grid, "workspace", Values::U8(bitmask)))?);
-        match margin {
-            Some(m) => staged.push(out.write_with(&margin_name, |w| write(w, format, grid, "margin_n", Values::F32(m)))?),
-            None => out.remove(&margin_name),
+        for (file, v) in MAP_FILES.iter().zip(values.iter()) {
+            let name = format!("{}.{ext}", file.stem);
+            match v {
+                Some(v) => staged.push(out.write_with(&name, |w| write(w, format, grid, file.array, *v))?),
+                None => out.remove(&name),
+            }
         }
     }
     Ok(staged)

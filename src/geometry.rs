@@ -66,11 +66,21 @@ impl Robot {
     }
 }
 
-/// Motion requirements: the acceleration magnitude of the six inertial cases.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Motion requirements: the acceleration magnitude of the six inertial cases
+/// (and of the isotropic workspace), and an optional acceleration set.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
     /// a, m/s² (>= 0).
     pub acceleration: f64,
+    /// Box and listed accelerations (empty unless configured).
+    pub set: crate::load::AccelerationSet,
+}
+
+impl Motion {
+    /// The six axis cases at `acceleration`, no acceleration set.
+    pub fn new(acceleration: f64) -> Self {
+        Motion { acceleration, set: Default::default() }
+    }
 }
 
 /// A node grid: both ends of each axis included, uniform spacing.

@@ -273,7 +273,7 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
             tension_max,
             external_force: [0.0; 3],
         },
-        motion: MotionSection { acceleration },
+        motion: MotionSection { acceleration, acceleration_box: None, acceleration_list: Vec::new() },
         grid: GridSection { spacing, ..GridSection::default() },
     };
     config.validate().map_err(|message| bad(path, message))?;

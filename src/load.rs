@@ -23,6 +23,9 @@ pub enum LoadCase {
 pub const STATIC_BIT: u8 = 1 << LoadCase::Static as u8;
 /// Bits 1–6: the six inertial cases; the dynamic workspace has all of them set.
 pub const DYNAMIC_MASK: u8 = 0b0111_1110;
+/// Bit 7 (when asked for): the isotropic dynamic workspace, poses that
+/// sustain an acceleration of magnitude a in every direction.
+pub const ISOTROPIC_BIT: u8 = 1 << 7;
 
 impl LoadCase {
     /// All cases in bit order.
@@ -100,6 +103,40 @@ impl LoadCase {
     pub fn mapped(self, map: impl Fn(DVec3) -> DVec3) -> LoadCase {
         let d = map(self.direction());
         *LoadCase::ALL.iter().find(|c| c.direction() == d).expect("axis maps preserve the six directions")
+    }
+}
+
+/// A set of platform accelerations Ẍ, m/s², that a pose must sustain all of:
+/// the corners of a box [−a_x, a_x]×[−a_y, a_y]×[−a_z, a_z] and any listed
+/// vectors (e.g. a camera move's accelerations). The required forces are
+/// affine in Ẍ and the available-force zonotope is convex, so sustaining
+/// these points sustains their convex hull: the whole box, and every
+/// acceleration between listed ones.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AccelerationSet {
+    /// Half-widths (a_x, a_y, a_z) of the box, m/s².
+    pub half_box: Option<DVec3>,
+    /// Listed accelerations, m/s².
+    pub listed: Vec<DVec3>,
+}
+
+impl AccelerationSet {
+    pub fn is_empty(&self) -> bool {
+        self.half_box.is_none() && self.listed.is_empty()
+    }
+
+    /// The points to test: the box's 8 corners (by convexity they suffice),
+    /// then the listed vectors.
+    pub fn points(&self) -> Vec<DVec3> {
+        let mut points = Vec::new();
+        if let Some(h) = self.half_box {
+            for corner in 0..8 {
+                let s = |bit: usize| if corner & (1 << bit) != 0 { 1.0 } else { -1.0 };
+                points.push(DVec3::new(s(0) * h.x, s(1) * h.y, s(2) * h.z));
+            }
+        }
+        points.extend(&self.listed);
+        points
     }
 }
 

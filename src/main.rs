@@ -8,7 +8,7 @@ fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     cablespace::output::install_interrupt_cleanup();
     match cli::run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             let user_error = e.chain().any(|c| c.downcast_ref::<cablespace::Error>().is_some_and(|e| e.is_user_error()));

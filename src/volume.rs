@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 use crate::config::{Config, Scenario};
 use crate::error::{Bytes, Error, Result};
 use crate::geometry::Grid;
-use crate::load::{DYNAMIC_MASK, LoadCase};
+use crate::load::{DYNAMIC_MASK, ISOTROPIC_BIT, LoadCase, STATIC_BIT};
+use crate::physics::capability::LimitCode;
 
 /// One u8 per grid node, bit b set when the pose is feasible for
 /// `LoadCase::ALL[b]`; C order, shape (nz, ny, nx).
@@ -40,6 +41,25 @@ impl WorkspaceVolume {
         }
         Counts::from_bits(&per_bit, dynamic)
     }
+}
+
+/// Per-node results besides the bitmask, each present when asked for; all
+/// in the bitmask's C order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct NodeMaps {
+    /// Dynamic capacity margin: min over the six inertial cases, N.
+    pub margin: Option<Vec<f32>>,
+    /// Capability a_max: the acceleration magnitude the pose sustains in
+    /// every direction, m/s² (negative: the pose cannot even hover; −∞ where
+    /// J is degenerate).
+    pub capability: Option<Vec<f32>>,
+    /// [`crate::physics::capability::LimitCode`] of the nearest facet.
+    pub limit: Option<Vec<u8>>,
+    /// 1 where every acceleration of the configured set is sustained.
+    pub set: Option<Vec<u8>>,
+    /// Winch sizing: the largest minimum-2-norm tension any cable needs over
+    /// the load cases, N (NaN where a case is infeasible).
+    pub winch: Option<Vec<f32>>,
 }
 
 /// Refuse `needed` bytes for a grid of `nodes` nodes when they exceed the
@@ -135,6 +155,12 @@ pub struct Counts {
     pub minus_z: u64,
     /// Nodes feasible for all six inertial cases.
     pub dynamic: u64,
+    /// Nodes of the isotropic dynamic workspace (bit 7), when computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub isotropic: Option<u64>,
+    /// Nodes sustaining the whole acceleration set, when one is configured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub set: Option<u64>,
 }
 
 impl Counts {
@@ -149,6 +175,8 @@ impl Counts {
             plus_z: c(LoadCase::PlusZ),
             minus_z: c(LoadCase::MinusZ),
             dynamic,
+            isotropic: None,
+            set: None,
         }
     }
 
@@ -171,6 +199,10 @@ pub struct VolumesM3 {
     #[serde(rename = "static")]
     pub static_: f64,
     pub dynamic: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub isotropic: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub set: Option<f64>,
 }
 
 /// `summary.json`: the stable description of one workspace computation.
@@ -191,6 +223,49 @@ pub struct Summary {
     pub pulleys_m: [[f64; 3]; 4],
     /// The effective configuration the volume was computed from.
     pub config: Config,
+    /// The capability map's figures, when computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub capability: Option<CapabilitySummary>,
+    /// Winch sizing, when computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub winch: Option<WinchSummary>,
+}
+
+/// The capability map over the static workspace.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CapabilitySummary {
+    /// Largest a_max on the grid, m/s², and where.
+    pub max_a_m_s2: f64,
+    pub max_at_m: [f64; 3],
+    /// Median a_max over the static workspace, m/s².
+    pub median_a_m_s2: Option<f64>,
+    /// The limit codes over the static workspace: which cables are at which
+    /// limit on the nearest facet, and on how many nodes, most frequent first.
+    pub limits: Vec<LimitShare>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LimitShare {
+    pub code: u8,
+    pub cables: String,
+    pub nodes: u64,
+}
+
+/// Winch sizing over the nodes where every load case is feasible.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WinchSummary {
+    /// Load cases the sizing covers.
+    pub load_cases: String,
+    /// The largest minimum-2-norm tension any cable needs, N, and where.
+    pub max_tension_n: f64,
+    pub max_at_m: [f64; 3],
+    /// Nodes the sizing covers.
+    pub nodes: u64,
+    /// Drum radius, m, and the winch torque it implies, N·m, when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drum_radius_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_torque_nm: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -221,14 +296,75 @@ impl Summary {
             },
             backend: backend.to_string(),
             counts,
-            volume_m3: VolumesM3 { static_: counts.static_ as f64 * cell, dynamic: counts.dynamic as f64 * cell },
+            volume_m3: VolumesM3 { static_: counts.static_ as f64 * cell, dynamic: counts.dynamic as f64 * cell, isotropic: None, set: None },
             dynamic_static_ratio: (counts.static_ > 0).then(|| counts.dynamic as f64 / counts.static_ as f64),
             elapsed_s,
             points_per_second: if elapsed_s > 0.0 { g.len() as f64 / elapsed_s } else { 0.0 },
             cablespace_version: env!("CARGO_PKG_VERSION").to_string(),
             pulleys_m: scenario.robot.pulleys.map(|b| b.to_array()),
             config: scenario.config.clone(),
+            capability: None,
+            winch: None,
         }
+    }
+
+    /// Add what the maps and bit 7 say: the isotropic count (when
+    /// `isotropic`), the acceleration-set count, the capability and winch
+    /// figures. `drum_radius_m` turns the winch force into a torque.
+    pub fn with_maps(mut self, volume: &WorkspaceVolume, maps: &NodeMaps, isotropic: bool, scenario: &Scenario, drum_radius_m: Option<f64>) -> Self {
+        let g = volume.grid;
+        let cell = g.cell_volume();
+        if isotropic {
+            let n = volume.data.iter().filter(|m| **m & ISOTROPIC_BIT != 0).count() as u64;
+            self.counts.isotropic = Some(n);
+            self.volume_m3.isotropic = Some(n as f64 * cell);
+        }
+        if let Some(set) = &maps.set {
+            let n = set.iter().filter(|v| **v != 0).count() as u64;
+            self.counts.set = Some(n);
+            self.volume_m3.set = Some(n as f64 * cell);
+        }
+        let position = |n: usize| {
+            let (i, rest) = (n % g.nx, n / g.nx);
+            g.node(i, rest % g.ny, rest / g.ny).to_array()
+        };
+        if let (Some(cap), Some(limit)) = (&maps.capability, &maps.limit) {
+            let (best, at) = cap.iter().enumerate().fold((f32::NEG_INFINITY, 0), |b, (n, v)| if *v > b.0 { (*v, n) } else { b });
+            let mut in_static: Vec<f32> =
+                volume.data.iter().zip(cap).filter(|(m, _)| **m & STATIC_BIT != 0).map(|(_, a)| *a).collect();
+            in_static.sort_by(f32::total_cmp);
+            let mut counts = [0u64; 256];
+            for (m, l) in volume.data.iter().zip(limit) {
+                if m & STATIC_BIT != 0 {
+                    counts[*l as usize] += 1;
+                }
+            }
+            let mut limits: Vec<LimitShare> = (0..256)
+                .filter(|c| counts[*c] > 0)
+                .map(|c| LimitShare { code: c as u8, cables: LimitCode(c as u8).describe(), nodes: counts[c] })
+                .collect();
+            limits.sort_by(|a, b| b.nodes.cmp(&a.nodes).then(a.code.cmp(&b.code)));
+            self.capability = Some(CapabilitySummary {
+                max_a_m_s2: best as f64,
+                max_at_m: position(at),
+                median_a_m_s2: (!in_static.is_empty()).then(|| in_static[in_static.len() / 2] as f64),
+                limits,
+            });
+        }
+        if let Some(w) = &maps.winch {
+            let covered = w.iter().filter(|v| v.is_finite()).count() as u64;
+            let (best, at) = w.iter().enumerate().fold((f32::NEG_INFINITY, 0), |b, (n, v)| if *v > b.0 { (*v, n) } else { b });
+            let set = if scenario.motion.set.is_empty() { "" } else { " and the acceleration set" };
+            self.winch = (covered > 0).then(|| WinchSummary {
+                load_cases: format!("static and the six axis cases at a = {} m/s²{set}", scenario.motion.acceleration),
+                max_tension_n: best as f64,
+                max_at_m: position(at),
+                nodes: covered,
+                drum_radius_m,
+                max_torque_nm: drum_radius_m.map(|r| best as f64 * r),
+            });
+        }
+        self
     }
 
     pub fn to_json(&self) -> String {

@@ -9,7 +9,8 @@
 
 mod common;
 
-use cablespace::backend::cpu;
+use cablespace::backend::{EvalOptions, cpu};
+use cablespace::volume::NodeMaps;
 use cablespace::backend::gpu::{GpuBackend, GpuOptions, twin};
 use cablespace::config::Scenario;
 use cablespace::geometry::{Grid, Motion, Robot};
@@ -91,7 +92,7 @@ fn table1_at_quarter_metre_matches_the_cpu_reference_outside_the_band() {
     let c = compare(&s, &out.volume.data, &reference.data);
     // The twin runs the shader's arithmetic on the CPU: on lavapipe it agrees
     // bit for bit; a GPU that fuses multiply-adds may differ on the boundary.
-    let (twin_mask, _) = twin::twin_volume(&s);
+    let twin_mask: Vec<u8> = twin::twin_volume(&s, false).iter().map(|n| n.mask).collect();
     let twin_differs = compare(&s, &out.volume.data, &twin_mask).mismatched;
     println!(
         "Table 1 at 0.25 m on {}: {} voxels, {} within |margin| < {BAND}·t_max, {} GPU/CPU mismatches (largest |margin| among them {:.3e} N); GPU vs its CPU twin: {twin_differs} differ",
@@ -124,6 +125,13 @@ fn twenty_random_robots_match_the_cpu_reference_outside_the_band() {
     println!("20 random robots: {voxels} voxels, {in_band} within the band, {mismatched} GPU/CPU mismatches, all within it");
 }
 
+/// The f64 reference: bitmask (with bit 7 when asked for) and maps.
+fn cpu_maps(s: &Scenario, options: EvalOptions) -> (Vec<u8>, NodeMaps) {
+    let mut volume = cpu::evaluate(s, &ProgressBar::hidden()).unwrap();
+    let maps = cpu::maps(s, &options, &mut volume, &ProgressBar::hidden()).unwrap();
+    (volume.data, maps)
+}
+
 /// A scenario on an nx × ny × nz grid spanning the robot's pulley box.
 fn scenario(robot: Robot, motion: Motion, nx: usize, ny: usize, nz: usize) -> Scenario {
     let (lo, hi) = robot.pulley_bounds();
@@ -143,18 +151,21 @@ fn chunked_runs_equal_a_single_dispatch_bit_for_bit() {
     // four nodes per packed word, so slab boundaries fall mid-word.
     let mut rng = rng(31);
     let (robot, motion) = random_robot(&mut rng);
-    let s = scenario(robot, motion, 37, 41, 19);
-    let whole = g.run(&s, GpuOptions { margin: true, ..Default::default() }, &ProgressBar::hidden()).unwrap();
+    let mut s = scenario(robot, motion, 37, 41, 19);
+    s.motion.set.half_box = Some(DVec3::new(1.0, 0.5, 2.0));
+    let all = GpuOptions { margin: true, isotropic: true, capability: true, ..Default::default() };
+    let whole = g.run(&s, all, &ProgressBar::hidden()).unwrap();
     assert_eq!(whole.timings.slabs, 1);
+    let same_f32 = |a: &Option<Vec<f32>>, b: &Option<Vec<f32>>| a.as_ref().unwrap().iter().zip(b.as_ref().unwrap()).all(|(x, y)| x.to_bits() == y.to_bits());
     for cap in [37 * 3, 1000, 4096] {
-        let chunked = g
-            .run(&s, GpuOptions { margin: true, max_slab_points: Some(cap), ..Default::default() }, &ProgressBar::hidden())
-            .unwrap();
+        let chunked = g.run(&s, GpuOptions { max_slab_points: Some(cap), ..all }, &ProgressBar::hidden()).unwrap();
         assert!(chunked.timings.slabs > 1, "cap {cap} should force slabs");
         assert_eq!(chunked.volume.data, whole.volume.data, "bitmask differs with {} slabs", chunked.timings.slabs);
-        let (a, b) = (chunked.margin.as_ref().unwrap(), whole.margin.as_ref().unwrap());
-        assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()), "margins differ with {} slabs", chunked.timings.slabs);
-        println!("cap {cap} nodes: {} slabs, identical to one dispatch", chunked.timings.slabs);
+        assert!(same_f32(&chunked.maps.margin, &whole.maps.margin), "margins differ with {} slabs", chunked.timings.slabs);
+        assert!(same_f32(&chunked.maps.capability, &whole.maps.capability), "capability differs with {} slabs", chunked.timings.slabs);
+        assert_eq!(chunked.maps.limit, whole.maps.limit, "limit codes differ with {} slabs", chunked.timings.slabs);
+        assert_eq!(chunked.maps.set, whole.maps.set, "set volume differs with {} slabs", chunked.timings.slabs);
+        println!("cap {cap} nodes: {} slabs, identical to one dispatch (bitmask with bit 7, margin, capability, limits, box set)", chunked.timings.slabs);
     }
 }
 
@@ -163,8 +174,8 @@ fn gpu_margin_volume_agrees_with_the_f64_margin() {
     let g = gpu();
     let s = table1(&["grid.spacing=1"]);
     let out = g.run(&s, GpuOptions { margin: true, ..Default::default() }, &ProgressBar::hidden()).unwrap();
-    let reference = cpu::dynamic_margin(&s, &ProgressBar::hidden()).unwrap();
-    let gpu_margin = out.margin.unwrap();
+    let reference = cpu_maps(&s, EvalOptions { margin: true, ..Default::default() }).1.margin.unwrap();
+    let gpu_margin = out.maps.margin.unwrap();
     let mut worst = 0f64;
     for (a, b) in gpu_margin.iter().zip(&reference) {
         if b.is_finite() {
@@ -195,11 +206,126 @@ fn the_cli_lists_the_adapter_and_uses_it_for_the_main_job() {
     let cpu_out = dir.path().join("cpu");
     assert_cmd::Command::cargo_bin("cablespace")
         .unwrap()
-        .args(["volume", "-q", "--backend", "cpu", "--margin", "--out"])
+        .args(["volume", "-q", "--backend", "cpu", "--margin", "--isotropic", "--out"])
         .arg(&cpu_out)
         .assert()
         .success();
-    // At Table 1's 0.5 m grid no node is close enough to a boundary for f32 to decide differently.
-    assert_eq!(std::fs::read(dir.path().join("out/workspace.npy")).unwrap(), std::fs::read(cpu_out.join("workspace.npy")).unwrap());
-    assert!(dir.path().join("out/margin.npy").is_file());
+    // At Table 1's 0.5 m grid no node is close enough to a boundary (of the
+    // seven cases or of the isotropic test) for f32 to decide differently.
+    let same = std::fs::read(dir.path().join("out/workspace.npy")).unwrap() == std::fs::read(cpu_out.join("workspace.npy")).unwrap();
+    assert!(same, "the main job's GPU bitmask differs from the CPU backend's");
+    for file in ["margin.npy", "capability.npy", "limit.npy", "winch.npy", "summary.json", "beyond.json", "capability.png", "isotropic_difference.png"] {
+        assert!(dir.path().join("out").join(file).is_file(), "the main job wrote no {file}");
+    }
+}
+
+#[derive(Debug, Default)]
+struct BeyondComparison {
+    nodes: usize,
+    isotropic_mismatched: usize,
+    capability_max_diff: f64,
+    limit_mismatched: usize,
+    set_mismatched: usize,
+}
+
+/// The isotropic bit, capability, limit codes and set volume of a GPU run
+/// against the f64 reference. Where they differ, the f64 quantity that
+/// decides them must be within the band of its threshold: the static margin
+/// of m·a (bit 7), the gap between the two nearest facets (limit code), the
+/// set's margin of 0 (set volume).
+fn compare_beyond(s: &Scenario, out: &cablespace::backend::gpu::GpuOutput) -> BeyondComparison {
+    use cablespace::physics::{StructureMatrix, V3, Zonotope};
+    let (mask, maps) = cpu_maps(s, EvalOptions { isotropic: true, capability: true, ..Default::default() });
+    let eval = PoseEvaluator::new(&s.robot, &s.motion);
+    let band = BAND * s.robot.tension_max;
+    let g = s.grid;
+    let offsets = cablespace::physics::pose::set_offsets(&s.robot, &s.motion);
+    let f0 = eval.forces[0];
+    let zonotope = |n: usize| {
+        let (i, r) = (n % g.nx, n / g.nx);
+        let x = g.node(i, r % g.ny, r / g.ny);
+        StructureMatrix::at(&s.robot.pulleys, x).map(|j| Zonotope::new(&j, s.robot.tension_min, s.robot.tension_max))
+    };
+    let mut c = BeyondComparison { nodes: g.len(), ..Default::default() };
+    let (cap64, cap32) = (maps.capability.as_ref().unwrap(), out.maps.capability.as_ref().unwrap());
+    for n in 0..g.len() {
+        let margin = cap64[n] as f64 * s.robot.mass;
+        if (mask[n] ^ out.volume.data[n]) & 0x80 != 0 {
+            c.isotropic_mismatched += 1;
+            let gap = (margin - s.robot.mass * s.motion.acceleration).abs();
+            assert!(gap < band, "bit 7 differs at node {n}: static margin {margin} N is {gap} N from m·a, outside the band {band} N");
+        }
+        assert_eq!(mask[n] & 0x7f, out.volume.data[n] & 0x7f, "bits 0-6 at node {n} (checked against their band elsewhere)");
+        if cap64[n].is_finite() {
+            c.capability_max_diff = c.capability_max_diff.max((cap64[n] as f64 - cap32[n] as f64).abs());
+        } else {
+            assert_eq!(cap64[n], cap32[n], "degenerate nodes are -inf on both");
+        }
+        let (l64, l32) = (maps.limit.as_ref().unwrap()[n], out.maps.limit.as_ref().unwrap()[n]);
+        if l64 != l32 {
+            c.limit_mismatched += 1;
+            let z = zonotope(n).expect("a degenerate node has code 0 on both");
+            let mut m: Vec<f64> = z.slabs.iter().map(|slab| slab.margin(V3::from(f0))).collect();
+            m.sort_by(f64::total_cmp);
+            assert!(m[1] - m[0] < band, "limit code differs at node {n} ({l64} vs {l32}) but the nearest facets are {} N apart", m[1] - m[0]);
+        }
+        if let (Some(a), Some(b)) = (&maps.set, &out.maps.set) {
+            if a[n] != b[n] {
+                c.set_mismatched += 1;
+                let z = zonotope(n).expect("degenerate nodes are outside the set on both");
+                let set_margin = offsets.iter().map(|o| z.margin(V3::from(f0) + *o)).fold(f64::INFINITY, f64::min);
+                assert!(set_margin.abs() < band, "set volume differs at node {n}: set margin {set_margin} N outside the band");
+            }
+        }
+    }
+    let tolerance = BAND * s.robot.tension_max / s.robot.mass;
+    assert!(c.capability_max_diff < tolerance, "capability differs by {} m/s² (tolerance {tolerance})", c.capability_max_diff);
+    c
+}
+
+#[test]
+fn capability_isotropic_bit_limits_and_sets_match_the_f64_reference_outside_their_bands() {
+    let g = gpu();
+    let all = GpuOptions { isotropic: true, capability: true, ..Default::default() };
+    let mut s = table1(&["grid.spacing=0.25", "motion.acceleration_box=[2.0, 2.0, 1.0]"]);
+    s.motion.set.listed = vec![DVec3::new(3.0, -1.0, 0.5), DVec3::new(-0.5, 2.5, -1.5)];
+    let out = g.run(&s, all, &ProgressBar::hidden()).unwrap();
+    let c = compare_beyond(&s, &out);
+    // The twin computes what the shader does.
+    let twin = twin::twin_volume(&s, true);
+    let twin_differs = twin
+        .iter()
+        .enumerate()
+        .filter(|(n, t)| {
+            t.mask != out.volume.data[*n]
+                || (t.aux & 0xff) as u8 != out.maps.limit.as_ref().unwrap()[*n]
+                || ((t.aux >> 8) & 1) as u8 != out.maps.set.as_ref().unwrap()[*n]
+                || twin::capability_from_margin(t.static_margin, s.robot.mass).to_bits() != out.maps.capability.as_ref().unwrap()[*n].to_bits()
+        })
+        .count();
+    println!(
+        "Table 1 at 0.25 m, isotropic + capability + box/list set on {}: {} nodes; bit 7 differs at {}, limit code at {} (all at near-ties), \
+         set at {}; largest |a_max GPU − CPU| {:.2e} m/s²; GPU vs its CPU twin: {twin_differs} nodes differ",
+        g.context.adapter.describe(),
+        c.nodes,
+        c.isotropic_mismatched,
+        c.limit_mismatched,
+        c.set_mismatched,
+        c.capability_max_diff
+    );
+    let mut rng = rng(61);
+    let mut total = BeyondComparison::default();
+    for _ in 0..10 {
+        let (robot, motion) = random_robot(&mut rng);
+        let mut s = scenario(robot, motion, 33, 29, 21);
+        s.motion.set.half_box = Some(DVec3::new(1.0, 2.0, 0.5));
+        let out = g.run(&s, all, &ProgressBar::hidden()).unwrap();
+        let c = compare_beyond(&s, &out);
+        total.nodes += c.nodes;
+        total.isotropic_mismatched += c.isotropic_mismatched;
+        total.limit_mismatched += c.limit_mismatched;
+        total.set_mismatched += c.set_mismatched;
+        total.capability_max_diff = total.capability_max_diff.max(c.capability_max_diff);
+    }
+    println!("10 random robots: {total:?}");
 }

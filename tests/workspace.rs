@@ -110,7 +110,7 @@ fn the_f32_gpu_formulation_matches_the_f64_reference_outside_a_thin_band() {
     // is measured on every machine.
     use cablespace::backend::gpu::twin;
     for (name, s) in [("Table 1 at 0.5 m", table1(&["grid.spacing=0.5"])), ("Table 1 at 0.37 m", table1(&["grid.spacing=0.37"]))] {
-        let (mask, _) = twin::twin_volume(&s);
+        let mask: Vec<u8> = twin::twin_volume(&s, false).iter().map(|n| n.mask).collect();
         let reference = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
         let eval = PoseEvaluator::new(&s.robot, &s.motion);
         let band = 1e-4 * s.robot.tension_max;

@@ -15,8 +15,11 @@ use crate::error::Result;
 use crate::geometry::Grid;
 #[cfg(target_arch = "x86_64")]
 use crate::physics::simd::{F64x4, F64x8};
+use crate::backend::EvalOptions;
+use crate::load::ISOTROPIC_BIT;
+use crate::physics::pose::set_offsets;
 use crate::physics::{F64xN, LANES, LaneVector, PoseEvaluator, V3};
-use crate::volume::WorkspaceVolume;
+use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
 /// Evaluate the scenario's grid into a bitmask volume on the current rayon
 /// pool (all cores unless called inside `ThreadPool::install`).
@@ -27,20 +30,107 @@ pub fn evaluate(scenario: &Scenario, progress: &ProgressBar) -> Result<Workspace
     Ok(volume)
 }
 
-/// The dynamic capacity margin of every node (min over the six inertial
-/// cases of the hyperplane-shifting margin), N, as f32 for output.
-pub fn dynamic_margin(scenario: &Scenario, progress: &ProgressBar) -> Result<Vec<f32>> {
+/// The per-node maps `options` asks for (f64, one scalar pass), with the
+/// isotropic bit (bit 7) set in `volume` when asked for. The
+/// acceleration-set volume comes whenever the scenario has a set. Winch
+/// sizing is [`winch`].
+pub fn maps(scenario: &Scenario, options: &EvalOptions, volume: &mut WorkspaceVolume, progress: &ProgressBar) -> Result<NodeMaps> {
     let grid = scenario.grid;
-    let mut out = crate::volume::allocate_zeroed::<f32>(grid.len())?;
+    let offsets = set_offsets(&scenario.robot, &scenario.motion);
+    let with_set = !offsets.is_empty();
+    let wanted = |on: bool| on && !grid.is_empty();
+    let mut maps = NodeMaps {
+        margin: if wanted(options.margin) { Some(allocate_zeroed::<f32>(grid.len())?) } else { None },
+        capability: if wanted(options.capability) { Some(allocate_zeroed::<f32>(grid.len())?) } else { None },
+        limit: if wanted(options.capability) { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
+        set: if wanted(with_set) { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
+        winch: None,
+    };
+    if !(options.margin || options.isotropic || options.capability || with_set) || grid.is_empty() {
+        return Ok(maps);
+    }
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
+    let mass = scenario.robot.mass;
+    let rows = split_rows(&mut volume.data, &mut maps, grid.nx);
+    progress.set_length(rows.len() as u64);
+    progress.set_position(0);
+    progress.set_message("maps");
+    rows.into_par_iter().with_min_len(4).enumerate().for_each(|(row, mut out)| {
+        let (j, k) = (row % grid.ny, row / grid.ny);
+        for i in 0..grid.nx {
+            let x = grid.node(i, j, k);
+            if let Some(m) = out.margin.as_deref_mut() {
+                let margins = eval.margins::<f64>(x.into());
+                m[i] = margins[1..].iter().fold(f64::INFINITY, |acc, &d| if d < acc { d } else { acc }) as f32;
+            }
+            if options.isotropic || options.capability || with_set {
+                let b = eval.beyond::<f64>(x.into(), &offsets);
+                if options.isotropic && b.isotropic {
+                    out.mask[i] |= ISOTROPIC_BIT;
+                }
+                if let Some(c) = out.capability.as_deref_mut() {
+                    c[i] = (b.capability.margin / mass) as f32;
+                }
+                if let Some(l) = out.limit.as_deref_mut() {
+                    l[i] = b.capability.code as u8;
+                }
+                if let Some(s) = out.set.as_deref_mut() {
+                    s[i] = b.in_set as u8;
+                }
+            }
+        }
+        progress.inc(1);
+    });
+    Ok(maps)
+}
+
+/// One grid row of the bitmask and of each map.
+struct RowOut<'a> {
+    mask: &'a mut [u8],
+    margin: Option<&'a mut [f32]>,
+    capability: Option<&'a mut [f32]>,
+    limit: Option<&'a mut [u8]>,
+    set: Option<&'a mut [u8]>,
+}
+
+fn split_rows<'a>(mask: &'a mut [u8], maps: &'a mut NodeMaps, nx: usize) -> Vec<RowOut<'a>> {
+    fn rows<T>(v: &mut Option<Vec<T>>, nx: usize, n: usize) -> Vec<Option<&mut [T]>> {
+        match v {
+            Some(v) => v.chunks_mut(nx).map(Some).collect(),
+            None => (0..n).map(|_| None).collect(),
+        }
+    }
+    let n = mask.len() / nx.max(1);
+    let mut margin = rows(&mut maps.margin, nx, n).into_iter();
+    let mut capability = rows(&mut maps.capability, nx, n).into_iter();
+    let mut limit = rows(&mut maps.limit, nx, n).into_iter();
+    let mut set = rows(&mut maps.set, nx, n).into_iter();
+    mask.chunks_mut(nx.max(1))
+        .map(|m| RowOut {
+            mask: m,
+            margin: margin.next().flatten(),
+            capability: capability.next().flatten(),
+            limit: limit.next().flatten(),
+            set: set.next().flatten(),
+        })
+        .collect()
+}
+
+/// Winch sizing of every node: the largest minimum-2-norm tension any cable
+/// needs over the seven load cases and the acceleration set, N (NaN where
+/// one of them is infeasible), f64 rounded to f32 for output.
+pub fn winch(scenario: &Scenario, progress: &ProgressBar) -> Result<Vec<f32>> {
+    let grid = scenario.grid;
+    let mut out = allocate_zeroed::<f32>(grid.len())?;
+    let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
+    let offsets = set_offsets(&scenario.robot, &scenario.motion);
     progress.set_length((grid.ny * grid.nz) as u64);
     progress.set_position(0);
-    progress.set_message("margin");
+    progress.set_message("winch");
     out.par_chunks_mut(grid.nx.max(1)).with_min_len(4).enumerate().for_each(|(row, line)| {
         let (j, k) = (row % grid.ny, row / grid.ny);
-        for (i, m) in line.iter_mut().enumerate() {
-            let margins = eval.margins::<f64>(grid.node(i, j, k).into());
-            *m = margins[1..].iter().fold(f64::INFINITY, |acc, &d| if d < acc { d } else { acc }) as f32;
+        for (i, w) in line.iter_mut().enumerate() {
+            *w = eval.winch(grid.node(i, j, k), &offsets).map_or(f32::NAN, |(t, _)| t as f32);
         }
         progress.inc(1);
     });

@@ -11,7 +11,7 @@ use indicatif::ProgressBar;
 
 use crate::config::Scenario;
 use crate::error::{Error, Result};
-use crate::volume::WorkspaceVolume;
+use crate::volume::{NodeMaps, WorkspaceVolume};
 
 /// Which backend the user asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -24,14 +24,29 @@ pub enum BackendChoice {
     Gpu,
 }
 
-/// Options shared by the backends.
+/// What to compute besides the bitmask (the acceleration-set volume comes
+/// with any scenario that configures a set).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct EvalOptions {
-    /// Also compute the dynamic capacity margin (min over the six inertial
-    /// cases), N.
+    /// The dynamic capacity margin (min over the six inertial cases), N.
     pub margin: bool,
+    /// Bit 7: the isotropic dynamic workspace.
+    pub isotropic: bool,
+    /// The capability map (a_max) and the limit-code volume.
+    pub capability: bool,
+    /// The winch-sizing volume (the f64 reference computes it on either
+    /// backend: it needs the tension solver, not just the facets).
+    pub winch: bool,
     /// GPU only: cap on nodes per slab.
     pub max_slab_points: Option<u64>,
+}
+
+impl EvalOptions {
+    /// Bytes per node of the bitmask and the maps asked for.
+    pub fn bytes_per_node(&self, scenario: &Scenario) -> u64 {
+        let set = !scenario.motion.set.is_empty();
+        1 + 4 * self.margin as u64 + 5 * self.capability as u64 + set as u64 + 4 * self.winch as u64
+    }
 }
 
 /// A backend ready to evaluate scenarios (the GPU one holds an open device,
@@ -44,8 +59,8 @@ pub enum Engine {
 /// The result of a volume evaluation and what produced it.
 pub struct Evaluation {
     pub volume: WorkspaceVolume,
-    /// Dynamic capacity margin per node, N (f32), when asked for.
-    pub margin: Option<Vec<f32>>,
+    /// The per-node maps asked for.
+    pub maps: NodeMaps,
     /// Backend description for summary.json.
     pub backend: String,
     pub elapsed_s: f64,
@@ -82,24 +97,34 @@ impl Engine {
 
     /// Evaluate `scenario`.
     pub fn evaluate(&self, scenario: &Scenario, options: EvalOptions, progress: &ProgressBar) -> Result<Evaluation> {
-        // The volume and the margin together must fit the memory budget.
+        // The volume and the maps together must fit the memory budget.
         let nodes = scenario.grid.len();
-        let per_node = 1 + if options.margin { std::mem::size_of::<f32>() } else { 0 };
-        crate::volume::check_memory(nodes, nodes as u64 * per_node as u64)?;
+        crate::volume::check_memory(nodes, nodes as u64 * options.bytes_per_node(scenario))?;
         let t0 = std::time::Instant::now();
-        let (volume, margin) = match self {
+        let (volume, mut maps, mut backend) = match self {
             Engine::Cpu => {
-                let volume = cpu::evaluate(scenario, progress)?;
-                let margin = if options.margin { Some(cpu::dynamic_margin(scenario, progress)?) } else { None };
-                (volume, margin)
+                let mut volume = cpu::evaluate(scenario, progress)?;
+                let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
+                (volume, maps, self.describe())
             }
             Engine::Gpu(g) => {
-                let gpu_options =
-                    gpu::GpuOptions { margin: options.margin, max_slab_points: options.max_slab_points, skip_readback: false };
+                let gpu_options = gpu::GpuOptions {
+                    margin: options.margin,
+                    isotropic: options.isotropic,
+                    capability: options.capability,
+                    max_slab_points: options.max_slab_points,
+                    skip_readback: false,
+                };
                 let out = g.run(scenario, gpu_options, progress)?;
-                (out.volume, out.margin)
+                (out.volume, out.maps, self.describe())
             }
         };
-        Ok(Evaluation { volume, margin, backend: self.describe(), elapsed_s: t0.elapsed().as_secs_f64() })
+        if options.winch {
+            maps.winch = Some(cpu::winch(scenario, progress)?);
+            if let Engine::Gpu(_) = self {
+                backend.push_str("; winch sizing: cpu f64");
+            }
+        }
+        Ok(Evaluation { volume, maps, backend, elapsed_s: t0.elapsed().as_secs_f64() })
     }
 }

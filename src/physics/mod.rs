@@ -10,6 +10,7 @@
 //! - [`pose`]: all seven load cases at one pose (the CPU backend's kernel).
 //! - [`real`]: the number types (f64, f64 lanes, f32) all of it runs on.
 
+pub mod capability;
 pub mod dynamics;
 pub mod pose;
 pub mod real;

@@ -3,10 +3,11 @@
 
 use glam::DVec3;
 
+use super::capability::{Capability, is_isotropic};
 use super::dynamics::required_force;
 use super::real::{LaneVector, Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
-use super::tensions::{lambda_interval, particular_tensions};
+use super::tensions::{general_tensions, lambda_interval, particular_tensions};
 use super::zonotope::Zonotope;
 use crate::geometry::{Motion, Robot};
 use crate::load::LoadCase;
@@ -105,10 +106,77 @@ impl PoseEvaluator {
         (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
     }
 
+    /// What the pose does beyond the six axis cases: its capability (static
+    /// margin and limit code), whether it is in the isotropic dynamic
+    /// workspace, and whether it sustains every acceleration of the set whose
+    /// offset forces m·Ẍ_j are `set_offsets` (meaningless when empty).
+    #[inline(always)]
+    pub fn beyond<T: Real>(&self, x: V3<T>, set_offsets: &[V3<T>]) -> Beyond<T> {
+        let (z, defined) = self.zonotope(x);
+        let f0 = V3::splat_from(self.forces[0]);
+        let c = z.capability(f0);
+        let capability = Capability {
+            margin: T::select(defined, c.margin, T::splat(f64::NEG_INFINITY)),
+            code: T::select(defined, c.code, T::zero()),
+        };
+        Beyond {
+            isotropic: is_isotropic(&capability, T::splat(self.inertial)) & defined,
+            in_set: z.contains_all(f0, set_offsets) & defined,
+            capability,
+        }
+    }
+
+    /// Winch sizing at `x`: the largest minimum-2-norm tension any cable
+    /// needs over the seven load cases and the forces `f_0 + set_offsets[j]`,
+    /// N, and that cable (0-based); `None` where any of them is infeasible
+    /// or J is degenerate.
+    pub fn winch(&self, x: DVec3, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
+        let j = StructureMatrix::at(&self.pulleys.map(DVec3::from), x)?;
+        let n = j.null_vector();
+        if !is_full_rank(&n) {
+            return None;
+        }
+        let pinv = j.pseudo_inverse(&n);
+        let f0 = self.forces[0];
+        let forces = self.forces.iter().copied().chain(set_offsets.iter().map(|o| f0 + *o));
+        let mut worst = (f64::NEG_INFINITY, 0);
+        for force in forces {
+            let t_d = particular_tensions(&pinv, force);
+            let interval = lambda_interval(&t_d, &n, self.tension_min, self.tension_max);
+            if !interval.is_feasible() {
+                return None;
+            }
+            let t = general_tensions(&t_d, &n, interval.min_norm_lambda());
+            for (cable, &ti) in t.iter().enumerate() {
+                if ti > worst.0 {
+                    worst = (ti, cable);
+                }
+            }
+        }
+        Some(worst)
+    }
+
     #[inline(always)]
     fn zonotope<T: Real>(&self, x: V3<T>) -> (Zonotope<T>, T::Mask) {
         let pulleys = map4!(self.pulleys, |b| V3::splat_from(b));
         let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
         (Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max)), defined)
     }
+}
+
+/// [`PoseEvaluator::beyond`]'s result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Beyond<T: Real> {
+    pub capability: Capability<T>,
+    /// In the isotropic dynamic workspace: margin ≥ m·a.
+    pub isotropic: T::Mask,
+    /// Sustains every acceleration of the set.
+    pub in_set: T::Mask,
+}
+
+/// The offset forces m·Ẍ_j of an acceleration set's points, N (the backends'
+/// shared definition: m·Ẍ as one product per component, so the six axis
+/// points reproduce the axis cases' projections exactly).
+pub fn set_offsets(robot: &Robot, motion: &Motion) -> Vec<V3<f64>> {
+    motion.set.points().iter().map(|a| V3::from(*a * robot.mass)).collect()
 }

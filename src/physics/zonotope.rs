@@ -48,6 +48,9 @@ pub struct FacetSlab<T = f64> {
     pub half_width: T,
     /// 1/‖q‖.
     pub inv_norm: T,
+    /// q·u_k and q·u_l of the other two cables (k, l) = `PAIRS[i].1`: which
+    /// of them sit at t_max or t_min on either facet.
+    pub projections: [T; 2],
 }
 
 impl<T: Real> FacetSlab<T> {
@@ -64,6 +67,7 @@ impl<T: Real> FacetSlab<T> {
             center: T::select(defined, center, T::zero()),
             half_width: T::select(defined, half_width, T::splat(f64::INFINITY)),
             inv_norm: T::splat(1.0) / norm_sq.sqrt(),
+            projections: [minor_k, minor_l],
         }
     }
 

@@ -97,10 +97,26 @@ const LEGEND_ROW: u32 = 24;
 /// A raster over x ∈ `x`, y ∈ `y` (m) with axes, an optional colour bar,
 /// a legend and a title. The raster is placed pixel for pixel.
 pub fn map_figure(raster: &Raster, x: Range<f64>, y: Range<f64>, bar: Option<ColorBar>, legend: Legend, title: &str) -> Result<Figure> {
+    map_figure_with_axes(raster, (x, "x (m)"), (y, "y (m)"), bar, legend, title)
+}
+
+/// [`map_figure`] with named axes (e.g. a vertical section's x and z).
+pub fn map_figure_with_axes(
+    raster: &Raster,
+    (x, x_desc): (Range<f64>, &str),
+    (y, y_desc): (Range<f64>, &str),
+    bar: Option<ColorBar>,
+    legend: Legend,
+    title: &str,
+) -> Result<Figure> {
     register_font();
-    let legend_h = if legend.is_empty() { 0 } else { LEGEND_ROW + 6 };
     let bar_w = if bar.is_some() { BAR } else { 0 };
-    let (w, h) = (LEFT + raster.width + RIGHT + bar_w, TOP + raster.height + BOTTOM + legend_h);
+    let w = LEFT + raster.width + RIGHT + bar_w;
+    let legend_h = match legend_rows(legend, LEFT as i32, LEFT + raster.width + RIGHT) {
+        0 => 0,
+        rows => rows * LEGEND_ROW + 6,
+    };
+    let h = TOP + raster.height + BOTTOM + legend_h;
     let mut fig = Figure::blank(w, h);
     let plot_origin;
     {
@@ -121,8 +137,8 @@ pub fn map_figure(raster: &Raster, x: Range<f64>, y: Range<f64>, bar: Option<Col
             chart
                 .configure_mesh()
                 .disable_mesh()
-                .x_desc("x (m)")
-                .y_desc("y (m)")
+                .x_desc(x_desc)
+                .y_desc(y_desc)
                 .label_style(text(13))
                 .axis_desc_style(text(14))
                 .draw(),
@@ -173,15 +189,57 @@ fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, heig
     Ok(())
 }
 
-fn draw_legend(area: &DrawingArea<BitMapBackend, Shift>, legend: Legend, x0: i32) -> Result<()> {
+/// Where each legend entry goes: (x, row), wrapping to a new row before
+/// `width` pixels.
+fn legend_layout(legend: Legend, x0: i32, width: i32) -> Vec<(i32, i32)> {
     let mut x = x0;
-    for (color, label) in legend {
-        drawing(area.draw(&Rectangle::new([(x, 4), (x + 16, 20)], RGBColor(color[0], color[1], color[2]).filled())))?;
-        drawing(area.draw(&Rectangle::new([(x, 4), (x + 16, 20)], BLACK.stroke_width(1))))?;
-        drawing(area.draw_text(label, &text(13), (x + 22, 5)))?;
-        x += 30 + 8 * label.chars().count() as i32;
+    let mut row = 0;
+    legend
+        .iter()
+        .map(|(_, label)| {
+            let w = 30 + 8 * label.chars().count() as i32;
+            if x > x0 && x + w > width {
+                x = x0;
+                row += 1;
+            }
+            let at = (x, row);
+            x += w;
+            at
+        })
+        .collect()
+}
+
+/// Rows a legend takes within `width` pixels.
+fn legend_rows(legend: Legend, x0: i32, width: u32) -> u32 {
+    legend_layout(legend, x0, width as i32).last().map_or(0, |(_, r)| *r as u32 + 1)
+}
+
+fn draw_legend(area: &DrawingArea<BitMapBackend, Shift>, legend: Legend, x0: i32) -> Result<()> {
+    let width = area.dim_in_pixel().0 as i32;
+    for ((color, label), (x, row)) in legend.iter().zip(legend_layout(legend, x0, width)) {
+        let y = 4 + row * LEGEND_ROW as i32;
+        drawing(area.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], RGBColor(color[0], color[1], color[2]).filled())))?;
+        drawing(area.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], BLACK.stroke_width(1))))?;
+        drawing(area.draw_text(label, &text(13), (x + 22, y + 1)))?;
     }
     Ok(())
+}
+
+/// Figures one above the other, left-aligned on white.
+pub fn stack_vertically(figures: &[Figure]) -> Figure {
+    let w = figures.iter().map(|f| f.width).max().unwrap_or(1);
+    let h = figures.iter().map(|f| f.height).sum::<u32>().max(1);
+    let mut out = Figure::blank(w, h);
+    let mut y0 = 0;
+    for f in figures {
+        for y in 0..f.height {
+            let src = &f.rgb[(y * f.width * 3) as usize..((y + 1) * f.width * 3) as usize];
+            let o = ((y0 + y) * w * 3) as usize;
+            out.rgb[o..o + src.len()].copy_from_slice(src);
+        }
+        y0 += f.height;
+    }
+    out
 }
 
 /// A raster with a title and a legend, no axes (the 3-D view).
@@ -265,14 +323,14 @@ pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32)
             for s in &panel.series {
                 let color = s.color;
                 let style = color.stroke_width(s.width);
-                if s.dashed {
+                // A series without a label (a continuation of another) stays out of the legend.
+                let drawn = if s.dashed {
                     drawing(chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style)))?
-                        .label(s.label.as_str())
-                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
                 } else {
                     drawing(chart.draw_series(LineSeries::new(s.points.iter().copied(), style)))?
-                        .label(s.label.as_str())
-                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
+                };
+                if !s.label.is_empty() {
+                    drawn.label(s.label.as_str()).legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
                 }
             }
             drawing(

@@ -99,6 +99,16 @@ pub fn metrics(scenario: &Scenario, masks: &[u8], ws: Workspace) -> FootprintMet
     FootprintMetrics { nodes, area_m2: area, side_m: median_side(&eval, ws, &g), bbox_fill }
 }
 
+/// The side of the dynamic ground footprint of a square rig with masts of
+/// height `h` (the chord along the median through the centre, bisection to
+/// 1 µm; `None` when the centre is outside). `spacing` sets the outward
+/// search step (a quarter of it) and the extent, as in the sweep.
+pub fn dynamic_side_at(base: &Scenario, h: f64, spacing: f64) -> Result<Option<f64>> {
+    let ground = ground_scenario(base, h, spacing)?;
+    let eval = PoseEvaluator::new(&ground.robot, &ground.motion);
+    Ok(median_side(&eval, Workspace::Dynamic, &ground.grid))
+}
+
 /// The chord of the footprint along y = centre through the rig's centre:
 /// walk outward in quarter-spacing steps to the first point outside, then
 /// bisect back to the boundary, on both sides.

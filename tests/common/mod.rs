@@ -41,7 +41,7 @@ pub fn random_robot(rng: &mut StdRng) -> (Robot, Motion) {
         DVec3::ZERO
     };
     let robot = Robot { pulleys, mass, gravity, tension_min, tension_max, external_force };
-    (robot, Motion { acceleration: rng.random_range(0.0..10.0) })
+    (robot, Motion::new(rng.random_range(0.0..10.0)))
 }
 
 /// A random pose in the robot's bounding box (slightly enlarged), above ground.

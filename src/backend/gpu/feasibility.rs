@@ -10,11 +10,11 @@ use std::time::Instant;
 use indicatif::ProgressBar;
 
 use super::context::GpuContext;
-use super::twin::FeasibilityParams;
+use super::twin::{self, FeasibilityParams};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
-use crate::volume::{WorkspaceVolume, allocate_zeroed};
+use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
 const SHADER: &str = include_str!("../../../shaders/feasibility.wgsl");
 const WORKGROUP: u64 = 256;
@@ -23,11 +23,16 @@ const WORKGROUP: u64 = 256;
 /// buffer, and enough slabs on big grids for a useful progress bar.
 pub const DEFAULT_SLAB_POINTS: u64 = 1 << 24;
 
-/// How to run the pipeline.
+/// How to run the pipeline (the acceleration-set volume comes with any
+/// scenario that configures a set).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct GpuOptions {
     /// Also compute the dynamic capacity margin volume.
     pub margin: bool,
+    /// Set bit 7, the isotropic dynamic workspace.
+    pub isotropic: bool,
+    /// Also compute the capability (a_max) and limit-code volumes.
+    pub capability: bool,
     /// Cap on nodes per slab (tests force chunking with a small one).
     pub max_slab_points: Option<u64>,
     /// Skip readback (benchmarks time the dispatches alone this way).
@@ -45,14 +50,15 @@ pub struct SlabPlan {
 }
 
 /// Plan slabs for `grid` under the device `limits`.
-pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, margin: bool, max_slab_points: Option<u64>) -> Result<SlabPlan> {
+pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, wide_outputs: bool, max_slab_points: Option<u64>) -> Result<SlabPlan> {
     let nx = grid.nx as u64;
     let rows = (grid.ny * grid.nz) as u64;
     if rows > u32::MAX as u64 {
         return Err(Error::Invalid(format!("the GPU backend indexes rows with 32 bits; this grid has {rows} rows (ny·nz)")));
     }
-    // Masks take ~1 byte per node (4 per word), margins 4.
-    let bytes_per_point = if margin { 4 } else { 1 };
+    // Masks take ~1 byte per node (4 per word); margins, capability and aux
+    // words 4 (each its own buffer).
+    let bytes_per_point = if wide_outputs { 4 } else { 1 };
     let buffer_limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
     let by_buffers = buffer_limit / bytes_per_point;
     let max_groups = limits.max_compute_workgroups_per_dimension as u64;
@@ -74,11 +80,29 @@ pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, margin: bool, max_slab_poi
     Ok(SlabPlan { rows, rows_per_slab, slabs, slab_points: rows_per_slab * nx })
 }
 
-/// The compiled pipeline (with and without the margin output).
+/// The shader's outputs switched on (its override constants); each
+/// combination is its own pipeline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Outputs {
+    margin: bool,
+    isotropic: bool,
+    capability: bool,
+    set: bool,
+}
+
+impl Outputs {
+    /// Whether any 4-byte-per-node buffer is written.
+    fn wide(&self) -> bool {
+        self.margin || self.capability || self.set
+    }
+}
+
+/// The compiled pipelines: the common ones at start-up, others on first use.
 pub struct FeasibilityPipeline {
     layout: wgpu::BindGroupLayout,
-    masks_only: wgpu::ComputePipeline,
-    with_margin: wgpu::ComputePipeline,
+    pipeline_layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    pipelines: std::sync::Mutex<std::collections::HashMap<Outputs, wgpu::ComputePipeline>>,
 }
 
 /// Timings of one run, s.
@@ -92,17 +116,24 @@ pub struct GpuTimings {
 /// A run's output.
 pub struct GpuOutput {
     pub volume: WorkspaceVolume,
-    /// Dynamic capacity margin per node (N), when asked for.
-    pub margin: Option<Vec<f32>>,
+    /// The maps asked for (never `winch`: see [`crate::backend::cpu::winch`]).
+    pub maps: NodeMaps,
     pub timings: GpuTimings,
+}
+
+/// A 4-byte-per-node output buffer and its staging copy (absent when off).
+struct WideOutput {
+    storage: wgpu::Buffer,
+    staging: Option<wgpu::Buffer>,
 }
 
 struct Slot {
     uniform: wgpu::Buffer,
     masks: wgpu::Buffer,
     masks_staging: wgpu::Buffer,
-    margins: wgpu::Buffer,
-    margins_staging: Option<wgpu::Buffer>,
+    margins: WideOutput,
+    capability: WideOutput,
+    aux: WideOutput,
     bind_group: wgpu::BindGroup,
 }
 
@@ -121,11 +152,11 @@ impl FeasibilityPipeline {
             label: Some("feasibility.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
-        let storage = |binding| wgpu::BindGroupLayoutEntry {
+        let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                ty: wgpu::BufferBindingType::Storage { read_only },
                 has_dynamic_offset: false,
                 min_binding_size: None,
             },
@@ -144,8 +175,11 @@ impl FeasibilityPipeline {
                     },
                     count: None,
                 },
-                storage(1),
-                storage(2),
+                storage(1, false),
+                storage(2, false),
+                storage(3, false),
+                storage(4, false),
+                storage(5, true),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -153,25 +187,41 @@ impl FeasibilityPipeline {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |write_margin: bool| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(if write_margin { "feasibility+margin" } else { "feasibility" }),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &[("WRITE_MARGIN", if write_margin { 1.0 } else { 0.0 })],
-                    ..Default::default()
-                },
-                cache: None,
-            })
-        };
-        let compiled = FeasibilityPipeline { masks_only: pipeline(false), with_margin: pipeline(true), layout };
-        ctx.check("compiling the feasibility shader")?;
+        let compiled = FeasibilityPipeline { layout, pipeline_layout, module, pipelines: Default::default() };
+        // The two pipelines every volume and section run uses.
+        for margin in [false, true] {
+            compiled.pipeline(ctx, Outputs { margin, isotropic: false, capability: false, set: false })?;
+        }
         Ok(compiled)
     }
 
-    fn slot(&self, ctx: &GpuContext, slab_points: u64, margin: bool) -> Slot {
+    /// The pipeline for `outputs`, compiled on first use.
+    fn pipeline(&self, ctx: &GpuContext, outputs: Outputs) -> Result<wgpu::ComputePipeline> {
+        let mut cache = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(p) = cache.get(&outputs) {
+            return Ok(p.clone());
+        }
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        let constants = [
+            ("WRITE_MARGIN", flag(outputs.margin)),
+            ("ISOTROPIC", flag(outputs.isotropic)),
+            ("WRITE_CAPABILITY", flag(outputs.capability)),
+            ("WRITE_SET", flag(outputs.set)),
+        ];
+        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("feasibility"),
+            layout: Some(&self.pipeline_layout),
+            module: &self.module,
+            entry_point: Some("main"),
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+            cache: None,
+        });
+        ctx.check("compiling the feasibility shader")?;
+        cache.insert(outputs, pipeline.clone());
+        Ok(pipeline)
+    }
+
+    fn slot(&self, ctx: &GpuContext, slab_points: u64, outputs: Outputs, set_offsets: &wgpu::Buffer) -> Slot {
         let device = &ctx.device;
         let mask_bytes = slab_points.div_ceil(4) * 4;
         let buffer = |label, size, usage| {
@@ -184,37 +234,68 @@ impl FeasibilityPipeline {
         );
         let masks = buffer("masks", mask_bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
         let masks_staging = buffer("masks staging", mask_bytes, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
-        let margin_bytes = if margin { slab_points * 4 } else { 16 };
-        let margins = buffer("margins", margin_bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let margins_staging = margin.then(|| {
-            buffer("margins staging", margin_bytes, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST)
-        });
+        // Outputs that are off get a 16-byte placeholder to bind.
+        let wide = |label: &'static str, on: bool| {
+            let bytes = if on { slab_points * 4 } else { 16 };
+            WideOutput {
+                storage: buffer(label, bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC),
+                staging: on.then(|| buffer(label, bytes, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST)),
+            }
+        };
+        let margins = wide("margins", outputs.margin);
+        let capability = wide("capability", outputs.capability);
+        let aux = wide("aux", outputs.capability || outputs.set);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("feasibility"),
             layout: &self.layout,
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: masks.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: margins.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: margins.storage.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: capability.storage.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: aux.storage.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 5, resource: set_offsets.as_entire_binding() },
             ],
         });
-        Slot { uniform, masks, masks_staging, margins, margins_staging, bind_group }
+        Slot { uniform, masks, masks_staging, margins, capability, aux, bind_group }
     }
 
     /// Evaluate the scenario's grid.
     pub fn run(&self, ctx: &GpuContext, scenario: &Scenario, options: GpuOptions, progress: &ProgressBar) -> Result<GpuOutput> {
         let grid = scenario.grid;
-        let plan = plan_slabs(&grid, &ctx.limits, options.margin, options.max_slab_points)?;
+        let offsets = twin::set_offsets_f32(scenario);
+        let outputs = Outputs { margin: options.margin, isotropic: options.isotropic, capability: options.capability, set: !offsets.is_empty() };
+        let plan = plan_slabs(&grid, &ctx.limits, outputs.wide(), options.max_slab_points)?;
         let mut volume = WorkspaceVolume::zeroed(grid)?;
-        let mut margin = if options.margin { Some(allocate_zeroed::<f32>(grid.len())?) } else { None };
+        let zeroed_f32 = |on: bool| if on { allocate_zeroed::<f32>(grid.len()).map(Some) } else { Ok(None) };
+        let zeroed_u8 = |on: bool| if on { allocate_zeroed::<u8>(grid.len()).map(Some) } else { Ok(None) };
+        let mut maps = NodeMaps {
+            margin: zeroed_f32(outputs.margin)?,
+            capability: zeroed_f32(outputs.capability)?,
+            limit: zeroed_u8(outputs.capability)?,
+            set: zeroed_u8(outputs.set)?,
+            winch: None,
+        };
         if grid.is_empty() {
-            return Ok(GpuOutput { volume, margin, timings: GpuTimings::default() });
+            return Ok(GpuOutput { volume, maps, timings: GpuTimings::default() });
         }
         let base = FeasibilityParams::new(scenario);
-        let slots = [self.slot(ctx, plan.slab_points, options.margin), self.slot(ctx, plan.slab_points, options.margin)];
+        let pipeline = self.pipeline(ctx, outputs)?;
+        let mut offset_data: Vec<[f32; 4]> = offsets.iter().map(|o| [o.x, o.y, o.z, 0.0]).collect();
+        if offset_data.is_empty() {
+            offset_data.push([0.0; 4]);
+        }
+        let set_buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("set offsets"),
+            size: (offset_data.len() * 16) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        ctx.queue.write_buffer(&set_buffer, 0, bytemuck::cast_slice(&offset_data));
+        let slots = [self.slot(ctx, plan.slab_points, outputs, &set_buffer), self.slot(ctx, plan.slab_points, outputs, &set_buffer)];
         ctx.check("allocating slab buffers")?;
-        let pipeline = if options.margin { &self.with_margin } else { &self.masks_only };
         let max_groups = ctx.limits.max_compute_workgroups_per_dimension as u64;
+        let mass = scenario.robot.mass;
         progress.set_length(plan.slabs);
 
         let t0 = Instant::now();
@@ -235,21 +316,23 @@ impl FeasibilityPipeline {
             {
                 let mut pass =
                     encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("feasibility"), timestamp_writes: None });
-                pass.set_pipeline(pipeline);
+                pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &slot.bind_group, &[]);
                 pass.dispatch_workgroups(groups_x as u32, groups_y as u32, 1);
             }
             if !options.skip_readback {
                 encoder.copy_buffer_to_buffer(&slot.masks, 0, &slot.masks_staging, 0, points.div_ceil(4) * 4);
-                if let Some(staging) = &slot.margins_staging {
-                    encoder.copy_buffer_to_buffer(&slot.margins, 0, staging, 0, points * 4);
+                for out in [&slot.margins, &slot.capability, &slot.aux] {
+                    if let Some(staging) = &out.staging {
+                        encoder.copy_buffer_to_buffer(&out.storage, 0, staging, 0, points * 4);
+                    }
                 }
             }
             let submission = ctx.queue.submit([encoder.finish()]);
             last_submission = Some(submission.clone());
             // While this slab computes, copy out the previous one.
             if let Some(done) = pending.take() {
-                read_back(ctx, &slots[done.slot], &done, &mut volume, margin.as_deref_mut())?;
+                read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps)?;
                 progress.inc(1);
             }
             let in_flight = InFlight { slot: slot_index, first_node: (first_row * grid.nx as u64) as usize, points: points as usize, submission };
@@ -260,7 +343,7 @@ impl FeasibilityPipeline {
             }
         }
         if let Some(done) = pending.take() {
-            read_back(ctx, &slots[done.slot], &done, &mut volume, margin.as_deref_mut())?;
+            read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps)?;
             progress.inc(1);
         }
         if options.skip_readback {
@@ -269,33 +352,60 @@ impl FeasibilityPipeline {
             }
         }
         ctx.check("evaluating the grid")?;
-        Ok(GpuOutput { volume, margin, timings: GpuTimings { slabs: plan.slabs, total_s: t0.elapsed().as_secs_f64() } })
+        Ok(GpuOutput { volume, maps, timings: GpuTimings { slabs: plan.slabs, total_s: t0.elapsed().as_secs_f64() } })
     }
 }
 
-/// Map a slot's staging buffers and copy the slab into the host volumes.
-fn read_back(ctx: &GpuContext, slot: &Slot, slab: &InFlight, volume: &mut WorkspaceVolume, margin: Option<&mut [f32]>) -> Result<()> {
-    let map = |buffer: &wgpu::Buffer, bytes: u64| ctx.map_read(buffer, bytes, slab.submission.clone());
+/// Map a slot's staging buffers and copy the slab into the host volumes:
+/// static margins become a_max ([`twin::capability_from_margin`]), aux words
+/// the limit code (bits 0–7) and the set bit (bit 8).
+fn read_back(ctx: &GpuContext, slot: &Slot, slab: &InFlight, mass: f64, volume: &mut WorkspaceVolume, maps: &mut NodeMaps) -> Result<()> {
     let n = slab.points;
+    let range = slab.first_node..slab.first_node + n;
     let mask_bytes = (n as u64).div_ceil(4) * 4;
-    map(&slot.masks_staging, mask_bytes)?;
-    {
-        let view = slot.masks_staging.slice(..mask_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
-        volume.data[slab.first_node..slab.first_node + n].copy_from_slice(&view[..n]);
-    }
-    slot.masks_staging.unmap();
-    if let (Some(staging), Some(margin)) = (&slot.margins_staging, margin) {
-        let bytes = n as u64 * 4;
-        map(staging, bytes)?;
-        {
-            let view = staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
-            let out = &mut margin[slab.first_node..slab.first_node + n];
-            for (value, bytes) in out.iter_mut().zip(view.chunks_exact(4)) {
-                *value = f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]);
+    with_mapped(ctx, &slot.masks_staging, mask_bytes, slab, |view| volume.data[range.clone()].copy_from_slice(&view[..n]))?;
+    let words = |bytes: &[u8]| bytes.chunks_exact(4).map(|b| [b[0], b[1], b[2], b[3]]).collect::<Vec<[u8; 4]>>();
+    if let (Some(staging), Some(margin)) = (&slot.margins.staging, maps.margin.as_mut()) {
+        with_mapped(ctx, staging, n as u64 * 4, slab, |view| {
+            for (value, w) in margin[range.clone()].iter_mut().zip(words(view)) {
+                *value = f32::from_le_bytes(w);
             }
-        }
-        staging.unmap();
+        })?;
     }
+    if let (Some(staging), Some(capability)) = (&slot.capability.staging, maps.capability.as_mut()) {
+        with_mapped(ctx, staging, n as u64 * 4, slab, |view| {
+            for (value, w) in capability[range.clone()].iter_mut().zip(words(view)) {
+                *value = twin::capability_from_margin(f32::from_le_bytes(w), mass);
+            }
+        })?;
+    }
+    if let Some(staging) = &slot.aux.staging {
+        with_mapped(ctx, staging, n as u64 * 4, slab, |view| {
+            let aux: Vec<u32> = words(view).into_iter().map(u32::from_le_bytes).collect();
+            if let Some(limit) = maps.limit.as_mut() {
+                for (value, a) in limit[range.clone()].iter_mut().zip(&aux) {
+                    *value = (a & 0xff) as u8;
+                }
+            }
+            if let Some(set) = maps.set.as_mut() {
+                for (value, a) in set[range.clone()].iter_mut().zip(&aux) {
+                    *value = ((a >> 8) & 1) as u8;
+                }
+            }
+        })?;
+    }
+    Ok(())
+}
+
+/// Map `bytes` of a staging buffer once the slab's submission is done, hand
+/// them to `f`, unmap.
+fn with_mapped(ctx: &GpuContext, staging: &wgpu::Buffer, bytes: u64, slab: &InFlight, f: impl FnOnce(&[u8])) -> Result<()> {
+    ctx.map_read(staging, bytes, slab.submission.clone())?;
+    {
+        let view = staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
+        f(&view);
+    }
+    staging.unmap();
     Ok(())
 }
 

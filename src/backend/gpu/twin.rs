@@ -11,8 +11,9 @@ use rayon::prelude::*;
 
 use crate::config::Scenario;
 use crate::geometry::Grid;
-use crate::load::LoadCase;
+use crate::load::{ISOTROPIC_BIT, LoadCase};
 use crate::physics::zonotope::PAIR_EPS_SQ;
+use crate::physics::pose::set_offsets;
 use crate::physics::{PoseEvaluator, RANK_EPS, V3};
 
 /// The WGSL `Params` struct (uniform layout: 16-byte aligned arrays first).
@@ -45,7 +46,9 @@ pub struct FeasibilityParams {
     pub points: u32,
     /// Workgroups along x of the 2-D dispatch.
     pub groups_x: u32,
-    pub _pad: [u32; 3],
+    /// Offset forces of the acceleration set (at least 1 when it is used).
+    pub set_count: u32,
+    pub _pad: [u32; 2],
 }
 
 // WGSL rounds a uniform struct up to 16 bytes; the Rust side must match.
@@ -93,7 +96,8 @@ impl FeasibilityParams {
             first_k: 0,
             points: 0,
             groups_x: 0,
-            _pad: [0; 3],
+            set_count: set_offsets_f32(scenario).len().max(1) as u32,
+            _pad: [0; 2],
         }
     }
 
@@ -110,29 +114,60 @@ impl FeasibilityParams {
     }
 }
 
-/// What the shader computes at node (i, j, k): the feasibility bitmask and
-/// the dynamic capacity margin (min over the six inertial cases), in f32.
-#[inline]
-pub fn twin_node(eval: &PoseEvaluator, spacing: f32, i: usize, j: usize, k: usize) -> (u8, f32) {
-    let x = V3::new(i as f32 * spacing, j as f32 * spacing, k as f32 * spacing);
-    let feasible = eval.feasibility_by_facets::<f32>(x);
-    let mask = feasible.iter().enumerate().fold(0u8, |m, (bit, ok)| m | ((*ok as u8) << bit));
-    let margins = eval.margins::<f32>(x);
-    let dynamic = margins[1..].iter().fold(f32::INFINITY, |acc, &d| if d < acc { d } else { acc });
-    (mask, dynamic)
+/// The acceleration set's offset forces m·Ẍ_j as the shader reads them
+/// (f32, xyz; w unused).
+pub fn set_offsets_f32(scenario: &Scenario) -> Vec<V3<f32>> {
+    set_offsets(&scenario.robot, &scenario.motion).into_iter().map(V3::<f32>::from).collect()
 }
 
-/// The twin over a whole grid: (bitmask volume, dynamic margin volume).
-pub fn twin_volume(scenario: &Scenario) -> (Vec<u8>, Vec<f32>) {
+/// What the shader computes at one node, f32.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwinNode {
+    /// Bits 0–6; bit 7 (isotropic) set only when asked for by the caller.
+    pub mask: u8,
+    /// Dynamic capacity margin, N (min over the six inertial cases).
+    pub dynamic_margin: f32,
+    /// Static capacity margin, N.
+    pub static_margin: f32,
+    /// Limit code (bits 0–7) and set feasibility (bit 8).
+    pub aux: u32,
+}
+
+/// What the shader computes at node (i, j, k), with the isotropic bit when
+/// `isotropic`.
+#[inline]
+pub fn twin_node(eval: &PoseEvaluator, offsets: &[V3<f32>], isotropic: bool, spacing: f32, i: usize, j: usize, k: usize) -> TwinNode {
+    let x = V3::new(i as f32 * spacing, j as f32 * spacing, k as f32 * spacing);
+    let feasible = eval.feasibility_by_facets::<f32>(x);
+    let mut mask = feasible.iter().enumerate().fold(0u8, |m, (bit, ok)| m | ((*ok as u8) << bit));
+    let margins = eval.margins::<f32>(x);
+    let dynamic = margins[1..].iter().fold(f32::INFINITY, |acc, &d| if d < acc { d } else { acc });
+    let b = eval.beyond::<f32>(x, offsets);
+    if isotropic && b.isotropic {
+        mask |= ISOTROPIC_BIT;
+    }
+    let set_bit = if offsets.is_empty() { 0 } else { (b.in_set as u32) << 8 };
+    TwinNode { mask, dynamic_margin: dynamic, static_margin: b.capability.margin, aux: b.capability.code as u32 | set_bit }
+}
+
+/// The twin over a whole grid, node by node in C order.
+pub fn twin_volume(scenario: &Scenario, isotropic: bool) -> Vec<TwinNode> {
     let grid: Grid = scenario.grid;
     let eval = relative_evaluator(scenario);
+    let offsets = set_offsets_f32(scenario);
     let spacing = grid.spacing as f32;
-    let nodes: Vec<(u8, f32)> = (0..grid.len())
+    (0..grid.len())
         .into_par_iter()
         .map(|n| {
             let (i, row) = (n % grid.nx, n / grid.nx);
-            twin_node(&eval, spacing, i, row % grid.ny, row / grid.ny)
+            twin_node(&eval, &offsets, isotropic, spacing, i, row % grid.ny, row / grid.ny)
         })
-        .collect();
-    nodes.into_iter().unzip()
+        .collect()
+}
+
+/// The capability a_max the GPU backend reports from a static margin (N):
+/// the f32 division the host does after readback.
+#[inline]
+pub fn capability_from_margin(static_margin: f32, mass: f64) -> f32 {
+    static_margin / mass as f32
 }

@@ -20,6 +20,9 @@ use cablespace::physics::{self, Degenerate, V3, Zonotope};
 use cablespace::report::SectionOptions;
 use cablespace::volume::Summary;
 
+mod design;
+mod path;
+
 #[derive(Debug, Parser)]
 #[command(
     name = "cablespace",
@@ -62,6 +65,10 @@ pub enum Command {
     Merge(MergeArgs),
     /// Convert a CASPR cables file or a WireX .wcrfx into a cablespace robot config (TOML).
     Import(ImportArgs),
+    /// Check a camera move (CSV of t,x,y,z): feasibility, tensions and margin per sample; exit 1 if infeasible.
+    CheckPath(path::CheckPathArgs),
+    /// The lowest mast height whose dynamic ground footprint reaches a required side (bisection over H).
+    MinMastHeight(design::MinMastHeightArgs),
 }
 
 #[derive(Debug, Args)]
@@ -175,9 +182,63 @@ pub struct VolumeArgs {
     /// Volume formats, comma-separated: npy (numpy), vti (VTK/ParaView), nrrd (Slicer/ITK).
     #[arg(long, value_name = "LIST", default_value = "npy")]
     pub format: FormatList,
+    #[command(flatten)]
+    pub beyond: BeyondArgs,
     /// Output directory (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
+}
+
+/// Beyond the paper's six axis cases (`run` turns all of these on).
+#[derive(Debug, Args, Clone, PartialEq, Default)]
+pub struct BeyondArgs {
+    /// Add bit 7, the isotropic dynamic workspace (poses that sustain |Ẍ| = a in every direction), to the volume and its counts to summary.json.
+    #[arg(long)]
+    pub isotropic: bool,
+    /// Also write the capability map (capability.*: a_max, the acceleration sustained in every direction, m/s²) and the limit-code volume (limit.*: which cables bind).
+    #[arg(long)]
+    pub capability: bool,
+    /// Also write the winch-sizing volume (winch.*: the largest minimum-2-norm tension any cable needs over the load cases, N).
+    #[arg(long)]
+    pub winch: bool,
+    /// Winch drum radius, m: summary.json then gives the winch torque too.
+    #[arg(long, value_name = "M")]
+    pub drum_radius: Option<f64>,
+    /// Add a camera move's accelerations (CSV as for check-path) to the acceleration set: set.* then marks the poses that can fly all of them.
+    #[arg(long, value_name = "PATH.csv")]
+    pub path_accelerations: Option<PathBuf>,
+}
+
+impl BeyondArgs {
+    fn any(&self) -> bool {
+        self.isotropic || self.capability || self.winch || self.drum_radius.is_some() || self.path_accelerations.is_some()
+    }
+
+    /// Everything on, for the main job.
+    fn all(given: &BeyondArgs) -> Self {
+        BeyondArgs { isotropic: true, capability: true, winch: true, ..given.clone() }
+    }
+
+    /// The scenario with the move's accelerations added to its set, if given.
+    fn apply(&self, scenario: &mut Scenario) -> Result<()> {
+        if let Some(path) = &self.path_accelerations {
+            let trajectory = cablespace::trajectory::Trajectory::read_csv(path)?;
+            cablespace::trajectory::add_to_acceleration_set(scenario, &trajectory)?;
+        }
+        Ok(())
+    }
+
+    fn validate(&self, main_job: bool) -> Result<()> {
+        if let Some(r) = self.drum_radius {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(cablespace::Error::Invalid(format!("--drum-radius {r} must be a positive number of metres")).into());
+            }
+            if !self.winch && !main_job {
+                return Err(cablespace::Error::Invalid("--drum-radius sizes the winch: add --winch".into()).into());
+            }
+        }
+        Ok(())
+    }
 }
 
 #[derive(Debug, Args)]
@@ -266,6 +327,11 @@ impl ScenarioArgs {
     pub fn load(&self) -> Result<Scenario> {
         Ok(config::load(self.source(), &self.set)?)
     }
+
+    /// The rig and motion only (commands that need no grid).
+    pub fn load_rig(&self) -> Result<(Config, Robot, Motion)> {
+        Ok(config::load_rig(self.source(), &self.set)?)
+    }
 }
 
 /// Write to standard output. A closed pipe (`| head`) ends output quietly;
@@ -279,19 +345,30 @@ fn emit(text: &str) -> Result<()> {
     }
 }
 
-pub fn run(cli: Cli) -> Result<()> {
+pub fn run(cli: Cli) -> Result<std::process::ExitCode> {
+    let done = |r: Result<()>| r.map(|()| std::process::ExitCode::SUCCESS);
     match cli.command {
-        Command::Volume(args) => volume(&args, cli.quiet),
-        Command::Run(args) => sections(&args, true, cli.quiet),
-        Command::Sections(args) => sections(&args, false, cli.quiet),
-        Command::FootprintSweep(args) => footprint_sweep(&args, cli.quiet),
+        Command::CheckPath(args) => path::check_path(&args, cli.quiet),
+        Command::MinMastHeight(args) => design::min_mast_height_cmd(&args),
+        command => done(run_command(command, cli.quiet)),
+    }
+}
+
+fn run_command(command: Command, quiet: bool) -> Result<()> {
+    let cli_quiet = quiet;
+    match command {
+        Command::Volume(args) => volume(&args, cli_quiet),
+        Command::Run(args) => sections(&args, true, cli_quiet),
+        Command::Sections(args) => sections(&args, false, cli_quiet),
+        Command::FootprintSweep(args) => footprint_sweep(&args, cli_quiet),
         Command::Tensions(args) => tensions(&args),
         Command::Config(args) => emit(&args.load()?.config.to_toml()),
         Command::Info(args) => info(&args),
-        Command::Bench(args) => bench(&args, cli.quiet),
-        Command::Batch(args) => batch(&args, cli.quiet),
-        Command::Merge(args) => merge(&args, cli.quiet),
-        Command::Import(args) => import(&args, cli.quiet),
+        Command::Bench(args) => bench(&args, cli_quiet),
+        Command::Batch(args) => batch(&args, cli_quiet),
+        Command::Merge(args) => merge(&args, cli_quiet),
+        Command::Import(args) => import(&args, cli_quiet),
+        Command::CheckPath(_) | Command::MinMastHeight(_) => unreachable!("dispatched in run"),
     }
 }
 
@@ -310,12 +387,14 @@ fn progress_bar(quiet: bool, what: &str) -> ProgressBar {
 }
 
 fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
-    let scenario = args.scenario.load()?;
+    let mut scenario = args.scenario.load()?;
+    args.beyond.validate(false)?;
+    args.beyond.apply(&mut scenario)?;
     // Fail on an unwritable destination before computing anything.
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
     let result = select_engine(&args.engine, quiet)
-        .and_then(|engine| compute_and_write(args, &scenario, &engine, &out, quiet).map(|(text, _)| text));
+        .and_then(|engine| compute_and_write(args, &args.beyond, &scenario, &engine, &out, quiet).map(|(text, ..)| text));
     finish(out, result, "summary.json", quiet)
 }
 
@@ -350,19 +429,29 @@ fn select_engine_for(choice: BackendChoice, adapter: Option<&str>, quiet: bool) 
 }
 
 fn sections(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
-    if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy]) {
-        return Err(cablespace::Error::Invalid("--margin and --format choose volume files: they apply to `run` and `volume`, not to `sections`".into()).into());
+    if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy] || args.volume.beyond.any()) {
+        return Err(cablespace::Error::Invalid(
+            "--margin, --format, --isotropic, --capability, --winch, --drum-radius and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`".into(),
+        )
+        .into());
     }
-    let scenario = args.volume.scenario.load()?;
+    args.volume.beyond.validate(true)?;
+    let mut scenario = args.volume.scenario.load()?;
+    args.volume.beyond.apply(&mut scenario)?;
     if !(args.footprint_spacing.is_finite() && args.footprint_spacing > 0.0) {
         return Err(cablespace::Error::Invalid(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)).into());
     }
     let out = OutputDir::prepare(&args.volume.out)?;
     out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
+        let mut beyond_maps = None;
         let engine = select_engine(&args.volume.engine, quiet)?;
         let (mut text, volume) = if with_volume {
-            compute_and_write(&args.volume, &scenario, &engine, &out, quiet)?
+            // The main job computes everything beyond the paper too.
+            let beyond = BeyondArgs::all(&args.volume.beyond);
+            let (text, volume, maps) = compute_and_write(&args.volume, &beyond, &scenario, &engine, &out, quiet)?;
+            beyond_maps = Some(maps);
+            (text, volume)
         } else {
             let bar = progress_bar(quiet, "workspace");
             let ev = engine.evaluate(&scenario, EvalOptions::default(), &bar)?;
@@ -374,6 +463,10 @@ fn sections(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
         let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, &out, &bar)?;
         bar.finish_and_clear();
         text.push_str(&findings_text(&findings, is_table1(&scenario)));
+        if let Some(maps) = &beyond_maps {
+            let b = cablespace::report::write_beyond(&scenario, &volume, maps, &engine, &out)?;
+            text.push_str(&beyond_text(&b));
+        }
         writeln!(text, "wrote the section figures and data to {}", out.path().display())?;
         Ok(text)
     })();
@@ -436,6 +529,17 @@ fn footprint_text(f: &cablespace::report::FootprintFindings, table1: bool) -> St
     )
 }
 
+fn beyond_text(b: &cablespace::report::BeyondFindings) -> String {
+    let ratio = b.isotropic_six_axis_ratio.map(|r| format!("{:.2} %", 100.0 * r)).unwrap_or_else(|| "-".into());
+    let mut t = format!(
+        "isotropic vs six-axis (a = {} m/s²): {} of {} six-axis nodes fail some other direction ({:.1} m³; isotropic / six-axis {ratio}), \
+         most of them at z = {} m; {} isotropic nodes outside the six-axis workspace\n",
+        b.acceleration_m_s2, b.six_axis_only_nodes, b.six_axis_nodes, b.six_axis_only_m3, b.difference_plane_z_m, b.isotropic_outside_six_axis_nodes
+    );
+    t.push_str("wrote isotropic_difference.png, isotropic_difference_top.png, capability.png, limits.png, winch.png, beyond.json\n");
+    t
+}
+
 fn findings_text(f: &cablespace::report::Findings, table1: bool) -> String {
     let mut t = String::new();
     let ts = &f.top_surface;
@@ -468,23 +572,43 @@ fn findings_text(f: &cablespace::report::Findings, table1: bool) -> String {
     t
 }
 
-/// Evaluate and write the volume outputs; returns the human summary and the volume.
-fn compute_and_write(args: &VolumeArgs, scenario: &Scenario, engine: &Engine, out: &OutputDir, quiet: bool) -> Result<(String, cablespace::volume::WorkspaceVolume)> {
+/// Evaluate and write the volume outputs; returns the human summary, the
+/// volume and its maps.
+fn compute_and_write(
+    args: &VolumeArgs,
+    beyond: &BeyondArgs,
+    scenario: &Scenario,
+    engine: &Engine,
+    out: &OutputDir,
+    quiet: bool,
+) -> Result<(String, cablespace::volume::WorkspaceVolume, cablespace::volume::NodeMaps)> {
     let bar = progress_bar(quiet, "workspace");
-    let options = EvalOptions { margin: args.margin, ..Default::default() };
+    let options = EvalOptions {
+        margin: args.margin,
+        isotropic: beyond.isotropic,
+        capability: beyond.capability,
+        winch: beyond.winch,
+        ..Default::default()
+    };
     let evaluation = engine.evaluate(scenario, options, &bar)?;
     bar.finish_and_clear();
     let volume = &evaluation.volume;
-    let summary = Summary::new(scenario, volume, &evaluation.backend, evaluation.elapsed_s);
+    let summary = Summary::new(scenario, volume, &evaluation.backend, evaluation.elapsed_s).with_maps(
+        volume,
+        &evaluation.maps,
+        beyond.isotropic,
+        scenario,
+        beyond.drum_radius,
+    );
     // Nothing lands before the commit, which puts summary.json (the
     // completion marker) last; volumes of formats not asked for this time go.
-    let mut written = cablespace::export::stage_volumes(out, &volume.grid, &volume.data, evaluation.margin.as_deref(), &args.format.0)
+    let mut written = cablespace::export::stage_volumes(out, &volume.grid, &volume.data, &evaluation.maps, &args.format.0)
         .context("writing the volumes")?;
     written.push(out.write("summary.json", summary.to_json().as_bytes()).context("writing the summary")?);
     let mut text = summary_text(scenario, &summary);
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     writeln!(text, "wrote {}", names.join(", "))?;
-    Ok((text, evaluation.volume))
+    Ok((text, evaluation.volume, evaluation.maps))
 }
 
 fn batch(args: &BatchArgs, quiet: bool) -> Result<()> {
@@ -682,6 +806,18 @@ fn is_table1(s: &Scenario) -> bool {
     default_bounds && config::load(Source::Default, &[]).is_ok_and(|t| t.robot == s.robot && t.motion == s.motion)
 }
 
+/// The configured acceleration set in words.
+fn describe_set(m: &Motion) -> String {
+    let mut parts = Vec::new();
+    if let Some(b) = m.set.half_box {
+        parts.push(format!("box ±{} × ±{} × ±{} m/s²", b.x, b.y, b.z));
+    }
+    if !m.set.listed.is_empty() {
+        parts.push(format!("{} listed accelerations", m.set.listed.len()));
+    }
+    parts.join(" and ")
+}
+
 fn summary_text(s: &Scenario, summary: &Summary) -> String {
     let g = &summary.grid;
     let c = &summary.counts;
@@ -707,6 +843,40 @@ fn summary_text(s: &Scenario, summary: &Summary) -> String {
     let per_case: Vec<String> =
         LoadCase::DYNAMIC.iter().map(|&case| format!("{} {}", case.label(), c.case(case))).collect();
     let _ = writeln!(t, "per load case:     {}", per_case.join(", "));
+    let share = |n: u64| if c.static_ > 0 { format!("{:.2} % of static", 100.0 * n as f64 / c.static_ as f64) } else { "-".into() };
+    if let (Some(n), Some(v)) = (c.isotropic, summary.volume_m3.isotropic) {
+        let _ = writeln!(
+            t,
+            "isotropic (|Ẍ| = {} m/s² in every direction): {n} nodes  {v:.1} m³  ({}; {} nodes of the six-axis workspace fail some other direction)",
+            s.motion.acceleration,
+            share(n),
+            c.dynamic.saturating_sub(n)
+        );
+    }
+    if let (Some(n), Some(v)) = (c.set, summary.volume_m3.set) {
+        let _ = writeln!(t, "acceleration set ({}): {n} nodes  {v:.1} m³  ({})", describe_set(&s.motion), share(n));
+    }
+    if let Some(cap) = &summary.capability {
+        let top: Vec<String> = cap.limits.iter().take(2).map(|l| format!("{} ({} nodes)", l.cables, l.nodes)).collect();
+        let _ = writeln!(
+            t,
+            "capability a_max: median {} m/s² over the static workspace, largest {:.3} m/s² at ({:.2}, {:.2}, {:.2}); most common limits: {}",
+            cap.median_a_m_s2.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into()),
+            cap.max_a_m_s2,
+            cap.max_at_m[0],
+            cap.max_at_m[1],
+            cap.max_at_m[2],
+            top.join("; ")
+        );
+    }
+    if let Some(w) = &summary.winch {
+        let torque = w.max_torque_nm.map(|q| format!(", {q:.1} N·m on a {} m drum", w.drum_radius_m.unwrap_or(0.0))).unwrap_or_default();
+        let _ = writeln!(
+            t,
+            "winch sizing: {:.1} N at most{torque}, at ({:.2}, {:.2}, {:.2}) ({}; {} nodes)",
+            w.max_tension_n, w.max_at_m[0], w.max_at_m[1], w.max_at_m[2], w.load_cases, w.nodes
+        );
+    }
     let _ = writeln!(
         t,
         "evaluated in {:.3} s ({:.3e} grid points/s, 7 load cases each)",

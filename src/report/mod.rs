@@ -22,6 +22,11 @@ use crate::sections::transversal::{self, Line, Transversal};
 use crate::sections::Workspace;
 use crate::volume::WorkspaceVolume;
 
+mod beyond;
+mod path;
+pub use beyond::{BeyondFindings, write_beyond};
+pub use path::write_path_figure;
+
 /// What `sections` computes besides the volume.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SectionOptions {
@@ -290,23 +295,23 @@ fn top_surface_findings(top: &TopSurface) -> TopSurfaceFindings {
     }
 }
 
-fn finite_range<'a>(values: impl Iterator<Item = &'a f32>) -> (f32, f32) {
+pub(crate) fn finite_range<'a>(values: impl Iterator<Item = &'a f32>) -> (f32, f32) {
     let (lo, hi) = values.filter(|v| v.is_finite()).fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
     if lo < hi { (lo, hi) } else if lo.is_finite() { (lo - 0.5, lo + 0.5) } else { (0.0, 1.0) }
 }
 
-fn write_png(out: &OutputDir, name: &str, fig: &Figure) -> Result<()> {
+pub(crate) fn write_png(out: &OutputDir, name: &str, fig: &Figure) -> Result<()> {
     out.write_with(name, |w| fig.write_png(w)).map(|_| ())
 }
 
-fn extent(s: &Scenario) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+pub(crate) fn extent(s: &Scenario) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     let g = s.grid;
     let half = g.spacing / 2.0;
     let hi = g.node(g.nx - 1, g.ny - 1, 0);
     (g.origin.x - half..hi.x + half, g.origin.y - half..hi.y + half)
 }
 
-fn robot_title(s: &Scenario) -> String {
+pub(crate) fn robot_title(s: &Scenario) -> String {
     let r = &s.config.robot;
     let rig = match (r.mast_height, r.mast_spacing) {
         (Some(h), Some(b)) => format!("H = {h} m, B = {b} m"),
@@ -330,7 +335,7 @@ fn title_without_height(s: &Scenario) -> String {
     )
 }
 
-const CABLE_COLORS: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
+pub(crate) const CABLE_COLORS: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
 
 fn transversal_figure(t: &Transversal, title_robot: &str) -> Result<Figure> {
     let s: Vec<f64> = t.points.iter().map(|p| p.s_m).collect();

@@ -1,0 +1,84 @@
+//! `cablespace min-mast-height`: the lowest mast height whose dynamic
+//! ground footprint reaches a required side.
+
+use std::fmt::Write as _;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Args;
+
+use super::{ScenarioArgs, emit};
+use cablespace::design::{MastSearch, min_mast_height};
+
+#[derive(Debug, Args)]
+pub struct MinMastHeightArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Required side of the dynamic ground footprint (z = 0) along the median, m.
+    #[arg(long, value_name = "M")]
+    pub footprint_side: f64,
+    /// Acceleration of the six axis cases, m/s² (default: the config's motion.acceleration).
+    #[arg(long, value_name = "M/S²")]
+    pub acceleration: Option<f64>,
+    /// Mast heights to scan, m: LOWEST:HIGHEST.
+    #[arg(long, value_name = "LO:HI", default_value = "0.5:40")]
+    pub heights: String,
+    /// Scan step, m (the bisection then refines the first crossing).
+    #[arg(long, value_name = "M", default_value_t = 0.25)]
+    pub step: f64,
+    /// Tolerance of the answer, m.
+    #[arg(long, value_name = "M", default_value_t = 0.001)]
+    pub tolerance: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Exit status 0 with an answer, 1 when no scanned height reaches the side.
+pub fn min_mast_height_cmd(args: &MinMastHeightArgs) -> Result<ExitCode> {
+    let mut set = args.scenario.set.clone();
+    if let Some(a) = args.acceleration {
+        set.push(cablespace::config::Override::new("motion.acceleration", toml::Value::Float(a)).map_err(cablespace::Error::Invalid)?);
+    }
+    let scenario = ScenarioArgs { config: args.scenario.config.clone(), set }.load()?;
+    let (lo, hi) = args
+        .heights
+        .split_once(':')
+        .and_then(|(a, b)| Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?)))
+        .ok_or_else(|| cablespace::Error::Invalid(format!("--heights `{}` is not LOWEST:HIGHEST in metres, e.g. 0.5:40", args.heights)))?;
+    let search = MastSearch { footprint_side_m: args.footprint_side, lowest_m: lo, highest_m: hi, step_m: args.step, tolerance_m: args.tolerance, spacing_m: 0.1 };
+    let answer = min_mast_height(&scenario, &search)?;
+    let found = answer.mast_height_m.is_some();
+    if args.json {
+        emit(&(serde_json::to_string_pretty(&answer)? + "\n"))?;
+    } else {
+        let mut t = String::new();
+        let o = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
+        match answer.mast_height_m {
+            Some(h) => {
+                let _ = writeln!(
+                    t,
+                    "lowest mast height for a {} m dynamic ground footprint side at a = {} m/s²: H = {h:.3} m (side {} m; {} m at H − {} m)",
+                    answer.footprint_side_m,
+                    answer.acceleration_m_s2,
+                    o(answer.side_at_answer_m),
+                    o(answer.side_below_answer_m),
+                    answer.tolerance_m
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    t,
+                    "no mast height in [{lo}, {hi}] m gives a {} m dynamic ground footprint side at a = {} m/s²: the widest is {} m at H = {} m",
+                    answer.footprint_side_m,
+                    answer.acceleration_m_s2,
+                    o(answer.widest_side_m),
+                    o(answer.widest_at_m)
+                );
+            }
+        }
+        let _ = writeln!(t, "({} heights evaluated; side = chord of the footprint along the median, bisection to 1 µm)", answer.evaluations.len());
+        emit(&t)?;
+    }
+    Ok(if found { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

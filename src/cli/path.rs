@@ -1,0 +1,84 @@
+//! `cablespace check-path`: every sample of a camera move against the cable
+//! limits.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+
+use super::{ScenarioArgs, finish};
+use anyhow::Result;
+use cablespace::output::OutputDir;
+use cablespace::trajectory::{self, Trajectory};
+
+#[derive(Debug, Args)]
+pub struct CheckPathArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// The move: CSV with a header and columns t,x,y,z (s, m), optionally ax,ay,az (m/s²; else finite differences).
+    #[arg(value_name = "PATH.csv")]
+    pub path: PathBuf,
+    /// Output directory for path_check.csv, path_check.json and path_check.png (created if missing).
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Exit status 0 when every sample is feasible, 1 when some is not (the
+/// outputs are written either way), 2 for bad input.
+pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
+    let (config, robot, motion) = args.scenario.load_rig()?;
+    let move_ = Trajectory::read_csv(&args.path)?;
+    let out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
+    let report = trajectory::check(&robot, &move_);
+    let result = (|| -> Result<String> {
+        out.write("path_check.csv", report.to_csv().as_bytes())?;
+        let subtitle = format!(
+            "{}; {} samples, accelerations {}",
+            super::describe_robot(&config, &robot, &motion),
+            report.samples,
+            report.accelerations
+        );
+        cablespace::report::write_path_figure(&report, &subtitle, &out)?;
+        out.write("path_check.json", (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
+        Ok(summary(&report, &args.path, &out))
+    })();
+    let feasible = report.first_infeasible.is_none();
+    finish(out, result, "path_check.json", quiet)?;
+    Ok(if feasible { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+fn summary(r: &trajectory::PathReport, path: &std::path::Path, out: &OutputDir) -> String {
+    let mut t = String::new();
+    let _ = writeln!(t, "path {}: {} samples, accelerations {}, |Ẍ| up to {:.3} m/s²", path.display(), r.samples, r.accelerations, r.max_acceleration_m_s2);
+    match r.first_infeasible {
+        Some(i) => {
+            let c = &r.checks[i];
+            let _ = writeln!(
+                t,
+                "INFEASIBLE from sample {i} (t = {} s) at ({:.3}, {:.3}, {:.3}) m, Ẍ = ({:.3}, {:.3}, {:.3}) m/s²: {}",
+                c.t_s,
+                c.position_m[0],
+                c.position_m[1],
+                c.position_m[2],
+                c.acceleration_m_s2[0],
+                c.acceleration_m_s2[1],
+                c.acceleration_m_s2[2],
+                c.reason.as_deref().unwrap_or("infeasible")
+            );
+            let _ = writeln!(t, "{} of {} samples feasible", r.feasible_samples, r.samples);
+        }
+        None => {
+            let _ = writeln!(t, "feasible at every sample");
+        }
+    }
+    if let (Some(m), Some(i)) = (r.min_margin_n, r.min_margin_index) {
+        let _ = writeln!(t, "smallest margin {m:.2} N at sample {i} (t = {} s)", r.checks[i].t_s);
+    }
+    if let (Some(v), Some(c), Some(i)) = (r.max_tension_n, r.max_tension_cable, r.max_tension_index) {
+        let _ = writeln!(t, "largest tension {v:.1} N (cable {c}) at sample {i} (t = {} s); limits [{}, {}] N", r.checks[i].t_s, r.tension_min_n, r.tension_max_n);
+    }
+    let _ = writeln!(t, "wrote path_check.csv, path_check.json, path_check.png to {}", out.path().display());
+    t
+}

@@ -1,0 +1,338 @@
+//! Camera moves: a CSV of timed positions (`t,x,y,z`, optionally the
+//! accelerations `ax,ay,az`), their accelerations by finite differences, and
+//! the check of every sample against the cable limits: what a rig operator
+//! runs before flying a planned move.
+
+use std::path::Path;
+
+use glam::DVec3;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::geometry::Robot;
+use crate::physics::capability::LimitCode;
+use crate::physics::{StructureMatrix, V3, Zonotope, required_force, solve};
+
+/// One sample of a move.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Platform position X, m.
+    pub position: DVec3,
+    /// Platform acceleration Ẍ, m/s² (read, or by finite differences).
+    pub acceleration: DVec3,
+}
+
+/// A camera move.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    pub samples: Vec<Sample>,
+    /// Whether the file gave the accelerations (else finite differences).
+    pub accelerations_given: bool,
+}
+
+/// Most samples a move may have.
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+impl Trajectory {
+    /// Read a CSV with a header naming `t,x,y,z` and optionally `ax,ay,az`
+    /// (any order, case-insensitive, other columns ignored). Times must
+    /// increase strictly; without accelerations at least three samples are
+    /// needed.
+    pub fn read_csv(path: &Path) -> Result<Trajectory> {
+        let bad = |message: String| Error::Invalid(format!("path {}: {message}", path.display()));
+        let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read it ({e})")))?;
+        let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
+        let header: Vec<String> = reader.headers().map_err(|e| bad(format!("no CSV header ({e})")))?.iter().map(|h| h.to_ascii_lowercase()).collect();
+        let column = |name: &str| header.iter().position(|h| h == name);
+        let missing: Vec<&str> = ["t", "x", "y", "z"].into_iter().filter(|c| column(c).is_none()).collect();
+        if !missing.is_empty() {
+            return Err(bad(format!(
+                "the header `{}` lacks column(s) {}: a path needs t,x,y,z (s, m) and may give ax,ay,az (m/s²)",
+                header.join(","),
+                missing.join(", ")
+            )));
+        }
+        let acc_columns: Vec<Option<usize>> = ["ax", "ay", "az"].into_iter().map(column).collect();
+        let given = match acc_columns.iter().filter(|c| c.is_some()).count() {
+            0 => false,
+            3 => true,
+            _ => return Err(bad("give all three of ax, ay, az or none of them".into())),
+        };
+        let index = |name: &str| column(name).unwrap_or(0);
+        let (ti, xi, yi, zi) = (index("t"), index("x"), index("y"), index("z"));
+        let mut samples = Vec::new();
+        for (row, record) in reader.records().enumerate() {
+            let line = row + 2;
+            let record = record.map_err(|e| bad(format!("line {line}: {e}")))?;
+            let value = |c: usize, name: &str| -> Result<f64> {
+                let field = record.get(c).unwrap_or("");
+                field
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| bad(format!("line {line}: {name} = `{field}` is not a finite number")))
+            };
+            let position = DVec3::new(value(xi, "x")?, value(yi, "y")?, value(zi, "z")?);
+            let acceleration = if given {
+                let a: Vec<f64> = acc_columns.iter().zip(["ax", "ay", "az"]).map(|(c, n)| value(c.unwrap_or(0), n)).collect::<Result<_>>()?;
+                DVec3::new(a[0], a[1], a[2])
+            } else {
+                DVec3::ZERO
+            };
+            let t = value(ti, "t")?;
+            if let Some(prev) = samples.last().map(|s: &Sample| s.t) {
+                if t <= prev {
+                    return Err(bad(format!("line {line}: t = {t} s does not increase (the previous sample is at {prev} s)")));
+                }
+            }
+            samples.push(Sample { t, position, acceleration });
+            if samples.len() > MAX_SAMPLES {
+                return Err(bad(format!("more than {MAX_SAMPLES} samples")));
+            }
+        }
+        let needed = if given { 1 } else { 3 };
+        if samples.len() < needed {
+            return Err(bad(format!(
+                "{} sample(s); finite differences need at least 3 (or give ax,ay,az)",
+                samples.len()
+            )));
+        }
+        if !given {
+            let a = finite_difference_accelerations(&samples);
+            for (s, a) in samples.iter_mut().zip(a) {
+                s.acceleration = a;
+            }
+        }
+        Ok(Trajectory { samples, accelerations_given: given })
+    }
+}
+
+/// Add a move's accelerations to the scenario's acceleration set (and to its
+/// effective config), so the set workspace holds the poses from which the
+/// whole move's accelerations can be flown. Repeated vectors (hovering
+/// samples) are added once.
+pub fn add_to_acceleration_set(scenario: &mut crate::config::Scenario, trajectory: &Trajectory) -> Result<usize> {
+    let mut added = 0;
+    for s in &trajectory.samples {
+        let a = s.acceleration;
+        if !scenario.motion.set.listed.contains(&a) {
+            scenario.motion.set.listed.push(a);
+            scenario.config.motion.acceleration_list.push(a.to_array());
+            added += 1;
+        }
+    }
+    let n = scenario.motion.set.listed.len();
+    if n > crate::config::MAX_LISTED_ACCELERATIONS {
+        return Err(Error::Invalid(format!(
+            "the acceleration set would hold {n} distinct vectors, more than the {} cablespace tests per node; sample the move more coarsely",
+            crate::config::MAX_LISTED_ACCELERATIONS
+        )));
+    }
+    Ok(added)
+}
+
+/// Ẍ at each sample by the three-point second difference on a non-uniform
+/// grid, a_i = 2·[(x_{i+1} − x_i)/h_+ − (x_i − x_{i−1})/h_−] / (h_− + h_+)
+/// (second-order accurate for uniform steps); each end takes its neighbour's
+/// value (the parabola through the first or last three samples). Needs at
+/// least three samples.
+pub fn finite_difference_accelerations(samples: &[Sample]) -> Vec<DVec3> {
+    let n = samples.len();
+    assert!(n >= 3, "finite differences need three samples");
+    let mut a = vec![DVec3::ZERO; n];
+    for i in 1..n - 1 {
+        let (p, c, q) = (samples[i - 1], samples[i], samples[i + 1]);
+        let (h_minus, h_plus) = (c.t - p.t, q.t - c.t);
+        a[i] = ((q.position - c.position) / h_plus - (c.position - p.position) / h_minus) * (2.0 / (h_minus + h_plus));
+    }
+    a[0] = a[1];
+    a[n - 1] = a[n - 2];
+    a
+}
+
+/// The check of one sample.
+#[derive(Debug, Clone, Serialize)]
+pub struct SampleCheck {
+    pub index: usize,
+    pub t_s: f64,
+    pub position_m: [f64; 3],
+    pub acceleration_m_s2: [f64; 3],
+    pub feasible: bool,
+    /// Why not, when infeasible.
+    pub reason: Option<String>,
+    /// Minimum 2-norm tensions within the limits, N (when feasible).
+    pub tensions_n: Option<[f64; 4]>,
+    /// Capacity margin of the required force, N: how far inside (negative:
+    /// outside) the available-force zonotope it is (null where J is
+    /// degenerate).
+    pub margin_n: Option<f64>,
+    /// margin / m: the extra acceleration the sample can take in any direction.
+    pub margin_m_s2: Option<f64>,
+    /// The cables at a limit on the facet nearest the required force.
+    pub limit: Option<String>,
+}
+
+/// The check of a whole move.
+#[derive(Debug, Clone, Serialize)]
+pub struct PathReport {
+    pub samples: usize,
+    pub accelerations: &'static str,
+    pub feasible_samples: usize,
+    /// The first infeasible sample, if any.
+    pub first_infeasible: Option<usize>,
+    /// Smallest margin over the move, N, and its sample.
+    pub min_margin_n: Option<f64>,
+    pub min_margin_index: Option<usize>,
+    /// Largest tension any cable needs, N, its cable (1-based) and sample.
+    pub max_tension_n: Option<f64>,
+    pub max_tension_cable: Option<usize>,
+    pub max_tension_index: Option<usize>,
+    /// Largest |Ẍ| over the move, m/s².
+    pub max_acceleration_m_s2: f64,
+    pub tension_min_n: f64,
+    pub tension_max_n: f64,
+    pub checks: Vec<SampleCheck>,
+}
+
+/// Check one pose under one platform acceleration: the λ-interval solver
+/// (eqs. 4–6) decides and gives the tensions; the facets give the margin.
+pub fn check_sample(robot: &Robot, index: usize, s: &Sample) -> SampleCheck {
+    let solution = solve(robot, s.position, s.acceleration);
+    let (feasible, reason, tensions) = match &solution {
+        Ok(sol) => match sol.min_norm_tensions() {
+            Some(t) => (true, None, Some(t)),
+            None => (false, Some(infeasibility_reason(robot, sol)), None),
+        },
+        Err(crate::physics::Degenerate::AtPulley(i)) => (false, Some(format!("at pulley {}", i + 1)), None),
+        Err(crate::physics::Degenerate::RankDeficient) => (false, Some("the cables span no volume here (rank J < 3)".into()), None),
+    };
+    let (margin, limit) = match StructureMatrix::at(&robot.pulleys, s.position) {
+        Some(j) => {
+            let z = Zonotope::new(&j, robot.tension_min, robot.tension_max);
+            let c = z.capability(V3::from(required_force(robot, s.acceleration)));
+            if c.margin.is_finite() { (Some(c.margin), Some(LimitCode(c.code as u8).describe())) } else { (None, None) }
+        }
+        None => (None, None),
+    };
+    SampleCheck {
+        index,
+        t_s: s.t,
+        position_m: s.position.to_array(),
+        acceleration_m_s2: s.acceleration.to_array(),
+        feasible,
+        reason,
+        tensions_n: tensions,
+        margin_n: margin,
+        margin_m_s2: margin.map(|m| m / robot.mass),
+        limit,
+    }
+}
+
+/// Which limit the tensions cannot meet: the cables whose bounds cross.
+fn infeasibility_reason(robot: &Robot, sol: &crate::physics::TensionSolution) -> String {
+    // At the λ nearest the admissible set, the cables that break a limit.
+    let lambda = 0.5 * (sol.interval.lower + sol.interval.upper);
+    let t = crate::physics::tensions::general_tensions(&sol.particular, &sol.null_vector, lambda);
+    let mut parts = Vec::new();
+    for (i, ti) in t.iter().enumerate() {
+        if *ti > robot.tension_max * (1.0 + 1e-12) {
+            parts.push(format!("cable {} needs {:.1} N > t_max", i + 1, ti));
+        } else if *ti < robot.tension_min * (1.0 - 1e-12) - 1e-12 {
+            parts.push(format!("cable {} needs {:.1} N < t_min", i + 1, ti));
+        }
+    }
+    if parts.is_empty() { "no tension distribution within [t_min, t_max]".into() } else { format!("no tensions within limits (e.g. {})", parts.join(", ")) }
+}
+
+/// Check every sample of a move.
+pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
+    let checks: Vec<SampleCheck> = trajectory.samples.iter().enumerate().map(|(i, s)| check_sample(robot, i, s)).collect();
+    let first_infeasible = checks.iter().position(|c| !c.feasible);
+    let min_margin = checks.iter().filter_map(|c| c.margin_n.map(|m| (m, c.index))).min_by(|a, b| a.0.total_cmp(&b.0));
+    let max_tension = checks
+        .iter()
+        .filter_map(|c| c.tensions_n.map(|t| (c.index, t)))
+        .flat_map(|(i, t)| t.into_iter().enumerate().map(move |(cable, v)| (v, cable + 1, i)))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    PathReport {
+        samples: checks.len(),
+        accelerations: if trajectory.accelerations_given { "given in the file" } else { "by finite differences of the positions" },
+        feasible_samples: checks.iter().filter(|c| c.feasible).count(),
+        first_infeasible,
+        min_margin_n: min_margin.map(|m| m.0),
+        min_margin_index: min_margin.map(|m| m.1),
+        max_tension_n: max_tension.map(|m| m.0),
+        max_tension_cable: max_tension.map(|m| m.1),
+        max_tension_index: max_tension.map(|m| m.2),
+        max_acceleration_m_s2: trajectory.samples.iter().map(|s| s.acceleration.length()).fold(0.0, f64::max),
+        tension_min_n: robot.tension_min,
+        tension_max_n: robot.tension_max,
+        checks,
+    }
+}
+
+impl PathReport {
+    /// One row per sample.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from("index,t_s,x_m,y_m,z_m,ax_m_s2,ay_m_s2,az_m_s2,feasible,t1_n,t2_n,t3_n,t4_n,margin_n,margin_m_s2,limit,reason\n");
+        let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+        for c in &self.checks {
+            let t = c.tensions_n.map(|t| t.map(|v| v.to_string())).unwrap_or_default();
+            out.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\",\"{}\"\n",
+                c.index,
+                c.t_s,
+                c.position_m[0],
+                c.position_m[1],
+                c.position_m[2],
+                c.acceleration_m_s2[0],
+                c.acceleration_m_s2[1],
+                c.acceleration_m_s2[2],
+                c.feasible,
+                t[0],
+                t[1],
+                t[2],
+                t[3],
+                opt(c.margin_n),
+                opt(c.margin_m_s2),
+                c.limit.clone().unwrap_or_default(),
+                c.reason.clone().unwrap_or_default()
+            ));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn samples(f: impl Fn(f64) -> DVec3, times: &[f64]) -> Vec<Sample> {
+        times.iter().map(|&t| Sample { t, position: f(t), acceleration: DVec3::ZERO }).collect()
+    }
+
+    #[test]
+    fn second_differences_are_exact_for_parabolas_on_uneven_steps() {
+        let f = |t: f64| DVec3::new(1.5 * t * t - t, -0.25 * t * t, 3.0 + 2.0 * t);
+        let s = samples(f, &[0.0, 0.1, 0.35, 0.4, 0.9, 1.0]);
+        for a in finite_difference_accelerations(&s) {
+            assert!((a - DVec3::new(3.0, -0.5, 0.0)).length() < 1e-9, "{a}");
+        }
+    }
+
+    #[test]
+    fn second_differences_converge_at_second_order_for_a_circle() {
+        // x = R cos ωt: |Ẍ| = R ω².
+        let (r, w) = (5.0, 1.3);
+        let error = |h: f64| {
+            let times: Vec<f64> = (0..=(2.0 / h) as usize).map(|i| i as f64 * h).collect();
+            let s = samples(|t| DVec3::new(r * (w * t).cos(), r * (w * t).sin(), 5.0), &times);
+            let a = finite_difference_accelerations(&s);
+            (1..s.len() - 1).map(|i| (a[i] + (s[i].position - DVec3::new(0.0, 0.0, 5.0)) * w * w).length()).fold(0.0, f64::max)
+        };
+        let (e1, e2) = (error(0.02), error(0.01));
+        assert!(e1 < 1e-3 && (e1 / e2 - 4.0).abs() < 0.2, "errors {e1}, {e2}");
+    }
+}

@@ -1,0 +1,285 @@
+//! Beyond the paper's six axis cases, seen from outside: the isotropic
+//! workspace inside the six-axis one on Table 1, acceleration sets, winch
+//! sizing against the tension solver, `check-path` against an independent
+//! calculation, and `min-mast-height` against `footprint-sweep`.
+
+mod common;
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use cablespace::backend::{EvalOptions, cpu};
+use cablespace::load::{DYNAMIC_MASK, ISOTROPIC_BIT, STATIC_BIT};
+use cablespace::physics::{PoseEvaluator, solve};
+use common::*;
+use glam::{DMat3, DVec3};
+use indicatif::ProgressBar;
+use serde_json::Value;
+
+fn cablespace() -> Command {
+    let mut c = Command::cargo_bin("cablespace").unwrap();
+    c.env_remove("CABLESPACE_MEMORY_LIMIT");
+    c
+}
+
+fn evaluate(s: &cablespace::config::Scenario, options: EvalOptions) -> (Vec<u8>, cablespace::volume::NodeMaps) {
+    let mut volume = cpu::evaluate(s, &ProgressBar::hidden()).unwrap();
+    let maps = cpu::maps(s, &options, &mut volume, &ProgressBar::hidden()).unwrap();
+    (volume.data, maps)
+}
+
+/// Every isotropic node is in the six-axis workspace (the ball of radius a
+/// contains the six axis points), and on Table 1 some six-axis nodes are not
+/// isotropic: the measured finding of README "Beyond the paper".
+#[test]
+fn the_six_axis_workspace_contains_the_isotropic_one_and_table1_shows_where_they_differ() {
+    for spacing in ["0.5", "0.25"] {
+        let s = table1(&[&format!("grid.spacing={spacing}")]);
+        let (mask, maps) = evaluate(&s, EvalOptions { isotropic: true, capability: true, ..Default::default() });
+        let iso = mask.iter().filter(|m| **m & ISOTROPIC_BIT != 0).count();
+        let six = mask.iter().filter(|m| **m & DYNAMIC_MASK == DYNAMIC_MASK).count();
+        let outside = mask.iter().filter(|m| **m & ISOTROPIC_BIT != 0 && **m & DYNAMIC_MASK != DYNAMIC_MASK).count();
+        assert_eq!(outside, 0, "isotropic nodes outside the six-axis workspace at {spacing} m");
+        assert!(iso < six, "at {spacing} m the isotropic workspace should be strictly smaller ({iso} vs {six})");
+        // Bit 7 is exactly a_max ≥ a (up to the f32 rounding of the map).
+        let cap = maps.capability.unwrap();
+        let a = s.motion.acceleration as f32;
+        let disagree = mask.iter().zip(&cap).filter(|(m, c)| ((**m & ISOTROPIC_BIT != 0) != (**c >= a)) && (**c - a).abs() > 1e-5).count();
+        assert_eq!(disagree, 0);
+        // a_max < g everywhere: downward accelerations of g or more need pushing cables.
+        assert!(cap.iter().all(|c| *c < s.robot.gravity as f32), "a_max reaches g");
+        let cell = s.grid.cell_volume();
+        println!(
+            "Table 1 at {spacing} m: six-axis {six} nodes ({:.1} m³), isotropic {iso} ({:.1} m³): {} nodes ({:.1} m³, {:.2} %) differ",
+            six as f64 * cell,
+            iso as f64 * cell,
+            six - iso,
+            (six - iso) as f64 * cell,
+            100.0 * (six - iso) as f64 / six as f64
+        );
+    }
+}
+
+/// Box [−a, a]³ ⊃ ball ⊃ box [−a/√3, a/√3]³, so the set workspaces nest around
+/// the isotropic one; a set of the six axis points is the dynamic workspace.
+#[test]
+fn acceleration_set_workspaces_nest_around_the_isotropic_one() {
+    let a = 2.0;
+    let run = |set: &[&str]| {
+        let mut o: Vec<String> = vec!["grid.spacing=0.5".into()];
+        o.extend(set.iter().map(|s| s.to_string()));
+        let refs: Vec<&str> = o.iter().map(|s| s.as_str()).collect();
+        let s = table1(&refs);
+        let (mask, maps) = evaluate(&s, EvalOptions { isotropic: true, ..Default::default() });
+        (mask, maps.set.unwrap())
+    };
+    let (mask, outer) = run(&[&format!("motion.acceleration_box=[{a}, {a}, {a}]")]);
+    let inner_a = a / 3f64.sqrt() * (1.0 - 1e-9);
+    let (_, inner) = run(&[&format!("motion.acceleration_box=[{inner_a}, {inner_a}, {inner_a}]")]);
+    let axis = format!("motion.acceleration_list=[[{a},0,0],[-{a},0,0],[0,{a},0],[0,-{a},0],[0,0,{a}],[0,0,-{a}]]");
+    let (_, axes) = run(&[&axis]);
+    let (mut n_outer, mut n_iso, mut n_inner) = (0, 0, 0);
+    for n in 0..mask.len() {
+        let iso = mask[n] & ISOTROPIC_BIT != 0;
+        assert!(outer[n] == 0 || iso, "box [−a, a]³ node {n} not isotropic");
+        assert!(!iso || inner[n] == 1, "isotropic node {n} outside box [−a/√3, a/√3]³");
+        assert_eq!(axes[n] == 1, mask[n] & DYNAMIC_MASK == DYNAMIC_MASK, "the six axis points as a set differ from the dynamic workspace at {n}");
+        n_outer += outer[n] as usize;
+        n_iso += iso as usize;
+        n_inner += inner[n] as usize;
+    }
+    assert!(n_outer < n_iso && n_iso < n_inner, "{n_outer} {n_iso} {n_inner}");
+    println!("Table 1 at 0.5 m, a = {a}: box ±a {n_outer} ⊂ isotropic {n_iso} ⊂ box ±a/√3 {n_inner} nodes");
+}
+
+/// The winch volume is the largest minimum-norm tension of the tension
+/// solver over the seven cases, at every node where all are feasible.
+#[test]
+fn winch_sizing_is_the_largest_solver_tension_over_the_load_cases() {
+    let s = table1(&["grid.spacing=1"]);
+    let winch = cpu::winch(&s, &ProgressBar::hidden()).unwrap();
+    let eval = PoseEvaluator::new(&s.robot, &s.motion);
+    let g = s.grid;
+    let mut checked = 0;
+    for n in (0..g.len()).step_by(7) {
+        let (i, r) = (n % g.nx, n / g.nx);
+        let x = g.node(i, r % g.ny, r / g.ny);
+        let cases = cablespace::load::LoadCase::ALL.map(|c| solve(&s.robot, x, c.acceleration(s.motion.acceleration)));
+        let tensions: Option<Vec<[f64; 4]>> = cases.iter().map(|c| c.as_ref().ok().and_then(|c| c.min_norm_tensions())).collect();
+        match tensions {
+            Some(ts) => {
+                let worst = ts.iter().flatten().copied().fold(f64::NEG_INFINITY, f64::max);
+                assert!((winch[n] as f64 - worst).abs() <= 1e-4 * worst, "node {n}: winch {} vs solver {worst}", winch[n]);
+                assert!(worst <= s.robot.tension_max * (1.0 + 1e-12));
+                assert_eq!(eval.mask(x) & (DYNAMIC_MASK | STATIC_BIT), DYNAMIC_MASK | STATIC_BIT);
+                checked += 1;
+            }
+            None => assert!(winch[n].is_nan(), "node {n} has an infeasible case but winch {}", winch[n]),
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+}
+
+/// Independent of cablespace: feasibility of J t = f with t ∈ [t_min, t_max]⁴
+/// by vertex enumeration. The admissible tensions form a segment of the line
+/// t_d + λn; when it is non-empty its ends have a cable at a limit, so some
+/// choice of one cable at one limit solves the other three (a 3×3 system)
+/// within the limits.
+fn feasible_by_vertices(pulleys: &[DVec3; 4], t_min: f64, t_max: f64, x: DVec3, f: DVec3) -> bool {
+    let u: Vec<DVec3> = pulleys.iter().map(|b| (*b - x).normalize()).collect();
+    for k in 0..4 {
+        for bound in [t_min, t_max] {
+            let others: Vec<usize> = (0..4).filter(|i| *i != k).collect();
+            let m = DMat3::from_cols(u[others[0]], u[others[1]], u[others[2]]);
+            if m.determinant().abs() < 1e-12 {
+                continue;
+            }
+            let t = m.inverse() * (f - u[k] * bound);
+            let slack = 1e-9 * t_max;
+            if t.to_array().iter().all(|v| *v >= t_min - slack && *v <= t_max + slack) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// The shipped camera move, read and differenced without cablespace.
+fn read_move(path: &Path) -> Vec<(f64, DVec3)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], DVec3::new(v[1], v[2], v[3]))
+        })
+        .collect()
+}
+
+#[test]
+fn check_path_finds_the_first_infeasible_sample_an_independent_calculation_finds() {
+    let s = table1(&[]);
+    for (file, expect_infeasible) in [("assets/paths/crane_up.csv", true), ("assets/paths/orbit.csv", false)] {
+        let samples = read_move(Path::new(file));
+        let dt = samples[1].0 - samples[0].0;
+        // Uniform steps: a_i = (x_{i+1} − 2x_i + x_{i−1}) / dt², ends as their neighbours.
+        let n = samples.len();
+        let mut acc: Vec<DVec3> = (0..n).map(|i| if i == 0 || i == n - 1 { DVec3::ZERO } else { (samples[i + 1].1 - samples[i].1 * 2.0 + samples[i - 1].1) / (dt * dt) }).collect();
+        acc[0] = acc[1];
+        acc[n - 1] = acc[n - 2];
+        let weight = DVec3::new(0.0, 0.0, s.robot.mass * s.robot.gravity);
+        let first = (0..n).find(|&i| !feasible_by_vertices(&s.robot.pulleys, s.robot.tension_min, s.robot.tension_max, samples[i].1, acc[i] * s.robot.mass + weight));
+        assert_eq!(first.is_some(), expect_infeasible, "{file}: independent first infeasible sample {first:?}");
+
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("check");
+        let assert = cablespace().args(["check-path", file, "--out"]).arg(&out).assert().code(if expect_infeasible { 1 } else { 0 });
+        let stdout = String::from_utf8_lossy(&assert.get_output().stdout).to_string();
+        let report: Value = serde_json::from_str(&std::fs::read_to_string(out.join("path_check.json")).unwrap()).unwrap();
+        assert_eq!(report["first_infeasible"].as_u64().map(|v| v as usize), first, "{file}: {stdout}");
+        assert_eq!(report["samples"].as_u64(), Some(n as u64));
+        for name in ["path_check.csv", "path_check.png"] {
+            assert!(out.join(name).is_file(), "{name} missing");
+        }
+        // Every feasible sample's tensions are within limits and balance the load.
+        for c in report["checks"].as_array().unwrap() {
+            if let Some(t) = c["tensions_n"].as_array() {
+                let i = c["index"].as_u64().unwrap() as usize;
+                let t: Vec<f64> = t.iter().map(|v| v.as_f64().unwrap()).collect();
+                let x = samples[i].1;
+                let force: DVec3 = (0..4).map(|k| (s.robot.pulleys[k] - x).normalize() * t[k]).sum();
+                let a = DVec3::from_array([0, 1, 2].map(|k| c["acceleration_m_s2"][k].as_f64().unwrap()));
+                assert!((force - (a * s.robot.mass + weight)).length() < 1e-6, "sample {i}: J·t ≠ f");
+                assert!(t.iter().all(|v| *v >= s.robot.tension_min - 1e-9 && *v <= s.robot.tension_max + 1e-9));
+                assert!((a - acc[i]).length() < 1e-6 * (1.0 + acc[i].length()), "sample {i}: acceleration {a} vs {}", acc[i]);
+            }
+        }
+        if let Some(i) = first {
+            assert!(stdout.contains(&format!("INFEASIBLE from sample {i}")), "{stdout}");
+            println!("{file}: first infeasible sample {i} (t = {} s), by cablespace and by vertex enumeration", samples[i].0);
+        }
+    }
+}
+
+#[test]
+fn check_path_rejects_malformed_moves_with_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    for (text, needle) in [
+        ("t,x,y\n0,0,0\n", "lacks column(s) z"),
+        ("t,x,y,z\n0,0,0,5\n1,0,0,5\n", "at least 3"),
+        ("t,x,y,z\n0,0,0,5\n1,0,0,5\n1,0,0,5\n", "line 4: t = 1 s does not increase"),
+        ("t,x,y,z\n0,0,0,5\n1,nan,0,5\n2,0,0,5\n", "line 3: x = `nan` is not a finite number"),
+        ("t,x,y,z,ax\n0,0,0,5,1\n", "all three of ax, ay, az"),
+    ] {
+        let path = dir.path().join("move.csv");
+        std::fs::write(&path, text).unwrap();
+        let out = dir.path().join("out");
+        let assert = cablespace().arg("check-path").arg(&path).arg("--out").arg(&out).assert().code(2);
+        let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(stderr.contains(needle), "`{needle}` not in: {stderr}");
+        assert!(!out.exists(), "output left behind for {text:?}");
+    }
+}
+
+#[test]
+fn min_mast_height_is_where_footprint_sweep_crosses_the_side() {
+    let side = 45.0;
+    let assert = cablespace().args(["min-mast-height", "--footprint-side", "45", "--json"]).assert().success();
+    let answer: Value = serde_json::from_slice(&assert.get_output().stdout).unwrap();
+    let h = answer["mast_height_m"].as_f64().unwrap();
+    let tol = answer["tolerance_m"].as_f64().unwrap();
+    // footprint-sweep, a separate command, at the answer and just below it.
+    let dir = tempfile::tempdir().unwrap();
+    let heights = format!("{},{}", h - 2.0 * tol, h);
+    cablespace().current_dir(dir.path()).args(["footprint-sweep", "-q", "--heights", &heights]).assert().success();
+    let csv = std::fs::read_to_string(dir.path().join("out/footprint_sweep.csv")).unwrap();
+    let sides: Vec<f64> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
+    assert!(sides[0] < side && sides[1] >= side - 5e-5, "side {} m at H − 2·tol, {} m at H = {h}", sides[0], sides[1]);
+    // No scanned height below the answer reaches the side.
+    for e in answer["evaluations"].as_array().unwrap() {
+        let (eh, es) = (e[0].as_f64().unwrap(), e[1].as_f64());
+        if eh < h - tol {
+            assert!(es.is_none_or(|v| v < side), "H = {eh} m already gives {es:?}");
+        }
+    }
+    println!("min-mast-height --footprint-side 45: H = {h:.3} m; footprint-sweep: {:.4} m at H − 2 mm, {:.4} m at H", sides[0], sides[1]);
+    // A side wider than the rig is out of reach: exit 1 and the widest found.
+    let assert = cablespace().args(["min-mast-height", "--footprint-side", "60", "--heights", "1:20", "--step", "1"]).assert().code(1);
+    let stdout = String::from_utf8_lossy(&assert.get_output().stdout).to_string();
+    assert!(stdout.contains("no mast height in [1, 20] m") && stdout.contains("the widest is"), "{stdout}");
+    cablespace().args(["min-mast-height", "--footprint-side", "-3"]).assert().code(2);
+}
+
+#[test]
+fn volume_reports_the_isotropic_and_set_workspaces_in_summary_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("res");
+    cablespace()
+        .args(["volume", "-q", "--backend", "cpu", "--isotropic", "--capability", "--winch", "--drum-radius", "0.15"])
+        .args(["--set", "motion.acceleration_box=[1.0, 1.0, 0.5]", "--format", "npy,vti", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let counts = &summary["counts"];
+    let (iso, dynamic, set) = (counts["isotropic"].as_u64().unwrap(), counts["dynamic"].as_u64().unwrap(), counts["set"].as_u64().unwrap());
+    assert!(iso <= dynamic && set > iso, "{counts}");
+    let cell = summary["grid"]["spacing_m"].as_f64().unwrap().powi(3);
+    assert!((summary["volume_m3"]["isotropic"].as_f64().unwrap() - iso as f64 * cell).abs() < 1e-9);
+    let w = &summary["winch"];
+    assert!((w["max_torque_nm"].as_f64().unwrap() - 0.15 * w["max_tension_n"].as_f64().unwrap()).abs() < 1e-9, "{w}");
+    for f in ["workspace", "capability", "limit", "set", "winch"] {
+        for ext in ["npy", "vti"] {
+            assert!(out.join(format!("{f}.{ext}")).is_file(), "{f}.{ext} missing");
+        }
+    }
+    // A plain rerun drops the maps it no longer computes.
+    cablespace().args(["volume", "-q", "--backend", "cpu", "--out"]).arg(&out).assert().success();
+    let mut names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(names, ["summary.json", "workspace.npy"]);
+    // Flags that need each other, or a volume, are refused.
+    cablespace().args(["volume", "--drum-radius", "0.1"]).assert().code(2);
+    cablespace().args(["sections", "--isotropic"]).assert().code(2);
+}

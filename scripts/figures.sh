@@ -7,8 +7,13 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 ./target/release/cablespace run --quiet --out "$tmp"
 mkdir -p docs/figures
-for f in view3d top_surface_dynamic top_surface_static top_surface_difference transversal_median transversal_diagonal footprints footprint_vs_height; do
+for f in view3d top_surface_dynamic top_surface_static top_surface_difference transversal_median transversal_diagonal footprints footprint_vs_height \
+  isotropic_difference isotropic_difference_top isotropic_volume_vs_a capability limits winch; do
   cp "$tmp/$f.png" "docs/figures/$f.png"
 done
 cp "$tmp/sections.json" docs/figures/sections.json
+cp "$tmp/beyond.json" docs/figures/beyond.json
+# The camera-move check of the shipped example (exit 1: it is infeasible).
+./target/release/cablespace check-path assets/paths/crane_up.csv --quiet --out "$tmp/path" || test $? -eq 1
+cp "$tmp/path/path_check.png" docs/figures/path_check.png
 echo "wrote docs/figures/"

@@ -45,6 +45,11 @@ pub struct ResultRow {
     /// Pulley exit points as used, m.
     pub pulleys_m: [[f64; 3]; 4],
     pub footprint: Option<FootprintRow>,
+    /// Capability and winch figures, when asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub capability: Option<crate::volume::CapabilitySummary>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub winch: Option<crate::volume::WinchSummary>,
     /// Files written for the variant, relative to the batch's output directory.
     pub files: Vec<String>,
     /// The variant's effective configuration.
@@ -173,8 +178,21 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
     vout.remove_stale_temporaries();
     let result = (|| -> Result<ResultRow> {
         let hidden = ProgressBar::hidden();
-        let ev = engine.evaluate(&v.scenario, EvalOptions::default(), &hidden)?;
-        let summary = Summary::new(&v.scenario, &ev.volume, &ev.backend, ev.elapsed_s);
+        let wants = |o: Output| study.outputs.contains(&o);
+        let options = EvalOptions {
+            isotropic: wants(Output::Isotropic),
+            capability: wants(Output::Capability),
+            winch: wants(Output::Winch),
+            ..Default::default()
+        };
+        let ev = engine.evaluate(&v.scenario, options, &hidden)?;
+        let summary = Summary::new(&v.scenario, &ev.volume, &ev.backend, ev.elapsed_s).with_maps(
+            &ev.volume,
+            &ev.maps,
+            options.isotropic,
+            &v.scenario,
+            None,
+        );
         let mut files = vec![vout.write("summary.json", summary.to_json().as_bytes())?];
         if study.outputs.contains(&Output::Volume) {
             files.extend(export::stage_volumes(&vout, &ev.volume.grid, &ev.volume.data, &ev.maps, &study.formats)?);
@@ -203,6 +221,8 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
             points_per_second: summary.points_per_second,
             pulleys_m: summary.pulleys_m,
             footprint,
+            capability: summary.capability.clone(),
+            winch: summary.winch.clone(),
             files: files.iter().map(rel).collect(),
             config: v.scenario.config.clone(),
         };
@@ -290,12 +310,28 @@ fn shard_count(dirs: &[PathBuf]) -> Option<usize> {
 /// metrics (formatted as `footprint-sweep` formats them), then timing.
 pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
     let with_footprint = rows.iter().any(|r| r.footprint.is_some());
+    let with_isotropic = rows.iter().any(|r| r.counts.isotropic.is_some());
+    let with_set = rows.iter().any(|r| r.counts.set.is_some());
+    let with_capability = rows.iter().any(|r| r.capability.is_some());
+    let with_winch = rows.iter().any(|r| r.winch.is_some());
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> = vec!["variant".into(), "hash".into()];
     header.extend(keys.iter().cloned());
     header.extend(["nodes", "spacing_m", "static_nodes", "dynamic_nodes"].map(String::from));
     header.extend(crate::load::LoadCase::DYNAMIC.iter().map(|c| format!("{}_nodes", c.label())));
     header.extend(["static_m3", "dynamic_m3", "dynamic_static_ratio"].map(String::from));
+    if with_isotropic {
+        header.extend(["isotropic_nodes", "isotropic_m3"].map(String::from));
+    }
+    if with_set {
+        header.extend(["set_nodes", "set_m3"].map(String::from));
+    }
+    if with_capability {
+        header.extend(["a_max_median_m_s2", "a_max_max_m_s2"].map(String::from));
+    }
+    if with_winch {
+        header.extend(["winch_max_n", "winch_p95_n", "winch_median_n"].map(String::from));
+    }
     if with_footprint {
         header.extend(
             [
@@ -331,6 +367,22 @@ pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
         rec.push(format!("{:.4}", r.volume_m3.static_));
         rec.push(format!("{:.4}", r.volume_m3.dynamic));
         rec.push(r.dynamic_static_ratio.map(|v| format!("{v:.6}")).unwrap_or_default());
+        let count = |n: Option<u64>| n.map(|n| n.to_string()).unwrap_or_default();
+        let m3 = |v: Option<f64>| v.map(|v| format!("{v:.4}")).unwrap_or_default();
+        if with_isotropic {
+            rec.extend([count(r.counts.isotropic), m3(r.volume_m3.isotropic)]);
+        }
+        if with_set {
+            rec.extend([count(r.counts.set), m3(r.volume_m3.set)]);
+        }
+        if with_capability {
+            let c = r.capability.as_ref();
+            rec.extend([m3(c.and_then(|c| c.median_a_m_s2)), m3(c.map(|c| c.max_a_m_s2))]);
+        }
+        if with_winch {
+            let w = r.winch.as_ref();
+            rec.extend([m3(w.map(|w| w.max_tension_n)), m3(w.map(|w| w.p95_tension_n)), m3(w.map(|w| w.median_tension_n))]);
+        }
         if with_footprint {
             match &r.footprint {
                 Some(f) => {

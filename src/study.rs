@@ -5,7 +5,7 @@
 //! ```toml
 //! [study]
 //! name = "mast-height"
-//! outputs = ["footprint"]        # per variant, besides the summary: footprint, volume, sections
+//! outputs = ["footprint"]        # per variant, besides the summary: footprint, volume, sections, isotropic, capability, winch
 //! footprint_spacing = 0.1        # m, for "footprint"
 //! formats = ["npy"]              # for "volume"
 //!
@@ -41,6 +41,13 @@ pub enum Output {
     Volume,
     /// The section figures and data (no footprint sweep).
     Sections,
+    /// The isotropic dynamic workspace (bit 7) and its counts.
+    Isotropic,
+    /// The capability map (a_max) and limit codes: summary figures, and
+    /// `capability.*`/`limit.*` with "volume".
+    Capability,
+    /// Winch sizing: summary figures, and `winch.*` with "volume".
+    Winch,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]

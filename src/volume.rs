@@ -261,6 +261,9 @@ pub struct WinchSummary {
     pub max_at_m: [f64; 3],
     /// Nodes the sizing covers.
     pub nodes: u64,
+    /// Median and 95th percentile of the required tension over them, N.
+    pub median_tension_n: f64,
+    pub p95_tension_n: f64,
     /// Drum radius, m, and the winch torque it implies, N·m, when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drum_radius_m: Option<f64>,
@@ -355,7 +358,12 @@ impl Summary {
             let covered = w.iter().filter(|v| v.is_finite()).count() as u64;
             let (best, at) = w.iter().enumerate().fold((f32::NEG_INFINITY, 0), |b, (n, v)| if *v > b.0 { (*v, n) } else { b });
             let set = if scenario.motion.set.is_empty() { "" } else { " and the acceleration set" };
+            let mut finite: Vec<f32> = w.iter().copied().filter(|v| v.is_finite()).collect();
+            finite.sort_by(f32::total_cmp);
+            let quantile = |q: f64| finite.get(((finite.len() as f64 - 1.0) * q).round() as usize).map_or(f64::NAN, |v| *v as f64);
             self.winch = (covered > 0).then(|| WinchSummary {
+                median_tension_n: quantile(0.5),
+                p95_tension_n: quantile(0.95),
                 load_cases: format!("static and the six axis cases at a = {} m/s²{set}", scenario.motion.acceleration),
                 max_tension_n: best as f64,
                 max_at_m: position(at),

@@ -283,3 +283,56 @@ fn volume_reports_the_isotropic_and_set_workspaces_in_summary_json() {
     cablespace().args(["volume", "--drum-radius", "0.1"]).assert().code(2);
     cablespace().args(["sections", "--isotropic"]).assert().code(2);
 }
+
+/// One capability map answers every threshold: the isotropic workspace at
+/// a = 1, 3, 5 m/s² counted from the a = 2 map equals bit 7 computed at
+/// each a (to the f32 rounding of the map).
+#[test]
+fn one_capability_map_gives_the_isotropic_workspace_for_any_threshold() {
+    let s = table1(&["grid.spacing=0.5"]);
+    let (_, maps) = evaluate(&s, EvalOptions { capability: true, ..Default::default() });
+    let cap = maps.capability.unwrap();
+    for a in [1.0, 3.0, 5.0] {
+        let at_a = table1(&["grid.spacing=0.5", &format!("motion.acceleration={a}")]);
+        let (mask, _) = evaluate(&at_a, EvalOptions { isotropic: true, ..Default::default() });
+        let direct = mask.iter().filter(|m| **m & ISOTROPIC_BIT != 0).count();
+        let from_map = cap.iter().filter(|c| **c >= a as f32).count();
+        let near = cap.iter().filter(|c| (**c - a as f32).abs() < 1e-5).count();
+        assert!(direct.abs_diff(from_map) <= near, "a = {a}: {direct} by bit 7, {from_map} from the map ({near} nodes within rounding)");
+        println!("a = {a} m/s²: isotropic {direct} nodes by bit 7, {from_map} from the a = 2 capability map");
+    }
+}
+
+/// A study with the isotropic, capability and winch outputs gives, per
+/// variant, the figures `volume` gives for the same config.
+#[test]
+fn batch_studies_report_the_isotropic_capability_and_winch_figures_volume_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("iso.toml");
+    std::fs::write(
+        &study,
+        "[study]\nname = \"iso\"\noutputs = [\"isotropic\", \"capability\", \"winch\"]\n[base]\nconfig = \"table1\"\nset = { \"grid.spacing\" = 1.0 }\n[sweep]\n\"motion.acceleration\" = [2.0, 6.0]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("res");
+    cablespace().args(["batch", "-q", "--backend", "cpu"]).arg(&study).arg("--out").arg(&out).assert().success();
+    let rows: Vec<Value> = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for col in ["isotropic_nodes", "isotropic_m3", "a_max_median_m_s2", "winch_max_n", "winch_p95_n"] {
+        assert!(header.contains(&col), "results.csv lacks {col}: {header:?}");
+    }
+    for (row, a) in rows.iter().zip(["2", "6"]) {
+        let vol = dir.path().join(format!("vol{a}"));
+        cablespace()
+            .args(["volume", "-q", "--backend", "cpu", "--isotropic", "--capability", "--winch", "--set", "grid.spacing=1"])
+            .args(["--set", &format!("motion.acceleration={a}"), "--out"])
+            .arg(&vol)
+            .assert()
+            .success();
+        let summary: Value = serde_json::from_str(&std::fs::read_to_string(vol.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(row["counts"], summary["counts"], "a = {a}");
+        assert_eq!(row["capability"], summary["capability"], "a = {a}");
+        assert_eq!(row["winch"], summary["winch"], "a = {a}");
+    }
+}

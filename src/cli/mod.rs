@@ -536,7 +536,7 @@ fn beyond_text(b: &cablespace::report::BeyondFindings) -> String {
          most of them at z = {} m; {} isotropic nodes outside the six-axis workspace\n",
         b.acceleration_m_s2, b.six_axis_only_nodes, b.six_axis_nodes, b.six_axis_only_m3, b.difference_plane_z_m, b.isotropic_outside_six_axis_nodes
     );
-    t.push_str("wrote isotropic_difference.png, isotropic_difference_top.png, capability.png, limits.png, winch.png, beyond.json\n");
+    t.push_str("wrote isotropic_difference.png, isotropic_difference_top.png, isotropic_volume_vs_a.png, capability.png, limits.png, winch.png, beyond.json\n");
     t
 }
 
@@ -873,14 +873,20 @@ fn summary_text(s: &Scenario, summary: &Summary) -> String {
         let torque = w.max_torque_nm.map(|q| format!(", {q:.1} N·m on a {} m drum", w.drum_radius_m.unwrap_or(0.0))).unwrap_or_default();
         let _ = writeln!(
             t,
-            "winch sizing: {:.1} N at most{torque}, at ({:.2}, {:.2}, {:.2}) ({}; {} nodes)",
-            w.max_tension_n, w.max_at_m[0], w.max_at_m[1], w.max_at_m[2], w.load_cases, w.nodes
+            "winch sizing: {:.1} N at most{torque}, at ({:.2}, {:.2}, {:.2}); median {:.1} N, 95th percentile {:.1} N ({}; {} nodes)",
+            w.max_tension_n, w.max_at_m[0], w.max_at_m[1], w.max_at_m[2], w.median_tension_n, w.p95_tension_n, w.load_cases, w.nodes
         );
     }
     let _ = writeln!(
         t,
-        "evaluated in {:.3} s ({:.3e} grid points/s, 7 load cases each)",
-        summary.elapsed_s, summary.points_per_second
+        "evaluated in {:.3} s ({:.3e} grid points/s, 7 load cases each{})",
+        summary.elapsed_s,
+        summary.points_per_second,
+        if c.isotropic.is_some() || c.set.is_some() || summary.capability.is_some() || summary.winch.is_some() {
+            ", with the maps asked for"
+        } else {
+            ""
+        }
     );
     t
 }

@@ -45,6 +45,9 @@ pub struct BeyondFindings {
     pub difference_plane_z_m: f64,
     /// Six-axis-only nodes per grid layer: (z, nodes).
     pub six_axis_only_by_height: Vec<(f64, u64)>,
+    /// The isotropic workspace for every threshold, from the one capability
+    /// map: (a, nodes with a_max ≥ a, m³), a in steps of 0.25 m/s².
+    pub isotropic_by_acceleration: Vec<(f64, u64, f64)>,
     /// How far inside the six-axis boundary the isotropic one lies, along
     /// lines from the rig's centre axis (bisection to 1 µm, f64).
     pub boundary_insets: Vec<BoundaryInset>,
@@ -246,7 +249,38 @@ pub fn write_beyond(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMa
     let fig = figure::map_figure(&r, xr.clone(), yr.clone(), None, &legend, &t)?;
     write_png(out, "isotropic_difference_top.png", &fig)?;
 
+    let mut by_acceleration = Vec::new();
     if let Some(cap) = &maps.capability {
+        // Any threshold from the one pass: sort a_max once, count above each a.
+        let mut sorted: Vec<f32> = cap.iter().copied().filter(|v| *v >= 0.0).collect();
+        sorted.sort_by(f32::total_cmp);
+        let top = sorted.last().copied().unwrap_or(0.0) as f64;
+        let mut a_k = 0.0;
+        while a_k <= top + 1e-9 {
+            let below = sorted.partition_point(|v| (*v as f64) < a_k);
+            let n = (sorted.len() - below) as u64;
+            by_acceleration.push((a_k, n, n as f64 * g.cell_volume()));
+            a_k += 0.25;
+        }
+        let points: Vec<(f64, f64)> = by_acceleration.iter().map(|(a, _, v)| (*a, *v)).collect();
+        let six = (a, six_axis as f64 * g.cell_volume());
+        let panel = figure::Panel {
+            x_label: "acceleration a (m/s²)".into(),
+            y_label: "workspace volume (m³)".into(),
+            series: vec![
+                figure::Series { label: "isotropic: a_max ≥ a (from the capability map)".into(), points, color: plotters::style::RGBColor(48, 104, 176), dashed: false, width: 2 },
+                figure::Series {
+                    label: format!("six axis cases at a = {a} m/s²: {:.0} m³", six.1),
+                    points: vec![(six.0, six.1 * 0.97), (six.0, six.1 * 1.03)],
+                    color: plotters::style::RGBColor(230, 120, 30),
+                    dashed: false,
+                    width: 4,
+                },
+            ],
+        };
+        let fig = figure::line_figure(&[panel], &format!("Isotropic dynamic workspace volume versus the required acceleration\n{title_robot}"), 900, 420)?;
+        write_png(out, "isotropic_volume_vs_a.png", &fig)?;
+
         // Only where the platform can hover; a_max < 0 means it cannot.
         let field = |n: usize| if cap[n] >= 0.0 { cap[n] } else { f32::NAN };
         let range = finite_range(planes.median(&g, field).iter().chain(planes.horizontal(&g, field).iter()));
@@ -302,6 +336,7 @@ pub fn write_beyond(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMa
         median_plane_y_m: y_m,
         difference_plane_z_m: z_m,
         six_axis_only_by_height: by_layer.iter().enumerate().map(|(k, c)| (g.node(0, 0, k).z, *c)).collect(),
+        isotropic_by_acceleration: by_acceleration,
         boundary_insets: boundary_insets(scenario),
     };
     out.write("beyond.json", (serde_json::to_string_pretty(&findings).unwrap_or_default() + "\n").as_bytes())?;

@@ -62,7 +62,10 @@ pub fn write_path_figure(report: &PathReport, subtitle: &str, out: &OutputDir) -
     margin.push(limit("0 (feasibility limit)".into(), 0.0));
     let (lo, hi) = report.checks.iter().filter_map(|c| c.margin_n).fold((0.0f64, 0.0f64), |(a, b), m| (a.min(m), b.max(m)));
     margin.extend(marker(lo, hi));
-    let accel = series("|Ẍ|", runs(report, |i| Some(glam::DVec3::from_array(report.checks[i].acceleration_m_s2).length())), RGBColor(90, 90, 90), 2);
+    let mut accel = series("|Ẍ|", runs(report, |i| Some(glam::DVec3::from_array(report.checks[i].acceleration_m_s2).length())), RGBColor(90, 90, 90), 3);
+    for (axis, (name, color)) in [("ẍ", RGBColor(31, 119, 180)), ("ÿ", RGBColor(44, 160, 44)), ("z̈", RGBColor(214, 39, 40))].into_iter().enumerate() {
+        accel.extend(series(name, runs(report, |i| Some(report.checks[i].acceleration_m_s2[axis])), color, 1));
+    }
     let panels = [
         Panel { x_label: "t (s)".into(), y_label: "min 2-norm tension (N)".into(), series: tensions },
         Panel { x_label: "t (s)".into(), y_label: "margin (N)".into(), series: margin },

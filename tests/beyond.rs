@@ -336,3 +336,27 @@ fn batch_studies_report_the_isotropic_capability_and_winch_figures_volume_report
         assert_eq!(row["winch"], summary["winch"], "a = {a}");
     }
 }
+
+/// A concrete pose the paper's test accepts and a diagonal acceleration
+/// breaks (README "Beyond the paper"): (22.5, 0, 6) m on Table 1 passes all
+/// six axis cases at 2 m/s², yet 2 m/s² along the weakest direction that
+/// `tensions` reports is infeasible by vertex enumeration.
+#[test]
+fn a_six_axis_pose_fails_a_diagonal_acceleration_of_the_same_magnitude() {
+    let assert = cablespace().args(["tensions", "--at", "22.5,0,6", "--json"]).assert().success();
+    let report: Value = serde_json::from_slice(&assert.get_output().stdout).unwrap();
+    let cases = report["cases"].as_array().unwrap();
+    assert!(cases.iter().all(|c| c["feasible"].as_bool() == Some(true)), "all seven cases feasible");
+    assert_eq!(report["isotropic"], Value::Bool(false));
+    let d = DVec3::from_array([0, 1, 2].map(|k| report["weakest_direction"][k].as_f64().unwrap()));
+    let s = table1(&[]);
+    let x = DVec3::new(22.5, 0.0, 6.0);
+    let weight = DVec3::new(0.0, 0.0, s.robot.mass * s.robot.gravity);
+    let feasible = |a: DVec3| feasible_by_vertices(&s.robot.pulleys, s.robot.tension_min, s.robot.tension_max, x, a * s.robot.mass + weight);
+    assert!(!feasible(d * 2.0), "2 m/s² along {d} should be infeasible");
+    let a_max = report["capability_m_s2"].as_f64().unwrap();
+    assert!(feasible(d * a_max * (1.0 - 1e-6)) && !feasible(d * a_max * (1.0 + 1e-6)), "a_max {a_max} is where the ray leaves");
+    for axis in [DVec3::X, DVec3::NEG_X, DVec3::Y, DVec3::NEG_Y, DVec3::Z, DVec3::NEG_Z] {
+        assert!(feasible(axis * 2.0));
+    }
+}

@@ -910,6 +910,14 @@ struct PoseReport {
     cable_lengths_m: [f64; 4],
     degenerate: Option<String>,
     cases: Vec<CaseReport>,
+    /// a_max: the acceleration the pose sustains in every direction, m/s².
+    capability_m_s2: Option<f64>,
+    /// The cables at a limit where a_max is reached.
+    limiting_cables: Option<String>,
+    /// Whether the pose is in the isotropic dynamic workspace at a.
+    isotropic: Option<bool>,
+    /// The direction of Ẍ in which a_max is reached (unit vector).
+    weakest_direction: Option<[f64; 3]>,
 }
 
 fn tensions(args: &TensionsArgs) -> Result<()> {
@@ -959,7 +967,23 @@ fn tensions(args: &TensionsArgs) -> Result<()> {
             }
         })
         .collect::<Vec<_>>();
-    let report = PoseReport { position_m: x.to_array(), cable_lengths_m: lengths, degenerate, cases };
+    let capability = zonotope
+        .map(|z| z.capability(physics::required_force(&robot, DVec3::ZERO).into()))
+        .filter(|c| c.margin.is_finite());
+    let report = PoseReport {
+        position_m: x.to_array(),
+        cable_lengths_m: lengths,
+        degenerate,
+        cases,
+        capability_m_s2: capability.map(|c| c.margin / robot.mass),
+        limiting_cables: capability.map(|c| physics::capability::LimitCode(c.code as u8).describe()),
+        isotropic: capability.map(|c| c.margin >= robot.mass * motion.acceleration),
+        weakest_direction: zonotope.and_then(|z| {
+            let (_, slab, upper) = z.binding_slab(physics::required_force(&robot, DVec3::ZERO).into())?;
+            let n = DVec3::from(slab.unit_normal()) * if upper { 1.0 } else { -1.0 };
+            Some(n.to_array())
+        }),
+    };
     if args.json {
         return emit(&(serde_json::to_string_pretty(&report)? + "\n"));
     }
@@ -994,6 +1018,17 @@ fn tensions(args: &TensionsArgs) -> Result<()> {
             t4[3],
             c.margin_n.unwrap_or(f64::NAN),
             c.margin_acceleration_m_s2.unwrap_or(f64::NAN)
+        )?;
+    }
+    if let (Some(a), Some(cables), Some(iso), Some(d)) = (report.capability_m_s2, &report.limiting_cables, report.isotropic, report.weakest_direction) {
+        let verdict = if iso { "in" } else { "outside" };
+        writeln!(
+            t,
+            "capability a_max = {a:.3} m/s² in every direction, reached along Ẍ ∥ ({:.3}, {:.3}, {:.3}) with {cables}: {verdict} the isotropic workspace for a = {} m/s²",
+            d[0],
+            d[1],
+            d[2],
+            motion.acceleration
         )?;
     }
     writeln!(t, "cables: 1 → pulley ({}), 2 → ({}), 3 → ({}), 4 → ({})", pulley(&robot, 0), pulley(&robot, 1), pulley(&robot, 2), pulley(&robot, 3))?;

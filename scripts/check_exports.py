@@ -3,7 +3,8 @@
 pynrrd) and check them against each other and against summary.json: same
 voxels, same origin, same spacing, counts that match the summary.
 
-Usage: check_exports.py DIR   (DIR from `cablespace volume --format npy,vti,nrrd [--margin]`)
+Usage: check_exports.py DIR   (DIR from `cablespace volume --format npy,vti,nrrd [--margin]
+                                [--isotropic --capability --winch] [--set motion.acceleration_box=...]`)
 Prints one line per check; exits 1 on the first mismatch.
 """
 import json
@@ -27,7 +28,8 @@ def main(out: Path):
     shape = (g["nz"], g["ny"], g["nx"])
     origin = np.array(g["origin_m"], dtype=float)
     spacing = float(g["spacing_m"])
-    for name, dtype in [("workspace", np.uint8), ("margin", np.float32)]:
+    maps = [("workspace", np.uint8), ("margin", np.float32), ("capability", np.float32), ("limit", np.uint8), ("set", np.uint8), ("winch", np.float32)]
+    for name, dtype in maps:
         if not (out / f"{name}.npy").exists():
             continue
         ref = np.load(out / f"{name}.npy")
@@ -64,12 +66,37 @@ def main(out: Path):
             if (static, dynamic) != (counts["static"], counts["dynamic"]):
                 fail(f"counts {static}, {dynamic} != summary {counts['static']}, {counts['dynamic']}")
             print(f"ok: counts match summary.json (static {static}, dynamic {dynamic})")
-        else:
-            bits = np.load(out / "workspace.npy")
-            dynamic = (bits & 0x7E) == 0x7E
+            if "isotropic" in counts:
+                iso = (ref & 0x80) != 0
+                if int(iso.sum()) != counts["isotropic"] or np.any(iso & ((ref & 0x7E) != 0x7E)):
+                    fail("bit 7 does not match counts.isotropic, or lies outside the six-axis workspace")
+                print(f"ok: bit 7 matches counts.isotropic ({counts['isotropic']}) and lies inside the six-axis workspace")
+            continue
+        bits = np.load(out / "workspace.npy")
+        dynamic = (bits & 0x7E) == 0x7E
+        static = (bits & 1) == 1
+        if name == "margin":
             if not np.array_equal(ref >= 0, dynamic):
                 fail("margin >= 0 is not the dynamic workspace")
             print("ok: margin >= 0 is exactly the dynamic workspace")
+        elif name == "capability":
+            if not np.array_equal(ref >= 0, static):
+                fail("capability >= 0 is not the static workspace")
+            print("ok: capability >= 0 is exactly the static workspace")
+        elif name == "limit":
+            twos = np.unpackbits(ref[static][:, None], axis=1).sum(axis=1)
+            if not np.all(twos == 2) or np.any(ref[~static] != 0):
+                fail("limit codes: not two cables per hovering node, or codes where the platform cannot hover")
+            print("ok: two cables at a limit at every hovering node, none elsewhere")
+        elif name == "set":
+            if int(ref.sum()) != summary["counts"]["set"]:
+                fail("set volume does not match counts.set")
+            print(f"ok: set volume matches counts.set ({summary['counts']['set']})")
+        elif name == "winch":
+            finite = np.isfinite(ref)
+            if int(finite.sum()) != summary["winch"]["nodes"] or np.any(finite & ~dynamic):
+                fail("winch: finite nodes do not match summary.winch.nodes or lie outside the dynamic workspace")
+            print(f"ok: winch finite on {summary['winch']['nodes']} nodes, all in the dynamic workspace")
 
 
 if __name__ == "__main__":

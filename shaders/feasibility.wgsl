@@ -274,7 +274,8 @@ fn evaluate(local: u32) -> NodeResult {
         code = select(code, facet_code(s5, v5, 0u, 1u), m5 < best);
         best = min_of(best, m5);
         result.static_margin = select(-inf, best, valid);
-        result.aux = select(0u, code, valid);
+        // `PoseEvaluator::beyond`: a limit code only where the platform can hover.
+        result.aux = select(0u, code, valid && best >= 0.0);
         // `capability::is_isotropic`: the margin covers m·a in every direction.
         let isotropic = result.static_margin >= params.static_force.w;
         if (ISOTROPIC) {

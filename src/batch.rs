@@ -191,6 +191,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
             &ev.maps,
             options.isotropic,
             &v.scenario,
+            options.winch_cases,
             None,
         );
         let mut files = vec![vout.write("summary.json", summary.to_json().as_bytes())?];

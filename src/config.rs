@@ -72,7 +72,7 @@ pub struct MotionSection {
 
 /// Most listed accelerations a config may hold (each is tested at every
 /// node; a camera move's samples are reduced to few distinct ones).
-pub const MAX_LISTED_ACCELERATIONS: usize = 4096;
+pub const MAX_LISTED_ACCELERATIONS: usize = 65_536;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

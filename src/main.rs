@@ -5,6 +5,13 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
+    // Mesa's device-select layer prints "XDG_RUNTIME_DIR is invalid" when
+    // that is unset (headless machines, CI); cablespace orders adapters
+    // itself, so the layer is not needed. Set before any thread starts.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() && std::env::var_os("NODEVICE_SELECT").is_none() {
+        // SAFETY: single-threaded here, at the start of main.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
     let cli = cli::Cli::parse();
     cablespace::output::install_interrupt_cleanup();
     match cli::run(cli) {

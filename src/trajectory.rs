@@ -191,6 +191,13 @@ pub struct PathReport {
     pub max_tension_index: Option<usize>,
     /// Largest |Ẍ| over the move, m/s².
     pub max_acceleration_m_s2: f64,
+    /// Shortest time step, s.
+    pub min_step_s: Option<f64>,
+    /// With finite differences: how much acceleration 1 mm of position noise
+    /// can become at the shortest step (4 · 1 mm / Δt²), m/s².
+    pub noise_m_s2_per_mm: Option<f64>,
+    /// Samples below the ground plane z = 0.
+    pub below_ground_samples: usize,
     pub tension_min_n: f64,
     pub tension_max_n: f64,
     pub checks: Vec<SampleCheck>,
@@ -250,6 +257,7 @@ fn infeasibility_reason(robot: &Robot, sol: &crate::physics::TensionSolution) ->
 pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
     let checks: Vec<SampleCheck> = trajectory.samples.iter().enumerate().map(|(i, s)| check_sample(robot, i, s)).collect();
     let first_infeasible = checks.iter().position(|c| !c.feasible);
+    let min_step = trajectory.samples.windows(2).map(|w| w[1].t - w[0].t).min_by(f64::total_cmp);
     let min_margin = checks.iter().filter_map(|c| c.margin_n.map(|m| (m, c.index))).min_by(|a, b| a.0.total_cmp(&b.0));
     let max_tension = checks
         .iter()
@@ -267,6 +275,9 @@ pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
         max_tension_cable: max_tension.map(|m| m.1),
         max_tension_index: max_tension.map(|m| m.2),
         max_acceleration_m_s2: trajectory.samples.iter().map(|s| s.acceleration.length()).fold(0.0, f64::max),
+        min_step_s: min_step,
+        noise_m_s2_per_mm: if trajectory.accelerations_given { None } else { min_step.map(|dt| 4.0 * 1e-3 / (dt * dt)) },
+        below_ground_samples: trajectory.samples.iter().filter(|s| s.position.z < 0.0).count(),
         tension_min_n: robot.tension_min,
         tension_max_n: robot.tension_max,
         checks,

@@ -261,6 +261,9 @@ pub struct WinchSummary {
     pub max_at_m: [f64; 3],
     /// Nodes the sizing covers.
     pub nodes: u64,
+    /// Nodes that need the largest tension (within 1 mN): many when it is
+    /// t_max, which bounds the workspace.
+    pub nodes_at_max: u64,
     /// Median and 95th percentile of the required tension over them, N.
     pub median_tension_n: f64,
     pub p95_tension_n: f64,
@@ -314,7 +317,15 @@ impl Summary {
     /// Add what the maps and bit 7 say: the isotropic count (when
     /// `isotropic`), the acceleration-set count, the capability and winch
     /// figures. `drum_radius_m` turns the winch force into a torque.
-    pub fn with_maps(mut self, volume: &WorkspaceVolume, maps: &NodeMaps, isotropic: bool, scenario: &Scenario, drum_radius_m: Option<f64>) -> Self {
+    pub fn with_maps(
+        mut self,
+        volume: &WorkspaceVolume,
+        maps: &NodeMaps,
+        isotropic: bool,
+        scenario: &Scenario,
+        winch_cases: crate::backend::WinchCases,
+        drum_radius_m: Option<f64>,
+    ) -> Self {
         let g = volume.grid;
         let cell = g.cell_volume();
         if isotropic {
@@ -357,14 +368,22 @@ impl Summary {
         if let Some(w) = &maps.winch {
             let covered = w.iter().filter(|v| v.is_finite()).count() as u64;
             let (best, at) = w.iter().enumerate().fold((f32::NEG_INFINITY, 0), |b, (n, v)| if *v > b.0 { (*v, n) } else { b });
-            let set = if scenario.motion.set.is_empty() { "" } else { " and the acceleration set" };
+            let a = scenario.motion.acceleration;
+            let with_set = winch_cases.set() && !scenario.motion.set.is_empty();
+            let cases = match (winch_cases.axis(), with_set) {
+                (true, true) => format!("static, the six axis cases at a = {a} m/s² and the acceleration set"),
+                (true, false) => format!("static and the six axis cases at a = {a} m/s²"),
+                (false, _) => "static and the acceleration set".to_string(),
+            };
+            let nodes_at_max = w.iter().filter(|v| (**v - best).abs() <= 1e-3).count() as u64;
             let mut finite: Vec<f32> = w.iter().copied().filter(|v| v.is_finite()).collect();
             finite.sort_by(f32::total_cmp);
             let quantile = |q: f64| finite.get(((finite.len() as f64 - 1.0) * q).round() as usize).map_or(f64::NAN, |v| *v as f64);
             self.winch = (covered > 0).then(|| WinchSummary {
                 median_tension_n: quantile(0.5),
                 p95_tension_n: quantile(0.95),
-                load_cases: format!("static and the six axis cases at a = {} m/s²{set}", scenario.motion.acceleration),
+                load_cases: cases,
+                nodes_at_max,
                 max_tension_n: best as f64,
                 max_at_m: position(at),
                 nodes: covered,

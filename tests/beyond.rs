@@ -97,7 +97,7 @@ fn acceleration_set_workspaces_nest_around_the_isotropic_one() {
 #[test]
 fn winch_sizing_is_the_largest_solver_tension_over_the_load_cases() {
     let s = table1(&["grid.spacing=1"]);
-    let winch = cpu::winch(&s, &ProgressBar::hidden()).unwrap();
+    let winch = cpu::winch(&s, cablespace::backend::WinchCases::All, &ProgressBar::hidden()).unwrap();
     let eval = PoseEvaluator::new(&s.robot, &s.motion);
     let g = s.grid;
     let mut checked = 0;
@@ -237,13 +237,23 @@ fn min_mast_height_is_where_footprint_sweep_crosses_the_side() {
     let sides: Vec<f64> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
     assert!(sides[0] < side && sides[1] >= side - 5e-5, "side {} m at H − 2·tol, {} m at H = {h}", sides[0], sides[1]);
     // No scanned height below the answer reaches the side.
-    for e in answer["evaluations"].as_array().unwrap() {
+    for e in answer["scan"].as_array().unwrap() {
         let (eh, es) = (e[0].as_f64().unwrap(), e[1].as_f64());
         if eh < h - tol {
             assert!(es.is_none_or(|v| v < side), "H = {eh} m already gives {es:?}");
         }
     }
     println!("min-mast-height --footprint-side 45: H = {h:.3} m; footprint-sweep: {:.4} m at H − 2 mm, {:.4} m at H", sides[0], sides[1]);
+    // The whole range of heights that reach the side, with both ends crossing it.
+    let ranges = answer["ranges_m"].as_array().unwrap();
+    assert_eq!(ranges[0][0].as_f64(), Some(h));
+    let top = ranges[0][1].as_f64().unwrap();
+    let heights = format!("{},{}", top, top + 2.0 * tol);
+    cablespace().current_dir(dir.path()).args(["footprint-sweep", "-q", "--heights", &heights, "--out", "top"]).assert().success();
+    let csv = std::fs::read_to_string(dir.path().join("top/footprint_sweep.csv")).unwrap();
+    let sides: Vec<f64> = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse().unwrap()).collect();
+    assert!(sides[0] >= side - 5e-5 && sides[1] < side, "range top {top}: sides {sides:?}");
+    println!("sides ≥ 45 m for H from {h:.3} to {top:.3} m");
     // A side wider than the rig is out of reach: exit 1 and the widest found.
     let assert = cablespace().args(["min-mast-height", "--footprint-side", "60", "--heights", "1:20", "--step", "1"]).assert().code(1);
     let stdout = String::from_utf8_lossy(&assert.get_output().stdout).to_string();
@@ -359,4 +369,32 @@ fn a_six_axis_pose_fails_a_diagonal_acceleration_of_the_same_magnitude() {
     for axis in [DVec3::X, DVec3::NEG_X, DVec3::Y, DVec3::NEG_Y, DVec3::Z, DVec3::NEG_Z] {
         assert!(feasible(axis * 2.0));
     }
+}
+
+/// Winch sizing over the acceleration set only: a camera move's
+/// accelerations, without the six axis cases.
+#[test]
+fn winch_sizing_can_cover_a_camera_moves_accelerations_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], out: &str| {
+        cablespace()
+            .args(["volume", "-q", "--backend", "cpu", "--winch", "--set", "grid.spacing=1", "--out"])
+            .arg(dir.path().join(out))
+            .args(extra)
+            .assert()
+            .success();
+        let s: Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join(out).join("summary.json")).unwrap()).unwrap();
+        s
+    };
+    let axis = run(&[], "axis");
+    let set = run(&["--path-accelerations", "assets/paths/orbit.csv", "--winch-cases", "set"], "set");
+    let all = run(&["--path-accelerations", "assets/paths/orbit.csv"], "all");
+    let nodes = |s: &Value| s["winch"]["nodes"].as_u64().unwrap();
+    // The orbit needs |Ẍ| ≤ 1 m/s² in the horizontal plane: gentler than the
+    // six axis cases at 2 m/s², so it covers more nodes; both together fewer.
+    assert!(nodes(&set) > nodes(&axis) && nodes(&all) <= nodes(&axis).min(nodes(&set)), "{} {} {}", nodes(&axis), nodes(&set), nodes(&all));
+    assert!(set["winch"]["load_cases"].as_str().unwrap().starts_with("static and the acceleration set"));
+    let no_set = cablespace().args(["volume", "--winch", "--winch-cases", "set", "--out"]).arg(dir.path().join("x")).assert().code(2);
+    assert!(String::from_utf8_lossy(&no_set.get_output().stderr).contains("needs an acceleration set"));
+    assert!(!dir.path().join("x").exists(), "output directory left behind");
 }

@@ -392,7 +392,7 @@ fn sections_writes_every_figure_and_data_file_as_valid_png_and_csv() {
 }
 
 #[test]
-fn footprint_sweep_rejects_bad_heights_and_explicit_pulleys() {
+fn footprint_sweep_rejects_bad_heights_and_scales_explicit_pulleys() {
     for bad in ["15:1:0.5", "1:15:0", "a,b", "1:15"] {
         cablespace().args(["footprint-sweep", "--heights", bad, "--out", "/tmp/never"]).assert().code(2);
     }
@@ -400,7 +400,18 @@ fn footprint_sweep_rejects_bad_heights_and_explicit_pulleys() {
     let f = config_file(
         "[robot]\npulleys = [[25, 25, 15], [-25, 25, 15], [-25, -25, 15], [25, -25, 15]]\nmass = 26.5\ntension_min = 10\ntension_max = 980\n[motion]\nacceleration = 2\n",
     );
-    rejects_sweep(&["--config", f.path().to_str().unwrap()], "mast_height and mast_spacing");
+    // Explicit pulleys scale with the highest one: the square rig given by
+    // its pulleys sweeps exactly as the one given by H and B.
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = |args: &[&str], out: &str| {
+        cablespace().current_dir(dir.path()).args(["footprint-sweep", "-q", "--heights", "4,15", "--out", out]).args(args).assert().success();
+        std::fs::read_to_string(dir.path().join(out).join("footprint_sweep.csv")).unwrap()
+    };
+    assert_eq!(sweep(&["--config", f.path().to_str().unwrap()], "pulleys"), sweep(&[], "table1"));
+    let flat = config_file(
+        "[robot]\npulleys = [[25, 25, 0], [-25, 25, 0], [-25, -25, 0], [25, -25, -1]]\nmass = 26.5\ntension_min = 10\ntension_max = 980\n[motion]\nacceleration = 2\n[grid]\nz = [-1, 0]\n",
+    );
+    rejects_sweep(&["--config", flat.path().to_str().unwrap()], "pulleys above the ground");
 }
 
 fn rejects_sweep(args: &[&str], needle: &str) {

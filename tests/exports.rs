@@ -19,7 +19,8 @@ fn export_and_check(dir: &Path, args: &[&str]) {
     let bin = assert_cmd::cargo::cargo_bin("cablespace");
     let out = dir.join("o");
     let status = Command::new(&bin)
-        .args(["volume", "-q", "--backend", "cpu", "--margin", "--format", "npy,vti,nrrd", "--out"])
+        .args(["volume", "-q", "--backend", "cpu", "--margin", "--isotropic", "--capability", "--winch", "--format", "npy,vti,nrrd"])
+        .args(["--set", "motion.acceleration_box=[1.0, 1.5, 0.5]", "--out"])
         .arg(&out)
         .args(args)
         .status()
@@ -29,7 +30,8 @@ fn export_and_check(dir: &Path, args: &[&str]) {
     let text = String::from_utf8_lossy(&check.stdout).to_string() + &String::from_utf8_lossy(&check.stderr);
     println!("{text}");
     assert!(check.status.success(), "independent readers disagree:\n{text}");
-    assert_eq!(text.matches("ok:").count(), 4, "{text}");
+    // Six volumes, each read three ways and checked against its meaning, plus bit 7.
+    assert_eq!(text.matches("ok:").count(), 13, "{text}");
 }
 
 #[test]

@@ -119,18 +119,18 @@ fn split_rows<'a>(mask: &'a mut [u8], maps: &'a mut NodeMaps, nx: usize) -> Vec<
 /// Winch sizing of every node: the largest minimum-2-norm tension any cable
 /// needs over the seven load cases and the acceleration set, N (NaN where
 /// one of them is infeasible), f64 rounded to f32 for output.
-pub fn winch(scenario: &Scenario, progress: &ProgressBar) -> Result<Vec<f32>> {
+pub fn winch(scenario: &Scenario, cases: crate::backend::WinchCases, progress: &ProgressBar) -> Result<Vec<f32>> {
     let grid = scenario.grid;
     let mut out = allocate_zeroed::<f32>(grid.len())?;
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
-    let offsets = set_offsets(&scenario.robot, &scenario.motion);
+    let offsets = if cases.set() { set_offsets(&scenario.robot, &scenario.motion) } else { Vec::new() };
     progress.set_length((grid.ny * grid.nz) as u64);
     progress.set_position(0);
     progress.set_message("winch");
     out.par_chunks_mut(grid.nx.max(1)).with_min_len(4).enumerate().for_each(|(row, line)| {
         let (j, k) = (row % grid.ny, row / grid.ny);
         for (i, w) in line.iter_mut().enumerate() {
-            *w = eval.winch(grid.node(i, j, k), &offsets).map_or(f32::NAN, |(t, _)| t as f32);
+            *w = eval.winch(grid.node(i, j, k), cases.axis(), &offsets).map_or(f32::NAN, |(t, _)| t as f32);
         }
         progress.inc(1);
     });

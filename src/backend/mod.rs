@@ -37,8 +37,34 @@ pub struct EvalOptions {
     /// The winch-sizing volume (the f64 reference computes it on either
     /// backend: it needs the tension solver, not just the facets).
     pub winch: bool,
+    /// The load cases the winch sizing covers.
+    pub winch_cases: WinchCases,
     /// GPU only: cap on nodes per slab.
     pub max_slab_points: Option<u64>,
+}
+
+/// The load cases winch sizing takes the largest tension over (the static
+/// case always).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WinchCases {
+    /// The six axis cases and the acceleration set, when configured.
+    #[default]
+    All,
+    /// The six axis cases at motion.acceleration.
+    Axis,
+    /// The acceleration set only (box, list, a camera move's accelerations).
+    Set,
+}
+
+impl WinchCases {
+    pub fn axis(self) -> bool {
+        self != WinchCases::Set
+    }
+
+    pub fn set(self) -> bool {
+        self != WinchCases::Axis
+    }
 }
 
 impl EvalOptions {
@@ -99,6 +125,11 @@ impl Engine {
     pub fn evaluate(&self, scenario: &Scenario, options: EvalOptions, progress: &ProgressBar) -> Result<Evaluation> {
         // The volume and the maps together must fit the memory budget.
         let nodes = scenario.grid.len();
+        if options.winch && options.winch_cases == WinchCases::Set && scenario.motion.set.is_empty() {
+            return Err(Error::Invalid(
+                "winch sizing over the acceleration set needs one: set motion.acceleration_box or motion.acceleration_list, or give --path-accelerations".into(),
+            ));
+        }
         crate::volume::check_memory(nodes, nodes as u64 * options.bytes_per_node(scenario))?;
         let t0 = std::time::Instant::now();
         let (volume, mut maps, mut backend) = match self {
@@ -120,7 +151,7 @@ impl Engine {
             }
         };
         if options.winch {
-            maps.winch = Some(cpu::winch(scenario, progress)?);
+            maps.winch = Some(cpu::winch(scenario, options.winch_cases, progress)?);
             if let Engine::Gpu(_) = self {
                 backend.push_str("; winch sizing: cpu f64");
             }

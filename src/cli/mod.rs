@@ -31,7 +31,8 @@ mod path;
     long_about = "Computes the static and dynamic workspaces of a four-cable point-mass camera robot \
                   (Yu, Qiu & Su 2013) on a grid, as a bitmask volume plus a summary. With no --config \
                   every command uses the paper's Table 1 robot.",
-    after_help = "Exit codes: 0 success, 2 invalid input (config, flags, grid too large, unwritable output)."
+    after_help = "Exit codes: 0 success; 1 a check that found a problem (check-path: an infeasible sample; min-mast-height: no height \
+                  reaches the side) or a device failure; 2 invalid input (config, flags, grid too large, unwritable output); 130 interrupted."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -204,6 +205,9 @@ pub struct BeyondArgs {
     /// Winch drum radius, m: summary.json then gives the winch torque too.
     #[arg(long, value_name = "M")]
     pub drum_radius: Option<f64>,
+    /// Load cases the winch sizing covers besides the static one: all (the six axis cases and the acceleration set), axis, set.
+    #[arg(long, value_enum, default_value = "all")]
+    pub winch_cases: cablespace::backend::WinchCases,
     /// Add a camera move's accelerations (CSV as for check-path) to the acceleration set: set.* then marks the poses that can fly all of them.
     #[arg(long, value_name = "PATH.csv")]
     pub path_accelerations: Option<PathBuf>,
@@ -211,7 +215,12 @@ pub struct BeyondArgs {
 
 impl BeyondArgs {
     fn any(&self) -> bool {
-        self.isotropic || self.capability || self.winch || self.drum_radius.is_some() || self.path_accelerations.is_some()
+        self.isotropic
+            || self.capability
+            || self.winch
+            || self.drum_radius.is_some()
+            || self.path_accelerations.is_some()
+            || self.winch_cases != cablespace::backend::WinchCases::All
     }
 
     /// Everything on, for the main job.
@@ -219,11 +228,19 @@ impl BeyondArgs {
         BeyondArgs { isotropic: true, capability: true, winch: true, ..given.clone() }
     }
 
-    /// The scenario with the move's accelerations added to its set, if given.
+    /// The scenario with the move's accelerations added to its set, if
+    /// given; refuses winch sizing over a set the scenario lacks (before any
+    /// output directory exists).
     fn apply(&self, scenario: &mut Scenario) -> Result<()> {
         if let Some(path) = &self.path_accelerations {
             let trajectory = cablespace::trajectory::Trajectory::read_csv(path)?;
             cablespace::trajectory::add_to_acceleration_set(scenario, &trajectory)?;
+        }
+        if self.winch_cases == cablespace::backend::WinchCases::Set && scenario.motion.set.is_empty() {
+            return Err(cablespace::Error::Invalid(
+                "--winch-cases set needs an acceleration set: set motion.acceleration_box or motion.acceleration_list, or give --path-accelerations".into(),
+            )
+            .into());
         }
         Ok(())
     }
@@ -236,6 +253,9 @@ impl BeyondArgs {
             if !self.winch && !main_job {
                 return Err(cablespace::Error::Invalid("--drum-radius sizes the winch: add --winch".into()).into());
             }
+        }
+        if self.winch_cases != cablespace::backend::WinchCases::All && !self.winch && !main_job {
+            return Err(cablespace::Error::Invalid("--winch-cases chooses what the winch sizing covers: add --winch".into()).into());
         }
         Ok(())
     }
@@ -431,7 +451,7 @@ fn select_engine_for(choice: BackendChoice, adapter: Option<&str>, quiet: bool) 
 fn sections(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
     if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy] || args.volume.beyond.any()) {
         return Err(cablespace::Error::Invalid(
-            "--margin, --format, --isotropic, --capability, --winch, --drum-radius and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`".into(),
+            "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`".into(),
         )
         .into());
     }
@@ -531,9 +551,10 @@ fn footprint_text(f: &cablespace::report::FootprintFindings, table1: bool) -> St
 
 fn beyond_text(b: &cablespace::report::BeyondFindings) -> String {
     let ratio = b.isotropic_six_axis_ratio.map(|r| format!("{:.2} %", 100.0 * r)).unwrap_or_else(|| "-".into());
+    let most = b.six_axis_only_by_height.iter().map(|(_, n)| *n).max().unwrap_or(0);
     let mut t = format!(
-        "isotropic vs six-axis (a = {} m/s²): {} of {} six-axis nodes fail some other direction ({:.1} m³; isotropic / six-axis {ratio}), \
-         most of them at z = {} m; {} isotropic nodes outside the six-axis workspace\n",
+        "isotropic vs six-axis (a = {} m/s²): {} of {} six-axis nodes fail some other direction ({:.1} m³; isotropic / six-axis {ratio}); \
+         the layer with the most is z = {} m ({most} nodes); {} isotropic nodes outside the six-axis workspace\n",
         b.acceleration_m_s2, b.six_axis_only_nodes, b.six_axis_nodes, b.six_axis_only_m3, b.difference_plane_z_m, b.isotropic_outside_six_axis_nodes
     );
     t.push_str("wrote isotropic_difference.png, isotropic_difference_top.png, isotropic_volume_vs_a.png, capability.png, limits.png, winch.png, beyond.json\n");
@@ -588,6 +609,7 @@ fn compute_and_write(
         isotropic: beyond.isotropic,
         capability: beyond.capability,
         winch: beyond.winch,
+        winch_cases: beyond.winch_cases,
         ..Default::default()
     };
     let evaluation = engine.evaluate(scenario, options, &bar)?;
@@ -598,6 +620,7 @@ fn compute_and_write(
         &evaluation.maps,
         beyond.isotropic,
         scenario,
+        beyond.winch_cases,
         beyond.drum_radius,
     );
     // Nothing lands before the commit, which puts summary.json (the
@@ -784,6 +807,11 @@ fn info(args: &InfoArgs) -> Result<()> {
 
 /// One line describing the robot.
 pub fn describe_robot(config: &Config, robot: &Robot, motion: &Motion) -> String {
+    format!("{}, a = {} m/s², g = {} m/s²", describe_rig(config, robot), motion.acceleration, robot.gravity)
+}
+
+/// The rig, mass and tension limits (no motion requirement).
+pub fn describe_rig(config: &Config, robot: &Robot) -> String {
     let r = &config.robot;
     let rig = match (r.mast_height, r.mast_spacing) {
         (Some(h), Some(b)) => format!("square rig H = {h} m, B = {b} m"),
@@ -792,10 +820,7 @@ pub fn describe_robot(config: &Config, robot: &Robot, motion: &Motion) -> String
             format!("pulleys {}", p.join(" "))
         }
     };
-    format!(
-        "{rig}, m = {} kg, t = [{}, {}] N, a = {} m/s², g = {} m/s²",
-        robot.mass, robot.tension_min, robot.tension_max, motion.acceleration, robot.gravity
-    )
+    format!("{rig}, m = {} kg, t = [{}, {}] N", robot.mass, robot.tension_min, robot.tension_max)
 }
 
 /// Whether the scenario's rig, motion and grid bounds are the paper's Table 1
@@ -812,8 +837,10 @@ fn describe_set(m: &Motion) -> String {
     if let Some(b) = m.set.half_box {
         parts.push(format!("box ±{} × ±{} × ±{} m/s²", b.x, b.y, b.z));
     }
-    if !m.set.listed.is_empty() {
-        parts.push(format!("{} listed accelerations", m.set.listed.len()));
+    match m.set.listed.len() {
+        0 => {}
+        1 => parts.push("1 listed acceleration".to_string()),
+        n => parts.push(format!("{n} listed accelerations")),
     }
     parts.join(" and ")
 }
@@ -873,8 +900,18 @@ fn summary_text(s: &Scenario, summary: &Summary) -> String {
         let torque = w.max_torque_nm.map(|q| format!(", {q:.1} N·m on a {} m drum", w.drum_radius_m.unwrap_or(0.0))).unwrap_or_default();
         let _ = writeln!(
             t,
-            "winch sizing: {:.1} N at most{torque}, at ({:.2}, {:.2}, {:.2}); median {:.1} N, 95th percentile {:.1} N ({}; {} nodes)",
-            w.max_tension_n, w.max_at_m[0], w.max_at_m[1], w.max_at_m[2], w.median_tension_n, w.p95_tension_n, w.load_cases, w.nodes
+            "winch sizing: {:.1} N at most{torque}, {}; median {:.1} N, 95th percentile {:.1} N ({}; {} nodes)",
+            w.max_tension_n,
+            if w.nodes_at_max > 1 {
+                let limit = if (w.max_tension_n - s.robot.tension_max).abs() < 1e-3 { " (t_max, which bounds the workspace there)" } else { "" };
+                format!("needed at {} nodes{limit}", w.nodes_at_max)
+            } else {
+                format!("at ({:.2}, {:.2}, {:.2})", w.max_at_m[0], w.max_at_m[1], w.max_at_m[2])
+            },
+            w.median_tension_n,
+            w.p95_tension_n,
+            w.load_cases,
+            w.nodes
         );
     }
     let _ = writeln!(

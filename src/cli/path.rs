@@ -27,7 +27,7 @@ pub struct CheckPathArgs {
 /// Exit status 0 when every sample is feasible, 1 when some is not (the
 /// outputs are written either way), 2 for bad input.
 pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
-    let (config, robot, motion) = args.scenario.load_rig()?;
+    let (config, robot, _) = args.scenario.load_rig()?;
     let move_ = Trajectory::read_csv(&args.path)?;
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
@@ -35,8 +35,9 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
     let result = (|| -> Result<String> {
         out.write("path_check.csv", report.to_csv().as_bytes())?;
         let subtitle = format!(
-            "{}; {} samples, accelerations {}",
-            super::describe_robot(&config, &robot, &motion),
+            "{}, g = {} m/s²; {} samples, accelerations {}",
+            super::describe_rig(&config, &robot),
+            robot.gravity,
             report.samples,
             report.accelerations
         );
@@ -52,6 +53,16 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
 fn summary(r: &trajectory::PathReport, path: &std::path::Path, out: &OutputDir) -> String {
     let mut t = String::new();
     let _ = writeln!(t, "path {}: {} samples, accelerations {}, |Ẍ| up to {:.3} m/s²", path.display(), r.samples, r.accelerations, r.max_acceleration_m_s2);
+    if let (Some(gain), Some(dt)) = (r.noise_m_s2_per_mm, r.min_step_s) {
+        let _ = writeln!(
+            t,
+            "note: second differences turn 1 mm of position noise into up to {gain:.3} m/s² at the shortest step ({} s); give ax,ay,az when the planner has them",
+            (dt * 1e9).round() / 1e9
+        );
+    }
+    if r.below_ground_samples > 0 {
+        let _ = writeln!(t, "note: {} samples are below the ground (z < 0)", r.below_ground_samples);
+    }
     match r.first_infeasible {
         Some(i) => {
             let c = &r.checks[i];

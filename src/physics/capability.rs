@@ -43,7 +43,7 @@ impl LimitCode {
     pub fn describe(self) -> String {
         let mut parts: Vec<String> = self.at_max().iter().map(|i| format!("cable {} at t_max", i + 1)).collect();
         parts.extend(self.at_min().iter().map(|i| format!("cable {} at t_min", i + 1)));
-        if parts.is_empty() { "none (degenerate pose)".into() } else { parts.join(", ") }
+        if parts.is_empty() { "none (degenerate pose, or one that cannot hover)".into() } else { parts.join(", ") }
     }
 }
 
@@ -302,6 +302,6 @@ mod tests {
     fn limit_codes_describe_their_cables() {
         assert_eq!(LimitCode(0b0100_0001).describe(), "cable 1 at t_max, cable 3 at t_min");
         assert_eq!(LimitCode(0b0000_1010).at_max(), vec![1, 3]);
-        assert_eq!(LimitCode(0).describe(), "none (degenerate pose)");
+        assert_eq!(LimitCode(0).describe(), "none (degenerate pose, or one that cannot hover)");
     }
 }

@@ -115,9 +115,11 @@ impl PoseEvaluator {
         let (z, defined) = self.zonotope(x);
         let f0 = V3::splat_from(self.forces[0]);
         let c = z.capability(f0);
+        // The limit code means something only where the platform can hover.
+        let hovers = defined & c.margin.greater_eq(T::zero());
         let capability = Capability {
             margin: T::select(defined, c.margin, T::splat(f64::NEG_INFINITY)),
-            code: T::select(defined, c.code, T::zero()),
+            code: T::select(hovers, c.code, T::zero()),
         };
         Beyond {
             isotropic: is_isotropic(&capability, T::splat(self.inertial)) & defined,
@@ -127,10 +129,10 @@ impl PoseEvaluator {
     }
 
     /// Winch sizing at `x`: the largest minimum-2-norm tension any cable
-    /// needs over the seven load cases and the forces `f_0 + set_offsets[j]`,
-    /// N, and that cable (0-based); `None` where any of them is infeasible
-    /// or J is degenerate.
-    pub fn winch(&self, x: DVec3, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
+    /// needs over the static case, the six axis cases (when `axis`) and the
+    /// forces `f_0 + set_offsets[j]`, N, and that cable (0-based); `None`
+    /// where any of them is infeasible or J is degenerate.
+    pub fn winch(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
         let j = StructureMatrix::at(&self.pulleys.map(DVec3::from), x)?;
         let n = j.null_vector();
         if !is_full_rank(&n) {
@@ -138,7 +140,8 @@ impl PoseEvaluator {
         }
         let pinv = j.pseudo_inverse(&n);
         let f0 = self.forces[0];
-        let forces = self.forces.iter().copied().chain(set_offsets.iter().map(|o| f0 + *o));
+        let cases = if axis { &self.forces[..] } else { &self.forces[..1] };
+        let forces = cases.iter().copied().chain(set_offsets.iter().map(|o| f0 + *o));
         let mut worst = (f64::NEG_INFINITY, 0);
         for force in forces {
             let t_d = particular_tensions(&pinv, force);

@@ -162,19 +162,24 @@ fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, heig
         ChartBuilder::on(area)
             .margin_top(TOP)
             .margin_bottom(BOTTOM)
-            .margin_left(4)
-            .margin_right(76)
+            // BAR = 10 + 24 (the bar) + 70 (ticks and the rotated label) + 16.
+            .margin_left(10)
+            .margin_right(16)
             .y_label_area_size(0)
-            .right_y_label_area_size(40)
+            .right_y_label_area_size(70)
             .build_cartesian_2d(0.0..1.0, lo..hi)
             .map(|c| c.set_secondary_coord(0.0..1.0, lo..hi)),
     )?;
+    // One band per pixel row (a band per table entry would be thinner than
+    // a pixel on short bars, and plotters draws nothing for those).
+    let (_, rows) = chart.plotting_area().get_pixel_range();
+    let bands = ((rows.end - rows.start).max(1)) as usize;
     let n = bar.colormap.colors.len();
-    let step = (hi - lo) / n as f64;
-    drawing(chart.draw_series((0..n).map(|i| {
-        let c = bar.colormap.colors[i];
+    let step = (hi - lo) / bands as f64;
+    drawing(chart.draw_series((0..bands).map(|i| {
+        let c = bar.colormap.colors[((i as f64 + 0.5) / bands as f64 * n as f64) as usize % n];
         let y0 = lo + i as f64 * step;
-        Rectangle::new([(0.0, y0), (1.0, y0 + step)], RGBColor(c[0], c[1], c[2]).filled())
+        Rectangle::new([(0.0, y0), (1.0, y0 + step * 1.5)], RGBColor(c[0], c[1], c[2]).filled())
     })))?;
     drawing(
         chart
@@ -187,6 +192,24 @@ fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, heig
     )?;
     let _ = height;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The colour bar is drawn: its column carries the colormap's first and
+    /// last colours (it once had zero width).
+    #[test]
+    fn map_figures_draw_their_colour_bar() {
+        let raster = Raster::new(100, 80);
+        let map = Colormap::viridis();
+        let bar = ColorBar { colormap: &map, range: (0.0, 1.0), label: "value" };
+        let fig = map_figure(&raster, 0.0..1.0, 0.0..1.0, Some(bar), &[], "t").unwrap();
+        // The raster is black: every colormap colour in the figure is the bar's.
+        let shown = map.colors.iter().filter(|c| fig.rgb.chunks(3).any(|p| p == &c[..3])).count();
+        assert!(shown >= 60, "colour bar shows {shown} of the map's colours");
+    }
 }
 
 /// Where each legend entry goes: (x, row), wrapping to a new row before
@@ -289,6 +312,30 @@ fn range_of(values: impl Iterator<Item = f64>) -> Range<f64> {
     lo - pad..hi + pad
 }
 
+/// The plot corner with the fewest data points near it, for the legend.
+fn emptiest_corner(panel: &Panel, x: &Range<f64>, y: &Range<f64>) -> SeriesLabelPosition {
+    let (w, h) = (x.end - x.start, y.end - y.start);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let crowding = |right: bool, upper: bool| {
+        panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|(px, py)| {
+                let in_x = if right { *px > x.end - 0.45 * w } else { *px < x.start + 0.45 * w };
+                let in_y = if upper { *py > y.end - 0.4 * h } else { *py < y.start + 0.4 * h };
+                in_x && in_y
+            })
+            .count()
+    };
+    corners.into_iter().min_by_key(|(_, r, u)| crowding(*r, *u)).map_or(SeriesLabelPosition::UpperRight, |c| c.0)
+}
+
 /// Stacked line-plot panels sharing a title, each with axes and a legend.
 pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32) -> Result<Figure> {
     register_font();
@@ -302,6 +349,7 @@ pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32)
         for (panel, area) in panels.iter().zip(body.split_evenly((panels.len(), 1))) {
             let x = range_of(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
             let y = range_of(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+            let legend_at = emptiest_corner(panel, &x, &y);
             let mut chart = drawing(
                 ChartBuilder::on(&area)
                     .margin(12)
@@ -324,7 +372,10 @@ pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32)
                 let color = s.color;
                 let style = color.stroke_width(s.width);
                 // A series without a label (a continuation of another) stays out of the legend.
-                let drawn = if s.dashed {
+                let drawn = if s.points.len() == 1 {
+                    // A lone sample has no line to draw: mark it.
+                    drawing(chart.draw_series(s.points.iter().map(|p| Circle::new(*p, 3 + s.width, color.filled()))))?
+                } else if s.dashed {
                     drawing(chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style)))?
                 } else {
                     drawing(chart.draw_series(LineSeries::new(s.points.iter().copied(), style)))?
@@ -339,7 +390,7 @@ pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32)
                     .background_style(WHITE.mix(0.85))
                     .border_style(RGBColor(160, 160, 160))
                     .label_font(text(12))
-                    .position(SeriesLabelPosition::UpperRight)
+                    .position(legend_at)
                     .draw(),
             )?;
         }

@@ -125,12 +125,22 @@ struct Planes {
 }
 
 impl Planes {
+    /// Volume indices of the median plane's nodes, row by row (z up).
+    fn median_nodes(&self, g: &Grid) -> Vec<usize> {
+        (0..g.nz).flat_map(|k| (0..g.nx).map(move |i| g.index(i, self.j, k))).collect()
+    }
+
+    /// Volume indices of the horizontal plane's nodes, row by row (y up).
+    fn horizontal_nodes(&self, g: &Grid) -> Vec<usize> {
+        (0..g.ny).flat_map(|j| (0..g.nx).map(move |i| g.index(i, j, self.k))).collect()
+    }
+
     fn median(&self, g: &Grid, values: impl Fn(usize) -> f32) -> Vec<f32> {
-        (0..g.nz).flat_map(|k| (0..g.nx).map(move |i| (k, i))).map(|(k, i)| values(g.index(i, self.j, k))).collect()
+        self.median_nodes(g).into_iter().map(values).collect()
     }
 
     fn horizontal(&self, g: &Grid, values: impl Fn(usize) -> f32) -> Vec<f32> {
-        (0..g.ny).flat_map(|j| (0..g.nx).map(move |i| (j, i))).map(|(j, i)| values(g.index(i, j, self.k))).collect()
+        self.horizontal_nodes(g).into_iter().map(values).collect()
     }
 }
 
@@ -196,7 +206,9 @@ pub fn write_beyond(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMa
         _ => g.nz / 3,
     };
     let planes = Planes { j, k };
-    let (y_m, z_m) = (g.node(0, j, 0).y, g.node(0, 0, k).z);
+    // Rounded for labels (node positions carry float noise such as 0.19999…).
+    let round = |v: f64| (v * 1e6).round() / 1e6;
+    let (y_m, z_m) = (round(g.node(0, j, 0).y), round(g.node(0, 0, k).z));
     let (xr, yr) = extent(scenario);
     let half = g.spacing / 2.0;
     let zr = g.origin.z - half..g.node(0, 0, g.nz.saturating_sub(1)).z + half;
@@ -255,12 +267,12 @@ pub fn write_beyond(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMa
         let mut sorted: Vec<f32> = cap.iter().copied().filter(|v| *v >= 0.0).collect();
         sorted.sort_by(f32::total_cmp);
         let top = sorted.last().copied().unwrap_or(0.0) as f64;
-        let mut a_k = 0.0;
-        while a_k <= top + 1e-9 {
+        let mut thresholds: Vec<f64> = (0..).map(|i| i as f64 * 0.25).take_while(|a| *a < top).collect();
+        thresholds.push(top);
+        for a_k in thresholds {
             let below = sorted.partition_point(|v| (*v as f64) < a_k);
             let n = (sorted.len() - below) as u64;
             by_acceleration.push((a_k, n, n as f64 * g.cell_volume()));
-            a_k += 0.25;
         }
         let points: Vec<(f64, f64)> = by_acceleration.iter().map(|(a, _, v)| (*a, *v)).collect();
         let six = (a, six_axis as f64 * g.cell_volume());
@@ -292,8 +304,7 @@ pub fn write_beyond(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMa
         // Codes ranked by how often they appear on the two planes.
         let mut counts = [0u64; 256];
         let in_static = |n: usize| Workspace::Static.contains(volume.data[n]);
-        for n in planes.median(&g, |n| n as f32).into_iter().chain(planes.horizontal(&g, |n| n as f32)) {
-            let n = n as usize;
+        for n in planes.median_nodes(&g).into_iter().chain(planes.horizontal_nodes(&g)) {
             if in_static(n) {
                 counts[limit[n] as usize] += 1;
             }

@@ -215,7 +215,7 @@ pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, eng
     let colors = Colormap::categorical("footprint", &[crate::render::BACKGROUND, GREY, BLUE]);
     for &h in heights {
         let mut at_h = base.clone();
-        at_h.config.robot.mast_height = Some(h);
+        at_h.config = footprint::config_at_height(&base.config, h)?;
         footprint::ground_scenario(base, h, spacing)?;
         let (row, s, masks) = footprint::footprint_row(&at_h, spacing, engine)?;
         let masks = &masks;

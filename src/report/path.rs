@@ -43,7 +43,7 @@ fn series(label: &str, runs: Vec<Vec<(f64, f64)>>, color: RGBColor, width: u32) 
 /// `path_check.png`: cable tensions with t_min and t_max, and the margin, over time.
 pub fn write_path_figure(report: &PathReport, subtitle: &str, out: &OutputDir) -> Result<()> {
     let (t0, t1) = (report.checks.first().map_or(0.0, |c| c.t_s), report.checks.last().map_or(1.0, |c| c.t_s));
-    let limit = |label: String, v: f64| Series { label, points: vec![(t0, v), (t1, v)], color: GREY, dashed: true, width: 1 };
+    let limit = |label: String, v: f64, color: RGBColor| Series { label, points: vec![(t0, v), (t1, v)], color, dashed: true, width: 1 };
     let marker = |lo: f64, hi: f64| {
         report.first_infeasible.map(|i| {
             let t = report.checks[i].t_s;
@@ -55,15 +55,15 @@ pub fn write_path_figure(report: &PathReport, subtitle: &str, out: &OutputDir) -
         let r = runs(report, |i| report.checks[i].tensions_n.map(|t| t[cable]));
         tensions.extend(series(&format!("cable {}", cable + 1), r, CABLE_COLORS[cable], 2));
     }
-    tensions.push(limit(format!("t_min = {} N", report.tension_min_n), report.tension_min_n));
-    tensions.push(limit(format!("t_max = {} N", report.tension_max_n), report.tension_max_n));
+    tensions.push(limit(format!("t_min = {} N", report.tension_min_n), report.tension_min_n, RGBColor(40, 80, 200)));
+    tensions.push(limit(format!("t_max = {} N", report.tension_max_n), report.tension_max_n, RGBColor(150, 30, 30)));
     tensions.extend(marker(report.tension_min_n, report.tension_max_n));
     let mut margin = series("capacity margin", runs(report, |i| report.checks[i].margin_n), RGBColor(48, 104, 176), 2);
-    margin.push(limit("0 (feasibility limit)".into(), 0.0));
+    margin.push(limit("0 (feasibility limit)".into(), 0.0, GREY));
     let (lo, hi) = report.checks.iter().filter_map(|c| c.margin_n).fold((0.0f64, 0.0f64), |(a, b), m| (a.min(m), b.max(m)));
     margin.extend(marker(lo, hi));
     let mut accel = series("|Ẍ|", runs(report, |i| Some(glam::DVec3::from_array(report.checks[i].acceleration_m_s2).length())), RGBColor(90, 90, 90), 3);
-    for (axis, (name, color)) in [("ẍ", RGBColor(31, 119, 180)), ("ÿ", RGBColor(44, 160, 44)), ("z̈", RGBColor(214, 39, 40))].into_iter().enumerate() {
+    for (axis, (name, color)) in [("a_x", RGBColor(31, 119, 180)), ("a_y", RGBColor(44, 160, 44)), ("a_z", RGBColor(214, 39, 40))].into_iter().enumerate() {
         accel.extend(series(name, runs(report, |i| Some(report.checks[i].acceleration_m_s2[axis])), color, 1));
     }
     let panels = [

@@ -7,7 +7,7 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::{TOLERANCE_M, Workspace, bisect};
-use crate::config::Scenario;
+use crate::config::{Config, Scenario};
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
 use crate::physics::PoseEvaluator;
@@ -38,17 +38,37 @@ pub struct FootprintRow {
     pub static_: FootprintMetrics,
 }
 
-/// The ground-level scenario of a square rig with masts of height `h`: the
-/// same robot and motion, a 2-D grid at z = 0 over the pulley box.
-pub fn ground_scenario(base: &Scenario, h: f64, spacing: f64) -> Result<Scenario> {
-    if base.config.robot.pulleys.is_some() {
-        return Err(Error::Invalid(
-            "the footprint sweep varies robot.mast_height, so the rig must be given by mast_height and mast_spacing, not pulleys".into(),
-        ));
+/// The configuration with masts of height `h`: a square rig (H, B) gets
+/// H = h; a rig given by explicit pulleys has every pulley's z scaled by
+/// h / (its highest pulley's z), so the masts keep their ratios and the
+/// highest stands at h. Validated by whoever builds a scenario from it.
+pub fn config_at_height(config: &Config, h: f64) -> Result<Config> {
+    let mut config = config.clone();
+    match config.robot.pulleys {
+        Some(pulleys) => {
+            let top = pulleys.iter().map(|b| b[2]).fold(f64::NEG_INFINITY, f64::max);
+            if !(top > 0.0) {
+                return Err(Error::Invalid(format!(
+                    "the highest pulley is at z = {top} m: a footprint versus mast height needs pulleys above the ground"
+                )));
+            }
+            if !(h.is_finite() && h > 0.0) {
+                return Err(Error::ConfigInvalid { origin: format!("footprint sweep at H = {h} m"), message: format!("mast_height = {h} must be positive") });
+            }
+            config.robot.pulleys = Some(pulleys.map(|[x, y, z]| [x, y, z * h / top]));
+        }
+        None => config.robot.mast_height = Some(h),
     }
-    let mut base = base.clone();
-    base.config.robot.mast_height = Some(h);
-    ground_of(&base, spacing).map_err(|e| match e {
+    Ok(config)
+}
+
+/// The ground-level scenario of the rig with masts of height `h`
+/// ([`config_at_height`]): the same robot and motion, a 2-D grid at z = 0
+/// over the pulley box.
+pub fn ground_scenario(base: &Scenario, h: f64, spacing: f64) -> Result<Scenario> {
+    let mut at_h = base.clone();
+    at_h.config = config_at_height(&base.config, h)?;
+    ground_of(&at_h, spacing).map_err(|e| match e {
         Error::ConfigInvalid { message, .. } => Error::ConfigInvalid { origin: format!("footprint sweep at H = {h} m"), message },
         other => other,
     })
@@ -70,7 +90,7 @@ pub fn footprint_row(s: &Scenario, spacing: f64, engine: &crate::backend::Engine
     let ground = ground_of(s, spacing)?;
     let ev = engine.evaluate(&ground, crate::backend::EvalOptions::default(), &indicatif::ProgressBar::hidden())?;
     let masks = ev.volume.data;
-    let h = s.config.robot.mast_height.unwrap_or_else(|| s.robot.pulley_bounds().1.z);
+    let h = ground.config.robot.mast_height.unwrap_or_else(|| ground.robot.pulley_bounds().1.z);
     let row = FootprintRow {
         h_m: h,
         dynamic: metrics(&ground, &masks, Workspace::Dynamic),

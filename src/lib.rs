@@ -16,6 +16,7 @@ pub mod design;
 pub mod error;
 pub mod export;
 pub mod geometry;
+pub mod hull;
 pub mod import;
 pub mod load;
 pub mod output;

@@ -125,8 +125,10 @@ impl AccelerationSet {
         self.half_box.is_none() && self.listed.is_empty()
     }
 
-    /// The points to test: the box's 8 corners (by convexity they suffice),
-    /// then the listed vectors.
+    /// Every point of the set: the box's 8 corners (by convexity they
+    /// stand for the whole box), then the listed vectors. Winch sizing takes
+    /// the largest tension over all of them; feasibility needs only
+    /// [`Self::hull_points`].
     pub fn points(&self) -> Vec<DVec3> {
         let mut points = Vec::new();
         if let Some(h) = self.half_box {
@@ -137,6 +139,13 @@ impl AccelerationSet {
         }
         points.extend(&self.listed);
         points
+    }
+
+    /// The points the feasibility test needs: [`Self::points`] reduced to
+    /// (a superset of) its convex hull's vertices, which by convexity decide
+    /// the whole set. A straight camera move's accelerations reduce to two.
+    pub fn hull_points(&self) -> Vec<DVec3> {
+        crate::hull::hull_candidates(&self.points())
     }
 }
 

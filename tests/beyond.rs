@@ -398,3 +398,46 @@ fn winch_sizing_can_cover_a_camera_moves_accelerations_alone() {
     assert!(String::from_utf8_lossy(&no_set.get_output().stderr).contains("needs an acceleration set"));
     assert!(!dir.path().join("x").exists(), "output directory left behind");
 }
+
+/// The set workspace tests only the set's hull points; testing every point
+/// of a long camera move gives the same nodes. The list mixes a straight
+/// move (collinear), an orbit (planar), a 3-D helix and random points
+/// inside, about 2,700 vectors.
+#[test]
+fn testing_only_the_hull_points_of_a_long_list_gives_the_same_set_workspace() {
+    use cablespace::physics::pose::{all_set_offsets, set_offsets};
+    use rand::{RngExt, SeedableRng};
+    let mut s = table1(&["grid.spacing=1"]);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let mut listed: Vec<DVec3> = Vec::new();
+    listed.extend(read_move(Path::new("assets/paths/crane_up.csv")).windows(3).map(|w| {
+        let (h0, h1) = (w[1].0 - w[0].0, w[2].0 - w[1].0);
+        // Scaled from its 10 m/s² peak to 2 m/s², so some nodes sustain it.
+        ((w[2].1 - w[1].1) / h1 - (w[1].1 - w[0].1) / h0) * (2.0 / (h0 + h1)) * 0.2
+    }));
+    listed.extend((0..400).map(|i| {
+        let t = i as f64 * std::f64::consts::TAU / 400.0;
+        DVec3::new(1.9 * t.cos(), 1.9 * t.sin(), 0.0)
+    }));
+    listed.extend((0..600).map(|i| {
+        let t = i as f64 * std::f64::consts::TAU / 150.0;
+        DVec3::new(1.5 * t.cos(), 1.5 * t.sin(), -1.0 + 2.0 * i as f64 / 600.0)
+    }));
+    listed.extend((0..1500).map(|_| DVec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-0.9..0.9))));
+    s.motion.set.listed = listed;
+    let (all, hull) = (all_set_offsets(&s.robot, &s.motion), set_offsets(&s.robot, &s.motion));
+    assert!(hull.len() * 3 < all.len(), "{} hull points of {}", hull.len(), all.len());
+    let (_, maps) = evaluate(&s, EvalOptions::default());
+    let set = maps.set.unwrap();
+    let eval = PoseEvaluator::new(&s.robot, &s.motion);
+    let mut inside = 0;
+    let g = s.grid;
+    for (n, in_set) in set.iter().enumerate() {
+        let x = g.node(n % g.nx, (n / g.nx) % g.ny, n / (g.nx * g.ny));
+        let by_all = eval.beyond::<f64>(x.into(), &all).in_set;
+        assert_eq!(*in_set != 0, by_all, "node {x}: hull test {in_set}, all points {by_all}");
+        inside += by_all as usize;
+    }
+    assert!(inside > 1000, "the set workspace should not be empty ({inside} nodes)");
+    println!("{} listed vectors, {} tested; {inside} of {} nodes sustain them all", all.len(), hull.len(), set.len());
+}

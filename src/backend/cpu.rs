@@ -17,7 +17,7 @@ use crate::geometry::Grid;
 use crate::physics::simd::{F64x4, F64x8};
 use crate::backend::EvalOptions;
 use crate::load::ISOTROPIC_BIT;
-use crate::physics::pose::set_offsets;
+use crate::physics::pose::{all_set_offsets, set_offsets};
 use crate::physics::{F64xN, LANES, LaneVector, PoseEvaluator, V3};
 use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
@@ -123,7 +123,7 @@ pub fn winch(scenario: &Scenario, cases: crate::backend::WinchCases, progress: &
     let grid = scenario.grid;
     let mut out = allocate_zeroed::<f32>(grid.len())?;
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
-    let offsets = if cases.set() { set_offsets(&scenario.robot, &scenario.motion) } else { Vec::new() };
+    let offsets = if cases.set() { all_set_offsets(&scenario.robot, &scenario.motion) } else { Vec::new() };
     progress.set_length((grid.ny * grid.nz) as u64);
     progress.set_position(0);
     progress.set_message("winch");

@@ -842,7 +842,9 @@ fn describe_set(m: &Motion) -> String {
         1 => parts.push("1 listed acceleration".to_string()),
         n => parts.push(format!("{n} listed accelerations")),
     }
-    parts.join(" and ")
+    let (all, tested) = (m.set.points().len(), m.set.hull_points().len());
+    let tested = if tested < all { format!(" ({tested} of the {all} points tested: the rest lie inside their convex hull)") } else { String::new() };
+    parts.join(" and ") + &tested
 }
 
 fn summary_text(s: &Scenario, summary: &Summary) -> String {

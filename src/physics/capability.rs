@@ -99,20 +99,30 @@ impl<T: Real> Zonotope<T> {
     /// whether the static force does.
     #[inline(always)]
     pub fn contains_all(&self, static_force: V3<T>, offsets: &[V3<T>]) -> T::Mask {
-        let mut ok = self.full_rank;
-        for slab in &self.slabs {
-            let s0 = slab.normal.dot(static_force);
-            let (mut lo, mut hi) = (T::zero(), T::zero());
-            if let Some(first) = offsets.first() {
-                lo = slab.normal.dot(*first);
-                hi = lo;
-                for o in &offsets[1..] {
-                    let d = slab.normal.dot(*o);
-                    lo = lo.min_of(d);
-                    hi = hi.max_of(d);
-                }
+        // One pass over the offsets, all six slabs per offset: a camera
+        // move's list is read once per pose (it need not fit in cache six
+        // times over).
+        let Some(first) = offsets.first() else {
+            let mut ok = self.full_rank;
+            for slab in &self.slabs {
+                ok = ok & slab.contains_at(slab.normal.dot(static_force));
             }
-            ok = ok & slab.contains_at(s0 + hi) & slab.contains_at(s0 + lo);
+            return ok;
+        };
+        let normals = self.slabs.each_ref().map(|slab| slab.normal);
+        let mut lo = normals.map(|n| n.dot(*first));
+        let mut hi = lo;
+        for o in &offsets[1..] {
+            for s in 0..normals.len() {
+                let d = normals[s].dot(*o);
+                lo[s] = lo[s].min_of(d);
+                hi[s] = hi[s].max_of(d);
+            }
+        }
+        let mut ok = self.full_rank;
+        for (s, slab) in self.slabs.iter().enumerate() {
+            let s0 = slab.normal.dot(static_force);
+            ok = ok & slab.contains_at(s0 + hi[s]) & slab.contains_at(s0 + lo[s]);
         }
         ok
     }

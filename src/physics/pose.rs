@@ -177,9 +177,17 @@ pub struct Beyond<T: Real> {
     pub in_set: T::Mask,
 }
 
-/// The offset forces m·Ẍ_j of an acceleration set's points, N (the backends'
-/// shared definition: m·Ẍ as one product per component, so the six axis
-/// points reproduce the axis cases' projections exactly).
+/// The offset forces m·Ẍ_j of the acceleration set's hull points, N: what
+/// the feasibility test of the set needs (the backends' shared definition:
+/// m·Ẍ as one product per component, so the six axis points reproduce the
+/// axis cases' projections exactly).
 pub fn set_offsets(robot: &Robot, motion: &Motion) -> Vec<V3<f64>> {
+    motion.set.hull_points().iter().map(|a| V3::from(*a * robot.mass)).collect()
+}
+
+/// The offset forces of every point of the set, N: winch sizing takes the
+/// largest tension over all of them (a tension is not convex in the load, so
+/// the hull's vertices do not bound it).
+pub fn all_set_offsets(robot: &Robot, motion: &Motion) -> Vec<V3<f64>> {
     motion.set.points().iter().map(|a| V3::from(*a * robot.mass)).collect()
 }

@@ -105,6 +105,35 @@ fn table1_at_quarter_metre_matches_the_cpu_reference_outside_the_band() {
     assert_eq!(out.volume.counts().static_ as usize, out.volume.data.iter().filter(|m| *m & 1 == 1).count());
 }
 
+/// t_min = 0 puts the default grid's outer faces (the planes through two
+/// pulleys) on an exact tie: the other two cables must be at exactly 0 N.
+/// The f64 reference decides ties as exact arithmetic does (within
+/// `LIMIT_SLACK`), and so does the shader: the volumes agree node for node.
+#[test]
+fn zero_minimum_tension_ties_on_the_outer_faces_are_decided_alike() {
+    let g = gpu();
+    let s = table1(&["robot.tension_min=0"]);
+    let out = g.run(&s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
+    let reference = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
+    let c = compare(&s, &out.volume.data, &reference.data);
+    let eval = PoseEvaluator::new(&s.robot, &s.motion);
+    let grid = s.grid;
+    let by_facets = (0..grid.len()).filter(|&n| {
+        let (i, j, k) = (n % grid.nx, (n / grid.nx) % grid.ny, n / (grid.nx * grid.ny));
+        eval.mask_by_facets(grid.node(i, j, k)) != reference.data[n]
+    });
+    assert_eq!(by_facets.count(), 0, "the two f64 methods disagree on ties");
+    // On the face y = −25 m the static platform hangs from cables 3 and 4
+    // alone: feasible wherever they reach it, ties or not.
+    let face_static = (0..grid.nz)
+        .flat_map(|k| (0..grid.nx).map(move |i| (i, k)))
+        .filter(|&(i, k)| reference.data[grid.index(i, 0, k)] & 1 != 0)
+        .count();
+    println!("t_min = 0: {} GPU/CPU mismatches of {} voxels; {face_static} static nodes on the face y = -25 m", c.mismatched, c.voxels);
+    assert_eq!(c.mismatched, 0);
+    assert!(face_static > grid.nx * grid.nz / 3, "{face_static} static nodes on the face");
+}
+
 #[test]
 fn twenty_random_robots_match_the_cpu_reference_outside_the_band() {
     let g = gpu();
@@ -217,6 +246,30 @@ fn the_cli_lists_the_adapter_and_uses_it_for_the_main_job() {
     for file in ["margin.npy", "capability.npy", "limit.npy", "winch.npy", "summary.json", "beyond.json", "capability.png", "isotropic_difference.png"] {
         assert!(dir.path().join("out").join(file).is_file(), "the main job wrote no {file}");
     }
+}
+
+/// A t_max far above the load ("unlimited winch") is beyond what the f32
+/// shader resolves: `--backend gpu` refuses it with the numbers, `auto` runs
+/// it on the f64 CPU backend and says so, and gets the CPU's volume.
+#[test]
+fn a_tension_limit_beyond_the_f32_range_is_not_run_on_the_gpu() {
+    let _ = gpu();
+    let dir = tempfile::tempdir().unwrap();
+    let volume = |backend: &str, out: &str| {
+        let mut c = assert_cmd::Command::cargo_bin("cablespace").unwrap();
+        c.args(["volume", "-q", "--set", "robot.tension_max=1e9", "--set", "grid.spacing=1", "--backend", backend, "--out"])
+            .arg(dir.path().join(out));
+        c
+    };
+    let refused = volume("gpu", "gpu").assert().code(2);
+    let err = String::from_utf8_lossy(&refused.get_output().stderr).to_string();
+    assert!(err.contains("1000000000 N") && err.contains("f32") && err.contains("--backend cpu"), "{err}");
+    assert!(!dir.path().join("gpu").exists());
+    volume("auto", "auto").assert().success();
+    volume("cpu", "cpu").assert().success();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("auto/summary.json")).unwrap()).unwrap();
+    assert!(summary["backend"].as_str().unwrap().starts_with("cpu (f64"), "{}", summary["backend"]);
+    assert_eq!(std::fs::read(dir.path().join("auto/workspace.npy")).unwrap(), std::fs::read(dir.path().join("cpu/workspace.npy")).unwrap());
 }
 
 #[derive(Debug, Default)]

@@ -103,7 +103,10 @@ impl Engine {
             }
             BackendChoice::Gpu => Ok((Engine::Gpu(Box::new(gpu::GpuBackend::open(adapter)?)), None)),
             BackendChoice::Auto => match gpu::GpuBackend::open(adapter) {
-                Ok(g) => Ok((Engine::Gpu(Box::new(g)), None)),
+                Ok(mut g) => {
+                    g.cpu_fallback = true;
+                    Ok((Engine::Gpu(Box::new(g)), None))
+                }
                 Err(Error::NoGpuAdapter(hint)) => {
                     Ok((Engine::Cpu, Some(format!("no GPU adapter found, using the CPU backend ({hint})"))))
                 }
@@ -132,7 +135,21 @@ impl Engine {
         }
         crate::volume::check_memory(nodes, nodes as u64 * options.bytes_per_node(scenario))?;
         let t0 = std::time::Instant::now();
+        let cpu_instead = match self {
+            Engine::Gpu(g) => match gpu::f32_range_problem(scenario) {
+                Some(why) if g.cpu_fallback => Some(why),
+                Some(why) => return Err(Error::Invalid(format!("{why}; use --backend cpu (f64) or auto"))),
+                None => None,
+            },
+            Engine::Cpu => None,
+        };
         let (volume, mut maps, mut backend) = match self {
+            _ if cpu_instead.is_some() => {
+                let mut volume = cpu::evaluate(scenario, progress)?;
+                let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
+                let why = cpu_instead.clone().unwrap_or_default();
+                (volume, maps, format!("{} (auto: {why})", cpu::describe()))
+            }
             Engine::Cpu => {
                 let mut volume = cpu::evaluate(scenario, progress)?;
                 let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
@@ -152,7 +169,7 @@ impl Engine {
         };
         if options.winch {
             maps.winch = Some(cpu::winch(scenario, options.winch_cases, progress)?);
-            if let Engine::Gpu(_) = self {
+            if let (Engine::Gpu(_), None) = (self, &cpu_instead) {
                 backend.push_str("; winch sizing: cpu f64");
             }
         }

@@ -22,24 +22,39 @@ pub fn general_tensions<T: Real>(t_d: &[T; 4], n: &[T; 4], lambda: T) -> [T; 4] 
     [t_d[0] + lambda * n[0], t_d[1] + lambda * n[1], t_d[2] + lambda * n[2], t_d[3] + lambda * n[3]]
 }
 
+/// How far a tension may pass a limit and still count as within it,
+/// relative to the tensions involved (t_min + max |t_d,i|): about 0.3 µN for
+/// Table 1. Where the exact answer is
+/// a tie (e.g. t_min = 0 on the plane through two pulleys, where the other
+/// two cables must be at exactly 0 N) λ_l and λ_u come out a few ulps apart
+/// in either order; without the slack the f64 reference would reject such
+/// poses at random. The hyperplane-shifting test is exact there.
+pub const LIMIT_SLACK: f64 = 1e-9;
+
 /// The interval [λ_l, λ_u] of λ for which t_d + λ·n respects the limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LambdaInterval<T = f64> {
     pub lower: T,
     pub upper: T,
+    /// [`LIMIT_SLACK`]·(|t_min| + max |t_d,i|), N. Every |n_i| ≤ 1 (they
+    /// are minors of unit vectors), so moving λ by this much moves no
+    /// tension by more.
+    pub slack: T,
 }
 
 impl<T: Real> LambdaInterval<T> {
-    /// Non-empty interval: some tension distribution within limits exists.
+    /// Non-empty interval: some tension distribution within limits (to
+    /// [`LIMIT_SLACK`]) exists.
     #[inline(always)]
     pub fn is_feasible(&self) -> T::Mask {
-        self.lower.less_eq(self.upper)
+        self.lower.less_eq(self.upper + self.slack)
     }
 
     /// The minimum 2-norm choice λ* = clamp(0, λ_l, λ_u). Because t_d lies in
     /// the row space of J it is orthogonal to n, so ‖t_d + λn‖² = ‖t_d‖² +
     /// λ²‖n‖² is smallest at the admissible λ nearest 0. Only meaningful when
-    /// the interval is feasible.
+    /// the interval is feasible (at a tie, where λ_l exceeds λ_u by less than
+    /// the slack, it is λ_u).
     #[inline(always)]
     pub fn min_norm_lambda(&self) -> T {
         T::zero().max_of(self.lower).min_of(self.upper)
@@ -69,7 +84,8 @@ pub fn lambda_interval<T: Real>(t_d: &[T; 4], n: &[T; 4], t_min: T, t_max: T) ->
         lower = lower.max_of(T::select(positive, r_min, r_max));
         upper = upper.min_of(T::select(positive, r_max, r_min));
     }
-    LambdaInterval { lower, upper }
+    let scale = t_d.iter().fold(t_min.abs(), |m, t| m.max_of(t.abs()));
+    LambdaInterval { lower, upper, slack: scale * T::splat(LIMIT_SLACK) }
 }
 
 /// Everything the tension solver knows about one pose under one load.
@@ -180,7 +196,7 @@ mod tests {
 
     #[test]
     fn min_norm_lambda_is_zero_when_admissible() {
-        let lambda = |lower: f64, upper: f64| LambdaInterval { lower, upper }.min_norm_lambda();
+        let lambda = |lower: f64, upper: f64| LambdaInterval { lower, upper, slack: 0.0 }.min_norm_lambda();
         assert_eq!(lambda(-2.0, 3.0), 0.0);
         assert_eq!(lambda(1.5, 3.0), 1.5);
         assert_eq!(lambda(-4.0, -1.0), -1.0);

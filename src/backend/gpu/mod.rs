@@ -17,10 +17,36 @@ pub use feasibility::{GpuOptions, GpuOutput, SlabPlan, plan_slabs};
 use crate::config::Scenario;
 use crate::error::Result;
 
+/// The largest t_max, as a multiple of the load's force scale (m·g + ‖W_e‖,
+/// or m·a or t_min where larger), that the f32 shader resolves: its
+/// rounding is ~10⁻⁷·t_max, so at 100× the scale it stays under 10⁻⁵ of the
+/// forces it decides about. Beyond it a huge t_max ("unlimited winch")
+/// would swamp the load and the f32 volume would be wrong.
+pub const F32_MAX_TENSION_RATIO: f64 = 100.0;
+
+/// Why the f32 GPU backend cannot be trusted with `scenario`, if it can't.
+pub fn f32_range_problem(scenario: &Scenario) -> Option<String> {
+    let r = &scenario.robot;
+    let scale = (r.mass * r.gravity + r.external_force.length())
+        .max(r.mass * scenario.motion.acceleration)
+        .max(r.tension_min);
+    let limit = F32_MAX_TENSION_RATIO * scale;
+    (r.tension_max > limit).then(|| {
+        format!(
+            "tension_max = {} N is more than {F32_MAX_TENSION_RATIO}× the load's force scale ({scale:.1} N): \
+             the f32 GPU backend cannot resolve the load against it",
+            r.tension_max
+        )
+    })
+}
+
 /// An open device with its pipelines, reusable across many scenarios.
 pub struct GpuBackend {
     pub context: GpuContext,
     pipeline: feasibility::FeasibilityPipeline,
+    /// Chosen by `--backend auto`: scenarios beyond the f32 range run on the
+    /// CPU instead of failing.
+    pub cpu_fallback: bool,
 }
 
 impl GpuBackend {
@@ -29,7 +55,7 @@ impl GpuBackend {
     pub fn open(name: Option<&str>) -> Result<Self> {
         let context = context::open(name)?;
         let pipeline = feasibility::FeasibilityPipeline::new(&context)?;
-        Ok(GpuBackend { context, pipeline })
+        Ok(GpuBackend { context, pipeline, cpu_fallback: false })
     }
 
     pub fn run(&self, scenario: &Scenario, options: GpuOptions, progress: &ProgressBar) -> Result<GpuOutput> {

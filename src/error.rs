@@ -21,7 +21,7 @@ pub enum Error {
     Override { raw: String, message: String },
 
     #[error(
-        "the grid is too large: {nodes} nodes need {needed} of memory for the volume, but only {available} {by}; use a coarser grid.spacing or smaller grid bounds"
+        "the grid is too large: {nodes} nodes need {needed} of memory for the volume, but only {available} {by}; use a coarser spacing (grid.spacing; --spacing or --footprint-spacing for footprint grids) or smaller grid bounds"
     )]
     GridTooLarge { nodes: usize, needed: Bytes, available: Bytes, by: &'static str },
 

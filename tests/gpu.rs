@@ -272,6 +272,40 @@ fn a_tension_limit_beyond_the_f32_range_is_not_run_on_the_gpu() {
     assert_eq!(std::fs::read(dir.path().join("auto/workspace.npy")).unwrap(), std::fs::read(dir.path().join("cpu/workspace.npy")).unwrap());
 }
 
+/// A set with more hull points than the shader takes (an orbit sampled at
+/// 1 kHz: every sample is a vertex) gets its set map from the f64 CPU
+/// backend: the GPU engine's set volume is the CPU's, and summary.json says
+/// where it came from.
+#[test]
+fn long_acceleration_sets_are_tested_in_f64() {
+    let _ = gpu();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("orbit.csv");
+    let mut csv = String::from("t,x,y,z\n");
+    for i in 0..=6000 {
+        let t = i as f64 * 1e-3;
+        let w = std::f64::consts::TAU / 6.0;
+        csv += &format!("{t:?},{:?},{:?},6\n", 10.0 * (w * t).cos(), 10.0 * (w * t).sin());
+    }
+    std::fs::write(&path, csv).unwrap();
+    let volume = |backend: &str| {
+        let out = dir.path().join(backend);
+        assert_cmd::Command::cargo_bin("cablespace")
+            .unwrap()
+            .args(["volume", "-q", "--set", "grid.spacing=2", "--backend", backend, "--path-accelerations"])
+            .arg(&path)
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
+        out
+    };
+    let (gpu_out, cpu_out) = (volume("gpu"), volume("cpu"));
+    assert_eq!(std::fs::read(gpu_out.join("set.npy")).unwrap(), std::fs::read(cpu_out.join("set.npy")).unwrap());
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(gpu_out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["backend"].as_str().unwrap().contains("acceleration set (5999 points > 4096): cpu f64"), "{}", summary["backend"]);
+}
+
 #[derive(Debug, Default)]
 struct BeyondComparison {
     nodes: usize,

@@ -155,6 +155,23 @@ impl Engine {
                 let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
                 (volume, maps, self.describe())
             }
+            Engine::Gpu(g) if crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion).len() > gpu::MAX_SET_POINTS => {
+                // The set map from the f64 CPU backend, the rest on the GPU.
+                let mut without_set = scenario.clone();
+                without_set.motion.set = Default::default();
+                let gpu_options = gpu::GpuOptions {
+                    margin: options.margin,
+                    isotropic: options.isotropic,
+                    capability: options.capability,
+                    max_slab_points: options.max_slab_points,
+                    skip_readback: false,
+                };
+                let mut out = g.run(&without_set, gpu_options, progress)?;
+                let set_only = cpu::maps(scenario, &EvalOptions::default(), &mut out.volume, progress)?;
+                out.maps.set = set_only.set;
+                let n = crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion).len();
+                (out.volume, out.maps, format!("{}; acceleration set ({n} points > {}): cpu f64", self.describe(), gpu::MAX_SET_POINTS))
+            }
             Engine::Gpu(g) => {
                 let gpu_options = gpu::GpuOptions {
                     margin: options.margin,

@@ -1059,7 +1059,13 @@ fn tensions(args: &TensionsArgs) -> Result<()> {
             c.margin_acceleration_m_s2.unwrap_or(f64::NAN)
         )?;
     }
-    if let (Some(a), Some(cables), Some(iso), Some(d)) = (report.capability_m_s2, &report.limiting_cables, report.isotropic, report.weakest_direction) {
+    if let Some(a) = report.capability_m_s2.filter(|a| *a < 0.0) {
+        writeln!(
+            t,
+            "capability: the platform cannot hover here (a_max = {a:.3} m/s²: the static load lies {:.3} N outside the forces the cables can supply)",
+            -a * robot.mass
+        )?;
+    } else if let (Some(a), Some(cables), Some(iso), Some(d)) = (report.capability_m_s2, &report.limiting_cables, report.isotropic, report.weakest_direction) {
         let verdict = if iso { "in" } else { "outside" };
         writeln!(
             t,

@@ -40,6 +40,13 @@ pub fn f32_range_problem(scenario: &Scenario) -> Option<String> {
     })
 }
 
+/// The most acceleration-set points the shader tests per node. On lavapipe
+/// sets of more than ~11,000 points came out wrong (a 13,000-point orbit arc
+/// at 1 m: 29,202 set nodes against 28,732 from the f64 reference and from
+/// the shader's own f32 twin), cause not found; larger sets get their set
+/// map from the f64 CPU backend (which is faster for them on lavapipe).
+pub const MAX_SET_POINTS: usize = 4096;
+
 /// An open device with its pipelines, reusable across many scenarios.
 pub struct GpuBackend {
     pub context: GpuContext,

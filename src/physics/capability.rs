@@ -214,7 +214,10 @@ mod tests {
                 let a_max = cap.margin / robot.mass;
                 let normals: Vec<DVec3> = z.slabs.iter().map(|s| DVec3::from(s.unit_normal())).collect();
                 let along_facets = normals.iter().flat_map(|n| [*n, -*n]).map(|d| bisect_ray(robot, x, d)).fold(f64::INFINITY, f64::min);
-                assert!((along_facets - a_max).abs() <= 1e-6 * a_max, "{x}: bisection {along_facets} vs a_max {a_max}");
+                // The λ-interval test admits tensions within LIMIT_SLACK of
+                // the limits: forces within 2·slack (‖J‖ ≤ 2) beyond Z.
+                let slack = 4.0 * crate::physics::tensions::LIMIT_SLACK * robot.tension_max / robot.mass;
+                assert!((along_facets - a_max).abs() <= 1e-6 * a_max + slack, "{x}: bisection {along_facets} vs a_max {a_max}");
                 for _ in 0..20 {
                     let d = DVec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
                     let r = bisect_ray(robot, x, d);

@@ -39,10 +39,10 @@ pub fn hull_candidates(points: &[DVec3]) -> Vec<DVec3> {
     let p2 = farthest(&distinct, off_line);
     if off_line(p2) <= tol {
         // Collinear: the two extremes along the line.
-        let s = |p: &DVec3| (*p - p0).dot(e1);
-        let lo = distinct.iter().copied().min_by(|a, b| s(a).total_cmp(&s(b))).unwrap_or(p0);
-        let hi = distinct.iter().copied().max_by(|a, b| s(a).total_cmp(&s(b))).unwrap_or(p1);
-        return keep_in_order(&distinct, &[lo, hi]);
+        let s = |i: &usize| (distinct[*i] - p0).dot(e1);
+        let lo = (0..distinct.len()).min_by(|a, b| s(a).total_cmp(&s(b))).unwrap_or(0);
+        let hi = (0..distinct.len()).max_by(|a, b| s(a).total_cmp(&s(b))).unwrap_or(0);
+        return in_order(&distinct, vec![lo, hi]);
     }
     let normal = e1.cross(p2 - p0).normalize();
     let off_plane = |p: DVec3| (p - p0).dot(normal).abs();
@@ -50,20 +50,18 @@ pub fn hull_candidates(points: &[DVec3]) -> Vec<DVec3> {
     if off_plane(p3) <= tol {
         let e2 = normal.cross(e1);
         let uv: Vec<[f64; 2]> = distinct.iter().map(|p| [(*p - p0).dot(e1), (*p - p0).dot(e2)]).collect();
-        let ring = convex_polygon(&uv);
-        let kept: Vec<DVec3> = ring.iter().map(|&i| distinct[i]).collect();
-        return keep_in_order(&distinct, &kept);
+        return in_order(&distinct, convex_polygon(&uv));
     }
     filter_3d(&distinct, [p0, p1, p2, p3], tol)
 }
 
-/// Distinct points (bitwise), first occurrence first.
+/// Distinct points (as `==` sees them), first occurrence first.
 fn distinct(points: &[DVec3]) -> Vec<DVec3> {
     let mut seen = std::collections::HashSet::with_capacity(points.len());
     points
         .iter()
         .copied()
-        .filter(|p| seen.insert([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]))
+        .filter(|p| seen.insert([(p.x + 0.0).to_bits(), (p.y + 0.0).to_bits(), (p.z + 0.0).to_bits()]))
         .collect()
 }
 
@@ -71,10 +69,12 @@ fn farthest(points: &[DVec3], key: impl Fn(DVec3) -> f64) -> DVec3 {
     points.iter().copied().max_by(|a, b| key(*a).total_cmp(&key(*b))).unwrap_or(DVec3::ZERO)
 }
 
-/// `kept`, reordered as the points appear in `all` (keeps the reduction
-/// deterministic and independent of the hull walk's order).
-fn keep_in_order(all: &[DVec3], kept: &[DVec3]) -> Vec<DVec3> {
-    all.iter().copied().filter(|p| kept.contains(p)).collect()
+/// The points at `indices`, in the order they appear in `all` (keeps the
+/// reduction deterministic and independent of the hull walk's order).
+fn in_order(all: &[DVec3], mut indices: Vec<usize>) -> Vec<DVec3> {
+    indices.sort_unstable();
+    indices.dedup();
+    indices.into_iter().map(|i| all[i]).collect()
 }
 
 /// Indices of the strict vertices of the convex hull of planar points

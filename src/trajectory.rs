@@ -115,9 +115,12 @@ impl Trajectory {
 /// samples) are added once.
 pub fn add_to_acceleration_set(scenario: &mut crate::config::Scenario, trajectory: &Trajectory) -> Result<usize> {
     let mut added = 0;
+    // Equal vectors, as `==` sees them (+0.0 turns −0 into +0).
+    let bits = |a: &DVec3| [(a.x + 0.0).to_bits(), (a.y + 0.0).to_bits(), (a.z + 0.0).to_bits()];
+    let mut seen: std::collections::HashSet<_> = scenario.motion.set.listed.iter().map(bits).collect();
     for s in &trajectory.samples {
         let a = s.acceleration;
-        if !scenario.motion.set.listed.contains(&a) {
+        if seen.insert(bits(&a)) {
             scenario.motion.set.listed.push(a);
             scenario.config.motion.acceleration_list.push(a.to_array());
             added += 1;

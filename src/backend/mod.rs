@@ -135,6 +135,8 @@ impl Engine {
         }
         crate::volume::check_memory(nodes, nodes as u64 * options.bytes_per_node(scenario))?;
         let t0 = std::time::Instant::now();
+        // Where the f32 shader cannot be trusted: the whole scenario beyond
+        // its tension range, or a set longer than it takes.
         let cpu_instead = match self {
             Engine::Gpu(g) => match gpu::f32_range_problem(scenario) {
                 Some(why) if g.cpu_fallback => Some(why),
@@ -144,21 +146,7 @@ impl Engine {
             Engine::Cpu => None,
         };
         let (volume, mut maps, mut backend) = match self {
-            _ if cpu_instead.is_some() => {
-                let mut volume = cpu::evaluate(scenario, progress)?;
-                let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
-                let why = cpu_instead.clone().unwrap_or_default();
-                (volume, maps, format!("{} (auto: {why})", cpu::describe()))
-            }
-            Engine::Cpu => {
-                let mut volume = cpu::evaluate(scenario, progress)?;
-                let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
-                (volume, maps, self.describe())
-            }
-            Engine::Gpu(g) if crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion).len() > gpu::MAX_SET_POINTS => {
-                // The set map from the f64 CPU backend, the rest on the GPU.
-                let mut without_set = scenario.clone();
-                without_set.motion.set = Default::default();
+            Engine::Gpu(g) if cpu_instead.is_none() => {
                 let gpu_options = gpu::GpuOptions {
                     margin: options.margin,
                     isotropic: options.isotropic,
@@ -166,22 +154,28 @@ impl Engine {
                     max_slab_points: options.max_slab_points,
                     skip_readback: false,
                 };
-                let mut out = g.run(&without_set, gpu_options, progress)?;
-                let set_only = cpu::maps(scenario, &EvalOptions::default(), &mut out.volume, progress)?;
-                out.maps.set = set_only.set;
-                let n = crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion).len();
-                (out.volume, out.maps, format!("{}; acceleration set ({n} points > {}): cpu f64", self.describe(), gpu::MAX_SET_POINTS))
+                let set_points = crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion).len();
+                if set_points > gpu::MAX_SET_POINTS {
+                    // The set map from the f64 CPU backend, the rest on the GPU.
+                    let mut without_set = scenario.clone();
+                    without_set.motion.set = Default::default();
+                    let mut out = g.run(&without_set, gpu_options, progress)?;
+                    out.maps.set = cpu::maps(scenario, &EvalOptions::default(), &mut out.volume, progress)?.set;
+                    let backend = format!("{}; acceleration set ({set_points} points > {}): cpu f64", self.describe(), gpu::MAX_SET_POINTS);
+                    (out.volume, out.maps, backend)
+                } else {
+                    let out = g.run(scenario, gpu_options, progress)?;
+                    (out.volume, out.maps, self.describe())
+                }
             }
-            Engine::Gpu(g) => {
-                let gpu_options = gpu::GpuOptions {
-                    margin: options.margin,
-                    isotropic: options.isotropic,
-                    capability: options.capability,
-                    max_slab_points: options.max_slab_points,
-                    skip_readback: false,
+            _ => {
+                let mut volume = cpu::evaluate(scenario, progress)?;
+                let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
+                let backend = match &cpu_instead {
+                    Some(why) => format!("{} (auto: {why})", cpu::describe()),
+                    None => cpu::describe(),
                 };
-                let out = g.run(scenario, gpu_options, progress)?;
-                (out.volume, out.maps, self.describe())
+                (volume, maps, backend)
             }
         };
         if options.winch {

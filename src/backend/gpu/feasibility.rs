@@ -279,7 +279,7 @@ impl FeasibilityPipeline {
         if grid.is_empty() {
             return Ok(GpuOutput { volume, maps, timings: GpuTimings::default() });
         }
-        let base = FeasibilityParams::new(scenario);
+        let base = FeasibilityParams::new(scenario, offsets.len());
         let pipeline = self.pipeline(ctx, outputs)?;
         let mut offset_data: Vec<[f32; 4]> = offsets.iter().map(|o| [o.x, o.y, o.z, 0.0]).collect();
         if offset_data.is_empty() {

@@ -74,8 +74,9 @@ fn bit_of(axis: usize, sign: f64) -> u32 {
 }
 
 impl FeasibilityParams {
-    /// Parameters for the whole grid (slab fields zero; see [`Self::for_slab`]).
-    pub fn new(scenario: &Scenario) -> Self {
+    /// Parameters for the whole grid (slab fields zero; see [`Self::for_slab`]),
+    /// with `set_points` offsets in the set buffer ([`set_offsets_f32`]).
+    pub fn new(scenario: &Scenario, set_points: usize) -> Self {
         let eval = relative_evaluator(scenario);
         let v4 = |v: V3<f64>, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
         FeasibilityParams {
@@ -96,7 +97,7 @@ impl FeasibilityParams {
             first_k: 0,
             points: 0,
             groups_x: 0,
-            set_count: set_offsets_f32(scenario).len().max(1) as u32,
+            set_count: set_points.max(1) as u32,
             _pad: [0; 2],
         }
     }

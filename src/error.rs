@@ -28,6 +28,10 @@ pub enum Error {
     #[error("cannot write output {path}")]
     Output { path: PathBuf, source: std::io::Error },
 
+    /// Standard output is unwritable (e.g. redirected to a full disk).
+    #[error("cannot write to standard output")]
+    Stdout(#[source] std::io::Error),
+
     #[error("no GPU adapter found; {0}. The CPU backend (--backend cpu) needs none")]
     NoGpuAdapter(String),
 

@@ -12,8 +12,13 @@ fn main() -> ExitCode {
         // SAFETY: single-threaded here, at the start of main.
         unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }
-    let cli = cli::Cli::parse();
+    // As early as possible: an interrupt before this point ends the process
+    // by the default action of SIGINT (nothing written yet).
     cablespace::output::install_interrupt_cleanup();
+    let cli = match cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return cli::parse_failure(e),
+    };
     match cli::run(cli) {
         Ok(code) => code,
         Err(e) => {

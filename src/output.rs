@@ -45,16 +45,44 @@ pub fn cleanup_pending() {
 
 /// On Ctrl-C or SIGTERM, remove partial outputs and exit with status 130.
 ///
-/// Temporary files and directories are created and registered while holding
-/// the same lock the handler takes, and the handler exits still holding it:
-/// nothing can be created between the cleanup and the exit.
+/// The handler runs on its own thread (ctrlc's), never in signal context.
+/// It takes the lock under which temporary files and directories are
+/// created and registered, and under which [`OutputDir::commit`] swaps a
+/// whole directory, so it sees no half-made file and no half-committed
+/// directory; then it ends the process with `_exit`. Not
+/// `std::process::exit`: that runs the C and C++ exit handlers of the
+/// loaded libraries (Mesa, LLVM, the Vulkan and EGL loaders) while the main
+/// thread may be inside those same libraries, probing an adapter, and an
+/// interrupt there ended in heap corruption (SIGABRT) or a segfault.
+/// `_exit` runs no code of any library: the kernel ends the process.
 pub fn install_interrupt_cleanup() {
     let _ = ctrlc::set_handler(|| {
         let mut p = pending();
         cleanup(&mut p);
-        eprintln!("interrupted: partial outputs removed");
-        std::process::exit(130);
+        // One write(2) of a short message: no buffering to flush later.
+        let msg = b"interrupted: partial outputs removed\n";
+        // SAFETY: write(2) and _exit(2) are plain system calls; the buffer
+        // outlives the call.
+        unsafe {
+            libc::write(2, msg.as_ptr().cast(), msg.len());
+            libc::_exit(130);
+        }
     });
+}
+
+/// Where [`OutputDir::commit`] keeps an old file while it swaps in the new
+/// ones (a temporary name, so a commit killed outright leaves only what
+/// [`OutputDir::remove_stale_temporaries`] deletes).
+fn aside_name(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.old-{}.tmp", std::process::id()))
+}
+
+/// The state of a commit in progress: old files moved aside (temporary,
+/// original) and new files placed.
+struct Swap {
+    aside: Vec<(PathBuf, PathBuf)>,
+    placed: Vec<PathBuf>,
 }
 
 /// A directory that has been checked writable, and the files staged for it.
@@ -193,39 +221,96 @@ impl OutputDir {
         self.removals.borrow_mut().push(self.path.join(name));
     }
 
-    /// Put every staged file in place: removals first, then the files in the
-    /// order they were written, `marker` (e.g. `summary.json`) last, so its
-    /// presence means everything beside it is complete. The marker is
-    /// removed first of all, so an old marker never vouches for new files.
+    /// Put every staged file in place, all or nothing: `marker` (e.g.
+    /// `summary.json`) goes in last, so its presence means everything
+    /// beside it is complete.
+    ///
+    /// First every target is checked (a directory in the way fails here,
+    /// before anything changes); then the old files this commit replaces or
+    /// removes are moved aside (the old marker first, so it never vouches
+    /// for new files), the new files renamed into place, and only then the
+    /// old ones deleted. If a step fails, the new files are taken out and
+    /// the old ones put back: the directory is as it was. The interrupt
+    /// handler waits for the whole swap (it takes the same lock).
     pub fn commit(self, marker: Option<&str>) -> Result<Vec<PathBuf>> {
         let marker = marker.map(|m| self.path.join(m));
-        let mut removals = self.removals.take();
-        removals.extend(marker.clone());
-        for path in removals {
-            match std::fs::remove_file(&path) {
-                Ok(()) => {}
-                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
-                Err(e) => return Err(Error::output(path, e)),
-            }
-        }
         let mut staged = self.staged.take();
         if let Some(m) = &marker {
             let (last, mut rest): (Vec<_>, Vec<_>) = staged.into_iter().partition(|(_, t)| t == m);
             rest.extend(last);
             staged = rest;
         }
-        let mut done = Vec::new();
-        for (tmp, target) in staged {
-            let name = tmp.to_path_buf();
-            let mut p = pending();
-            let result = tmp.persist(&target);
-            p.files.retain(|f| f != &name);
-            drop(p);
-            result.map_err(|e| Error::output(&target, e.error))?;
-            done.push(target);
+        // Old files to move aside: the marker first, then the removals and
+        // the targets of the new files.
+        let mut old: Vec<PathBuf> = marker.iter().cloned().collect();
+        for path in self.removals.take().into_iter().chain(staged.iter().map(|(_, t)| t.clone())) {
+            if !old.contains(&path) {
+                old.push(path);
+            }
         }
-        pending().dirs.retain(|d| !self.created.contains(d));
-        Ok(done)
+        let mut guard = pending();
+        for path in &old {
+            if let Ok(meta) = std::fs::symlink_metadata(path)
+                && meta.is_dir()
+            {
+                let e = io::Error::new(io::ErrorKind::IsADirectory, "a directory is in the way");
+                drop(guard);
+                self.abandon_staged(staged);
+                return Err(Error::output(path, e));
+            }
+        }
+        let mut swap = Swap { aside: Vec::new(), placed: Vec::new() };
+        let result = (|| -> Result<()> {
+            for path in &old {
+                let backup = aside_name(path);
+                match std::fs::rename(path, &backup) {
+                    Ok(()) => swap.aside.push((backup, path.clone())),
+                    Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+                    Err(e) => return Err(Error::output(path, e)),
+                }
+            }
+            while !staged.is_empty() {
+                let (tmp, target) = staged.remove(0);
+                let name = tmp.to_path_buf();
+                match tmp.persist(&target) {
+                    Ok(()) => {
+                        guard.files.retain(|f| f != &name);
+                        swap.placed.push(target);
+                    }
+                    Err(e) => {
+                        staged.insert(0, (e.path, target.clone()));
+                        return Err(Error::output(&target, e.error));
+                    }
+                }
+            }
+            Ok(())
+        })();
+        match result {
+            Ok(()) => {
+                for (backup, _) in &swap.aside {
+                    let _ = std::fs::remove_file(backup);
+                }
+                guard.dirs.retain(|d| !self.created.contains(d));
+                Ok(swap.placed)
+            }
+            Err(e) => {
+                for path in swap.placed.iter().rev() {
+                    let _ = std::fs::remove_file(path);
+                }
+                for (backup, path) in swap.aside.iter().rev() {
+                    let _ = std::fs::rename(backup, path);
+                }
+                drop(guard);
+                self.abandon_staged(staged);
+                Err(e)
+            }
+        }
+    }
+
+    /// Delete staged temporary files (after a failed commit).
+    fn abandon_staged(self, staged: Vec<(tempfile::TempPath, PathBuf)>) {
+        self.staged.replace(staged);
+        self.abandon();
     }
 
     /// The paths of the files staged so far.
@@ -298,6 +383,56 @@ mod tests {
         assert!(names.iter().all(|n| n.to_string_lossy().ends_with(".tmp")), "{names:?}");
         out.abandon();
         assert!(!dir.path().join("a").exists());
+    }
+
+    /// Names and contents of the files in `dir`, sorted.
+    fn contents(dir: &Path) -> Vec<(String, String)> {
+        let mut v: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap())
+            .filter(|e| e.path().is_file())
+            .map(|e| (e.file_name().into_string().unwrap(), std::fs::read_to_string(e.path()).unwrap()))
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_directory_in_the_way_fails_the_commit_before_anything_changes() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("summary.json"), "old summary").unwrap();
+        std::fs::write(dir.path().join("margin.npy"), "old margin").unwrap();
+        std::fs::create_dir_all(dir.path().join("workspace.vti/blocker")).unwrap();
+        let before = contents(dir.path());
+        let out = OutputDir::prepare(dir.path()).unwrap();
+        out.write("workspace.npy", b"new volume").unwrap();
+        out.write("workspace.vti", b"new vti").unwrap();
+        out.write("summary.json", b"new summary").unwrap();
+        out.remove("margin.npy");
+        let e = out.commit(Some("summary.json")).unwrap_err();
+        assert!(e.to_string().contains("workspace.vti"), "{e}");
+        assert_eq!(contents(dir.path()), before);
+    }
+
+    #[test]
+    fn a_failure_half_way_through_the_swap_puts_the_old_files_back() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("summary.json"), "old summary").unwrap();
+        std::fs::write(dir.path().join("a.npy"), "old a").unwrap();
+        std::fs::write(dir.path().join("stale.npy"), "old stale").unwrap();
+        let before = contents(dir.path());
+        let out = OutputDir::prepare(dir.path()).unwrap();
+        out.write("a.npy", b"new a").unwrap();
+        let b = out.write("b.npy", b"new b").unwrap();
+        out.write("summary.json", b"new summary").unwrap();
+        out.remove("stale.npy");
+        // Take b's staged temporary away: its rename fails after a.npy is
+        // already in place and the old files are moved aside.
+        let tmp = out.staged.borrow().iter().find(|(_, t)| t == &b).map(|(p, _)| p.to_path_buf()).unwrap();
+        std::fs::remove_file(tmp).unwrap();
+        assert!(out.commit(Some("summary.json")).is_err());
+        assert_eq!(contents(dir.path()), before);
+        assert!(pending().files.is_empty());
     }
 
     #[test]

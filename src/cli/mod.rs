@@ -361,7 +361,7 @@ fn emit(text: &str) -> Result<()> {
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(cablespace::Error::Output { path: "standard output".into(), source: e }.into()),
+        Err(e) => Err(cablespace::Error::Stdout(e).into()),
     }
 }
 
@@ -418,21 +418,42 @@ fn volume(args: &VolumeArgs, quiet: bool) -> Result<()> {
     finish(out, result, "summary.json", quiet)
 }
 
-/// Commit the outputs of a run that succeeded (`marker` last) and print its
-/// summary, or clean up after one that failed.
+/// Print the summary of a run that succeeded, then commit its outputs
+/// (`marker` last); or clean up after one that failed.
+///
+/// The summary is printed first so that one rule covers every failure: a
+/// run that exits non-zero for an error has committed nothing, and the
+/// directory holds the previous results. An unwritable standard output
+/// (`>/dev/full`) is such a failure (exit 2); a closed pipe (`| head`) is
+/// not.
 fn finish(out: OutputDir, result: Result<String>, marker: &str, quiet: bool) -> Result<()> {
-    match result {
-        Ok(text) => {
+    let printed = result.and_then(|text| if quiet { Ok(()) } else { emit(&text) });
+    match printed {
+        Ok(()) => {
             out.commit(Some(marker))?;
-            if !quiet {
-                emit(&text)?;
-            }
             Ok(())
         }
         Err(e) => {
             out.abandon();
             Err(e)
         }
+    }
+}
+
+/// A command line clap refused, or `--help`/`--version`: print what clap
+/// has to say, with exit 2 when that cannot be written (e.g. `--help
+/// >/dev/full`), clap's own status otherwise.
+pub fn parse_failure(e: clap::Error) -> std::process::ExitCode {
+    use clap::error::ErrorKind;
+    let informational = matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion);
+    let printed = e.print().and_then(|()| std::io::stdout().flush());
+    match printed {
+        Err(io) if io.kind() != std::io::ErrorKind::BrokenPipe => {
+            eprintln!("error: cannot write to standard output: {io}");
+            std::process::ExitCode::from(2)
+        }
+        _ if informational => std::process::ExitCode::SUCCESS,
+        _ => std::process::ExitCode::from(2),
     }
 }
 
@@ -701,11 +722,7 @@ fn import(args: &ImportArgs, quiet: bool) -> Result<()> {
             let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
             let out = OutputDir::prepare(dir)?;
             out.write(&name, text.as_bytes())?;
-            out.commit(None)?;
-            if !quiet {
-                emit(&format!("wrote {}\n", path.display()))?;
-            }
-            Ok(())
+            finish(out, Ok(format!("wrote {}\n", path.display())), &name, quiet)
         }
     }
 }

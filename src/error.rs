@@ -17,6 +17,9 @@ pub enum Error {
     #[error("config ({origin}) is invalid: {message}")]
     ConfigInvalid { origin: String, message: String },
 
+    #[error("model file {path} cannot be imported: {message}")]
+    Import { path: PathBuf, message: String },
+
     #[error("bad --set `{raw}`: {message}")]
     Override { raw: String, message: String },
 

@@ -13,6 +13,13 @@
 //! range; anything else (another cable count, platform attachment points
 //! that do not coincide, several moving links, per-cable limits) is refused
 //! with what the file has.
+//!
+//! The files are read as untrusted text. A DOCTYPE is accepted (every CASPR
+//! model file names its DTD; roxmltree never reads one), but entity
+//! declarations are refused, and so is nesting deeper than [`MAX_DEPTH`]:
+//! roxmltree parses an element's content by recursion, and tens of thousands
+//! of levels overflow the stack (an abort, not an error). Both are checked
+//! by one pass over the text before roxmltree sees it.
 
 use std::path::{Path, PathBuf};
 
@@ -56,16 +63,154 @@ impl Imported {
 /// Tolerance for "the same platform point", m.
 const SAME_POINT_M: f64 = 1e-6;
 
+/// The deepest element nesting a model file may have. CASPR's and WireX's
+/// files are about 6 deep; roxmltree's recursive descent takes under 1 KiB
+/// of stack a level, so 256 levels fit any thread's stack.
+pub const MAX_DEPTH: usize = 256;
+
+/// The most XML nodes (elements, text, comments) a model file may have, a
+/// bound on memory for an oversized file; real ones have a few hundred.
+const MAX_NODES: u32 = 1_000_000;
+
 fn bad(path: &Path, message: impl std::fmt::Display) -> Error {
-    Error::ConfigInvalid { origin: path.display().to_string(), message: message.to_string() }
+    Error::Import { path: path.to_path_buf(), message: message.to_string() }
 }
 
 fn read(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::ConfigRead { path: path.to_path_buf(), source: e })
+    std::fs::read_to_string(path).map_err(|e| bad(path, format!("cannot read it: {e}")))
 }
 
 fn parse_xml<'a>(path: &Path, text: &'a str) -> Result<roxmltree::Document<'a>> {
-    roxmltree::Document::parse(text).map_err(|e| bad(path, format!("not XML: {e}")))
+    prescan(text).map_err(|message| bad(path, message))?;
+    let options = roxmltree::ParsingOptions { allow_dtd: true, nodes_limit: MAX_NODES };
+    roxmltree::Document::parse_with_options(text, options).map_err(|e| match e {
+        roxmltree::Error::NodesLimitReached => bad(path, format!("more than {MAX_NODES} XML nodes: not a model file")),
+        e => bad(path, format!("not XML: {e}")),
+    })
+}
+
+/// Refuse, without recursion, what roxmltree would recurse on or expand:
+/// elements nested deeper than [`MAX_DEPTH`], and entity declarations (a
+/// "billion laughs" file expands a few nested entities into gigabytes;
+/// external ones name files; model files have none).
+///
+/// It follows roxmltree's grammar for where markup starts and ends:
+/// comments, processing instructions and CDATA end at the first `-->`,
+/// `?>`, `]]>`; a start tag at the first `>` outside a quoted attribute
+/// value; a DOCTYPE after its external identifier's quoted literals and
+/// internal subset, whose ELEMENT/ATTLIST/NOTATION declarations end at the
+/// first `>`. Where the text strays from that grammar it is not well-formed,
+/// roxmltree refuses it at that point, and the scan stops there.
+fn prescan(text: &str) -> std::result::Result<(), String> {
+    let b = text.as_bytes();
+    let find = |from: usize, pat: &[u8]| b.get(from..)?.windows(pat.len()).position(|w| w == pat).map(|p| from + p + pat.len());
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(p) = b.get(i..).and_then(|r| r.iter().position(|&c| c == b'<')).map(|p| i + p) {
+        let rest = &b[p..];
+        let next = if rest.starts_with(b"<!--") {
+            find(p + 4, b"-->")
+        } else if rest.starts_with(b"<?") {
+            find(p + 2, b"?>")
+        } else if rest.starts_with(b"<![CDATA[") {
+            find(p + 9, b"]]>")
+        } else if rest.starts_with(b"<!DOCTYPE") {
+            doctype_end(b, p + 9)?
+        } else if rest.starts_with(b"<!") {
+            None
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            Some(p + 2)
+        } else {
+            match start_tag_end(b, p + 1) {
+                Some((end, empty)) => {
+                    if !empty {
+                        depth += 1;
+                        if depth > MAX_DEPTH {
+                            return Err(format!(
+                                "its XML is nested more than {MAX_DEPTH} elements deep (the limit; model files are about 6 deep)"
+                            ));
+                        }
+                    }
+                    Some(end)
+                }
+                None => None,
+            }
+        };
+        match next {
+            Some(n) => i = n,
+            None => return Ok(()), // not well-formed from p on: roxmltree says why
+        }
+    }
+    Ok(())
+}
+
+/// After the `<` of a start tag: the index after its `>` and whether it is
+/// empty (`/>`); `None` where roxmltree would refuse it (a `<` inside it,
+/// or no end).
+fn start_tag_end(b: &[u8], from: usize) -> Option<(usize, bool)> {
+    let mut quote = None;
+    for (j, &c) in b.iter().enumerate().skip(from) {
+        match (quote, c) {
+            (_, b'<') => return None,
+            (Some(q), _) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, b'"' | b'\'') => quote = Some(c),
+            (None, b'>') => return Some((j + 1, b[j - 1] == b'/')),
+            (None, _) => {}
+        }
+    }
+    None
+}
+
+/// After `<!DOCTYPE`: the index after its closing `>`, `None` where roxmltree
+/// would refuse it, or the reason an entity declaration is refused.
+fn doctype_end(b: &[u8], from: usize) -> std::result::Result<Option<usize>, String> {
+    let find = |from: usize, pat: &[u8]| b.get(from..)?.windows(pat.len()).position(|w| w == pat).map(|p| from + p + pat.len());
+    // Name and external identifier, up to `>` or the internal subset's `[`.
+    let mut j = from;
+    loop {
+        match b.get(j) {
+            None | Some(b'<') => return Ok(None),
+            Some(b'>') => return Ok(Some(j + 1)),
+            Some(b'[') => break,
+            Some(&q @ (b'"' | b'\'')) => match b[j + 1..].iter().position(|&c| c == q) {
+                Some(k) => j += k + 2,
+                None => return Ok(None),
+            },
+            Some(_) => j += 1,
+        }
+    }
+    j += 1;
+    loop {
+        while b.get(j).is_some_and(u8::is_ascii_whitespace) {
+            j += 1;
+        }
+        let rest = &b[j.min(b.len())..];
+        let next = if rest.starts_with(b"<!ENTITY") {
+            return Err("it declares an XML entity (<!ENTITY ...> in its DOCTYPE): model files have none, and cablespace \
+                        expands none (entities can name other files or expand to gigabytes)"
+                .into());
+        } else if rest.starts_with(b"<!--") {
+            find(j + 4, b"-->")
+        } else if rest.starts_with(b"<?") {
+            find(j + 2, b"?>")
+        } else if rest.starts_with(b"<!ELEMENT") || rest.starts_with(b"<!ATTLIST") || rest.starts_with(b"<!NOTATION") {
+            find(j, b">")
+        } else if rest.starts_with(b"]") {
+            let mut k = j + 1;
+            while b.get(k).is_some_and(u8::is_ascii_whitespace) {
+                k += 1;
+            }
+            return Ok((b.get(k) == Some(&b'>')).then_some(k + 1));
+        } else {
+            None
+        };
+        match next {
+            Some(n) => j = n,
+            None => return Ok(None),
+        }
+    }
 }
 
 fn number(path: &Path, what: &str, s: &str) -> Result<f64> {
@@ -278,4 +423,71 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
     };
     config.validate().map_err(|message| bad(path, message))?;
     Ok(Imported { config, notes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{MAX_DEPTH, prescan};
+
+    fn deep(n: usize, open: &str, close: &str) -> String {
+        format!("<r>{}{}</r>", open.repeat(n - 1), close.repeat(n - 1))
+    }
+
+    #[test]
+    fn prescan_counts_element_depth_as_roxmltree_nests() {
+        assert!(prescan(&deep(MAX_DEPTH, "<a>", "</a>")).is_ok());
+        assert!(prescan(&deep(MAX_DEPTH + 1, "<a>", "</a>")).unwrap_err().contains("nested more than 256"));
+        // Siblings, empty elements and closed ones do not add up.
+        assert!(prescan(&format!("<r>{}</r>", "<a><b/></a><c x='1' />".repeat(10 * MAX_DEPTH))).is_ok());
+        // Attribute values with `>`, `/>` and quotes of the other kind; a
+        // value ending in `/` is not an empty-element tag.
+        let tricky = "<a x=\"/>\" y='\"/>'>";
+        assert!(prescan(&deep(MAX_DEPTH + 1, tricky, "</a>")).is_err());
+        assert!(prescan(&deep(MAX_DEPTH + 1, "<a x=\"/\">", "</a>")).is_err());
+        // Markup inside comments, CDATA, PIs and the DOCTYPE is not elements...
+        for wrap in ["<!--{}-->", "<![CDATA[{}]]>", "<?pi {}?>"] {
+            let inner = "<a>".repeat(2 * MAX_DEPTH);
+            assert!(prescan(&format!("<r>{}</r>", wrap.replace("{}", &inner))).is_ok(), "{wrap}");
+        }
+        let doctype = format!(
+            "<!DOCTYPE r PUBLIC \"<a>\" \"]>{}\" [\n <!-- ]> <!ENTITY --> <?pi ]> ?>\n <!ATTLIST r x CDATA \"v\">\n]>\n",
+            "<a>".repeat(2 * MAX_DEPTH)
+        );
+        assert!(prescan(&format!("{doctype}<r/>")).is_ok());
+        assert!(super::parse_xml(std::path::Path::new("x.xml"), &format!("{doctype}<r/>")).is_ok(), "roxmltree reads it as the scan does");
+        // ... but what follows them is.
+        assert!(prescan(&format!("{doctype}{}", deep(MAX_DEPTH + 1, "<!-- <a> --><a><![CDATA[</a>]]>", "</a>"))).is_err());
+        // Text with `>` is text.
+        assert!(prescan(&deep(MAX_DEPTH + 1, "<a>1 > 0", "</a>")).is_err());
+    }
+
+    #[test]
+    fn prescan_refuses_entity_declarations_only_in_the_doctype() {
+        for subset in ["<!ENTITY a \"b\">", "<!ENTITY % p SYSTEM \"x\">", "<!-- c --> <!ATTLIST r x CDATA #IMPLIED> <!ENTITY a \"b\">"] {
+            let e = prescan(&format!("<!DOCTYPE r [ {subset} ]><r/>")).unwrap_err();
+            assert!(e.contains("declares an XML entity"), "{subset}: {e}");
+        }
+        let quoted = "<!DOCTYPE r SYSTEM \"<!ENTITY\"><r/>";
+        for ok in [quoted, "<!DOCTYPE r [ <!-- <!ENTITY a 'b'> --> ]><r/>", "<r><!-- <!ENTITY a 'b'> --></r>"] {
+            assert!(prescan(ok).is_ok(), "{ok}");
+        }
+    }
+
+    #[test]
+    fn an_oversized_file_is_refused_by_its_node_count() {
+        let text = format!("<r>{}</r>", "<a/>".repeat(super::MAX_NODES as usize));
+        let e = super::parse_xml(std::path::Path::new("x.xml"), &text).unwrap_err().to_string();
+        assert!(e.contains("more than 1000000 XML nodes"), "{e}");
+    }
+
+    #[test]
+    fn prescan_stops_where_the_text_is_not_xml() {
+        // roxmltree refuses these; the scan must not panic or loop.
+        let cut = ["", "<", "<a", "<a x='", "<a/", "</", "<?", "<!--", "<![CDATA[", "plain text"];
+        let doctypes = ["<!DOCTYPE", "<!DOCTYPE r [", "<!DOCTYPE r [ ]", "<!DOCTYPE r \"", "<!DOCTYPE r [ %p; ]>"];
+        for text in cut.into_iter().chain(doctypes) {
+            assert!(prescan(text).is_ok(), "{text}");
+            assert!(super::parse_xml(std::path::Path::new("x.xml"), text).is_err(), "{text}");
+        }
+    }
 }

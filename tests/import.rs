@@ -85,3 +85,129 @@ fn what_cablespace_cannot_represent_is_refused_with_what_the_file_has() {
     std::fs::write(&other, "not < xml").unwrap();
     expect(&other, &ImportOptions::default(), "not XML");
 }
+
+/// `n` elements, each inside the one before, inside `open`/`close`.
+fn nested(open: &str, n: usize, close: &str) -> String {
+    format!("{open}{}{}{close}", "<a>".repeat(n), "</a>".repeat(n))
+}
+
+#[test]
+fn deeply_nested_model_files_are_refused_before_parsing() {
+    // 20,000 levels overflowed the stack in roxmltree's recursive descent
+    // (an abort, not an error) for all three kinds of file.
+    let dir = tempfile::tempdir().unwrap();
+    let good: Vec<String> = ["20 20 10", "-20 20 10", "-20 -20 10", "20 -20 10"]
+        .iter()
+        .enumerate()
+        .map(|(i, p)| caspr_cable(&format!("cable {}", i + 1), p, "0 0 0", 5.0, 500.0))
+        .collect();
+    let cables = caspr_file(dir.path(), &good);
+    // The rig imports before its bodies file is made deep.
+    assert!(import(&cables, &ImportOptions::default()).is_ok());
+    let bodies = dir.path().join("rig_bodies.xml");
+    std::fs::write(&bodies, nested("<links>", 20_000, "</links>")).unwrap();
+    let deep_cables = dir.path().join("deep_cables.xml");
+    std::fs::write(&deep_cables, nested("<cables default_cable_set=\"a\"><cable_set id=\"a\">", 20_000, "</cable_set></cables>")).unwrap();
+    let wcrfx = dir.path().join("deep.wcrfx");
+    std::fs::write(&wcrfx, nested("<?xml version=\"1.0\"?><models><robot name=\"r\">", 20_000, "</robot></models>")).unwrap();
+    for (file, named, options) in [
+        (&deep_cables, &deep_cables, ImportOptions { mass: Some(1.0), ..Default::default() }),
+        (&cables, &bodies, ImportOptions::default()),
+        (&wcrfx, &wcrfx, limits()),
+    ] {
+        let e = import(file, &options).unwrap_err().to_string();
+        assert!(e.contains(&format!("model file {} cannot be imported", named.display())), "{e}");
+        assert!(e.contains("nested more than 256 elements deep"), "{e}");
+    }
+    // 256 levels are still accepted as XML (the file is then refused for what it has).
+    std::fs::write(&wcrfx, nested("<models>", 255, "</models>")).unwrap();
+    let e = import(&wcrfx, &limits()).unwrap_err().to_string();
+    assert!(e.contains("no <robot>"), "{e}");
+}
+
+#[test]
+fn the_binary_refuses_a_deeply_nested_file_with_exit_code_2_and_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("deep_cables.xml");
+    std::fs::write(&file, nested("<cables><cable_set>", 20_000, "</cable_set></cables>")).unwrap();
+    let out = assert_cmd::Command::cargo_bin("cablespace").unwrap().arg("import").arg(&file).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.starts_with("error: model file "), "{stderr}");
+    assert!(stderr.contains("nested more than 256 elements deep"), "{stderr}");
+    assert!(!stderr.contains("panicked") && !stderr.contains("overflow"), "{stderr}");
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn a_caspr_example_with_its_doctype_imports() {
+    // CASPR's Example_point_XZ (DOCTYPE naming its DTD, both files), with its
+    // four-cable set as the default.
+    let file = Path::new("assets/import/Example_point_XZ_cables.xml");
+    let text = std::fs::read_to_string(file).unwrap();
+    assert!(text.contains("<!DOCTYPE cables SYSTEM \"../../../templates/cables.dtd\">"));
+    let imported = import(file, &ImportOptions::default()).unwrap();
+    let r = &imported.config.robot;
+    assert_eq!(r.pulleys, Some([[0.5, 0.0, 0.5], [-0.5, 0.0, 0.5], [-0.5, 0.0, -0.5], [0.5, 0.0, -0.5]]));
+    assert_eq!((r.mass, r.tension_min, r.tension_max), (5.0, 5.0, 50.0));
+    assert!(imported.notes.iter().any(|n| n.contains("4_cables")), "{:?}", imported.notes);
+    assert!(imported.notes.iter().any(|n| n.contains("Example_point_XZ_bodies.xml")), "{:?}", imported.notes);
+    imported.config.validate().unwrap();
+
+    // The other forms CASPR's files have: the default set CASPR ships
+    // (three cables), an internal subset with an ATTLIST (Delta_planar),
+    // a PUBLIC identifier (RoboyLeftArm).
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("Example_point_XZ_cables.xml");
+    std::fs::copy("assets/import/Example_point_XZ_bodies.xml", dir.path().join("Example_point_XZ_bodies.xml")).unwrap();
+    std::fs::write(&copy, text.replace("default_cable_set=\"4_cables\"", "default_cable_set=\"3_cables\"")).unwrap();
+    let e = import(&copy, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("3 cables: cablespace models four-cable robots"), "{e}");
+    let doctype = "<!DOCTYPE cables SYSTEM \"../../../templates/cables.dtd\">";
+    for other in [
+        "<!DOCTYPE cables [\n  <!ATTLIST cable_set id ID #REQUIRED>\n]>\n",
+        "<!DOCTYPE cables\n  PUBLIC \"\" \"../../../templates/cables.dtd\">",
+    ] {
+        std::fs::write(&copy, text.replace(doctype, other)).unwrap();
+        let again = import(&copy, &ImportOptions::default()).unwrap();
+        assert_eq!(again.config.robot, imported.config.robot, "{other}");
+    }
+}
+
+#[test]
+fn entity_declarations_are_refused_fast() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bomb_cables.xml");
+    // Billion laughs: ten levels of ten references, 10^10 `lol`s.
+    let mut bomb = String::from("<?xml version=\"1.0\"?>\n<!DOCTYPE cables [\n  <!ENTITY lol0 \"lol\">\n");
+    for i in 1..10 {
+        bomb.push_str(&format!("  <!ENTITY lol{i} \"{}\">\n", format!("&lol{};", i - 1).repeat(10)));
+    }
+    bomb.push_str("]>\n<cables default_cable_set=\"a\"><cable_set id=\"a\">&lol9;</cable_set></cables>\n");
+    let external = "<!DOCTYPE cables [ <!ENTITY x SYSTEM \"/etc/passwd\"> ]><cables>&x;</cables>";
+    let one = "<!DOCTYPE cables [ <!ENTITY m \"12\"> ]><cables>&m;</cables>";
+    for text in [bomb.as_str(), external, one] {
+        std::fs::write(&file, text).unwrap();
+        let start = std::time::Instant::now();
+        let e = import(&file, &ImportOptions { mass: Some(1.0), ..limits() }).unwrap_err().to_string();
+        assert!(start.elapsed() < std::time::Duration::from_secs(1), "{:?}", start.elapsed());
+        assert!(e.contains(&format!("model file {} cannot be imported", file.display())), "{e}");
+        assert!(e.contains("declares an XML entity"), "{e}");
+    }
+}
+
+#[test]
+fn import_errors_are_about_the_model_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let six: Vec<String> = (0..6).map(|i| caspr_cable(&format!("c{i}"), &format!("{i} 1 2"), "0 0 0", 1.0, 2.0)).collect();
+    let file = caspr_file(dir.path(), &six);
+    let e = import(&file, &ImportOptions::default()).unwrap_err();
+    assert!(matches!(e, cablespace::Error::Import { .. }), "{e:?}");
+    assert!(e.is_user_error());
+    assert_eq!(e.to_string(), format!("model file {} cannot be imported: 6 cables: cablespace models four-cable robots", file.display()));
+    let missing = dir.path().join("missing_cables.xml");
+    let e = import(&missing, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(e.starts_with(&format!("model file {} cannot be imported: cannot read it", missing.display())), "{e}");
+    assert!(!e.contains("config"), "{e}");
+}

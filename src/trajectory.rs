@@ -32,19 +32,66 @@ pub struct Trajectory {
     pub accelerations_given: bool,
 }
 
-/// Most samples a move may have.
-pub const MAX_SAMPLES: usize = 10_000_000;
+/// Most samples a move may have: 200,000 (e.g. a 33-minute move at 100 Hz).
+/// `check-path` holds every sample's check and its CSV and JSON reports in
+/// memory, about 1.2 kB per sample at peak (measured peak RSS of
+/// `check-path` on a circle by finite differences: 115 MB for 10⁵ samples,
+/// 229 MB for 2·10⁵, 1.1 GB for 10⁶), so the cap keeps a check near
+/// 230 MB. Enforced while reading: the file is streamed and reading stops at
+/// the first row past the cap.
+pub const MAX_SAMPLES: usize = 200_000;
+
+/// Largest |x|, |y|, |z| a sample may have, m (1,000 km: far beyond any
+/// rig, and small enough that f64 still resolves 10⁻¹⁰ m there).
+pub const MAX_POSITION_M: f64 = 1e6;
+
+/// Largest |ax|, |ay|, |az| a sample may have, m/s² (about 1,000 g; cable
+/// robots fly a few m/s²), whether the file gives it or finite differences
+/// compute it.
+pub const MAX_ACCELERATION_M_S2: f64 = 1e4;
+
+/// Largest |t| a sample may have, s (about 32 years).
+pub const MAX_TIME_S: f64 = 1e9;
+
+/// Shortest time step between samples when the accelerations come from
+/// finite differences, s (1 µs, a 1 MHz sample rate): 1 mm of position noise
+/// then becomes at most 4·10⁹ m/s², still a finite number.
+pub const MIN_FD_STEP_S: f64 = 1e-6;
+
+/// The columns a move's header may name, each at most once.
+const COLUMNS: [&str; 7] = ["t", "x", "y", "z", "ax", "ay", "az"];
 
 impl Trajectory {
     /// Read a CSV with a header naming `t,x,y,z` and optionally `ax,ay,az`
-    /// (any order, case-insensitive, other columns ignored). Times must
-    /// increase strictly; without accelerations at least three samples are
-    /// needed.
+    /// (any order, case-insensitive, other columns ignored; none of these
+    /// named twice). Times must increase strictly; without accelerations at
+    /// least three samples are needed, a step of at least [`MIN_FD_STEP_S`],
+    /// and the finite-difference accelerations must be within
+    /// [`MAX_ACCELERATION_M_S2`]. Values beyond [`MAX_POSITION_M`],
+    /// [`MAX_ACCELERATION_M_S2`] or [`MAX_TIME_S`] are refused, and so is a
+    /// move of more than [`MAX_SAMPLES`] samples (without reading past the
+    /// first row beyond the cap).
     pub fn read_csv(path: &Path) -> Result<Trajectory> {
         let bad = |message: String| Error::Invalid(format!("path {}: {message}", path.display()));
-        let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read it ({e})")))?;
-        let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
-        let header: Vec<String> = reader.headers().map_err(|e| bad(format!("no CSV header ({e})")))?.iter().map(|h| h.to_ascii_lowercase()).collect();
+        // Streamed (the CSV reader buffers): a file past the cap is not read whole.
+        let file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read it ({e})")))?;
+        let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(file);
+        let header: Vec<String> = match reader.headers() {
+            Ok(h) => h.iter().map(|h| h.to_ascii_lowercase()).collect(),
+            Err(e) if e.is_io_error() => return Err(bad(format!("cannot read it ({e})"))),
+            Err(e) => return Err(bad(format!("no CSV header ({e})"))),
+        };
+        for name in COLUMNS {
+            let at: Vec<String> = header.iter().enumerate().filter(|(_, h)| *h == name).map(|(i, _)| (i + 1).to_string()).collect();
+            if at.len() > 1 {
+                return Err(bad(format!(
+                    "the header `{}` names column {name} {} times (columns {}): which one holds the values is ambiguous; keep one",
+                    header.join(","),
+                    at.len(),
+                    at.join(", ")
+                )));
+            }
+        }
         let column = |name: &str| header.iter().position(|h| h == name);
         let missing: Vec<&str> = ["t", "x", "y", "z"].into_iter().filter(|c| column(c).is_none()).collect();
         if !missing.is_empty() {
@@ -62,35 +109,66 @@ impl Trajectory {
         };
         let index = |name: &str| column(name).unwrap_or(0);
         let (ti, xi, yi, zi) = (index("t"), index("x"), index("y"), index("z"));
-        let mut samples = Vec::new();
-        for (row, record) in reader.records().enumerate() {
-            let line = row + 2;
-            let record = record.map_err(|e| bad(format!("line {line}: {e}")))?;
-            let value = |c: usize, name: &str| -> Result<f64> {
+        let mut samples: Vec<Sample> = Vec::new();
+        // The file line of each sample (comments make it differ from the row).
+        let mut lines: Vec<u64> = Vec::new();
+        let mut record = csv::StringRecord::new();
+        loop {
+            let more = reader.read_record(&mut record);
+            let line = reader.position().line();
+            if !more.map_err(|e| bad(format!("line {line}: {e}")))? {
+                break;
+            }
+            let line = record.position().map_or(line, |p| p.line());
+            if samples.len() == MAX_SAMPLES {
+                return Err(bad(format!(
+                    "line {line}: more than {MAX_SAMPLES} samples, the most cablespace checks in one move (check-path needs about 1.2 kB of memory per sample); resample the move more coarsely (a longer time step, or every n-th row) or split it into parts"
+                )));
+            }
+            let value = |c: usize, name: &str, bound: f64, unit: &str| -> Result<f64> {
                 let field = record.get(c).unwrap_or("");
-                field
+                let v = field
                     .parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| bad(format!("line {line}: {name} = `{field}` is not a finite number")))
+                    .ok_or_else(|| bad(format!("line {line}: {name} = `{field}` is not a finite number")))?;
+                if v.abs() > bound {
+                    return Err(bad(format!(
+                        "line {line}: {name} = `{field}` is beyond the physical bound |{name}| ≤ {bound:e} {unit} (positions ≤ {MAX_POSITION_M:e} m, accelerations ≤ {MAX_ACCELERATION_M_S2:e} m/s², times ≤ {MAX_TIME_S:e} s)"
+                    )));
+                }
+                Ok(v)
             };
-            let position = DVec3::new(value(xi, "x")?, value(yi, "y")?, value(zi, "z")?);
+            let position = DVec3::new(
+                value(xi, "x", MAX_POSITION_M, "m")?,
+                value(yi, "y", MAX_POSITION_M, "m")?,
+                value(zi, "z", MAX_POSITION_M, "m")?,
+            );
             let acceleration = if given {
-                let a: Vec<f64> = acc_columns.iter().zip(["ax", "ay", "az"]).map(|(c, n)| value(c.unwrap_or(0), n)).collect::<Result<_>>()?;
+                let a: Vec<f64> = acc_columns
+                    .iter()
+                    .zip(["ax", "ay", "az"])
+                    .map(|(c, n)| value(c.unwrap_or(0), n, MAX_ACCELERATION_M_S2, "m/s²"))
+                    .collect::<Result<_>>()?;
                 DVec3::new(a[0], a[1], a[2])
             } else {
                 DVec3::ZERO
             };
-            let t = value(ti, "t")?;
+            let t = value(ti, "t", MAX_TIME_S, "s")?;
             if let Some(prev) = samples.last().map(|s: &Sample| s.t) {
+                let (t_, prev_) = (short(t), short(prev));
                 if t <= prev {
-                    return Err(bad(format!("line {line}: t = {t} s does not increase (the previous sample is at {prev} s)")));
+                    return Err(bad(format!("line {line}: t = {t_} s does not increase (the previous sample is at {prev_} s)")));
+                }
+                if !given && t - prev < MIN_FD_STEP_S {
+                    return Err(bad(format!(
+                        "line {line}: t = {t_} s is only {} s after the previous sample; finite differences need steps of at least {MIN_FD_STEP_S:e} s (resample the move, or give ax,ay,az)",
+                        short(t - prev)
+                    )));
                 }
             }
             samples.push(Sample { t, position, acceleration });
-            if samples.len() > MAX_SAMPLES {
-                return Err(bad(format!("more than {MAX_SAMPLES} samples")));
-            }
+            lines.push(line);
         }
         let needed = if given { 1 } else { 3 };
         if samples.len() < needed {
@@ -101,12 +179,31 @@ impl Trajectory {
         }
         if !given {
             let a = finite_difference_accelerations(&samples);
+            // The ends repeat their neighbours: the interior samples cover all.
+            for i in 1..samples.len() - 1 {
+                for (name, v) in ["ax", "ay", "az"].into_iter().zip(a[i].to_array()) {
+                    if !(v.is_finite() && v.abs() <= MAX_ACCELERATION_M_S2) {
+                        return Err(bad(format!(
+                            "line {}: the acceleration {name} = {v:.3e} m/s² by finite differences (of lines {} to {}) is beyond the physical bound |{name}| ≤ {MAX_ACCELERATION_M_S2:e} m/s²: the positions jump, or the time step is too small for their precision; resample the move, or give ax,ay,az",
+                            lines[i],
+                            lines[i - 1],
+                            lines[i + 1]
+                        )));
+                    }
+                }
+            }
             for (s, a) in samples.iter_mut().zip(a) {
                 s.acceleration = a;
             }
         }
         Ok(Trajectory { samples, accelerations_given: given })
     }
+}
+
+/// A number for a message: plain where that is short, else in exponent form
+/// (`{}` writes 1e-300 with 300 digits).
+fn short(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e9).contains(&v.abs()) { v.to_string() } else { format!("{v:e}") }
 }
 
 /// Add a move's accelerations to the scenario's acceleration set (and to its

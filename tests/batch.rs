@@ -198,3 +198,51 @@ fn a_full_disk_is_a_clear_error_with_nothing_left_behind() {
     assert!(stderr.contains("cannot write output") && stderr.contains("workspace.npy"), "{stderr}");
     assert!(!out.exists(), "output left behind: {:?}", walk(&out));
 }
+
+/// Two copies of a variant in two directories must agree: a tampered copy
+/// is refused whichever directory comes first, naming both files and the
+/// variant's hash; copies that differ only in timing merge.
+#[test]
+fn merge_refuses_conflicting_copies_of_a_variant_in_either_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("tiny.toml");
+    std::fs::write(
+        &study,
+        "[study]\nname = \"tiny\"\n[base]\nconfig = \"table1\"\nset = { \"grid.spacing\" = 1.0 }\n[sweep]\n\"robot.mass\" = [10.0, 30.0]\n",
+    )
+    .unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for d in [&a, &b] {
+        ok(&["batch", study.to_str().unwrap(), "--backend", "cpu", "-q", "--out", d.to_str().unwrap()]);
+    }
+    // Two runs of one study: equal but for timing, so they merge.
+    let merged = dir.path().join("merged");
+    ok(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    assert_eq!(rows(&merged), rows(&a));
+    // Tamper with b's copy of one variant.
+    let hash = rows(&a)[1]["hash"].as_str().unwrap().to_string();
+    let (file_a, file_b) = (a.join("variants").join(&hash).join("result.json"), b.join("variants").join(&hash).join("result.json"));
+    let mut row: Value = serde_json::from_str(&std::fs::read_to_string(&file_b).unwrap()).unwrap();
+    let count = row["counts"]["static"].as_u64().unwrap();
+    row["counts"]["static"] = Value::from(count + 1);
+    std::fs::write(&file_b, serde_json::to_string_pretty(&row).unwrap()).unwrap();
+    for (first, second, name) in [(&a, &b, "ab"), (&b, &a, "ba")] {
+        let out_dir = dir.path().join(name);
+        let out = cablespace(&["merge", first.to_str().unwrap(), second.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        for needle in [file_a.to_str().unwrap(), file_b.to_str().unwrap(), &hash, "conflicting", "counts"] {
+            assert!(stderr.contains(needle), "{name}: `{needle}` not in {stderr}");
+        }
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(!out_dir.exists(), "{name}: merge output written");
+    }
+    // A copy that is not a variant result is named too, not passed over.
+    std::fs::write(&file_b, "{").unwrap();
+    let out_dir = dir.path().join("broken");
+    let out = cablespace(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(file_b.to_str().unwrap()) && stderr.contains("not a cablespace variant result"), "{stderr}");
+    assert!(!out_dir.exists());
+}

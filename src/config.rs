@@ -24,6 +24,15 @@ pub const MAX_GRID_NODES: f64 = (1u64 << 36) as f64;
 /// Minimum distance between two pulleys, m.
 const MIN_PULLEY_DISTANCE: f64 = 1e-6;
 
+/// The largest t_max accepted, as a multiple of the load's force scale
+/// ([`Robot::force_scale`]). The capacity margin and a_max subtract sums of
+/// t_max-sized terms; their f64 rounding is ~10⁻¹⁶·t_max, so up to 10⁶× the
+/// scale it stays below 10⁻⁹ of the loads (Table 1: t_max ≤ 2.6·10⁸ N,
+/// margin error < 10⁻⁹ N). Beyond it the margins would be wrong (at
+/// 10²⁰ N they read 0), so such a t_max is refused: for a winch without a
+/// practical limit, the largest accepted value gives the same workspace.
+pub const MAX_TENSION_RATIO: f64 = 1e6;
+
 /// The configuration file schema. Key names are a stable contract.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -349,8 +358,58 @@ impl Config {
             tension_max: r.tension_max,
             external_force: DVec3::from_array(r.external_force),
         };
+        let scale = robot.force_scale(self.motion.acceleration);
+        if r.tension_max > MAX_TENSION_RATIO * scale {
+            return Err(format!(
+                "robot.tension_max = {} N is more than 10⁶× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
+                 the margins and a_max would lose their precision against it; for a winch without a practical limit use tension_max = {} N, \
+                 which gives the same workspace",
+                num(r.tension_max),
+                num((MAX_TENSION_RATIO * scale).floor())
+            ));
+        }
+        if let Some(line) = holds_no_pose(&robot) {
+            return Err(line);
+        }
         Ok((robot, Motion { acceleration: self.motion.acceleration, set }))
     }
+}
+
+/// Why no pose of `robot` can hold its static load, when that follows from
+/// the pulleys alone: seen along the load (gravity plus the external force),
+/// the pulleys lie on one line (they are collinear, or in a plane that
+/// contains the load's direction, e.g. a vertical one). Then every cable
+/// pulls to one side of that plane (or within it, where J has rank < 3), so
+/// positive tensions have a net component across it that nothing balances.
+fn holds_no_pose(robot: &Robot) -> Option<String> {
+    let load = robot.gravity_force() + robot.external_force;
+    if load.length() == 0.0 {
+        return None;
+    }
+    let d = load.normalize();
+    let flat: Vec<DVec3> = robot.pulleys.iter().map(|p| *p - d * p.dot(d)).collect();
+    let span = robot.pulleys.iter().flat_map(|a| robot.pulleys.iter().map(move |b| a.distance(*b))).fold(0.0, f64::max);
+    let mut area: f64 = 0.0;
+    for a in 0..4 {
+        for b in a + 1..4 {
+            for c in b + 1..4 {
+                area = area.max((flat[b] - flat[a]).cross(flat[c] - flat[a]).length());
+            }
+        }
+    }
+    (area <= 1e-9 * span * span).then(|| {
+        let line = robot.pulleys.iter().all(|p| (*p - robot.pulleys[0]).cross(robot.pulleys[1] - robot.pulleys[0]).length() <= 1e-9 * span * span);
+        let what = if line {
+            "the pulleys lie on one line".to_string()
+        } else {
+            format!("the pulleys lie in one plane that contains the load's direction ({:.3}, {:.3}, {:.3}), e.g. a vertical plane", d.x, d.y, d.z)
+        };
+        format!(
+            "{what}, so no pose can hold the platform's weight (the cables' pull always has a part across {} that nothing balances); \
+             place the pulleys around the area the platform flies over",
+            if line { "any plane through that line" } else { "that plane" }
+        )
+    })
 }
 
 impl MotionSection {
@@ -386,6 +445,13 @@ impl GridSection {
     fn resolve(&self, robot: &Robot) -> Result<Grid, String> {
         positive("grid.spacing", self.spacing)?;
         let (lo, hi) = robot.pulley_bounds();
+        if self.z.is_none() && hi.z < 0.0 {
+            return Err(format!(
+                "every pulley is below the ground z = 0 (the highest at z = {} m), where the grid starts by default: \
+                 set grid.z = [lowest, highest] to the heights the platform flies at",
+                num(hi.z)
+            ));
+        }
         let axes = [
             ("grid.x", self.x.unwrap_or([lo.x, hi.x])),
             ("grid.y", self.y.unwrap_or([lo.y, hi.y])),
@@ -405,6 +471,14 @@ impl GridSection {
             }
             total *= n;
             counts[axis] = n as usize;
+        }
+        let extent = axes.iter().map(|(_, [a, b])| b - a).fold(0.0, f64::max);
+        if (extent > 0.0 && self.spacing > extent) || !(self.spacing.powi(3)).is_finite() {
+            return Err(format!(
+                "grid.spacing = {} m is larger than the grid itself ({} m across at most): use a spacing of at most a fraction of the rig",
+                num(self.spacing),
+                num(extent)
+            ));
         }
         if total > MAX_GRID_NODES {
             return Err(format!(

@@ -31,6 +31,10 @@ pub enum Error {
     #[error("cannot write output {path}")]
     Output { path: PathBuf, source: std::io::Error },
 
+    /// Another run uses the output directory, or it holds another study.
+    #[error("output directory {path} is in use: {why}")]
+    OutputInUse { path: PathBuf, why: String },
+
     /// Standard output is unwritable (e.g. redirected to a full disk).
     #[error("cannot write to standard output")]
     Stdout(#[source] std::io::Error),

@@ -60,6 +60,14 @@ impl Robot {
         }
     }
 
+    /// The force scale of the loads the cables hold, N: the static load
+    /// m·g + ‖W_e‖, or m·a or t_min where larger. Tension limits are
+    /// resolved against it: a t_max many orders above it would swamp the
+    /// load in the arithmetic (see [`crate::config::MAX_TENSION_RATIO`]).
+    pub fn force_scale(&self, acceleration: f64) -> f64 {
+        (self.mass * self.gravity + self.external_force.length()).max(self.mass * acceleration).max(self.tension_min)
+    }
+
     /// Gravity wrench W_g = m·(0, 0, −g), N (eq. 4).
     pub fn gravity_force(&self) -> DVec3 {
         DVec3::new(0.0, 0.0, -self.mass * self.gravity)

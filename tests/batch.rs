@@ -246,3 +246,123 @@ fn merge_refuses_conflicting_copies_of_a_variant_in_either_order() {
     assert!(stderr.contains(file_b.to_str().unwrap()) && stderr.contains("not a cablespace variant result"), "{stderr}");
     assert!(!out_dir.exists());
 }
+
+/// A batch directory belongs to one study: a changed version of it (same
+/// name) drops the old results with the new study.json, another study is
+/// refused unless --replace, and two runs at once are refused.
+#[test]
+fn a_batch_directory_holds_one_study_and_one_run_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = out.to_str().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let study = |name: &str, masses: &str| {
+        format!("[study]\nname = \"{name}\"\noutputs = [\"volume\"]\n[base]\nset = {{ \"grid.spacing\" = 2 }}\n[sweep]\n\"robot.mass\" = [{masses}]\n")
+    };
+    let v1 = write("v1.toml", &study("s", "20, 30"));
+    ok(&["batch", &v1, "--backend", "cpu", "-q", "--out", o]);
+    // The same study, changed and stopped before it finishes (here: a
+    // variant that cannot be computed after the first is): the old
+    // results.csv must not sit beside the new study.json.
+    let v2 = write("v2.toml", &study("s", "20, 40, 50"));
+    let hashes = |p: &Path| -> Vec<String> {
+        let index: Value = serde_json::from_str(&std::fs::read_to_string(p.join("study.json")).unwrap()).unwrap();
+        index["variants"].as_array().unwrap().iter().map(|v| v["hash"].as_str().unwrap().to_string()).collect()
+    };
+    let plan = cablespace(&["batch", &v2, "--plan", "1", "--out", o]);
+    assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
+    assert_eq!(hashes(&out).len(), 3);
+    assert!(!out.join("results.csv").exists() && !out.join("results.json").exists(), "results of the old version left beside the new study.json");
+    ok(&["batch", &v2, "--backend", "cpu", "-q", "--out", o]);
+    let result_hashes: Vec<String> = rows(&out).iter().map(|r| r["hash"].as_str().unwrap().to_string()).collect();
+    assert_eq!(result_hashes, hashes(&out));
+    // Another study into the same directory: refused, nothing changed.
+    let other = write("other.toml", &study("t", "25"));
+    let before: Vec<(PathBuf, Vec<u8>)> = walk(&out).into_iter().map(|p| (p.clone(), std::fs::read(&p).unwrap())).collect();
+    let refused = cablespace(&["batch", &other, "--backend", "cpu", "-q", "--out", o]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("holds the results of study `s`") && stderr.contains("--replace"), "{stderr}");
+    let after: Vec<(PathBuf, Vec<u8>)> = walk(&out).into_iter().map(|p| (p.clone(), std::fs::read(&p).unwrap())).collect();
+    assert_eq!(before, after);
+    // ... unless asked.
+    ok(&["batch", &other, "--backend", "cpu", "-q", "--replace", "--out", o]);
+    assert_eq!(rows(&out).len(), 1);
+    assert_eq!(rows(&out)[0]["hash"].as_str().unwrap(), hashes(&out)[0]);
+    // Two runs at once: the second is refused while the first holds it
+    // (stopped with SIGSTOP once it has begun, so it cannot finish first),
+    // and the first completes.
+    let slow = slow_study(dir.path());
+    let busy = dir.path().join("busy");
+    let mut first = Command::new(bin())
+        .args(["batch", slow.to_str().unwrap(), "--backend", "cpu", "-q", "--out", busy.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !busy.join("study.json").exists() && t0.elapsed().as_secs() < 30 {
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    signal(first.id(), libc::SIGSTOP);
+    let second = cablespace(&["batch", slow.to_str().unwrap(), "--backend", "cpu", "-q", "--out", busy.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("is in use: another `cablespace batch` is writing it"), "{stderr}");
+    let shard = cablespace(&["batch", slow.to_str().unwrap(), "--backend", "cpu", "-q", "--shard", "0/2", "--out", busy.to_str().unwrap()]);
+    assert_eq!(shard.status.code(), Some(2), "{}", String::from_utf8_lossy(&shard.stderr));
+    signal(first.id(), libc::SIGCONT);
+    assert!(first.wait().unwrap().success());
+    assert_eq!(rows(&busy).len(), 9);
+    // The same shard twice at once is refused too; two shards are not.
+    let shard_dir = dir.path().join("shards");
+    let spawn = |s: &str| {
+        Command::new(bin())
+            .args(["batch", slow.to_str().unwrap(), "--backend", "cpu", "-q", "--shard", s, "--out", shard_dir.to_str().unwrap()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let a = spawn("0/2");
+    let t0 = std::time::Instant::now();
+    while !shard_dir.join("study.json").exists() && t0.elapsed().as_secs() < 30 {
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    signal(a.id(), libc::SIGSTOP);
+    let again = cablespace(&["batch", slow.to_str().unwrap(), "--backend", "cpu", "-q", "--shard", "0/2", "--out", shard_dir.to_str().unwrap()]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("another run of shard 0/2"), "{}", String::from_utf8_lossy(&again.stderr));
+    let b = spawn("1/2");
+    signal(a.id(), libc::SIGCONT);
+    assert!(a.wait_with_output().unwrap().status.success());
+    assert!(b.wait_with_output().unwrap().status.success());
+}
+
+/// Size checks run before the output directory exists.
+#[test]
+fn a_batch_refused_for_its_size_leaves_no_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let fine = dir.path().join("fine.toml");
+    std::fs::write(&fine, "[study]\nname = \"f\"\noutputs = [\"footprint\"]\nfootprint_spacing = 1e-6\n[sweep]\n\"robot.mass\" = [20]\n").unwrap();
+    let out = dir.path().join("never");
+    let o = cablespace(&["batch", fine.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("variant 0"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.exists(), "{:?}", walk(&out));
+    let o = Command::new(bin())
+        .args(["batch", "assets/studies/mast-height.toml", "--out", out.to_str().unwrap()])
+        .env("CABLESPACE_MEMORY_LIMIT", "100K")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.exists(), "{:?}", walk(&out));
+}
+
+fn signal(pid: u32, sig: i32) {
+    // SAFETY: kill(2) on our own child.
+    assert_eq!(unsafe { libc::kill(pid as i32, sig) }, 0);
+}

@@ -141,30 +141,20 @@ fn the_binary_refuses_a_deeply_nested_file_with_exit_code_2_and_one_line() {
 }
 
 #[test]
-fn a_caspr_example_with_its_doctype_imports() {
-    // CASPR's Example_point_XZ (DOCTYPE naming its DTD, both files), with its
-    // four-cable set as the default.
-    let file = Path::new("assets/import/Example_point_XZ_cables.xml");
+fn caspr_files_with_their_doctype_import() {
+    // The shipped Table 1 rig is written as CASPR writes its model files,
+    // DOCTYPE line first (both files): it imports (and is Table 1, above).
+    let file = Path::new("assets/import/spidercam_cables.xml");
     let text = std::fs::read_to_string(file).unwrap();
-    assert!(text.contains("<!DOCTYPE cables SYSTEM \"../../../templates/cables.dtd\">"));
-    let imported = import(file, &ImportOptions::default()).unwrap();
-    let r = &imported.config.robot;
-    assert_eq!(r.pulleys, Some([[0.5, 0.0, 0.5], [-0.5, 0.0, 0.5], [-0.5, 0.0, -0.5], [0.5, 0.0, -0.5]]));
-    assert_eq!((r.mass, r.tension_min, r.tension_max), (5.0, 5.0, 50.0));
-    assert!(imported.notes.iter().any(|n| n.contains("4_cables")), "{:?}", imported.notes);
-    assert!(imported.notes.iter().any(|n| n.contains("Example_point_XZ_bodies.xml")), "{:?}", imported.notes);
-    imported.config.validate().unwrap();
-
-    // The other forms CASPR's files have: the default set CASPR ships
-    // (three cables), an internal subset with an ATTLIST (Delta_planar),
-    // a PUBLIC identifier (RoboyLeftArm).
-    let dir = tempfile::tempdir().unwrap();
-    let copy = dir.path().join("Example_point_XZ_cables.xml");
-    std::fs::copy("assets/import/Example_point_XZ_bodies.xml", dir.path().join("Example_point_XZ_bodies.xml")).unwrap();
-    std::fs::write(&copy, text.replace("default_cable_set=\"4_cables\"", "default_cable_set=\"3_cables\"")).unwrap();
-    let e = import(&copy, &ImportOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("3 cables: cablespace models four-cable robots"), "{e}");
     let doctype = "<!DOCTYPE cables SYSTEM \"../../../templates/cables.dtd\">";
+    assert!(text.contains(doctype));
+    assert!(std::fs::read_to_string("assets/import/spidercam_bodies.xml").unwrap().contains("<!DOCTYPE bodies_system SYSTEM"));
+    let imported = import(file, &ImportOptions::default()).unwrap();
+    // The other forms CASPR's files have: an internal subset with an ATTLIST
+    // (Delta_planar), a PUBLIC identifier (RoboyLeftArm).
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("spidercam_cables.xml");
+    std::fs::copy("assets/import/spidercam_bodies.xml", dir.path().join("spidercam_bodies.xml")).unwrap();
     for other in [
         "<!DOCTYPE cables [\n  <!ATTLIST cable_set id ID #REQUIRED>\n]>\n",
         "<!DOCTYPE cables\n  PUBLIC \"\" \"../../../templates/cables.dtd\">",
@@ -173,6 +163,27 @@ fn a_caspr_example_with_its_doctype_imports() {
         let again = import(&copy, &ImportOptions::default()).unwrap();
         assert_eq!(again.config.robot, imported.config.robot, "{other}");
     }
+}
+
+#[test]
+fn caspr_point_mass_example_is_read_and_refused_for_being_planar() {
+    // CASPR's own Example_point_XZ, verbatim but for its default set: its
+    // DOCTYPE is accepted and its four cables read, but the rig is planar
+    // (every pulley at y = 0, a vertical plane), so no pose of a spatial
+    // point mass holds its weight: refused with that reason.
+    let file = Path::new("assets/import/Example_point_XZ_cables.xml");
+    let text = std::fs::read_to_string(file).unwrap();
+    assert!(text.contains("<!DOCTYPE cables SYSTEM \"../../../templates/cables.dtd\">"));
+    let e = import(file, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("model file assets/import/Example_point_XZ_cables.xml cannot be imported"), "{e}");
+    assert!(e.contains("the pulleys lie in one plane that contains the load's direction"), "{e}");
+    // Its shipped default set has three cables.
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("Example_point_XZ_cables.xml");
+    std::fs::copy("assets/import/Example_point_XZ_bodies.xml", dir.path().join("Example_point_XZ_bodies.xml")).unwrap();
+    std::fs::write(&copy, text.replace("default_cable_set=\"4_cables\"", "default_cable_set=\"3_cables\"")).unwrap();
+    let e = import(&copy, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("3 cables: cablespace models four-cable robots"), "{e}");
 }
 
 #[test]

@@ -3,8 +3,9 @@
      data/model_config/models/examples/Example_point_XZ/Example_point_XZ_cables.xml
      (as of commit a6971eeb) but for this comment and default_cable_set, which
      there is "3_cables": the platform is a point in the XZ plane (every cable
-     meets it at the origin of link 1), and its "4_cables" set is a
-     four-cable rig cablespace can import. The DOCTYPE names CASPR's DTD by
+     meets it at the origin of link 1). Its "4_cables" set reads as a
+     four-cable rig, which cablespace refuses: the pulleys lie in the
+     vertical plane y = 0, so no spatial pose holds the platform's weight. The DOCTYPE names CASPR's DTD by
      a relative path that does not exist here; importing never reads it. -->
 <!DOCTYPE cables SYSTEM "../../../templates/cables.dtd">
 <cables default_cable_set="4_cables">

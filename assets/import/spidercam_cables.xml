@@ -2,6 +2,7 @@
 <!-- A Table 1 rig in CASPR's cable-file format (point-mass platform: every
      cable meets the platform at its origin). Import with
      cablespace import assets/import/spidercam_cables.xml -->
+<!DOCTYPE cables SYSTEM "../../../templates/cables.dtd">
 <cables default_cable_set="stadium">
   <cable_set id="stadium">
     <cable_ideal name="cable 1" attachment_reference="com">

@@ -160,7 +160,7 @@ pub fn fill(eval: &PoseEvaluator, grid: &Grid, out: &mut [u8], progress: &Progre
 pub fn simd_level() -> &'static str {
     static LEVEL: std::sync::OnceLock<&'static str> = std::sync::OnceLock::new();
     LEVEL.get_or_init(|| {
-        let best = detect_simd_level();
+        let best = detected_simd_level();
         match std::env::var("CABLESPACE_SIMD").as_deref() {
             Ok("baseline") => "baseline",
             Ok("avx2") if best == "avx512" => "avx2",
@@ -169,7 +169,8 @@ pub fn simd_level() -> &'static str {
     })
 }
 
-fn detect_simd_level() -> &'static str {
+/// The best instruction set the processor offers the row kernel.
+pub fn detected_simd_level() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512dq") {

@@ -92,15 +92,43 @@ pub struct Evaluation {
     pub elapsed_s: f64,
 }
 
+
+/// The backend names `WGPU_BACKEND` may list (wgpu's own spellings).
+const WGPU_BACKEND_NAMES: [&str; 10] = ["vulkan", "vk", "dx12", "d3d12", "metal", "mtl", "opengl", "gles", "gl", "webgpu"];
+
+/// Warnings for the environment settings cablespace reads whose value it
+/// does not know and so ignores: a typo there must not pass unnoticed
+/// (wgpu itself skips unknown `WGPU_BACKEND` names silently).
+pub fn environment_warnings() -> Vec<String> {
+    let mut warnings = Vec::new();
+    if let Ok(v) = std::env::var("WGPU_BACKEND") {
+        let unknown: Vec<&str> = v.split(',').map(str::trim).filter(|b| !WGPU_BACKEND_NAMES.contains(&b.to_lowercase().as_str())).collect();
+        if !unknown.is_empty() {
+            warnings.push(format!(
+                "WGPU_BACKEND={v}: `{}` is no wgpu backend ({}); {}",
+                unknown.join("`, `"),
+                WGPU_BACKEND_NAMES.join(", "),
+                if unknown.len() == v.split(',').count() { "no GPU backend will be searched" } else { "ignored" }
+            ));
+        }
+    }
+    if let Ok(v) = std::env::var("CABLESPACE_SIMD") {
+        match v.as_str() {
+            "baseline" => {}
+            "avx2" if cpu::detected_simd_level() != "baseline" => {}
+            "avx2" => warnings.push("CABLESPACE_SIMD=avx2 is ignored: this processor lacks AVX2 and FMA".into()),
+            other => warnings.push(format!("CABLESPACE_SIMD={other} is ignored: it takes baseline or avx2 (to lower the CPU kernel's instruction set)")),
+        }
+    }
+    warnings
+}
+
 impl Engine {
     /// Resolve the user's choice. With `Auto`, a missing adapter falls back
     /// to the CPU and the returned note says so.
     pub fn select(choice: BackendChoice, adapter: Option<&str>) -> Result<(Engine, Option<String>)> {
         match choice {
-            BackendChoice::Cpu => {
-                let note = adapter.map(|a| format!("--adapter {a} is ignored with --backend cpu"));
-                Ok((Engine::Cpu, note))
-            }
+            BackendChoice::Cpu => Ok((Engine::Cpu, None)),
             BackendChoice::Gpu => Ok((Engine::Gpu(Box::new(gpu::GpuBackend::open(adapter)?)), None)),
             BackendChoice::Auto => match gpu::GpuBackend::open(adapter) {
                 Ok(mut g) => {

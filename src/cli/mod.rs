@@ -112,6 +112,9 @@ pub struct BatchArgs {
     /// Do no work: write DIR/study.json and print `variants V` and `incomplete S1 S2 …`, the shards (of N) with unfinished variants.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100000))]
     pub plan: Option<u32>,
+    /// Start this study in a directory that holds another study's results (its results files go; finished variants the two share are kept).
+    #[arg(long)]
+    pub replace: bool,
 }
 
 #[derive(Debug, Args)]
@@ -366,6 +369,11 @@ fn emit(text: &str) -> Result<()> {
 }
 
 pub fn run(cli: Cli) -> Result<std::process::ExitCode> {
+    if !cli.quiet {
+        for w in cablespace::backend::environment_warnings() {
+            eprintln!("warning: {w}");
+        }
+    }
     let done = |r: Result<()>| r.map(|()| std::process::ExitCode::SUCCESS);
     match cli.command {
         Command::CheckPath(args) => path::check_path(&args, cli.quiet),
@@ -462,6 +470,9 @@ fn select_engine(args: &EngineArgs, quiet: bool) -> Result<Engine> {
 }
 
 fn select_engine_for(choice: BackendChoice, adapter: Option<&str>, quiet: bool) -> Result<Engine> {
+    if let (BackendChoice::Cpu, Some(a), false) = (choice, adapter, quiet) {
+        eprintln!("warning: --adapter {a} is ignored with --backend cpu");
+    }
     let (engine, note) = Engine::select(choice, adapter)?;
     if let (Some(note), false) = (&note, quiet) {
         eprintln!("note: {note}");
@@ -479,6 +490,7 @@ fn sections(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
     args.volume.beyond.validate(true)?;
     let mut scenario = args.volume.scenario.load()?;
     args.volume.beyond.apply(&mut scenario)?;
+    cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;
     if !(args.footprint_spacing.is_finite() && args.footprint_spacing > 0.0) {
         return Err(cablespace::Error::Invalid(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)).into());
     }
@@ -520,6 +532,7 @@ fn footprint_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
         return Err(cablespace::Error::Invalid(format!("--spacing {} must be a positive number of metres", args.spacing)).into());
     }
     // Validate every height before any work.
+    cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;
     for h in &args.heights.0 {
         cablespace::sections::footprint::ground_scenario(&scenario, *h, args.spacing)?;
     }
@@ -656,22 +669,44 @@ fn compute_and_write(
 }
 
 fn batch(args: &BatchArgs, quiet: bool) -> Result<()> {
-    // Every variant is validated before any work.
+    // Every variant is validated, and every size checked, before any work
+    // and before the output directory exists.
     let study = cablespace::study::load(&args.study)?;
+    cablespace::batch::check(&study)?;
     let shard = args.shard.unwrap_or(cablespace::study::Shard::ALL);
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&study.name));
-    if let Some(count) = args.plan {
-        cablespace::batch::write_index(&study, &dir)?;
-        let incomplete = cablespace::batch::incomplete_shards(&study, &dir, count as usize);
-        let list: Vec<String> = incomplete.iter().map(|i| i.to_string()).collect();
-        return emit(&format!("variants {}\nincomplete {}\n", study.variants.len(), list.join(" ")));
-    }
     let out = OutputDir::prepare(&dir)?;
+    let lock = match cablespace::batch::lock(&dir, shard) {
+        Ok(lock) => lock,
+        Err(e) => {
+            out.abandon();
+            return Err(e.into());
+        }
+    };
+    if let Some(count) = args.plan {
+        let planned = cablespace::batch::write_index(&study, &dir, args.replace).map(|()| {
+            let incomplete = cablespace::batch::incomplete_shards(&study, &dir, count as usize);
+            let list: Vec<String> = incomplete.iter().map(|i| i.to_string()).collect();
+            format!("variants {}\nincomplete {}\n", study.variants.len(), list.join(" "))
+        });
+        // Printed whatever --quiet says: submit-study.sh reads it.
+        return match planned {
+            Ok(text) => {
+                out.commit(None)?;
+                emit(&text)
+            }
+            Err(e) => {
+                out.abandon();
+                Err(e.into())
+            }
+        };
+    }
     if shard == cablespace::study::Shard::ALL {
         // Shards may share the directory; an unsharded run owns it.
         out.remove_stale_temporaries();
     }
     let result = (|| -> Result<String> {
+        cablespace::batch::write_index(&study, &dir, args.replace)?;
         let engine = select_engine(&args.engine, quiet)?;
         let bar = if quiet { ProgressBar::hidden() } else { progress_bar(false, "variants") };
         if !quiet {
@@ -679,7 +714,7 @@ fn batch(args: &BatchArgs, quiet: bool) -> Result<()> {
                 ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed} / eta {eta})").expect("static template").progress_chars("=> "),
             );
         }
-        let report = cablespace::batch::run(&study, &engine, &out, shard, &bar)?;
+        let report = cablespace::batch::run(&study, &engine, &out, &lock, shard, &bar)?;
         bar.finish_and_clear();
         let mut t = String::new();
         let of = study.variants.iter().filter(|v| shard.contains(v.index)).count();

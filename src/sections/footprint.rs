@@ -62,6 +62,23 @@ pub fn config_at_height(config: &Config, h: f64) -> Result<Config> {
     Ok(config)
 }
 
+/// The most mast heights one footprint sweep takes: each is a ground grid to
+/// evaluate (~20 ms at 0.1 m for Table 1 on two cores), so 2,000 heights
+/// are under a minute, and a range like `1:1e6:1` is refused at once rather
+/// than running for hours (silently, under `--quiet`).
+pub const MAX_SWEEP_HEIGHTS: usize = 2_000;
+
+/// Refuse a sweep of more heights than [`MAX_SWEEP_HEIGHTS`].
+pub fn check_sweep_heights(heights: &[f64]) -> Result<()> {
+    if heights.len() > MAX_SWEEP_HEIGHTS {
+        return Err(Error::Invalid(format!(
+            "the footprint sweep has {} mast heights, more than the {MAX_SWEEP_HEIGHTS} one sweep takes: use a larger step (e.g. 1:15:0.01 is 1,401 heights)",
+            heights.len()
+        )));
+    }
+    Ok(())
+}
+
 /// The ground-level scenario of the rig with masts of height `h`
 /// ([`config_at_height`]): the same robot and motion, a 2-D grid at z = 0
 /// over the pulley box.

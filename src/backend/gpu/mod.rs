@@ -27,9 +27,7 @@ pub const F32_MAX_TENSION_RATIO: f64 = 100.0;
 /// Why the f32 GPU backend cannot be trusted with `scenario`, if it can't.
 pub fn f32_range_problem(scenario: &Scenario) -> Option<String> {
     let r = &scenario.robot;
-    let scale = (r.mass * r.gravity + r.external_force.length())
-        .max(r.mass * scenario.motion.acceleration)
-        .max(r.tension_min);
+    let scale = r.force_scale(scenario.motion.acceleration);
     let limit = F32_MAX_TENSION_RATIO * scale;
     (r.tension_max > limit).then(|| {
         format!(

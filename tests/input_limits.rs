@@ -1,0 +1,196 @@
+//! Inputs at the edges of what the model can answer: each is either answered
+//! exactly (checked against an independent calculation) or refused with
+//! exit 2 and the reason, never answered wrong.
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+const BIN: &str = env!("CARGO_BIN_EXE_cablespace");
+
+fn cablespace(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).env_remove("WGPU_BACKEND").env_remove("CABLESPACE_SIMD").output().unwrap()
+}
+
+fn refused(args: &[&str], needles: &[&str]) -> String {
+    let o = cablespace(args);
+    let stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "{args:?}: stderr lacks `{n}`: {stderr}");
+    }
+    stderr
+}
+
+/// The capacity margin of force `f` at pose `x` by the zonotope's faces
+/// written directly: along each facet normal n (pair a, b), the other cables
+/// contribute [min, max](p_k·t_min, p_k·t_max), and the margin is the least
+/// distance from n·f to a face. No centre/half-width subtraction, so t_max
+/// cannot swamp t_min however large it is.
+fn margin_by_faces(pulleys: &[[f64; 3]; 4], x: [f64; 3], f: [f64; 3], t_min: f64, t_max: f64) -> f64 {
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    let u: Vec<[f64; 3]> = pulleys
+        .iter()
+        .map(|p| {
+            let d = sub(*p, x);
+            let l = dot(d, d).sqrt();
+            [d[0] / l, d[1] / l, d[2] / l]
+        })
+        .collect();
+    let mut margin = f64::INFINITY;
+    for a in 0..4 {
+        for b in a + 1..4 {
+            let q = cross(u[a], u[b]);
+            let norm = dot(q, q).sqrt();
+            let n = [q[0] / norm, q[1] / norm, q[2] / norm];
+            let (mut lower, mut upper) = (0.0, 0.0);
+            for k in (0..4).filter(|&k| k != a && k != b) {
+                let p = dot(n, u[k]);
+                lower += (p * t_min).min(p * t_max);
+                upper += (p * t_min).max(p * t_max);
+            }
+            let s = dot(n, f);
+            margin = margin.min((s - lower).min(upper - s));
+        }
+    }
+    margin
+}
+
+#[test]
+fn a_tension_max_beyond_a_million_times_the_load_is_refused_with_the_largest_accepted() {
+    // It used to report margin 0 N and a_max 0 at (0, 0, 5), "feasible".
+    refused(&["tensions", "--at", "0,0,5", "--set", "robot.tension_max=1e20"], &["robot.tension_max = 1e20 N", "259.7 N", "tension_max = 259700000 N"]);
+    refused(&["volume", "--set", "robot.tension_max=1e16", "--out", "/nonexistent/never"], &["10⁶×"]);
+    // At the largest accepted t_max the margins are exact: they equal the
+    // direct face computation, and the static margin at (0, 0, 5) is the
+    // t_min facets' 231.02 N, as with the real t_max of 980 N.
+    let pulleys = [[25.0, 25.0, 15.0], [-25.0, 25.0, 15.0], [-25.0, -25.0, 15.0], [25.0, -25.0, 15.0]];
+    let (m, g, a) = (26.5, 9.8, 2.0);
+    let mut worst: f64 = 0.0;
+    for t_max in ["980", "259700000"] {
+        for at in [[0.0, 0.0, 5.0], [12.0, -7.0, 2.0], [-20.0, 18.0, 11.0], [3.0, 22.0, 0.5]] {
+            let pose = format!("{},{},{}", at[0], at[1], at[2]);
+            let o = cablespace(&["tensions", "--json", "--at", &pose, "--set", &format!("robot.tension_max={t_max}")]);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let report: Value = serde_json::from_slice(&o.stdout).unwrap();
+            for case in report["cases"].as_array().unwrap() {
+                let acc: Vec<f64> = case["acceleration_m_s2"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+                let f = [m * acc[0], m * acc[1], m * acc[2] + m * g];
+                let expected = margin_by_faces(&pulleys, at, f, 10.0, t_max.parse().unwrap());
+                let got = case["margin_n"].as_f64().unwrap();
+                worst = worst.max((got - expected).abs());
+                assert!((got - expected).abs() < 1e-6, "t_max {t_max}, {pose}, {}: {got} vs {expected}", case["case"]);
+            }
+            if at == [0.0, 0.0, 5.0] {
+                let static_margin = report["cases"][0]["margin_n"].as_f64().unwrap();
+                assert!((static_margin - 231.0174).abs() < 1e-3, "{static_margin}");
+                let a_max = report["capability_m_s2"].as_f64().unwrap();
+                assert!((a_max - 8.717638).abs() < 1e-5, "{a_max}");
+                assert!(a_max > a);
+            }
+        }
+    }
+    println!("largest |margin − face margin| over 56 pose-cases: {worst:.3e} N");
+}
+
+#[test]
+fn a_spacing_larger_than_the_grid_is_refused() {
+    refused(&["volume", "--set", "grid.spacing=1e308", "--out", "/nonexistent/never"], &["grid.spacing = 1e308 m is larger than the grid itself"]);
+    refused(&["volume", "--set", "grid.spacing=51", "--out", "/nonexistent/never"], &["larger than the grid itself (50 m across"]);
+}
+
+#[test]
+fn pulleys_that_cannot_hold_any_pose_are_refused_and_a_tilted_rig_is_not() {
+    let rig = |pulleys: &str| format!("[robot]\npulleys = {pulleys}\nmass = 26.5\ntension_min = 10\ntension_max = 980\n[motion]\nacceleration = 2\n");
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let vertical = write("vertical.toml", rig("[[-25, 0, 15], [25, 0, 15], [25, 0, 5], [-25, 0, 5]]"));
+    refused(&["volume", "-c", &vertical, "--out", "/nonexistent/never"], &["the pulleys lie in one plane that contains the load's direction", "no pose can hold"]);
+    let line = write("line.toml", rig("[[-25, 0, 15], [25, 0, 15], [10, 0, 15], [-10, 0, 15]]"));
+    refused(&["tensions", "-c", &line, "--at", "0,1,5"], &["the pulleys lie on one line"]);
+    // A plane tilted out of the vertical holds poses below it.
+    let tilted = write("tilted.toml", rig("[[25, 25, 20], [-25, 25, 20], [-25, -25, 10], [25, -25, 10]]"));
+    let out = dir.path().join("tilted");
+    let o = cablespace(&["volume", "-q", "-c", &tilted, "--set", "grid.spacing=1", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["counts"]["static"].as_u64().unwrap() > 1000, "{}", summary["counts"]);
+}
+
+/// The refusal above, checked by the tension solver: on a rig whose pulleys
+/// lie in a vertical plane, no pose of a dense sample (either side of the
+/// plane, and in it) holds even the static load.
+#[test]
+fn no_pose_of_a_vertical_plane_rig_holds_the_static_load() {
+    use cablespace::geometry::Robot;
+    use glam::DVec3;
+    let robot = Robot {
+        pulleys: [DVec3::new(-25.0, 0.0, 15.0), DVec3::new(25.0, 0.0, 15.0), DVec3::new(25.0, 0.0, 5.0), DVec3::new(-25.0, 0.0, 5.0)],
+        mass: 26.5,
+        gravity: 9.8,
+        tension_min: 0.0,
+        tension_max: 1e5,
+        external_force: DVec3::ZERO,
+    };
+    let mut tried = 0;
+    for i in -10..=10 {
+        for j in -10..=10 {
+            for k in 0..=15 {
+                let x = DVec3::new(i as f64 * 2.5, j as f64 * 0.5, k as f64);
+                if let Ok(sol) = cablespace::physics::solve(&robot, x, DVec3::ZERO) {
+                    assert!(!sol.is_feasible(), "{x} holds the platform");
+                }
+                tried += 1;
+            }
+        }
+    }
+    assert_eq!(tried, 21 * 21 * 16);
+}
+
+#[test]
+fn pulleys_below_the_ground_are_named_not_the_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("pit.toml");
+    std::fs::write(
+        &p,
+        "[robot]\npulleys = [[25, 25, -2], [-25, 25, -2], [-25, -25, -2], [25, -25, -2]]\nmass = 26.5\ntension_min = 10\ntension_max = 980\n[motion]\nacceleration = 2\n",
+    )
+    .unwrap();
+    let e = refused(&["volume", "-c", p.to_str().unwrap(), "--out", "/nonexistent/never"], &["every pulley is below the ground z = 0", "set grid.z"]);
+    assert!(!e.contains("is empty"), "{e}");
+    let out = dir.path().join("pit");
+    let o = cablespace(&["volume", "-q", "-c", p.to_str().unwrap(), "--set", "grid.z=[-15, -3]", "--set", "grid.spacing=2", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn a_footprint_sweep_of_a_million_heights_is_refused_at_once() {
+    let t0 = std::time::Instant::now();
+    refused(&["footprint-sweep", "-q", "--heights", "1:1e6:1", "--out", "/nonexistent/never"], &["1000000 mast heights", "more than the 2000"]);
+    refused(&["sections", "-q", "--heights", "1:3000:1", "--out", "/nonexistent/never"], &["3000 mast heights"]);
+    assert!(t0.elapsed().as_secs() < 10);
+}
+
+#[test]
+fn settings_that_are_ignored_say_so() {
+    let o = Command::new(BIN).args(["tensions", "--at", "0,0,5"]).env("WGPU_BACKEND", "vulcan").env("CABLESPACE_SIMD", "avx9").output().unwrap();
+    assert!(o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("warning: WGPU_BACKEND=vulcan: `vulcan` is no wgpu backend"), "{stderr}");
+    assert!(stderr.contains("warning: CABLESPACE_SIMD=avx9 is ignored"), "{stderr}");
+    let o = Command::new(BIN).args(["tensions", "--at", "0,0,5"]).env("WGPU_BACKEND", "Vulkan, gl").env("CABLESPACE_SIMD", "baseline").output().unwrap();
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"), "known values: no warning");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = cablespace(&["volume", "--backend", "cpu", "--adapter", "foo", "--set", "grid.spacing=2", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning: --adapter foo is ignored with --backend cpu"));
+}

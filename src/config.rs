@@ -26,12 +26,13 @@ const MIN_PULLEY_DISTANCE: f64 = 1e-6;
 
 /// The largest t_max accepted, as a multiple of the load's force scale
 /// ([`Robot::force_scale`]). The capacity margin and a_max subtract sums of
-/// t_max-sized terms; their f64 rounding is ~10⁻¹⁶·t_max, so up to 10⁶× the
-/// scale it stays below 10⁻⁹ of the loads (Table 1: t_max ≤ 2.6·10⁸ N,
-/// margin error < 10⁻⁹ N). Beyond it the margins would be wrong (at
+/// t_max-sized terms; their f64 rounding is ~10⁻¹⁶·t_max per term, so up to
+/// 10⁷× the scale it stays below 10⁻⁸ of the loads (Table 1: t_max ≤
+/// 2.597·10⁹ N, margins within 10⁻⁶ N of a direct face computation,
+/// `tests/input_limits.rs`). Beyond it the margins would be wrong (at
 /// 10²⁰ N they read 0), so such a t_max is refused: for a winch without a
 /// practical limit, the largest accepted value gives the same workspace.
-pub const MAX_TENSION_RATIO: f64 = 1e6;
+pub const MAX_TENSION_RATIO: f64 = 1e7;
 
 /// The configuration file schema. Key names are a stable contract.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -361,7 +362,7 @@ impl Config {
         let scale = robot.force_scale(self.motion.acceleration);
         if r.tension_max > MAX_TENSION_RATIO * scale {
             return Err(format!(
-                "robot.tension_max = {} N is more than 10⁶× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
+                "robot.tension_max = {} N is more than 10⁷× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
                  the margins and a_max would lose their precision against it; for a winch without a practical limit use tension_max = {} N, \
                  which gives the same workspace",
                 num(r.tension_max),

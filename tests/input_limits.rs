@@ -61,17 +61,17 @@ fn margin_by_faces(pulleys: &[[f64; 3]; 4], x: [f64; 3], f: [f64; 3], t_min: f64
 }
 
 #[test]
-fn a_tension_max_beyond_a_million_times_the_load_is_refused_with_the_largest_accepted() {
+fn a_tension_max_beyond_ten_million_times_the_load_is_refused_with_the_largest_accepted() {
     // It used to report margin 0 N and a_max 0 at (0, 0, 5), "feasible".
-    refused(&["tensions", "--at", "0,0,5", "--set", "robot.tension_max=1e20"], &["robot.tension_max = 1e20 N", "259.7 N", "tension_max = 259700000 N"]);
-    refused(&["volume", "--set", "robot.tension_max=1e16", "--out", "/nonexistent/never"], &["10⁶×"]);
+    refused(&["tensions", "--at", "0,0,5", "--set", "robot.tension_max=1e20"], &["robot.tension_max = 1e20 N", "259.7 N", "tension_max = 2597000000 N"]);
+    refused(&["volume", "--set", "robot.tension_max=2.6e9", "--out", "/nonexistent/never"], &["10⁷×"]);
     // At the largest accepted t_max the margins are exact: they equal the
     // direct face computation, and the static margin at (0, 0, 5) is the
     // t_min facets' 231.02 N, as with the real t_max of 980 N.
     let pulleys = [[25.0, 25.0, 15.0], [-25.0, 25.0, 15.0], [-25.0, -25.0, 15.0], [25.0, -25.0, 15.0]];
     let (m, g, a) = (26.5, 9.8, 2.0);
     let mut worst: f64 = 0.0;
-    for t_max in ["980", "259700000"] {
+    for t_max in ["980", "1e9", "2597000000"] {
         for at in [[0.0, 0.0, 5.0], [12.0, -7.0, 2.0], [-20.0, 18.0, 11.0], [3.0, 22.0, 0.5]] {
             let pose = format!("{},{},{}", at[0], at[1], at[2]);
             let o = cablespace(&["tensions", "--json", "--at", &pose, "--set", &format!("robot.tension_max={t_max}")]);
@@ -94,7 +94,7 @@ fn a_tension_max_beyond_a_million_times_the_load_is_refused_with_the_largest_acc
             }
         }
     }
-    println!("largest |margin − face margin| over 56 pose-cases: {worst:.3e} N");
+    println!("largest |margin − face margin| over 84 pose-cases: {worst:.3e} N");
 }
 
 #[test]

@@ -6,7 +6,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
-/// A four-cable point-mass camera robot (PHYSICS.md, "Robot").
+/// A four-cable point-mass camera robot (docs/model.md, "The robot").
 ///
 /// Invariants (checked by `config`): all values finite, `mass > 0`,
 /// `gravity >= 0`, `0 <= tension_min < tension_max`, pulleys pairwise distinct.

@@ -1,4 +1,4 @@
-//! The physics of PHYSICS.md, in f64, one equation per function with the
+//! The physics of docs/model.md, in f64, one equation per function with the
 //! paper's equation number in its doc comment.
 //!
 //! - [`structure`]: cable vectors and lengths (eqs. 1–2), structure matrix J,

@@ -15,7 +15,7 @@
 
 use std::path::{Path, PathBuf};
 
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 use serde::{Deserialize, Serialize};
 
 use crate::backend::{Engine, EvalOptions};
@@ -227,7 +227,7 @@ pub fn incomplete_shards(study: &Study, root: &Path, count: usize) -> Vec<usize>
 /// Run the shard's variants of `study` on `engine` into `out`, which the
 /// caller has locked for the shard ([`lock`]) and given this study's index
 /// ([`write_index`]).
-pub fn run(study: &Study, engine: &Engine, out: &OutputDir, _lock: &DirLock, shard: Shard, progress: &ProgressBar) -> Result<BatchReport> {
+pub fn run(study: &Study, engine: &Engine, out: &OutputDir, _lock: &DirLock, shard: Shard, progress: &dyn Progress) -> Result<BatchReport> {
     let root = out.path().to_path_buf();
     check(study)?;
     let mine: Vec<&Variant> = study.variants.iter().filter(|v| shard.contains(v.index)).collect();
@@ -268,7 +268,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
     // A run killed outright may have left temporaries behind.
     vout.remove_stale_temporaries();
     let result = (|| -> Result<ResultRow> {
-        let hidden = ProgressBar::hidden();
+        let hidden = crate::progress::Silent;
         let wants = |o: Output| study.outputs.contains(&o);
         let options = EvalOptions {
             isotropic: wants(Output::Isotropic),

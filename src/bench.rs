@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 use serde::Serialize;
 
 use crate::backend::{cpu, gpu};
@@ -81,12 +81,12 @@ fn measurement(backend: &str, points: usize, seconds: f64, compute: Option<f64>)
 
 /// Run the benchmark on grids of about `sizes` nodes. `gpu`: the backend to
 /// time, if any. `progress` ticks once per (size, backend).
-pub fn run(sizes: &[f64], repeats: usize, gpu: Option<&gpu::GpuBackend>, progress: &ProgressBar) -> Result<BenchReport> {
+pub fn run(sizes: &[f64], repeats: usize, gpu: Option<&gpu::GpuBackend>, progress: &dyn Progress) -> Result<BenchReport> {
     let one_core = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .map_err(|e| Error::Invalid(format!("cannot start a one-thread pool: {e}")))?;
-    let hidden = ProgressBar::hidden();
+    let hidden = crate::progress::Silent;
     progress.set_length((sizes.len() * if gpu.is_some() { 3 } else { 2 }) as u64);
     let mut reports = Vec::new();
     for &size in sizes {

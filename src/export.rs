@@ -16,7 +16,7 @@ use crate::geometry::Grid;
 use crate::output::{write_npy_f32, write_npy_u8};
 
 /// An export format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Format {
     Npy,
@@ -150,10 +150,12 @@ fn write_nrrd(w: &mut impl Write, g: &Grid, name: &str, values: Values) -> io::R
 
 /// Parse `npy,vti,nrrd`.
 pub fn parse_formats(s: &str) -> Result<Vec<Format>, String> {
-    use clap::ValueEnum;
     let mut formats = Vec::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let f = Format::from_str(part, true).map_err(|_| format!("`{part}` is not an export format (npy, vti, nrrd)"))?;
+        let f = [Format::Npy, Format::Vti, Format::Nrrd]
+            .into_iter()
+            .find(|f| f.extension().eq_ignore_ascii_case(part))
+            .ok_or_else(|| format!("`{part}` is not an export format (npy, vti, nrrd)"))?;
         if !formats.contains(&f) {
             formats.push(f);
         }

@@ -24,6 +24,7 @@ pub mod sections;
 pub mod study;
 pub mod trajectory;
 pub mod physics;
+pub mod progress;
 pub mod render;
 pub mod report;
 pub mod volume;

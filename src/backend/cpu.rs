@@ -7,7 +7,7 @@
 //! picked at run time. Rust never contracts a·b + c into an FMA on its own,
 //! so all three produce identical bits.
 
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 use rayon::prelude::*;
 
 use crate::config::Scenario;
@@ -23,7 +23,7 @@ use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
 /// Evaluate the scenario's grid into a bitmask volume on the current rayon
 /// pool (all cores unless called inside `ThreadPool::install`).
-pub fn evaluate(scenario: &Scenario, progress: &ProgressBar) -> Result<WorkspaceVolume> {
+pub fn evaluate(scenario: &Scenario, progress: &dyn Progress) -> Result<WorkspaceVolume> {
     let mut volume = WorkspaceVolume::zeroed(scenario.grid)?;
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
     fill(&eval, &scenario.grid, &mut volume.data, progress);
@@ -34,7 +34,7 @@ pub fn evaluate(scenario: &Scenario, progress: &ProgressBar) -> Result<Workspace
 /// isotropic bit (bit 7) set in `volume` when asked for. The
 /// acceleration-set volume comes whenever the scenario has a set. Winch
 /// sizing is [`winch`].
-pub fn maps(scenario: &Scenario, options: &EvalOptions, volume: &mut WorkspaceVolume, progress: &ProgressBar) -> Result<NodeMaps> {
+pub fn maps(scenario: &Scenario, options: &EvalOptions, volume: &mut WorkspaceVolume, progress: &dyn Progress) -> Result<NodeMaps> {
     let grid = scenario.grid;
     let offsets = set_offsets(&scenario.robot, &scenario.motion);
     let with_set = !offsets.is_empty();
@@ -119,7 +119,7 @@ fn split_rows<'a>(mask: &'a mut [u8], maps: &'a mut NodeMaps, nx: usize) -> Vec<
 /// Winch sizing of every node: the largest minimum-2-norm tension any cable
 /// needs over the seven load cases and the acceleration set, N (NaN where
 /// one of them is infeasible), f64 rounded to f32 for output.
-pub fn winch(scenario: &Scenario, cases: crate::backend::WinchCases, progress: &ProgressBar) -> Result<Vec<f32>> {
+pub fn winch(scenario: &Scenario, cases: crate::backend::WinchCases, progress: &dyn Progress) -> Result<Vec<f32>> {
     let grid = scenario.grid;
     let mut out = allocate_zeroed::<f32>(grid.len())?;
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
@@ -138,7 +138,7 @@ pub fn winch(scenario: &Scenario, cases: crate::backend::WinchCases, progress: &
 }
 
 /// Fill `out` (one byte per node of `grid`, C order) with feasibility masks.
-pub fn fill(eval: &PoseEvaluator, grid: &Grid, out: &mut [u8], progress: &ProgressBar) {
+pub fn fill(eval: &PoseEvaluator, grid: &Grid, out: &mut [u8], progress: &dyn Progress) {
     assert_eq!(out.len(), grid.len());
     if grid.is_empty() {
         return;

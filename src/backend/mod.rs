@@ -7,14 +7,14 @@
 pub mod cpu;
 pub mod gpu;
 
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 
 use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::volume::{NodeMaps, WorkspaceVolume};
 
 /// Which backend the user asked for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BackendChoice {
     /// The GPU backend when an adapter exists, else the CPU backend.
     Auto,
@@ -45,7 +45,7 @@ pub struct EvalOptions {
 
 /// The load cases winch sizing takes the largest tension over (the static
 /// case always).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum WinchCases {
     /// The six axis cases and the acceleration set, when configured.
@@ -57,7 +57,33 @@ pub enum WinchCases {
     Set,
 }
 
+impl BackendChoice {
+    /// The names it is given by, in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 3] = ["auto", "cpu", "gpu"];
+    pub const ALL: [BackendChoice; 3] = [BackendChoice::Auto, BackendChoice::Cpu, BackendChoice::Gpu];
+}
+
+impl std::str::FromStr for BackendChoice {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let i = Self::NAMES.iter().position(|n| n.eq_ignore_ascii_case(s)).ok_or_else(|| format!("`{s}` is not a backend ({})", Self::NAMES.join(", ")))?;
+        Ok(Self::ALL[i])
+    }
+}
+
+impl std::str::FromStr for WinchCases {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let i = Self::NAMES.iter().position(|n| n.eq_ignore_ascii_case(s)).ok_or_else(|| format!("`{s}` is not a set of winch cases ({})", Self::NAMES.join(", ")))?;
+        Ok(Self::ALL[i])
+    }
+}
+
 impl WinchCases {
+    /// The names it is given by, in the order of [`Self::ALL`].
+    pub const NAMES: [&'static str; 3] = ["all", "axis", "set"];
+    pub const ALL: [WinchCases; 3] = [WinchCases::All, WinchCases::Axis, WinchCases::Set];
+
     pub fn axis(self) -> bool {
         self != WinchCases::Set
     }
@@ -153,7 +179,7 @@ impl Engine {
     }
 
     /// Evaluate `scenario`.
-    pub fn evaluate(&self, scenario: &Scenario, options: EvalOptions, progress: &ProgressBar) -> Result<Evaluation> {
+    pub fn evaluate(&self, scenario: &Scenario, options: EvalOptions, progress: &dyn Progress) -> Result<Evaluation> {
         // The volume and the maps together must fit the memory budget.
         let nodes = scenario.grid.len();
         if options.winch && options.winch_cases == WinchCases::Set && scenario.motion.set.is_empty() {

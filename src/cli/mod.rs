@@ -136,7 +136,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub repeat: u32,
     /// auto: include the GPU when an adapter exists; cpu: CPU only; gpu: require it.
-    #[arg(long, value_enum, default_value = "auto")]
+    #[arg(long, default_value = "auto", value_parser = backend_parser())]
     pub backend: BackendChoice,
     /// GPU adapter name (part of it), as for `volume`.
     #[arg(long, value_name = "NAME")]
@@ -167,7 +167,7 @@ pub struct ScenarioArgs {
 #[derive(Debug, Args)]
 pub struct EngineArgs {
     /// Backend that evaluates the grid: auto uses a GPU adapter when one exists, else the CPU.
-    #[arg(long, value_enum, default_value = "auto")]
+    #[arg(long, default_value = "auto", value_parser = backend_parser())]
     pub backend: BackendChoice,
     /// GPU adapter to use: a case-insensitive part of its name (see `cablespace info`; default: the best one, or WGPU_ADAPTER_NAME).
     #[arg(long, value_name = "NAME")]
@@ -209,7 +209,7 @@ pub struct BeyondArgs {
     #[arg(long, value_name = "M")]
     pub drum_radius: Option<f64>,
     /// Load cases the winch sizing covers besides the static one: all (the six axis cases and the acceleration set), axis, set.
-    #[arg(long, value_enum, default_value = "all")]
+    #[arg(long, default_value = "all", value_parser = winch_cases_parser())]
     pub winch_cases: cablespace::backend::WinchCases,
     /// Add a camera move's accelerations (CSV as for check-path) to the acceleration set: set.* then marks the poses that can fly all of them.
     #[arg(long, value_name = "PATH.csv")]
@@ -291,6 +291,19 @@ pub struct SweepArgs {
     /// Output directory (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
+}
+
+/// `--backend`: one of the library's names, listed in --help.
+fn backend_parser() -> impl clap::builder::TypedValueParser<Value = BackendChoice> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(BackendChoice::NAMES).map(|s| s.parse::<BackendChoice>().expect("a listed name"))
+}
+
+/// `--winch-cases`: one of the library's names, listed in --help.
+fn winch_cases_parser() -> impl clap::builder::TypedValueParser<Value = cablespace::backend::WinchCases> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(cablespace::backend::WinchCases::NAMES)
+        .map(|s| s.parse::<cablespace::backend::WinchCases>().expect("a listed name"))
 }
 
 /// Export formats given as one flag: `npy,vti,nrrd`.

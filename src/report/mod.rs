@@ -3,7 +3,7 @@
 //! when the engine has one (else by their CPU twins), figures by
 //! [`crate::render::figure`], every file written atomically.
 
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 use plotters::style::RGBColor;
 use serde::Serialize;
 
@@ -126,7 +126,7 @@ const GREY: [u8; 4] = [176, 176, 176, 255];
 const BLUE: [u8; 4] = [48, 104, 176, 255];
 
 /// Write every section of `scenario` (whose volume `volume` is) into `out`.
-pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &Engine, options: &SectionOptions, out: &OutputDir, progress: &ProgressBar) -> Result<Findings> {
+pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &Engine, options: &SectionOptions, out: &OutputDir, progress: &dyn Progress) -> Result<Findings> {
     let raster = Rasterizer::new(engine)?;
     let title_robot = robot_title(scenario);
     let g = scenario.grid;
@@ -190,7 +190,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     let footprint = if options.heights.is_empty() || scenario.config.robot.pulleys.is_some() {
         None
     } else {
-        Some(write_footprint_sweep(scenario, &options.heights, options.footprint_spacing, engine, &raster, out, &ProgressBar::hidden())?)
+        Some(write_footprint_sweep(scenario, &options.heights, options.footprint_spacing, engine, &raster, out, &crate::progress::Silent)?)
     };
     progress.inc(1);
 
@@ -207,7 +207,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
 }
 
 /// The footprint sweep: data files and figures.
-pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, engine: &Engine, raster: &Rasterizer, out: &OutputDir, progress: &ProgressBar) -> Result<FootprintFindings> {
+pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, engine: &Engine, raster: &Rasterizer, out: &OutputDir, progress: &dyn Progress) -> Result<FootprintFindings> {
     progress.set_length(heights.len() as u64);
     let mut rows = Vec::new();
     let mut panels = Vec::new();

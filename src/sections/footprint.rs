@@ -105,7 +105,7 @@ pub fn ground_of(s: &Scenario, spacing: f64) -> Result<Scenario> {
 /// ground grid on `engine` and measure both workspaces.
 pub fn footprint_row(s: &Scenario, spacing: f64, engine: &crate::backend::Engine) -> Result<(FootprintRow, Scenario, Vec<u8>)> {
     let ground = ground_of(s, spacing)?;
-    let ev = engine.evaluate(&ground, crate::backend::EvalOptions::default(), &indicatif::ProgressBar::hidden())?;
+    let ev = engine.evaluate(&ground, crate::backend::EvalOptions::default(), &crate::progress::Silent)?;
     let masks = ev.volume.data;
     let h = ground.config.robot.mast_height.unwrap_or_else(|| ground.robot.pulley_bounds().1.z);
     let row = FootprintRow {

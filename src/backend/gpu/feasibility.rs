@@ -7,7 +7,7 @@
 
 use std::time::Instant;
 
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 
 use super::context::GpuContext;
 use super::twin::{self, FeasibilityParams};
@@ -261,7 +261,7 @@ impl FeasibilityPipeline {
     }
 
     /// Evaluate the scenario's grid.
-    pub fn run(&self, ctx: &GpuContext, scenario: &Scenario, options: GpuOptions, progress: &ProgressBar) -> Result<GpuOutput> {
+    pub fn run(&self, ctx: &GpuContext, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {
         let grid = scenario.grid;
         let offsets = twin::set_offsets_f32(scenario);
         let outputs = Outputs { margin: options.margin, isotropic: options.isotropic, capability: options.capability, set: !offsets.is_empty() };

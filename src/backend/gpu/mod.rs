@@ -9,7 +9,7 @@ pub mod context;
 pub mod feasibility;
 pub mod twin;
 
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 
 pub use context::{AdapterReport, GpuContext, INSTALL_HINT, list_adapters};
 pub use feasibility::{GpuOptions, GpuOutput, SlabPlan, plan_slabs};
@@ -63,7 +63,7 @@ impl GpuBackend {
         Ok(GpuBackend { context, pipeline, cpu_fallback: false })
     }
 
-    pub fn run(&self, scenario: &Scenario, options: GpuOptions, progress: &ProgressBar) -> Result<GpuOutput> {
+    pub fn run(&self, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {
         self.pipeline.run(&self.context, scenario, options, progress)
     }
 

@@ -206,7 +206,7 @@ pub fn check(study: &Study) -> Result<()> {
         let nodes = v.scenario.grid.len();
         crate::volume::check_memory(nodes, nodes as u64).map_err(|e| name(v, e))?;
         if study.outputs.contains(&Output::Footprint) || study.outputs.contains(&Output::Sections) {
-            let ground = footprint::ground_of(&v.scenario, study.footprint_spacing).map_err(|e| name(v, e))?;
+            let ground = v.scenario.with_ground_grid(study.footprint_spacing).map_err(|e| name(v, e))?;
             let nodes = ground.grid.len();
             crate::volume::check_memory(nodes, nodes as u64).map_err(|e| name(v, e))?;
         }
@@ -316,7 +316,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
             capability: summary.capability.clone(),
             winch: summary.winch.clone(),
             files: files.iter().map(rel).collect(),
-            config: v.scenario.config.clone(),
+            config: v.scenario.config(),
         };
         vout.write("result.json", &json(&row))?;
         Ok(row)

@@ -111,15 +111,7 @@ fn default_spacing() -> f64 {
     0.5
 }
 
-/// A validated configuration: what every backend and command runs on.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Scenario {
-    /// The effective configuration (file plus overrides), for reporting.
-    pub config: Config,
-    pub robot: Robot,
-    pub motion: Motion,
-    pub grid: Grid,
-}
+pub use crate::scenario::{Rig, Scenario};
 
 /// One `--set key=value` override, e.g. `robot.mast_height=4`.
 #[derive(Debug, Clone, PartialEq)]
@@ -210,10 +202,9 @@ pub fn load(source: Source<'_>, overrides: &[Override]) -> Result<Scenario, Erro
 
 /// Load and validate only the rig and motion (for single-pose commands, which
 /// need no grid).
-pub fn load_rig(source: Source<'_>, overrides: &[Override]) -> Result<(Config, Robot, Motion), Error> {
+pub fn load_rig(source: Source<'_>, overrides: &[Override]) -> Result<(Rig, Robot, Motion), Error> {
     let (config, origin) = parse(source, overrides)?;
-    let (robot, motion) = config.validate_rig().map_err(|message| Error::ConfigInvalid { origin, message })?;
-    Ok((config, robot, motion))
+    config.validate_rig().map_err(|message| Error::ConfigInvalid { origin, message })
 }
 
 /// Source text → TOML table → overrides → integers widened → typed config.
@@ -291,22 +282,23 @@ impl Config {
     /// Check every invariant of [`Robot`], [`Motion`] and [`Grid`]; the message
     /// names the offending key and value.
     pub fn validate(&self) -> Result<Scenario, String> {
-        let (robot, motion) = self.validate_rig()?;
+        let (rig, robot, motion) = self.validate_rig()?;
         let grid = self.grid.resolve(&robot)?;
-        Ok(Scenario { config: self.clone(), robot, motion, grid })
+        Ok(Scenario { rig, robot, motion, grid, grid_spec: self.grid.clone() })
     }
 
     /// Check the invariants of [`Robot`] and [`Motion`] (not the grid).
-    pub fn validate_rig(&self) -> Result<(Robot, Motion), String> {
+    pub fn validate_rig(&self) -> Result<(Rig, Robot, Motion), String> {
         let r = &self.robot;
-        let pulleys = match (r.pulleys, r.mast_height, r.mast_spacing) {
+        let (rig, pulleys) = match (r.pulleys, r.mast_height, r.mast_spacing) {
             (Some(p), None, None) => {
                 for (i, b) in p.iter().enumerate() {
                     for (c, v) in b.iter().enumerate() {
                         finite(&format!("robot.pulleys[{i}][{c}]"), *v)?;
                     }
                 }
-                p.map(DVec3::from_array)
+                let p = p.map(DVec3::from_array);
+                (Rig::Pulleys(p), p)
             }
             (Some(_), _, _) => {
                 return Err("give either robot.pulleys or robot.mast_height + robot.mast_spacing, not both \
@@ -316,7 +308,7 @@ impl Config {
             (None, Some(h), Some(b)) => {
                 positive("robot.mast_height", h)?;
                 positive("robot.mast_spacing", b)?;
-                Robot::square_pulleys(h, b)
+                (Rig::Square { mast_height: h, mast_spacing: b }, Robot::square_pulleys(h, b))
             }
             (None, _, _) => {
                 return Err("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into());
@@ -372,7 +364,7 @@ impl Config {
         if let Some(line) = holds_no_pose(&robot) {
             return Err(line);
         }
-        Ok((robot, Motion { acceleration: self.motion.acceleration, set }))
+        Ok((rig, robot, Motion { acceleration: self.motion.acceleration, set }))
     }
 }
 
@@ -607,7 +599,7 @@ mod tests {
     #[test]
     fn effective_config_round_trips() {
         let s = load(Source::Default, &[set("robot.mass=30")]).unwrap();
-        let text = s.config.to_toml();
+        let text = s.config().to_toml();
         let again = load(Source::Text { name: "round-trip", text: &text }, &[]).unwrap();
         assert_eq!(s, again);
     }

@@ -156,7 +156,7 @@ pub fn min_mast_height(base: &Scenario, search: &MastSearch) -> Result<MastAnswe
         Some(h) => f.side(h)?,
         None => None,
     };
-    let configured = base.config.robot.mast_height.or_else(|| base.config.robot.pulleys.map(|p| p.iter().map(|b| b[2]).fold(f64::NEG_INFINITY, f64::max)));
+    let configured = Some(base.rig.mast_height());
     let side_at_configured = match configured {
         Some(h) if h > 0.0 => f.side(h)?,
         _ => None,

@@ -27,6 +27,7 @@ pub mod physics;
 pub mod progress;
 pub mod render;
 pub mod report;
+pub mod scenario;
 pub mod volume;
 
 pub use error::{Error, Result};

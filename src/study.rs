@@ -181,12 +181,13 @@ pub fn load(path: &Path) -> Result<Study> {
             other => other,
         })?;
         let hash = variant_hash(&scenario, s);
+        let effective = scenario.config();
         // Keys a variant does not set show the value it ran with.
         let inputs = keys
             .iter()
             .map(|k| {
                 let v = inputs.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone());
-                (k.clone(), v.or_else(|| scenario.config.value_at(k)).unwrap_or(toml::Value::String(String::new())))
+                (k.clone(), v.or_else(|| effective.value_at(k)).unwrap_or(toml::Value::String(String::new())))
             })
             .collect();
         variants.push(Variant { index, inputs, scenario, hash });
@@ -279,8 +280,9 @@ fn variant_hash(scenario: &Scenario, s: &StudySection) -> String {
         formats: &'a [Format],
         version: &'a str,
     }
+    let config = scenario.config();
     let identity = Identity {
-        config: &scenario.config,
+        config: &config,
         outputs: &s.outputs,
         footprint_spacing: s.footprint_spacing,
         formats: &s.formats,

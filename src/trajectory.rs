@@ -210,27 +210,19 @@ fn short(v: f64) -> String {
 /// effective config), so the set workspace holds the poses from which the
 /// whole move's accelerations can be flown. Repeated vectors (hovering
 /// samples) are added once.
-pub fn add_to_acceleration_set(scenario: &mut crate::config::Scenario, trajectory: &Trajectory) -> Result<usize> {
-    let mut added = 0;
+pub fn with_move_accelerations(scenario: &crate::config::Scenario, trajectory: &Trajectory) -> Result<(crate::config::Scenario, usize)> {
     // Equal vectors, as `==` sees them (+0.0 turns −0 into +0).
     let bits = |a: &DVec3| [(a.x + 0.0).to_bits(), (a.y + 0.0).to_bits(), (a.z + 0.0).to_bits()];
     let mut seen: std::collections::HashSet<_> = scenario.motion.set.listed.iter().map(bits).collect();
-    for s in &trajectory.samples {
-        let a = s.acceleration;
-        if seen.insert(bits(&a)) {
-            scenario.motion.set.listed.push(a);
-            scenario.config.motion.acceleration_list.push(a.to_array());
-            added += 1;
-        }
-    }
-    let n = scenario.motion.set.listed.len();
+    let added: Vec<DVec3> = trajectory.samples.iter().map(|s| s.acceleration).filter(|a| seen.insert(bits(a))).collect();
+    let n = scenario.motion.set.listed.len() + added.len();
     if n > crate::config::MAX_LISTED_ACCELERATIONS {
         return Err(Error::Invalid(format!(
             "the acceleration set would hold {n} distinct vectors, more than the {} cablespace tests per node; sample the move more coarsely",
             crate::config::MAX_LISTED_ACCELERATIONS
         )));
     }
-    Ok(added)
+    Ok((scenario.with_extra_accelerations(&added)?, added.len()))
 }
 
 /// Ẍ at each sample by the three-point second difference on a non-uniform

@@ -308,7 +308,7 @@ impl Summary {
             points_per_second: if elapsed_s > 0.0 { g.len() as f64 / elapsed_s } else { 0.0 },
             cablespace_version: env!("CARGO_PKG_VERSION").to_string(),
             pulleys_m: scenario.robot.pulleys.map(|b| b.to_array()),
-            config: scenario.config.clone(),
+            config: scenario.config(),
             capability: None,
             winch: None,
         }

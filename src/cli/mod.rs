@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use cablespace::backend::{BackendChoice, Engine, EvalOptions, cpu, gpu};
 use cablespace::error::Bytes;
-use cablespace::config::{self, Config, Override, Scenario, Source};
+use cablespace::config::{self, Override, Rig, Scenario, Source};
 use cablespace::geometry::{Motion, Robot};
 use cablespace::load::LoadCase;
 use cablespace::output::OutputDir;
@@ -237,7 +237,7 @@ impl BeyondArgs {
     fn apply(&self, scenario: &mut Scenario) -> Result<()> {
         if let Some(path) = &self.path_accelerations {
             let trajectory = cablespace::trajectory::Trajectory::read_csv(path)?;
-            cablespace::trajectory::add_to_acceleration_set(scenario, &trajectory)?;
+            *scenario = cablespace::trajectory::with_move_accelerations(scenario, &trajectory)?.0;
         }
         if self.winch_cases == cablespace::backend::WinchCases::Set && scenario.motion.set.is_empty() {
             return Err(cablespace::Error::Invalid(
@@ -365,7 +365,7 @@ impl ScenarioArgs {
     }
 
     /// The rig and motion only (commands that need no grid).
-    pub fn load_rig(&self) -> Result<(Config, Robot, Motion)> {
+    pub fn load_rig(&self) -> Result<(Rig, Robot, Motion)> {
         Ok(config::load_rig(self.source(), &self.set)?)
     }
 }
@@ -403,7 +403,7 @@ fn run_command(command: Command, quiet: bool) -> Result<()> {
         Command::Sections(args) => sections(&args, false, cli_quiet),
         Command::FootprintSweep(args) => footprint_sweep(&args, cli_quiet),
         Command::Tensions(args) => tensions(&args),
-        Command::Config(args) => emit(&args.load()?.config.to_toml()),
+        Command::Config(args) => emit(&args.load()?.config().to_toml()),
         Command::Info(args) => info(&args),
         Command::Bench(args) => bench(&args, cli_quiet),
         Command::Batch(args) => batch(&args, cli_quiet),
@@ -871,16 +871,15 @@ fn info(args: &InfoArgs) -> Result<()> {
 }
 
 /// One line describing the robot.
-pub fn describe_robot(config: &Config, robot: &Robot, motion: &Motion) -> String {
-    format!("{}, a = {} m/s², g = {} m/s²", describe_rig(config, robot), motion.acceleration, robot.gravity)
+pub fn describe_robot(rig: &Rig, robot: &Robot, motion: &Motion) -> String {
+    format!("{}, a = {} m/s², g = {} m/s²", describe_rig(rig, robot), motion.acceleration, robot.gravity)
 }
 
 /// The rig, mass and tension limits (no motion requirement).
-pub fn describe_rig(config: &Config, robot: &Robot) -> String {
-    let r = &config.robot;
-    let rig = match (r.mast_height, r.mast_spacing) {
-        (Some(h), Some(b)) => format!("square rig H = {h} m, B = {b} m"),
-        _ => {
+pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
+    let rig = match rig {
+        Rig::Square { mast_height, mast_spacing } => format!("square rig H = {mast_height} m, B = {mast_spacing} m"),
+        Rig::Pulleys(_) => {
             let p: Vec<String> = robot.pulleys.iter().map(|b| format!("({}, {}, {})", b.x, b.y, b.z)).collect();
             format!("pulleys {}", p.join(" "))
         }
@@ -891,7 +890,7 @@ pub fn describe_rig(config: &Config, robot: &Robot) -> String {
 /// Whether the scenario's rig, motion and grid bounds are the paper's Table 1
 /// (any spacing), so that the paper's figures apply.
 fn is_table1(s: &Scenario) -> bool {
-    let g = &s.config.grid;
+    let g = &s.grid_spec;
     let default_bounds = g.x.is_none() && g.y.is_none() && g.z.is_none();
     default_bounds && config::load(Source::Default, &[]).is_ok_and(|t| t.robot == s.robot && t.motion == s.motion)
 }
@@ -916,7 +915,7 @@ fn summary_text(s: &Scenario, summary: &Summary) -> String {
     let g = &summary.grid;
     let c = &summary.counts;
     let mut t = String::new();
-    let _ = writeln!(t, "robot: {}", describe_robot(&s.config, &s.robot, &s.motion));
+    let _ = writeln!(t, "robot: {}", describe_robot(&s.rig, &s.robot, &s.motion));
     let _ = writeln!(
         t,
         "grid: {} × {} × {} = {} nodes at {} m spacing; backend {}",
@@ -1026,7 +1025,7 @@ struct PoseReport {
 
 fn tensions(args: &TensionsArgs) -> Result<()> {
     // A single pose needs no grid: validate only the rig and the motion.
-    let (config, robot, motion) = config::load_rig(args.scenario.source(), &args.scenario.set)?;
+    let (rig, robot, motion) = config::load_rig(args.scenario.source(), &args.scenario.set)?;
     let x = args.at;
     let lengths = physics::structure::cable_lengths(&physics::structure::cable_vectors(&robot.pulleys.map(V3::from), x.into()));
     if lengths.iter().any(|l| !l.is_finite()) {
@@ -1092,7 +1091,7 @@ fn tensions(args: &TensionsArgs) -> Result<()> {
         return emit(&(serde_json::to_string_pretty(&report)? + "\n"));
     }
     let mut t = String::new();
-    writeln!(t, "robot: {}", describe_robot(&config, &robot, &motion))?;
+    writeln!(t, "robot: {}", describe_robot(&rig, &robot, &motion))?;
     writeln!(t, "pose X = ({}, {}, {}) m", x.x, x.y, x.z)?;
     let cables: Vec<String> = lengths.iter().enumerate().map(|(i, l)| format!("L{} = {l:.4} m", i + 1)).collect();
     writeln!(t, "cable lengths: {}", cables.join(", "))?;

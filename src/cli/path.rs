@@ -27,7 +27,7 @@ pub struct CheckPathArgs {
 /// Exit status 0 when every sample is feasible, 1 when some is not (the
 /// outputs are written either way), 2 for bad input.
 pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
-    let (config, robot, _) = args.scenario.load_rig()?;
+    let (rig, robot, _) = args.scenario.load_rig()?;
     let move_ = Trajectory::read_csv(&args.path)?;
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
@@ -36,7 +36,7 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
         out.write("path_check.csv", report.to_csv().as_bytes())?;
         let subtitle = format!(
             "{}, g = {} m/s²; {} samples, accelerations {}",
-            super::describe_rig(&config, &robot),
+            super::describe_rig(&rig, &robot),
             robot.gravity,
             report.samples,
             report.accelerations

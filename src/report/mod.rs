@@ -187,7 +187,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     }
 
     // Ground footprint versus mast height (Fig. 6).
-    let footprint = if options.heights.is_empty() || scenario.config.robot.pulleys.is_some() {
+    let footprint = if options.heights.is_empty() || matches!(scenario.rig, crate::scenario::Rig::Pulleys(_)) {
         None
     } else {
         Some(write_footprint_sweep(scenario, &options.heights, options.footprint_spacing, engine, &raster, out, &crate::progress::Silent)?)
@@ -214,10 +214,8 @@ pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, eng
     let mut extent_xy = None;
     let colors = Colormap::categorical("footprint", &[crate::render::BACKGROUND, GREY, BLUE]);
     for &h in heights {
-        let mut at_h = base.clone();
-        at_h.config = footprint::config_at_height(&base.config, h)?;
-        footprint::ground_scenario(base, h, spacing)?;
-        let (row, s, masks) = footprint::footprint_row(&at_h, spacing, engine)?;
+        let s = footprint::ground_scenario(base, h, spacing)?;
+        let (row, masks) = footprint::ground_footprint(&s, engine)?;
         let masks = &masks;
         rows.push(row);
         // 0 outside, 1 static only, 2 dynamic.
@@ -312,11 +310,7 @@ pub(crate) fn extent(s: &Scenario) -> (std::ops::Range<f64>, std::ops::Range<f64
 }
 
 pub(crate) fn robot_title(s: &Scenario) -> String {
-    let r = &s.config.robot;
-    let rig = match (r.mast_height, r.mast_spacing) {
-        (Some(h), Some(b)) => format!("H = {h} m, B = {b} m"),
-        _ => "custom rig".to_string(),
-    };
+    let rig = s.rig.short_description();
     format!(
         "{rig}, m = {} kg, t ∈ [{}, {}] N, a = {} m/s², grid {} m",
         s.robot.mass, s.robot.tension_min, s.robot.tension_max, s.motion.acceleration, s.grid.spacing
@@ -324,10 +318,12 @@ pub(crate) fn robot_title(s: &Scenario) -> String {
 }
 
 fn title_without_height(s: &Scenario) -> String {
-    let r = &s.config.robot;
+    let rig = match s.rig {
+        crate::scenario::Rig::Square { mast_spacing, .. } => format!("B = {mast_spacing} m"),
+        crate::scenario::Rig::Pulleys(_) => "custom rig".to_string(),
+    };
     format!(
-        "B = {} m, m = {} kg, t ∈ [{}, {}] N, a = {} m/s²",
-        r.mast_spacing.unwrap_or(f64::NAN),
+        "{rig}, m = {} kg, t ∈ [{}, {}] N, a = {} m/s²",
         s.robot.mass,
         s.robot.tension_min,
         s.robot.tension_max,

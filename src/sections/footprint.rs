@@ -7,7 +7,7 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::{TOLERANCE_M, Workspace, bisect};
-use crate::config::{Config, Scenario};
+use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
 use crate::physics::PoseEvaluator;
@@ -38,30 +38,6 @@ pub struct FootprintRow {
     pub static_: FootprintMetrics,
 }
 
-/// The configuration with masts of height `h`: a square rig (H, B) gets
-/// H = h; a rig given by explicit pulleys has every pulley's z scaled by
-/// h / (its highest pulley's z), so the masts keep their ratios and the
-/// highest stands at h. Validated by whoever builds a scenario from it.
-pub fn config_at_height(config: &Config, h: f64) -> Result<Config> {
-    let mut config = config.clone();
-    match config.robot.pulleys {
-        Some(pulleys) => {
-            let top = pulleys.iter().map(|b| b[2]).fold(f64::NEG_INFINITY, f64::max);
-            if !(top > 0.0) {
-                return Err(Error::Invalid(format!(
-                    "the highest pulley is at z = {top} m: a footprint versus mast height needs pulleys above the ground"
-                )));
-            }
-            if !(h.is_finite() && h > 0.0) {
-                return Err(Error::ConfigInvalid { origin: format!("footprint sweep at H = {h} m"), message: format!("mast_height = {h} must be positive") });
-            }
-            config.robot.pulleys = Some(pulleys.map(|[x, y, z]| [x, y, z * h / top]));
-        }
-        None => config.robot.mast_height = Some(h),
-    }
-    Ok(config)
-}
-
 /// The most mast heights one footprint sweep takes: each is a ground grid to
 /// evaluate (~20 ms at 0.1 m for Table 1 on two cores), so 2,000 heights
 /// are under a minute, and a range like `1:1e6:1` is refused at once rather
@@ -80,40 +56,32 @@ pub fn check_sweep_heights(heights: &[f64]) -> Result<()> {
 }
 
 /// The ground-level scenario of the rig with masts of height `h`
-/// ([`config_at_height`]): the same robot and motion, a 2-D grid at z = 0
-/// over the pulley box.
+/// ([`Scenario::with_mast_height`]): the same robot and motion, a 2-D grid
+/// at z = 0 over the pulley box.
 pub fn ground_scenario(base: &Scenario, h: f64, spacing: f64) -> Result<Scenario> {
-    let mut at_h = base.clone();
-    at_h.config = config_at_height(&base.config, h)?;
-    ground_of(&at_h, spacing).map_err(|e| match e {
+    base.with_mast_height(h).and_then(|at_h| at_h.with_ground_grid(spacing)).map_err(|e| match e {
         Error::ConfigInvalid { message, .. } => Error::ConfigInvalid { origin: format!("footprint sweep at H = {h} m"), message },
         other => other,
     })
 }
 
-/// The scenario's robot and motion on a 2-D grid at z = 0 over the pulley box.
-pub fn ground_of(s: &Scenario, spacing: f64) -> Result<Scenario> {
-    let mut config = s.config.clone();
-    config.grid.spacing = spacing;
-    config.grid.x = None;
-    config.grid.y = None;
-    config.grid.z = Some([0.0, 0.0]);
-    config.validate().map_err(|message| Error::ConfigInvalid { origin: "ground footprint".into(), message })
+/// The footprint row of a scenario (its own mast height): evaluate its
+/// ground grid at `spacing` on `engine` and measure both workspaces.
+pub fn footprint_row(s: &Scenario, spacing: f64, engine: &crate::backend::Engine) -> Result<(FootprintRow, Vec<u8>)> {
+    ground_footprint(&s.with_ground_grid(spacing)?, engine)
 }
 
-/// The footprint row of a scenario (its own mast height): evaluate the
-/// ground grid on `engine` and measure both workspaces.
-pub fn footprint_row(s: &Scenario, spacing: f64, engine: &crate::backend::Engine) -> Result<(FootprintRow, Scenario, Vec<u8>)> {
-    let ground = ground_of(s, spacing)?;
-    let ev = engine.evaluate(&ground, crate::backend::EvalOptions::default(), &crate::progress::Silent)?;
+/// The footprint row of a ground-level scenario ([`ground_scenario`],
+/// [`Scenario::with_ground_grid`]) and its bitmask.
+pub fn ground_footprint(ground: &Scenario, engine: &crate::backend::Engine) -> Result<(FootprintRow, Vec<u8>)> {
+    let ev = engine.evaluate(ground, crate::backend::EvalOptions::default(), &crate::progress::Silent)?;
     let masks = ev.volume.data;
-    let h = ground.config.robot.mast_height.unwrap_or_else(|| ground.robot.pulley_bounds().1.z);
     let row = FootprintRow {
-        h_m: h,
-        dynamic: metrics(&ground, &masks, Workspace::Dynamic),
-        static_: metrics(&ground, &masks, Workspace::Static),
+        h_m: ground.rig.mast_height(),
+        dynamic: metrics(ground, &masks, Workspace::Dynamic),
+        static_: metrics(ground, &masks, Workspace::Static),
     };
-    Ok((row, ground, masks))
+    Ok((row, masks))
 }
 
 /// Metrics of the footprint of `ws` from a ground-level bitmask.

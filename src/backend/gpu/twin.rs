@@ -1,20 +1,29 @@
 //! The shader's inputs, and its CPU twin.
 //!
-//! [`FeasibilityParams`] is the uniform block of `shaders/feasibility.wgsl`,
-//! built from the same [`PoseEvaluator`] (robot, tension limits, load-case
-//! forces) and [`Grid`] the CPU backend uses, so the two cannot disagree on
-//! what they compute. [`twin_node`] is what the shader computes at one node:
-//! the generic physics at `f32` with pulleys relative to the grid origin.
-
+//! [`FeasibilityParams`] is the uniform block of `shaders/feasibility.wgsl`
+//! (binding 0), built from the same [`PoseEvaluator`] (robot, tension limits,
+//! load-case forces) and [`Grid`](crate::geometry::Grid) the CPU backend uses, so the two cannot
+//! disagree on what they compute; [`set_buffer`] is binding 5 and
+//! [`Overrides`] the pipeline's override constants.
+//!
+//! [`dispatch`] is the shader on the CPU: it takes what the shader gets (the
+//! parameter block, the set buffer, the override constants, the workgroup
+//! counts) and writes what it writes into the same [`SlabBuffers`] (bindings
+//! 1–4), with the same workgroup → node arithmetic (the f32 `divmod`), the
+//! same guards and the same packing of four masks a word. Each node's
+//! numbers come from the generic physics (`physics::structure`,
+//! `physics::zonotope`, `physics::capability`) at `f32`, which the shader
+//! transliterates operation for operation. `tests/gpu.rs` holds a GPU's
+//! buffers against it bit for bit; the unit tests of
+//! [`super::feasibility`] cut grids into slabs on the CPU with it.
 use bytemuck::{Pod, Zeroable};
 use rayon::prelude::*;
 
 use crate::config::Scenario;
-use crate::geometry::Grid;
 use crate::load::{ISOTROPIC_BIT, LoadCase};
-use crate::physics::zonotope::PAIR_EPS_SQ;
 use crate::physics::pose::set_offsets;
-use crate::physics::{PoseEvaluator, RANK_EPS, V3};
+use crate::physics::zonotope::PAIR_EPS_SQ;
+use crate::physics::{PoseEvaluator, RANK_EPS, Real, V3};
 
 /// The WGSL `Params` struct (uniform layout: 16-byte aligned arrays first).
 #[repr(C)]
@@ -121,6 +130,310 @@ pub fn set_offsets_f32(scenario: &Scenario) -> Vec<V3<f32>> {
     set_offsets(&scenario.robot, &scenario.motion).into_iter().map(V3::<f32>::from).collect()
 }
 
+/// The shader's binding 5 for `scenario`: the offset forces
+/// ([`set_offsets_f32`]) as `vec4<f32>` (w = 0), or one zero vector for a
+/// scenario without a set (WGSL binds no empty buffer; the shader reads it
+/// only under WRITE_SET).
+pub fn set_buffer(scenario: &Scenario) -> Vec<[f32; 4]> {
+    let mut data: Vec<[f32; 4]> = set_offsets_f32(scenario).iter().map(|o| [o.x, o.y, o.z, 0.0]).collect();
+    if data.is_empty() {
+        data.push([0.0; 4]);
+    }
+    data
+}
+
+/// Invocations per workgroup (`@workgroup_size(256)`).
+pub const WORKGROUP: u32 = 256;
+/// Packed mask words per workgroup, written by its first quarter.
+pub const PACKED_WORDS: u32 = WORKGROUP / 4;
+
+/// The shader's override constants: which outputs a pipeline writes (each
+/// combination is its own pipeline; what is off is compiled away).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Overrides {
+    /// WRITE_MARGIN: the dynamic margin into `margins`.
+    pub margin: bool,
+    /// ISOTROPIC: bit 7 of each mask.
+    pub isotropic: bool,
+    /// WRITE_CAPABILITY: the static margin into `capability`, its limit
+    /// code into bits 0–7 of `aux`.
+    pub capability: bool,
+    /// WRITE_SET: bit 8 of `aux`.
+    pub set: bool,
+}
+
+impl Overrides {
+    /// The pipeline constants, by their WGSL names.
+    pub fn constants(&self) -> [(&'static str, f64); 4] {
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        [
+            ("WRITE_MARGIN", flag(self.margin)),
+            ("ISOTROPIC", flag(self.isotropic)),
+            ("WRITE_CAPABILITY", flag(self.capability)),
+            ("WRITE_SET", flag(self.set)),
+        ]
+    }
+
+    /// Whether `aux` is written.
+    pub fn aux(&self) -> bool {
+        self.capability || self.set
+    }
+
+    /// Whether any 4-byte-per-node buffer is written.
+    pub fn wide(&self) -> bool {
+        self.margin || self.aux()
+    }
+}
+
+/// The shader's read_write storage buffers, bindings 1–4, as `u32`/`f32`
+/// words. Node `n` of a slab is byte `n % 4` (little-endian) of
+/// `masks[n / 4]` and word `n` of each other buffer.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SlabBuffers {
+    /// Binding 1: the masks, four nodes a word.
+    pub masks: Vec<u32>,
+    /// Binding 2: the dynamic capacity margin, N (WRITE_MARGIN).
+    pub margins: Vec<f32>,
+    /// Binding 3: the static capacity margin, N (WRITE_CAPABILITY).
+    pub capability: Vec<f32>,
+    /// Binding 4: limit code (bits 0–7, WRITE_CAPABILITY) and set bit (bit 8,
+    /// WRITE_SET).
+    pub aux: Vec<u32>,
+}
+
+impl SlabBuffers {
+    /// Words of each binding for slabs of up to `slab_points` nodes, as the
+    /// host allocates them: the masks in whole words, a word a node for each
+    /// output that is on, and a 16-byte placeholder for each that is off.
+    pub fn binding_words(slab_points: u64, overrides: Overrides) -> [u64; 4] {
+        let wide = |on: bool| if on { slab_points } else { 4 };
+        [slab_points.div_ceil(4), wide(overrides.margin), wide(overrides.capability), wide(overrides.aux())]
+    }
+
+    /// Zeroed bindings for slabs of up to `slab_points` nodes
+    /// ([`Self::binding_words`]).
+    pub fn bound(slab_points: u64, overrides: Overrides) -> Self {
+        let [m, d, c, a] = Self::binding_words(slab_points, overrides).map(|w| w as usize);
+        SlabBuffers { masks: vec![0; m], margins: vec![0.0; d], capability: vec![0.0; c], aux: vec![0; a] }
+    }
+
+    /// What the host copies out after a slab of `points` nodes: the first
+    /// ⌈points/4⌉ mask words and the first `points` words of each output that
+    /// is on (those that are off stay empty).
+    pub fn readback(mut self, points: u64, overrides: Overrides) -> Self {
+        let n = points as usize;
+        let keep = |on: bool| if on { n } else { 0 };
+        self.masks.truncate(n.div_ceil(4));
+        self.margins.truncate(keep(overrides.margin));
+        self.capability.truncate(keep(overrides.capability));
+        self.aux.truncate(keep(overrides.aux()));
+        self
+    }
+
+    /// The mask byte of node `n`.
+    #[inline]
+    pub fn mask(&self, n: usize) -> u8 {
+        self.masks[n / 4].to_le_bytes()[n % 4]
+    }
+}
+
+/// The shader's `NodeResult`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct NodeResult {
+    mask: u32,
+    dynamic_margin: f32,
+    static_margin: f32,
+    aux: u32,
+}
+
+/// The shader's `divmod`: (n / d, n % d) from an f32 quotient corrected by
+/// one either way, in i32 with WGSL's wrapping arithmetic. `as i32` from f32
+/// truncates like WGSL's `i32(f32)` (both saturate out of range).
+#[inline(always)]
+pub fn divmod(n: u32, d: u32, inv_d: f32) -> (u32, u32) {
+    let (ni, di) = (n as i32, d as i32);
+    let mut q = (ni as f32 * inv_d) as i32;
+    let mut r = ni.wrapping_sub(q.wrapping_mul(di));
+    // Each `select` reads the values before it, as in the shader.
+    let negative = r < 0;
+    q = if negative { q.wrapping_sub(1) } else { q };
+    r = if negative { r.wrapping_add(di) } else { r };
+    let over = r >= di;
+    q = if over { q.wrapping_add(1) } else { q };
+    r = if over { r.wrapping_sub(di) } else { r };
+    (q as u32, r as u32)
+}
+
+/// One invocation of the shader, before its stores: the generic physics at
+/// f32 on exactly the parameter block's numbers.
+struct Kernel<'a> {
+    params: &'a FeasibilityParams,
+    overrides: Overrides,
+    /// Pulleys, tension limits, f_0 and m·a of `params`, widened to f64
+    /// (exactly: the f32 physics rounds them back to the same f32).
+    eval: PoseEvaluator,
+    /// The first `set_count` offsets of binding 5 (at least one: the shader
+    /// reads `set_offsets[0]` whatever the count).
+    offsets: Vec<V3<f32>>,
+    /// Index into the physics' bit-ordered load-case arrays of the static
+    /// case and of (+a·e_axis, −a·e_axis) per axis.
+    static_case: usize,
+    axis_cases: [[usize; 2]; 3],
+}
+
+impl<'a> Kernel<'a> {
+    fn new(params: &'a FeasibilityParams, set_offsets: &[[f32; 4]], overrides: Overrides) -> Self {
+        // The physics has these thresholds built in; the twin cannot honour others.
+        assert!(
+            params.rank_eps == RANK_EPS as f32 && params.pair_eps_sq == PAIR_EPS_SQ as f32,
+            "the twin's physics has RANK_EPS and PAIR_EPS_SQ built in; these parameters carry {} and {}",
+            params.rank_eps,
+            params.pair_eps_sq
+        );
+        let v3 = |v: [f32; 4]| V3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+        let f0 = v3(params.static_force);
+        let inertial = params.static_force[3] as f64;
+        // The f32 paths below read only f_0 and m·a (`load_case_projections`
+        // shifts f_0 by ±m·a per axis); the other cases' forces are filled in
+        // for completeness.
+        let forces = LoadCase::ALL.map(|c| {
+            let (axis, sign) = c.axis_sign();
+            let mut e = [0.0; 3];
+            e[axis] = sign * inertial;
+            f0 + V3::new(e[0], e[1], e[2])
+        });
+        let eval = PoseEvaluator {
+            pulleys: params.pulleys.map(v3),
+            tension_min: params.tension_min as f64,
+            tension_max: params.tension_max as f64,
+            forces,
+            inertial,
+        };
+        let count = params.set_count.max(1) as usize;
+        let offsets = if overrides.set { set_offsets[..count].iter().map(|o| V3::new(o[0], o[1], o[2])).collect() } else { Vec::new() };
+        Kernel {
+            params,
+            overrides,
+            eval,
+            offsets,
+            static_case: bit_of(0, 0.0) as usize,
+            axis_cases: [0, 1, 2].map(|axis| [bit_of(axis, 1.0) as usize, bit_of(axis, -1.0) as usize]),
+        }
+    }
+
+    /// The shader's `evaluate(local)`.
+    #[inline]
+    fn evaluate(&self, local: u32) -> NodeResult {
+        let p = self.params;
+        let o = self.overrides;
+        let (row, i) = divmod(local, p.nx, p.inv_nx);
+        let (dk, j) = divmod(p.first_j.wrapping_add(row), p.ny, p.inv_ny);
+        let k = p.first_k.wrapping_add(dk);
+        let x = V3::new(i as f32 * p.spacing, j as f32 * p.spacing, k as f32 * p.spacing);
+
+        // WGSL shifts by the amount modulo 32, like `wrapping_shl`.
+        let ok = self.eval.feasibility_by_facets::<f32>(x);
+        let mut mask = (ok[self.static_case] as u32).wrapping_shl(p.static_bit[0]);
+        for (axis, [plus, minus]) in self.axis_cases.iter().enumerate() {
+            mask |= (ok[*plus] as u32).wrapping_shl(p.axis_bits[axis][0]) | (ok[*minus] as u32).wrapping_shl(p.axis_bits[axis][1]);
+        }
+        let mut r = NodeResult { mask, dynamic_margin: f32::INFINITY, static_margin: f32::NEG_INFINITY, aux: 0 };
+        if o.isotropic || o.capability || o.set {
+            let b = self.eval.beyond::<f32>(x, &self.offsets);
+            if o.isotropic || o.capability {
+                r.static_margin = b.capability.margin;
+                r.aux = b.capability.code as u32;
+                if o.isotropic && b.isotropic {
+                    r.mask |= ISOTROPIC_BIT as u32;
+                }
+            }
+            if o.set {
+                r.aux |= (b.in_set as u32) << 8;
+            }
+        }
+        if o.margin {
+            // The shader's order: +x, −x, +y, −y, +z, −z.
+            let m = self.eval.margins::<f32>(x);
+            for [plus, minus] in self.axis_cases {
+                r.dynamic_margin = r.dynamic_margin.min_of(m[plus]);
+                r.dynamic_margin = r.dynamic_margin.min_of(m[minus]);
+            }
+        }
+        r
+    }
+}
+
+/// One workgroup up to its barrier: each invocation's results, and
+/// `node_masks` (0 for invocations past the slab).
+struct Workgroup {
+    group: u32,
+    node_masks: [u32; WORKGROUP as usize],
+    results: Vec<(u32, NodeResult)>,
+}
+
+/// The CPU twin of one `dispatch_workgroups(workgroups[0], workgroups[1], 1)`
+/// of `shaders/feasibility.wgsl`, specialised by `overrides`, with `params`
+/// bound at 0, `buffers` at 1–4 and `set_offsets` at 5: it writes into
+/// `buffers` what the shader writes, word for word.
+///
+/// Workgroup (x, y) is group y·groups_x + x and invocation `lid` of it node
+/// local = group·256 + lid of the slab; invocations with local < points
+/// evaluate their node and store its outputs; after the barrier the first 64
+/// invocations pack four node masks a word (0 past the slab) into the words
+/// below ⌈points/4⌉. A store outside a buffer panics (on a GPU it would be
+/// clamped or dropped).
+pub fn dispatch(params: &FeasibilityParams, set_offsets: &[[f32; 4]], overrides: Overrides, workgroups: [u32; 2], buffers: &mut SlabBuffers) {
+    let kernel = Kernel::new(params, set_offsets, overrides);
+    let groups: Vec<u32> =
+        (0..workgroups[1]).flat_map(|y| (0..workgroups[0]).map(move |x| y.wrapping_mul(params.groups_x).wrapping_add(x))).collect();
+    // Up to the barrier, every workgroup on its own (in parallel, as on a GPU).
+    let evaluated: Vec<Workgroup> = groups
+        .par_iter()
+        .map(|&group| {
+            let mut wg = Workgroup { group, node_masks: [0; WORKGROUP as usize], results: Vec::new() };
+            for lid in 0..WORKGROUP {
+                let local = group.wrapping_mul(WORKGROUP).wrapping_add(lid);
+                if local < params.points {
+                    let r = kernel.evaluate(local);
+                    wg.node_masks[lid as usize] = r.mask;
+                    wg.results.push((local, r));
+                }
+            }
+            wg
+        })
+        .collect();
+    for wg in &evaluated {
+        for &(local, r) in &wg.results {
+            let n = local as usize;
+            if overrides.margin {
+                buffers.margins[n] = r.dynamic_margin;
+            }
+            if overrides.capability {
+                buffers.capability[n] = r.static_margin;
+            }
+            if overrides.aux() {
+                buffers.aux[n] = r.aux;
+            }
+        }
+        for lid in 0..PACKED_WORDS {
+            let word = wg.group.wrapping_mul(PACKED_WORDS).wrapping_add(lid);
+            if word.wrapping_mul(4) < params.points {
+                let m = &wg.node_masks[(lid * 4) as usize..][..4];
+                buffers.masks[word as usize] = m[0] | (m[1] << 8) | (m[2] << 16) | (m[3] << 24);
+            }
+        }
+    }
+}
+
+/// [`dispatch`] into bindings of exactly the slab's size, returned as the
+/// host reads them back ([`SlabBuffers::readback`]).
+pub fn dispatch_slab(params: &FeasibilityParams, set_offsets: &[[f32; 4]], overrides: Overrides, workgroups: [u32; 2]) -> SlabBuffers {
+    let points = params.points as u64;
+    let mut buffers = SlabBuffers::bound(points, overrides);
+    dispatch(params, set_offsets, overrides, workgroups, &mut buffers);
+    buffers.readback(points, overrides)
+}
+
 /// What the shader computes at one node, f32.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwinNode {
@@ -130,40 +443,29 @@ pub struct TwinNode {
     pub dynamic_margin: f32,
     /// Static capacity margin, N.
     pub static_margin: f32,
-    /// Limit code (bits 0–7) and set feasibility (bit 8).
+    /// Limit code (bits 0–7) and set feasibility (bit 8, when the scenario
+    /// has a set).
     pub aux: u32,
 }
 
-/// What the shader computes at node (i, j, k), with the isotropic bit when
-/// `isotropic`.
-#[inline]
-pub fn twin_node(eval: &PoseEvaluator, offsets: &[V3<f32>], isotropic: bool, spacing: f32, i: usize, j: usize, k: usize) -> TwinNode {
-    let x = V3::new(i as f32 * spacing, j as f32 * spacing, k as f32 * spacing);
-    let feasible = eval.feasibility_by_facets::<f32>(x);
-    let mut mask = feasible.iter().enumerate().fold(0u8, |m, (bit, ok)| m | ((*ok as u8) << bit));
-    let margins = eval.margins::<f32>(x);
-    let dynamic = margins[1..].iter().fold(f32::INFINITY, |acc, &d| if d < acc { d } else { acc });
-    let b = eval.beyond::<f32>(x, offsets);
-    if isotropic && b.isotropic {
-        mask |= ISOTROPIC_BIT;
-    }
-    let set_bit = if offsets.is_empty() { 0 } else { (b.in_set as u32) << 8 };
-    TwinNode { mask, dynamic_margin: dynamic, static_margin: b.capability.margin, aux: b.capability.code as u32 | set_bit }
-}
-
-/// The twin over a whole grid, node by node in C order.
+/// The twin over a whole grid, node by node in C order, with the isotropic
+/// bit when `isotropic`: the GPU backend's slabs and dispatches
+/// ([`super::feasibility::twin_run`] under `wgpu::Limits::default()`) with
+/// every output on.
 pub fn twin_volume(scenario: &Scenario, isotropic: bool) -> Vec<TwinNode> {
-    let grid: Grid = scenario.grid;
-    let eval = relative_evaluator(scenario);
-    let offsets = set_offsets_f32(scenario);
-    let spacing = grid.spacing as f32;
-    (0..grid.len())
-        .into_par_iter()
-        .map(|n| {
-            let (i, row) = (n % grid.nx, n / grid.nx);
-            twin_node(&eval, &offsets, isotropic, spacing, i, row % grid.ny, row / grid.ny)
-        })
-        .collect()
+    let options = super::GpuOptions { margin: true, isotropic, capability: true, ..Default::default() };
+    let run = super::feasibility::twin_run(scenario, options, &wgpu::Limits::default())
+        .unwrap_or_else(|e| panic!("the twin cannot cut this grid into slabs: {e}"));
+    let mut nodes = Vec::with_capacity(scenario.grid.len());
+    for (slab, b) in &run.slabs {
+        nodes.extend((0..slab.params.points as usize).map(|n| TwinNode {
+            mask: b.mask(n),
+            dynamic_margin: b.margins[n],
+            static_margin: b.capability[n],
+            aux: b.aux[n],
+        }));
+    }
+    nodes
 }
 
 /// The capability a_max the GPU backend reports from a static margin (N):

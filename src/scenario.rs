@@ -1,0 +1,148 @@
+//! The scenario every command runs on: the single source of truth for the
+//! rig, the platform, the motion requirement and the grid, validated once.
+//!
+//! Nothing downstream reads or edits the configuration file's text or its
+//! raw sections: a changed scenario (another mast height, a ground grid,
+//! more accelerations) comes from a method here, which re-validates it as a
+//! whole, and the configuration echoed into `summary.json` is derived from
+//! the scenario ([`Scenario::config`]).
+
+use glam::DVec3;
+
+use crate::config::{Config, GridSection, MotionSection, RobotSection};
+use crate::error::{Error, Result};
+use crate::geometry::{Grid, Motion, Robot};
+
+/// How the pulleys were given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rig {
+    /// The paper's square rig: pulleys at (±B/2, ±B/2, H).
+    Square { mast_height: f64, mast_spacing: f64 },
+    /// Four pulley exit points, m.
+    Pulleys([DVec3; 4]),
+}
+
+impl Rig {
+    /// The rig with masts of height `h`: a square rig gets H = h; explicit
+    /// pulleys have every z scaled by h / (the highest pulley's z), so the
+    /// masts keep their ratios and the highest stands at h.
+    pub fn with_mast_height(&self, h: f64) -> Result<Rig> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Error::ConfigInvalid { origin: format!("mast height {h} m"), message: format!("mast_height = {h} must be positive") });
+        }
+        Ok(match *self {
+            Rig::Square { mast_spacing, .. } => Rig::Square { mast_height: h, mast_spacing },
+            Rig::Pulleys(p) => {
+                let top = Rig::Pulleys(p).mast_height();
+                if top.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                    return Err(Error::ConfigInvalid {
+                        origin: format!("mast height {h} m"),
+                        message: format!("the highest pulley is at z = {top} m: scaling the masts needs pulleys above the ground"),
+                    });
+                }
+                Rig::Pulleys(p.map(|b| DVec3::new(b.x, b.y, b.z * h / top)))
+            }
+        })
+    }
+
+    /// H of a square rig, else the highest pulley's z.
+    pub fn mast_height(&self) -> f64 {
+        match *self {
+            Rig::Square { mast_height, .. } => mast_height,
+            Rig::Pulleys(p) => p.iter().map(|b| b.z).fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+
+    /// One line: the square rig's H and B, or "custom rig".
+    pub fn short_description(&self) -> String {
+        match *self {
+            Rig::Square { mast_height, mast_spacing } => format!("H = {mast_height} m, B = {mast_spacing} m"),
+            Rig::Pulleys(_) => "custom rig".to_string(),
+        }
+    }
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// How the pulleys of [`Self::robot`] were given.
+    pub rig: Rig,
+    pub robot: Robot,
+    pub motion: Motion,
+    pub grid: Grid,
+    /// The grid as configured (spacing; bounds, or the defaults that follow
+    /// the pulleys): what a changed rig re-resolves.
+    pub grid_spec: GridSection,
+}
+
+impl Scenario {
+    /// The effective configuration this scenario was validated from (file
+    /// plus overrides plus any change made through the methods here), for
+    /// `summary.json`, `cablespace config` and a study's variant hash.
+    pub fn config(&self) -> Config {
+        let r = &self.robot;
+        let (mast_height, mast_spacing, pulleys) = match self.rig {
+            Rig::Square { mast_height, mast_spacing } => (Some(mast_height), Some(mast_spacing), None),
+            Rig::Pulleys(p) => (None, None, Some(p.map(|b| b.to_array()))),
+        };
+        Config {
+            robot: RobotSection {
+                mast_height,
+                mast_spacing,
+                pulleys,
+                mass: r.mass,
+                gravity: r.gravity,
+                tension_min: r.tension_min,
+                tension_max: r.tension_max,
+                external_force: r.external_force.to_array(),
+            },
+            motion: MotionSection {
+                acceleration: self.motion.acceleration,
+                acceleration_box: self.motion.set.half_box.map(|b| b.to_array()),
+                acceleration_list: self.motion.set.listed.iter().map(|a| a.to_array()).collect(),
+            },
+            grid: self.grid_spec.clone(),
+        }
+    }
+
+    /// The scenario with `change` applied to its configuration, validated
+    /// again as a whole (so the robot, the motion and the grid agree).
+    fn changed(&self, what: &str, change: impl FnOnce(&mut Config)) -> Result<Scenario> {
+        let mut config = self.config();
+        change(&mut config);
+        config.validate().map_err(|message| Error::ConfigInvalid { origin: what.to_string(), message })
+    }
+
+    /// Masts of height `h` ([`Rig::with_mast_height`]); the grid bounds
+    /// follow the new pulleys where they were not given.
+    pub fn with_mast_height(&self, h: f64) -> Result<Scenario> {
+        let rig = self.rig.with_mast_height(h)?;
+        self.changed(&format!("the rig at mast height H = {h} m"), |c| match rig {
+            Rig::Square { mast_height, .. } => c.robot.mast_height = Some(mast_height),
+            Rig::Pulleys(p) => c.robot.pulleys = Some(p.map(|b| b.to_array())),
+        })
+    }
+
+    /// The same rig on a 2-D grid at z = 0 over the pulley box, at `spacing`.
+    pub fn with_ground_grid(&self, spacing: f64) -> Result<Scenario> {
+        self.changed("ground footprint", |c| c.grid = GridSection { spacing, x: None, y: None, z: Some([0.0, 0.0]) })
+    }
+
+    /// The same scenario with motion.acceleration = `a`.
+    pub fn with_acceleration(&self, a: f64) -> Result<Scenario> {
+        self.changed(&format!("acceleration {a} m/s²"), |c| c.motion.acceleration = a)
+    }
+
+    /// The same scenario with `extra` appended to the listed accelerations
+    /// of its set.
+    pub fn with_extra_accelerations(&self, extra: &[DVec3]) -> Result<Scenario> {
+        self.changed("the acceleration set with a move's accelerations", |c| c.motion.acceleration_list.extend(extra.iter().map(|a| a.to_array())))
+    }
+
+    /// The same scenario with no acceleration set (box or list).
+    pub fn without_acceleration_set(&self) -> Scenario {
+        let mut s = self.clone();
+        s.motion.set = Default::default();
+        s
+    }
+}

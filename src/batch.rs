@@ -146,10 +146,10 @@ pub fn write_index(study: &Study, root: &Path, replace: bool) -> Result<()> {
         && !replace
     {
         let shared = old.variants.iter().filter(|o| new.variants.iter().any(|n| n.hash == o.hash)).count();
-        return Err(Error::OutputInUse {
+        return Err(Error::OtherStudy {
             path: root.to_path_buf(),
             why: format!(
-                "it holds the results of study `{}` ({} variants, {shared} of them in study `{}`); give another output directory, or --replace to start `{}` there",
+                "it holds the results of study `{}` ({} variants, {shared} of them also in study `{}`, which a --replace would reuse); give another output directory, or --replace to start `{}` there",
                 old.name,
                 old.variants.len(),
                 new.name,
@@ -197,6 +197,12 @@ pub fn lock(root: &Path, shard: Shard) -> Result<DirLock> {
     Ok(DirLock { _files: vec![dir, own] })
 }
 
+/// What every variant of `study` evaluates besides the bitmask.
+fn eval_options(study: &Study) -> EvalOptions {
+    let wants = |o: Output| study.outputs.contains(&o);
+    EvalOptions { isotropic: wants(Output::Isotropic), capability: wants(Output::Capability), winch: wants(Output::Winch), ..Default::default() }
+}
+
 /// Every check a study's run makes before work, so that a study that cannot
 /// run is refused before its output directory exists: each variant's grid
 /// (and ground grid, for footprints) fits the memory budget.
@@ -204,7 +210,7 @@ pub fn check(study: &Study) -> Result<()> {
     let name = |v: &Variant, e: Error| Error::Invalid(format!("variant {} ({}): {e}", v.index, crate::study::describe_inputs(&v.inputs)));
     for v in &study.variants {
         let nodes = v.scenario.grid.len();
-        crate::volume::check_memory(nodes, nodes as u64).map_err(|e| name(v, e))?;
+        crate::volume::check_memory(nodes, nodes as u64 * eval_options(study).bytes_per_node(&v.scenario)).map_err(|e| name(v, e))?;
         if study.outputs.contains(&Output::Footprint) || study.outputs.contains(&Output::Sections) {
             let ground = v.scenario.with_ground_grid(study.footprint_spacing).map_err(|e| name(v, e))?;
             let nodes = ground.grid.len();
@@ -269,13 +275,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
     vout.remove_stale_temporaries();
     let result = (|| -> Result<ResultRow> {
         let hidden = crate::progress::Silent;
-        let wants = |o: Output| study.outputs.contains(&o);
-        let options = EvalOptions {
-            isotropic: wants(Output::Isotropic),
-            capability: wants(Output::Capability),
-            winch: wants(Output::Winch),
-            ..Default::default()
-        };
+        let options = eval_options(study);
         let ev = engine.evaluate(&v.scenario, options, &hidden)?;
         let summary = Summary::new(&v.scenario, &ev.volume, &ev.backend, ev.elapsed_s).with_maps(
             &ev.volume,

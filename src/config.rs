@@ -34,6 +34,12 @@ const MIN_PULLEY_DISTANCE: f64 = 1e-6;
 /// practical limit, the largest accepted value gives the same workspace.
 pub const MAX_TENSION_RATIO: f64 = 1e7;
 
+/// The largest pulley or grid coordinate accepted, m. Ten kilometres is far
+/// beyond any rig; beyond it the cables of a rig of stadium width become so
+/// nearly parallel that the structure matrix loses its rank in f64 (masts of
+/// 10⁹ m read as "rank J < 3") and the answers would be wrong.
+pub const MAX_COORDINATE_M: f64 = 1e4;
+
 /// The configuration file schema. Key names are a stable contract.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -314,6 +320,18 @@ impl Config {
                 return Err("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into());
             }
         };
+        for (i, p) in pulleys.iter().enumerate() {
+            if p.abs().max_element() > MAX_COORDINATE_M {
+                return Err(format!(
+                    "pulley {} at ({}, {}, {}) m is more than {} m from the origin along an axis: cablespace resolves rigs up to 10 km",
+                    i + 1,
+                    num(p.x),
+                    num(p.y),
+                    num(p.z),
+                    num(MAX_COORDINATE_M)
+                ));
+            }
+        }
         for a in 0..4 {
             for b in a + 1..4 {
                 let d = pulleys[a].distance(pulleys[b]);
@@ -455,6 +473,9 @@ impl GridSection {
         for (axis, (key, [a, b])) in axes.iter().enumerate() {
             finite(&format!("{key}[0]"), *a)?;
             finite(&format!("{key}[1]"), *b)?;
+            if a.abs().max(b.abs()) > MAX_COORDINATE_M {
+                return Err(format!("{key} = [{}, {}] reaches beyond {} m: cablespace resolves rigs up to 10 km", num(*a), num(*b), num(MAX_COORDINATE_M)));
+            }
             if b < a {
                 return Err(format!("{key} = [{}, {}] is empty: the upper bound is below the lower one", num(*a), num(*b)));
             }

@@ -31,9 +31,13 @@ pub enum Error {
     #[error("cannot write output {path}")]
     Output { path: PathBuf, source: std::io::Error },
 
-    /// Another run uses the output directory, or it holds another study.
+    /// Another run is writing the output directory.
     #[error("output directory {path} is in use: {why}")]
     OutputInUse { path: PathBuf, why: String },
+
+    /// The output directory holds another study's results.
+    #[error("output directory {path} belongs to another study: {why}")]
+    OtherStudy { path: PathBuf, why: String },
 
     /// Standard output is unwritable (e.g. redirected to a full disk).
     #[error("cannot write to standard output")]

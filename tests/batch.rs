@@ -286,7 +286,7 @@ fn a_batch_directory_holds_one_study_and_one_run_at_a_time() {
     let refused = cablespace(&["batch", &other, "--backend", "cpu", "-q", "--out", o]);
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(refused.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("holds the results of study `s`") && stderr.contains("--replace"), "{stderr}");
+    assert!(stderr.contains("belongs to another study: it holds the results of study `s`") && stderr.contains("--replace"), "{stderr}");
     let after: Vec<(PathBuf, Vec<u8>)> = walk(&out).into_iter().map(|p| (p.clone(), std::fs::read(&p).unwrap())).collect();
     assert_eq!(before, after);
     // ... unless asked.
@@ -365,4 +365,24 @@ fn a_batch_refused_for_its_size_leaves_no_directory() {
 fn signal(pid: u32, sig: i32) {
     // SAFETY: kill(2) on our own child.
     assert_eq!(unsafe { libc::kill(pid as i32, sig) }, 0);
+}
+
+/// The size check counts the maps a study asks for, before the directory
+/// exists (a capability study needs 6 bytes per node, not 1).
+#[test]
+fn the_size_check_counts_the_maps_a_study_asks_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("cap.toml");
+    std::fs::write(&study, "[study]\nname = \"cap\"\noutputs = [\"capability\"]\n[sweep]\n\"robot.mass\" = [20, 30]\n").unwrap();
+    let out = dir.path().join("never");
+    // Table 1 at 0.5 m: 255,051 nodes, 1.5 MiB with the capability maps.
+    let o = Command::new(bin())
+        .args(["batch", study.to_str().unwrap(), "--backend", "cpu", "--out", out.to_str().unwrap()])
+        .env("CABLESPACE_MEMORY_LIMIT", "1M")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("variant 0"), "{stderr}");
+    assert!(!out.exists(), "{:?}", walk(&out));
 }

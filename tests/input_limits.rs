@@ -194,3 +194,50 @@ fn settings_that_are_ignored_say_so() {
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning: --adapter foo is ignored with --backend cpu"));
 }
+
+#[test]
+fn rigs_beyond_ten_kilometres_are_refused() {
+    refused(&["tensions", "--set", "robot.mast_height=1e9", "--at", "5,5,0"], &["pulley 1 at (25, 25, 1000000000) m", "10 km"]);
+    refused(&["footprint-sweep", "-q", "--heights", "15,1e5", "--out", "/nonexistent/never"], &["footprint sweep at H = 100000 m", "10 km"]);
+    refused(&["volume", "--set", "grid.x=[-2e4, 0]", "--out", "/nonexistent/never"], &["grid.x = [-20000, 0] reaches beyond 10000 m"]);
+    // Ten kilometres itself is answered, and the margin is still the
+    // direct face computation's.
+    let o = cablespace(&["tensions", "--json", "--set", "robot.mast_height=1e4", "--at", "5,5,0"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let pulleys = [[25.0, 25.0, 1e4], [-25.0, 25.0, 1e4], [-25.0, -25.0, 1e4], [25.0, -25.0, 1e4]];
+    let got = report["cases"][0]["margin_n"].as_f64().unwrap();
+    let expected = margin_by_faces(&pulleys, [5.0, 5.0, 0.0], [0.0, 0.0, 26.5 * 9.8], 10.0, 980.0);
+    assert!((got - expected).abs() < 1e-6, "{got} vs {expected}");
+}
+
+/// Sections of a rectangular rig given by explicit pulleys: the footprint
+/// sweep is written (pulleys scaled with the highest at H), and the
+/// symmetry question of a square rig is "not applicable", not a number.
+#[test]
+fn sections_of_an_explicit_rectangular_rig_have_footprints_and_no_symmetry_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = dir.path().join("stadium.toml");
+    std::fs::write(
+        &rig,
+        "[robot]\npulleys = [[60, 40, 30], [-60, 40, 32], [-60, -40, 28], [60, -40, 31]]\nmass = 40\ntension_min = 50\ntension_max = 4000\n[motion]\nacceleration = 3\n[grid]\nspacing = 2\n",
+    )
+    .unwrap();
+    let out = dir.path().join("o");
+    let o = cablespace(&["sections", "-c", rig.to_str().unwrap(), "--heights", "20,32", "--footprint-spacing", "1", "--out", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("asymmetry under the square's mirrors n/a"), "{stdout}");
+    assert!(!stdout.contains("paper"), "{stdout}");
+    let findings: Value = serde_json::from_str(&std::fs::read_to_string(out.join("sections.json")).unwrap()).unwrap();
+    assert!(findings["top_surface"]["max_asymmetry_m"].is_null(), "{}", findings["top_surface"]);
+    let sweep = std::fs::read_to_string(out.join("footprint_sweep.csv")).unwrap();
+    assert_eq!(sweep.lines().count(), 3, "{sweep}");
+    // At H = 32 m (the rig's own highest mast) the row is the rig's own
+    // footprint, as `footprint-sweep` gives it.
+    let own = dir.path().join("own");
+    let o = cablespace(&["footprint-sweep", "-q", "-c", rig.to_str().unwrap(), "--heights", "32", "--spacing", "1", "--out", own.to_str().unwrap()]);
+    assert!(o.status.success());
+    let own_row = std::fs::read_to_string(own.join("footprint_sweep.csv")).unwrap().lines().nth(1).unwrap().to_string();
+    assert_eq!(sweep.lines().nth(2).unwrap(), own_row);
+}

@@ -582,7 +582,11 @@ fn footprint_sweep(args: &SweepArgs, quiet: bool) -> Result<()> {
 
 fn footprint_text(f: &cablespace::report::FootprintFindings, table1: bool) -> String {
     let o = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "n/a".into());
-    let paper = |s: &str| if table1 { format!(" (paper: {s})") } else { String::new() };
+    if !table1 {
+        // The paper's questions (sides at H = 4 and 15 m) are about its rig.
+        return format!("ground footprint, dynamic: area/bounding box ≥ 0.99 from H = {} m up\n", o(f.rectangular_from_m));
+    }
+    let paper = |s: &str| format!(" (paper: {s})");
     format!(
         "ground footprint, dynamic: side {} m at H = 4 m{}, {} m at H = 15 m{}; area change 4 → 15 m: {} %{}; area/bounding box ≥ 0.99 from H = {} m up{}\n",
         o(f.side_at_4_m),
@@ -613,12 +617,12 @@ fn findings_text(f: &cablespace::report::Findings, table1: bool) -> String {
     let ts = &f.top_surface;
     let _ = writeln!(
         t,
-        "top surface (dynamic): centre {} m, highest {:.2} m at ({}, {}), largest asymmetry under the square's mirrors {:.2e} m",
+        "top surface (dynamic): centre {} m, highest {:.2} m at ({}, {}), largest asymmetry under the square's mirrors {}",
         ts.centre_top_m.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into()),
         ts.max_top_m,
         ts.max_top_at_m[0],
         ts.max_top_at_m[1],
-        ts.max_asymmetry_m
+        ts.max_asymmetry_m.map(|a| format!("{a:.2e} m")).unwrap_or_else(|| "n/a (the rig is not square)".into())
     );
     for tr in &f.transversals {
         let cases: Vec<String> = tr.binding_cases.iter().map(|(c, n)| format!("{c} at {n}")).collect();
@@ -780,7 +784,8 @@ fn merge(args: &MergeArgs, quiet: bool) -> Result<()> {
     let out = OutputDir::prepare(&dir)?;
     let result = (|| -> Result<String> {
         let rows = cablespace::batch::merge(&args.dirs, &out)?;
-        Ok(format!("merged {} variants from {} directories into {}/results.csv and results.json\n", rows.len(), args.dirs.len(), dir.display()))
+        let dirs = if args.dirs.len() == 1 { "1 directory".to_string() } else { format!("{} directories", args.dirs.len()) };
+        Ok(format!("merged {} variants from {dirs} into {}/results.csv and results.json\n", rows.len(), dir.display()))
     })();
     finish(out, result, "results.json", quiet)
 }

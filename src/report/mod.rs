@@ -92,8 +92,10 @@ pub struct Findings {
 #[derive(Debug, Clone, Serialize)]
 pub struct TopSurfaceFindings {
     /// Largest change of the dynamic top surface under x → −x, y → −y and
-    /// x ↔ y, m (0 for a perfectly symmetric surface).
-    pub max_asymmetry_m: f64,
+    /// x ↔ y, m (0 for a perfectly symmetric surface); `None` where the
+    /// surface exists at a node but not at its mirror image (a rig that is
+    /// not square: the question does not apply).
+    pub max_asymmetry_m: Option<f64>,
     pub centre_top_m: Option<f64>,
     /// Highest point of the dynamic top surface and where.
     pub max_top_m: f64,
@@ -187,7 +189,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     }
 
     // Ground footprint versus mast height (Fig. 6).
-    let footprint = if options.heights.is_empty() || matches!(scenario.rig, crate::scenario::Rig::Pulleys(_)) {
+    let footprint = if options.heights.is_empty() {
         None
     } else {
         Some(write_footprint_sweep(scenario, &options.heights, options.footprint_spacing, engine, &raster, out, &crate::progress::Silent)?)
@@ -285,7 +287,7 @@ fn top_surface_findings(top: &TopSurface) -> TopSurfaceFindings {
     let (ci, cj) = (g.nx / 2, g.ny / 2);
     let median_min = (ci..g.nx).filter_map(|i| h(i, cj)).fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))));
     TopSurfaceFindings {
-        max_asymmetry_m: if asym.is_finite() { asym } else { -1.0 },
+        max_asymmetry_m: asym.is_finite().then_some(asym),
         centre_top_m: h(ci, cj),
         max_top_m: max.0,
         max_top_at_m: max.1,

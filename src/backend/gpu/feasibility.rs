@@ -7,17 +7,15 @@
 
 use std::time::Instant;
 
-use crate::progress::Progress;
-
 use super::context::GpuContext;
-use super::twin::{self, FeasibilityParams};
+use super::twin::{self, FeasibilityParams, Overrides, SlabBuffers, WORKGROUP};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
+use crate::progress::Progress;
 use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
 const SHADER: &str = include_str!("../../../shaders/feasibility.wgsl");
-const WORKGROUP: u64 = 256;
 
 /// Default largest slab, nodes: 64 MiB of margin or 16 MiB of masks per
 /// buffer, and enough slabs on big grids for a useful progress bar.
@@ -62,7 +60,7 @@ pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, wide_outputs: bool, max_sl
     let buffer_limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
     let by_buffers = buffer_limit / bytes_per_point;
     let max_groups = limits.max_compute_workgroups_per_dimension as u64;
-    let by_dispatch = max_groups * max_groups * WORKGROUP;
+    let by_dispatch = max_groups * max_groups * WORKGROUP as u64;
     // The shader's index arithmetic is exact below 2^24 nodes per slab.
     let cap = [DEFAULT_SLAB_POINTS, by_buffers, by_dispatch, 1 << 24, max_slab_points.unwrap_or(u64::MAX)]
         .into_iter()
@@ -80,21 +78,110 @@ pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, wide_outputs: bool, max_sl
     Ok(SlabPlan { rows, rows_per_slab, slabs, slab_points: rows_per_slab * nx })
 }
 
-/// The shader's outputs switched on (its override constants); each
-/// combination is its own pipeline.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-struct Outputs {
-    margin: bool,
-    isotropic: bool,
-    capability: bool,
-    set: bool,
+/// One slab's dispatch: what the shader gets besides the run's set buffer
+/// and override constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlabDispatch {
+    /// Grid index of the slab's first node (its first row · nx).
+    pub first_node: u64,
+    /// Binding 0 for the slab (`params.points` nodes from `first_node`).
+    pub params: FeasibilityParams,
+    /// The `dispatch_workgroups(x, y, 1)` counts: x at most `max_groups`,
+    /// y as many rows of them as the slab needs.
+    pub workgroups: [u32; 2],
 }
 
-impl Outputs {
-    /// Whether any 4-byte-per-node buffer is written.
-    fn wide(&self) -> bool {
-        self.margin || self.capability || self.set
+/// The dispatches of `plan`'s slabs in order, from the whole-grid
+/// parameters `base` ([`FeasibilityParams::new`]), on a device with at most
+/// `max_groups` workgroups per dimension. A grid with no nodes has none.
+pub fn slab_dispatches(plan: &SlabPlan, nx: u64, base: &FeasibilityParams, max_groups: u64) -> Vec<SlabDispatch> {
+    if plan.rows == 0 || nx == 0 {
+        return Vec::new();
     }
+    (0..plan.slabs)
+        .map(|slab| {
+            let first_row = slab * plan.rows_per_slab;
+            let rows = plan.rows_per_slab.min(plan.rows - first_row);
+            let points = rows * nx;
+            let groups = points.div_ceil(WORKGROUP as u64);
+            let groups_x = groups.min(max_groups);
+            let groups_y = groups.div_ceil(groups_x);
+            SlabDispatch {
+                first_node: first_row * nx,
+                params: base.for_slab(first_row, points as u32, groups_x as u32),
+                workgroups: [groups_x as u32, groups_y as u32],
+            }
+        })
+        .collect()
+}
+
+/// Everything the shader got and wrote over a run: the run's override
+/// constants and set buffer (binding 5), and each slab's dispatch with its
+/// readback ([`SlabBuffers::readback`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RawRun {
+    pub overrides: Overrides,
+    pub set_offsets: Vec<[f32; 4]>,
+    pub slabs: Vec<(SlabDispatch, SlabBuffers)>,
+}
+
+/// What a run on the GPU and one on the twin share: the overrides, the set
+/// buffer, the plan and the slabs' dispatches.
+struct Prepared {
+    overrides: Overrides,
+    set_offsets: Vec<[f32; 4]>,
+    plan: SlabPlan,
+    dispatches: Vec<SlabDispatch>,
+}
+
+fn prepare(scenario: &Scenario, options: GpuOptions, limits: &wgpu::Limits) -> Result<Prepared> {
+    let grid = scenario.grid;
+    let offsets = twin::set_offsets_f32(scenario);
+    let overrides =
+        Overrides { margin: options.margin, isotropic: options.isotropic, capability: options.capability, set: !offsets.is_empty() };
+    let plan = plan_slabs(&grid, limits, overrides.wide(), options.max_slab_points)?;
+    let base = FeasibilityParams::new(scenario, offsets.len());
+    let dispatches = slab_dispatches(&plan, grid.nx as u64, &base, limits.max_compute_workgroups_per_dimension as u64);
+    Ok(Prepared { overrides, set_offsets: twin::set_buffer(&offsets), plan, dispatches })
+}
+
+/// The host volumes a run fills, zeroed.
+fn allocate(grid: Grid, overrides: Overrides) -> Result<(WorkspaceVolume, NodeMaps)> {
+    let volume = WorkspaceVolume::zeroed(grid)?;
+    let zeroed_f32 = |on: bool| if on { allocate_zeroed::<f32>(grid.len()).map(Some) } else { Ok(None) };
+    let zeroed_u8 = |on: bool| if on { allocate_zeroed::<u8>(grid.len()).map(Some) } else { Ok(None) };
+    let maps = NodeMaps {
+        margin: zeroed_f32(overrides.margin)?,
+        capability: zeroed_f32(overrides.capability)?,
+        limit: zeroed_u8(overrides.capability)?,
+        set: zeroed_u8(overrides.set)?,
+        winch: None,
+    };
+    Ok((volume, maps))
+}
+
+/// The CPU twin of [`FeasibilityPipeline::run`] on a device with `limits`:
+/// the same plan, slabs and parameter blocks, [`twin::dispatch_slab`] in
+/// place of the GPU, and the same readback into the host volumes. Returns
+/// the output and everything the twin shader got and wrote.
+pub fn twin_run(scenario: &Scenario, options: GpuOptions, limits: &wgpu::Limits) -> Result<(GpuOutput, RawRun)> {
+    let t0 = Instant::now();
+    let prepared = prepare(scenario, options, limits)?;
+    let (mut volume, mut maps) = allocate(scenario.grid, prepared.overrides)?;
+    let mut raw = RawRun { overrides: prepared.overrides, set_offsets: prepared.set_offsets, slabs: Vec::new() };
+    for dispatch in &prepared.dispatches {
+        let buffers = twin::dispatch_slab(&dispatch.params, &raw.set_offsets, raw.overrides, dispatch.workgroups);
+        let bytes = SlabBytes {
+            masks: bytemuck::cast_slice(&buffers.masks),
+            margins: raw.overrides.margin.then(|| bytemuck::cast_slice(&buffers.margins)),
+            capability: raw.overrides.capability.then(|| bytemuck::cast_slice(&buffers.capability)),
+            aux: raw.overrides.aux().then(|| bytemuck::cast_slice(&buffers.aux)),
+        };
+        read_slab(&bytes, dispatch, scenario.robot.mass, &mut volume, &mut maps);
+        raw.slabs.push((*dispatch, buffers));
+    }
+    let timings = GpuTimings { slabs: prepared.dispatches.len() as u64, total_s: t0.elapsed().as_secs_f64() };
+    Ok((GpuOutput { volume, maps, timings }, raw))
 }
 
 /// The compiled pipelines: the common ones at start-up, others on first use.
@@ -102,7 +189,7 @@ pub struct FeasibilityPipeline {
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    pipelines: std::sync::Mutex<std::collections::HashMap<Outputs, wgpu::ComputePipeline>>,
+    pipelines: std::sync::Mutex<std::collections::HashMap<Overrides, wgpu::ComputePipeline>>,
 }
 
 /// Timings of one run, s.
@@ -140,8 +227,7 @@ struct Slot {
 /// A slab submitted to the GPU whose results are not yet copied out.
 struct InFlight {
     slot: usize,
-    first_node: usize,
-    points: usize,
+    dispatch: SlabDispatch,
     submission: wgpu::SubmissionIndex,
 }
 
@@ -190,24 +276,18 @@ impl FeasibilityPipeline {
         let compiled = FeasibilityPipeline { layout, pipeline_layout, module, pipelines: Default::default() };
         // The two pipelines every volume and section run uses.
         for margin in [false, true] {
-            compiled.pipeline(ctx, Outputs { margin, isotropic: false, capability: false, set: false })?;
+            compiled.pipeline(ctx, Overrides { margin, ..Default::default() })?;
         }
         Ok(compiled)
     }
 
-    /// The pipeline for `outputs`, compiled on first use.
-    fn pipeline(&self, ctx: &GpuContext, outputs: Outputs) -> Result<wgpu::ComputePipeline> {
+    /// The pipeline for `overrides`, compiled on first use.
+    fn pipeline(&self, ctx: &GpuContext, overrides: Overrides) -> Result<wgpu::ComputePipeline> {
         let mut cache = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(p) = cache.get(&outputs) {
+        if let Some(p) = cache.get(&overrides) {
             return Ok(p.clone());
         }
-        let flag = |on: bool| if on { 1.0 } else { 0.0 };
-        let constants = [
-            ("WRITE_MARGIN", flag(outputs.margin)),
-            ("ISOTROPIC", flag(outputs.isotropic)),
-            ("WRITE_CAPABILITY", flag(outputs.capability)),
-            ("WRITE_SET", flag(outputs.set)),
-        ];
+        let constants = overrides.constants();
         let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("feasibility"),
             layout: Some(&self.pipeline_layout),
@@ -217,13 +297,12 @@ impl FeasibilityPipeline {
             cache: None,
         });
         ctx.check("compiling the feasibility shader")?;
-        cache.insert(outputs, pipeline.clone());
+        cache.insert(overrides, pipeline.clone());
         Ok(pipeline)
     }
 
-    fn slot(&self, ctx: &GpuContext, slab_points: u64, outputs: Outputs, set_offsets: &wgpu::Buffer) -> Slot {
+    fn slot(&self, ctx: &GpuContext, slab_points: u64, overrides: Overrides, set_offsets: &wgpu::Buffer) -> Slot {
         let device = &ctx.device;
-        let mask_bytes = slab_points.div_ceil(4) * 4;
         let buffer = |label, size, usage| {
             device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
         };
@@ -232,19 +311,18 @@ impl FeasibilityPipeline {
             std::mem::size_of::<FeasibilityParams>() as u64,
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         );
-        let masks = buffer("masks", mask_bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let masks_staging = buffer("masks staging", mask_bytes, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
+        // The twin's bindings have these sizes too.
+        let [mask_words, margin_words, capability_words, aux_words] = SlabBuffers::binding_words(slab_points, overrides);
+        let masks = buffer("masks", mask_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
+        let masks_staging = buffer("masks staging", mask_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
         // Outputs that are off get a 16-byte placeholder to bind.
-        let wide = |label: &'static str, on: bool| {
-            let bytes = if on { slab_points * 4 } else { 16 };
-            WideOutput {
-                storage: buffer(label, bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC),
-                staging: on.then(|| buffer(label, bytes, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST)),
-            }
+        let wide = |label: &'static str, words: u64, on: bool| WideOutput {
+            storage: buffer(label, words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC),
+            staging: on.then(|| buffer(label, words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST)),
         };
-        let margins = wide("margins", outputs.margin);
-        let capability = wide("capability", outputs.capability);
-        let aux = wide("aux", outputs.capability || outputs.set);
+        let margins = wide("margins", margin_words, overrides.margin);
+        let capability = wide("capability", capability_words, overrides.capability);
+        let aux = wide("aux", aux_words, overrides.aux());
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("feasibility"),
             layout: &self.layout,
@@ -262,63 +340,60 @@ impl FeasibilityPipeline {
 
     /// Evaluate the scenario's grid.
     pub fn run(&self, ctx: &GpuContext, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {
+        self.run_keeping(ctx, scenario, options, progress, false).map(|(output, _)| output)
+    }
+
+    /// [`Self::run`], also returning everything the shader got and wrote,
+    /// slab by slab (tests hold it against the twin; no slabs with
+    /// `skip_readback`).
+    pub fn run_raw(&self, ctx: &GpuContext, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<(GpuOutput, RawRun)> {
+        self.run_keeping(ctx, scenario, options, progress, true)
+    }
+
+    fn run_keeping(
+        &self,
+        ctx: &GpuContext,
+        scenario: &Scenario,
+        options: GpuOptions,
+        progress: &dyn Progress,
+        keep: bool,
+    ) -> Result<(GpuOutput, RawRun)> {
         let grid = scenario.grid;
-        let offsets = twin::set_offsets_f32(scenario);
-        let outputs = Outputs { margin: options.margin, isotropic: options.isotropic, capability: options.capability, set: !offsets.is_empty() };
-        let plan = plan_slabs(&grid, &ctx.limits, outputs.wide(), options.max_slab_points)?;
-        let mut volume = WorkspaceVolume::zeroed(grid)?;
-        let zeroed_f32 = |on: bool| if on { allocate_zeroed::<f32>(grid.len()).map(Some) } else { Ok(None) };
-        let zeroed_u8 = |on: bool| if on { allocate_zeroed::<u8>(grid.len()).map(Some) } else { Ok(None) };
-        let mut maps = NodeMaps {
-            margin: zeroed_f32(outputs.margin)?,
-            capability: zeroed_f32(outputs.capability)?,
-            limit: zeroed_u8(outputs.capability)?,
-            set: zeroed_u8(outputs.set)?,
-            winch: None,
-        };
+        let Prepared { overrides, set_offsets, plan, dispatches } = prepare(scenario, options, &ctx.limits)?;
+        let (mut volume, mut maps) = allocate(grid, overrides)?;
+        let mut raw = RawRun { overrides, set_offsets, slabs: Vec::new() };
         if grid.is_empty() {
-            return Ok(GpuOutput { volume, maps, timings: GpuTimings::default() });
+            return Ok((GpuOutput { volume, maps, timings: GpuTimings::default() }, raw));
         }
-        let base = FeasibilityParams::new(scenario, offsets.len());
-        let pipeline = self.pipeline(ctx, outputs)?;
-        let mut offset_data: Vec<[f32; 4]> = offsets.iter().map(|o| [o.x, o.y, o.z, 0.0]).collect();
-        if offset_data.is_empty() {
-            offset_data.push([0.0; 4]);
-        }
+        let pipeline = self.pipeline(ctx, overrides)?;
         let set_buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("set offsets"),
-            size: (offset_data.len() * 16) as u64,
+            size: (raw.set_offsets.len() * 16) as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        ctx.queue.write_buffer(&set_buffer, 0, bytemuck::cast_slice(&offset_data));
-        let slots = [self.slot(ctx, plan.slab_points, outputs, &set_buffer), self.slot(ctx, plan.slab_points, outputs, &set_buffer)];
+        ctx.queue.write_buffer(&set_buffer, 0, bytemuck::cast_slice(&raw.set_offsets));
+        let slots = [self.slot(ctx, plan.slab_points, overrides, &set_buffer), self.slot(ctx, plan.slab_points, overrides, &set_buffer)];
         ctx.check("allocating slab buffers")?;
-        let max_groups = ctx.limits.max_compute_workgroups_per_dimension as u64;
         let mass = scenario.robot.mass;
+        let mut kept = keep.then_some(&mut raw.slabs);
         progress.set_length(plan.slabs);
 
         let t0 = Instant::now();
         let mut pending: Option<InFlight> = None;
         let mut last_submission = None;
-        for slab in 0..plan.slabs {
-            let slot_index = (slab % 2) as usize;
+        for (slab, dispatch) in dispatches.iter().enumerate() {
+            let slot_index = slab % 2;
             let slot = &slots[slot_index];
-            let first_row = slab * plan.rows_per_slab;
-            let rows = plan.rows_per_slab.min(plan.rows - first_row);
-            let points = rows * grid.nx as u64;
-            let groups = points.div_ceil(WORKGROUP);
-            let groups_x = groups.min(max_groups);
-            let groups_y = groups.div_ceil(groups_x);
-            let params = base.for_slab(first_row, points as u32, groups_x as u32);
-            ctx.queue.write_buffer(&slot.uniform, 0, bytemuck::bytes_of(&params));
+            let points = dispatch.params.points as u64;
+            ctx.queue.write_buffer(&slot.uniform, 0, bytemuck::bytes_of(&dispatch.params));
             let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("slab") });
             {
                 let mut pass =
                     encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("feasibility"), timestamp_writes: None });
                 pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &slot.bind_group, &[]);
-                pass.dispatch_workgroups(groups_x as u32, groups_y as u32, 1);
+                pass.dispatch_workgroups(dispatch.workgroups[0], dispatch.workgroups[1], 1);
             }
             if !options.skip_readback {
                 encoder.copy_buffer_to_buffer(&slot.masks, 0, &slot.masks_staging, 0, points.div_ceil(4) * 4);
@@ -332,10 +407,10 @@ impl FeasibilityPipeline {
             last_submission = Some(submission.clone());
             // While this slab computes, copy out the previous one.
             if let Some(done) = pending.take() {
-                read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps)?;
+                read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps, kept.as_deref_mut())?;
                 progress.inc(1);
             }
-            let in_flight = InFlight { slot: slot_index, first_node: (first_row * grid.nx as u64) as usize, points: points as usize, submission };
+            let in_flight = InFlight { slot: slot_index, dispatch: *dispatch, submission };
             if options.skip_readback {
                 progress.inc(1);
             } else {
@@ -343,7 +418,7 @@ impl FeasibilityPipeline {
             }
         }
         if let Some(done) = pending.take() {
-            read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps)?;
+            read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps, kept.as_deref_mut())?;
             progress.inc(1);
         }
         if options.skip_readback {
@@ -352,60 +427,105 @@ impl FeasibilityPipeline {
             }
         }
         ctx.check("evaluating the grid")?;
-        Ok(GpuOutput { volume, maps, timings: GpuTimings { slabs: plan.slabs, total_s: t0.elapsed().as_secs_f64() } })
+        let timings = GpuTimings { slabs: plan.slabs, total_s: t0.elapsed().as_secs_f64() };
+        Ok((GpuOutput { volume, maps, timings }, raw))
     }
 }
 
-/// Map a slot's staging buffers and copy the slab into the host volumes:
-/// static margins become a_max ([`twin::capability_from_margin`]), aux words
+/// One slab's readback as bytes (little-endian words); each wide output
+/// present when the pipeline wrote it.
+struct SlabBytes<'a> {
+    masks: &'a [u8],
+    margins: Option<&'a [u8]>,
+    capability: Option<&'a [u8]>,
+    aux: Option<&'a [u8]>,
+}
+
+/// Little-endian 4-byte words.
+fn le_words(bytes: &[u8]) -> impl Iterator<Item = [u8; 4]> + '_ {
+    bytes.chunks_exact(4).map(|b| [b[0], b[1], b[2], b[3]])
+}
+
+impl SlabBytes<'_> {
+    /// The same readback as words.
+    fn to_buffers(&self) -> SlabBuffers {
+        let u32s = |b: Option<&[u8]>| b.map(|b| le_words(b).map(u32::from_le_bytes).collect()).unwrap_or_default();
+        let f32s = |b: Option<&[u8]>| b.map(|b| le_words(b).map(f32::from_le_bytes).collect()).unwrap_or_default();
+        SlabBuffers { masks: u32s(Some(self.masks)), margins: f32s(self.margins), capability: f32s(self.capability), aux: u32s(self.aux) }
+    }
+}
+
+/// Copy a slab's readback into the host volumes: mask bytes as they are,
+/// static margins as a_max ([`twin::capability_from_margin`]), aux words as
 /// the limit code (bits 0–7) and the set bit (bit 8).
-fn read_back(ctx: &GpuContext, slot: &Slot, slab: &InFlight, mass: f64, volume: &mut WorkspaceVolume, maps: &mut NodeMaps) -> Result<()> {
-    let n = slab.points;
-    let range = slab.first_node..slab.first_node + n;
-    let mask_bytes = (n as u64).div_ceil(4) * 4;
-    with_mapped(ctx, &slot.masks_staging, mask_bytes, slab, |view| volume.data[range.clone()].copy_from_slice(&view[..n]))?;
-    let words = |bytes: &[u8]| bytes.chunks_exact(4).map(|b| [b[0], b[1], b[2], b[3]]).collect::<Vec<[u8; 4]>>();
-    if let (Some(staging), Some(margin)) = (&slot.margins.staging, maps.margin.as_mut()) {
-        with_mapped(ctx, staging, n as u64 * 4, slab, |view| {
-            for (value, w) in margin[range.clone()].iter_mut().zip(words(view)) {
-                *value = f32::from_le_bytes(w);
-            }
-        })?;
+fn read_slab(bytes: &SlabBytes, dispatch: &SlabDispatch, mass: f64, volume: &mut WorkspaceVolume, maps: &mut NodeMaps) {
+    let first = dispatch.first_node as usize;
+    let n = dispatch.params.points as usize;
+    let range = first..first + n;
+    volume.data[range.clone()].copy_from_slice(&bytes.masks[..n]);
+    if let (Some(view), Some(margin)) = (bytes.margins, maps.margin.as_mut()) {
+        for (value, w) in margin[range.clone()].iter_mut().zip(le_words(view)) {
+            *value = f32::from_le_bytes(w);
+        }
     }
-    if let (Some(staging), Some(capability)) = (&slot.capability.staging, maps.capability.as_mut()) {
-        with_mapped(ctx, staging, n as u64 * 4, slab, |view| {
-            for (value, w) in capability[range.clone()].iter_mut().zip(words(view)) {
-                *value = twin::capability_from_margin(f32::from_le_bytes(w), mass);
-            }
-        })?;
+    if let (Some(view), Some(capability)) = (bytes.capability, maps.capability.as_mut()) {
+        for (value, w) in capability[range.clone()].iter_mut().zip(le_words(view)) {
+            *value = twin::capability_from_margin(f32::from_le_bytes(w), mass);
+        }
     }
-    if let Some(staging) = &slot.aux.staging {
-        with_mapped(ctx, staging, n as u64 * 4, slab, |view| {
-            let aux: Vec<u32> = words(view).into_iter().map(u32::from_le_bytes).collect();
-            if let Some(limit) = maps.limit.as_mut() {
-                for (value, a) in limit[range.clone()].iter_mut().zip(&aux) {
-                    *value = (a & 0xff) as u8;
-                }
+    if let Some(view) = bytes.aux {
+        let aux = || le_words(view).map(u32::from_le_bytes);
+        if let Some(limit) = maps.limit.as_mut() {
+            for (value, a) in limit[range.clone()].iter_mut().zip(aux()) {
+                *value = (a & 0xff) as u8;
             }
-            if let Some(set) = maps.set.as_mut() {
-                for (value, a) in set[range.clone()].iter_mut().zip(&aux) {
-                    *value = ((a >> 8) & 1) as u8;
-                }
+        }
+        if let Some(set) = maps.set.as_mut() {
+            for (value, a) in set[range.clone()].iter_mut().zip(aux()) {
+                *value = ((a >> 8) & 1) as u8;
             }
-        })?;
+        }
     }
-    Ok(())
 }
 
-/// Map `bytes` of a staging buffer once the slab's submission is done, hand
-/// them to `f`, unmap.
-fn with_mapped(ctx: &GpuContext, staging: &wgpu::Buffer, bytes: u64, slab: &InFlight, f: impl FnOnce(&[u8])) -> Result<()> {
-    ctx.map_read(staging, bytes, slab.submission.clone())?;
-    {
-        let view = staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
-        f(&view);
+/// Map a slot's staging buffers once the slab's submission is done, copy
+/// the slab into the host volumes ([`read_slab`]) and, when `kept`, keep
+/// its words; unmap.
+fn read_back(
+    ctx: &GpuContext,
+    slot: &Slot,
+    slab: &InFlight,
+    mass: f64,
+    volume: &mut WorkspaceVolume,
+    maps: &mut NodeMaps,
+    kept: Option<&mut Vec<(SlabDispatch, SlabBuffers)>>,
+) -> Result<()> {
+    let n = slab.dispatch.params.points as u64;
+    let stagings = [Some(&slot.masks_staging), slot.margins.staging.as_ref(), slot.capability.staging.as_ref(), slot.aux.staging.as_ref()];
+    let sizes = [n.div_ceil(4) * 4, n * 4, n * 4, n * 4];
+    for (staging, bytes) in stagings.iter().zip(sizes) {
+        if let Some(staging) = staging {
+            ctx.map_read(staging, bytes, slab.submission.clone())?;
+        }
     }
-    staging.unmap();
+    {
+        let mut views = Vec::with_capacity(4);
+        for (staging, bytes) in stagings.iter().zip(sizes) {
+            views.push(match staging {
+                Some(s) => Some(s.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?),
+                None => None,
+            });
+        }
+        let view = |i: usize| views[i].as_ref().map(|v| &v[..]);
+        let bytes = SlabBytes { masks: view(0).unwrap_or_default(), margins: view(1), capability: view(2), aux: view(3) };
+        read_slab(&bytes, &slab.dispatch, mass, volume, maps);
+        if let Some(kept) = kept {
+            kept.push((slab.dispatch, bytes.to_buffers()));
+        }
+    }
+    for staging in stagings.iter().flatten() {
+        staging.unmap();
+    }
     Ok(())
 }
 

@@ -3,7 +3,7 @@
 //!
 //! - [`context`]: instance, adapter choice, device (the only setup code).
 //! - [`feasibility`]: the compute pipeline, slabs, dispatch and readback.
-//! - [`twin`]: the shader's uniform block and its CPU twin.
+//! - [`twin`]: the shader's inputs and outputs, and its CPU twin.
 
 pub mod context;
 pub mod feasibility;
@@ -12,7 +12,7 @@ pub mod twin;
 use crate::progress::Progress;
 
 pub use context::{AdapterReport, GpuContext, INSTALL_HINT, list_adapters};
-pub use feasibility::{GpuOptions, GpuOutput, SlabPlan, plan_slabs};
+pub use feasibility::{GpuOptions, GpuOutput, RawRun, SlabDispatch, SlabPlan, plan_slabs, slab_dispatches, twin_run};
 
 use crate::config::Scenario;
 use crate::error::Result;
@@ -65,6 +65,12 @@ impl GpuBackend {
 
     pub fn run(&self, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {
         self.pipeline.run(&self.context, scenario, options, progress)
+    }
+
+    /// [`Self::run`], also returning everything the shader got and wrote,
+    /// slab by slab: what tests hold against [`twin::dispatch`].
+    pub fn run_raw(&self, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<(GpuOutput, RawRun)> {
+        self.pipeline.run_raw(&self.context, scenario, options, progress)
     }
 
     /// Backend description for summary.json.

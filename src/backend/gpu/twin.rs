@@ -16,6 +16,7 @@
 //! transliterates operation for operation. `tests/gpu.rs` holds a GPU's
 //! buffers against it bit for bit; the unit tests of
 //! [`super::feasibility`] cut grids into slabs on the CPU with it.
+
 use bytemuck::{Pod, Zeroable};
 use rayon::prelude::*;
 
@@ -130,12 +131,11 @@ pub fn set_offsets_f32(scenario: &Scenario) -> Vec<V3<f32>> {
     set_offsets(&scenario.robot, &scenario.motion).into_iter().map(V3::<f32>::from).collect()
 }
 
-/// The shader's binding 5 for `scenario`: the offset forces
-/// ([`set_offsets_f32`]) as `vec4<f32>` (w = 0), or one zero vector for a
-/// scenario without a set (WGSL binds no empty buffer; the shader reads it
-/// only under WRITE_SET).
-pub fn set_buffer(scenario: &Scenario) -> Vec<[f32; 4]> {
-    let mut data: Vec<[f32; 4]> = set_offsets_f32(scenario).iter().map(|o| [o.x, o.y, o.z, 0.0]).collect();
+/// The shader's binding 5: the offset forces ([`set_offsets_f32`]) as
+/// `vec4<f32>` (w = 0), or one zero vector for a scenario without a set
+/// (no empty buffer can be bound; the shader reads it only under WRITE_SET).
+pub fn set_buffer(offsets: &[V3<f32>]) -> Vec<[f32; 4]> {
+    let mut data: Vec<[f32; 4]> = offsets.iter().map(|o| [o.x, o.y, o.z, 0.0]).collect();
     if data.is_empty() {
         data.push([0.0; 4]);
     }
@@ -454,7 +454,7 @@ pub struct TwinNode {
 /// every output on.
 pub fn twin_volume(scenario: &Scenario, isotropic: bool) -> Vec<TwinNode> {
     let options = super::GpuOptions { margin: true, isotropic, capability: true, ..Default::default() };
-    let run = super::feasibility::twin_run(scenario, options, &wgpu::Limits::default())
+    let (_, run) = super::feasibility::twin_run(scenario, options, &wgpu::Limits::default())
         .unwrap_or_else(|e| panic!("the twin cannot cut this grid into slabs: {e}"));
     let mut nodes = Vec::with_capacity(scenario.grid.len());
     for (slab, b) in &run.slabs {

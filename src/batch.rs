@@ -22,11 +22,12 @@ use crate::backend::{Engine, EvalOptions};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::export;
+use crate::job;
 use crate::output::OutputDir;
 use crate::report::{self, SectionOptions};
 use crate::sections::footprint::{self, FootprintRow};
 use crate::study::{Output, Shard, Study, Variant};
-use crate::volume::{Counts, GridSummary, Summary, VolumesM3};
+use crate::volume::{Counts, GridSummary, VolumesM3};
 
 /// One variant's results: `result.json`, and a row of the results files.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -275,20 +276,9 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
     vout.remove_stale_temporaries();
     let result = (|| -> Result<ResultRow> {
         let hidden = crate::progress::Silent;
-        let options = eval_options(study);
-        let ev = engine.evaluate(&v.scenario, options, &hidden)?;
-        let summary = Summary::new(&v.scenario, &ev.volume, &ev.backend, ev.elapsed_s).with_maps(
-            &ev.volume,
-            &ev.maps,
-            options.isotropic,
-            &v.scenario,
-            options.winch_cases,
-            None,
-        );
-        let mut files = vec![vout.write("summary.json", summary.to_json().as_bytes())?];
-        if study.outputs.contains(&Output::Volume) {
-            files.extend(export::stage_volumes(&vout, &ev.volume.grid, &ev.volume.data, &ev.maps, &study.formats)?);
-        }
+        let formats: &[export::Format] = if study.outputs.contains(&Output::Volume) { &study.formats } else { &[] };
+        let request = job::VolumeRequest { options: eval_options(study), formats, drum_radius: None };
+        let job::VolumeJob { evaluation: ev, summary, .. } = job::stage_volume(&v.scenario, engine, request, &vout, &hidden)?;
         if study.outputs.contains(&Output::Sections) {
             let options = SectionOptions { heights: Vec::new(), footprint_spacing: study.footprint_spacing };
             report::write_sections(&v.scenario, &ev.volume, engine, &options, &vout, &hidden)?;
@@ -298,7 +288,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
         } else {
             None
         };
-        files = vout.staged_paths();
+        let files = vout.staged_paths();
         let rel = |p: &PathBuf| p.strip_prefix(root).unwrap_or(p).display().to_string();
         let row = ResultRow {
             variant: v.index,

@@ -18,6 +18,8 @@ pub mod export;
 pub mod geometry;
 pub mod hull;
 pub mod import;
+pub mod inspect;
+pub mod job;
 pub mod load;
 pub mod output;
 pub mod sections;

@@ -2,7 +2,7 @@ mod cli;
 
 use std::process::ExitCode;
 
-use clap::Parser;
+use clap::Parser as _;
 
 fn main() -> ExitCode {
     // Mesa's device-select layer prints "XDG_RUNTIME_DIR is invalid" when

@@ -229,6 +229,9 @@ pub struct Summary {
     /// Winch sizing, when computed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub winch: Option<WinchSummary>,
+    /// Which device computed each output, and why ([`EvaluationPlan::reasons`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan: Option<Vec<String>>,
 }
 
 /// The capability map over the static workspace.
@@ -311,6 +314,7 @@ impl Summary {
             config: scenario.config(),
             capability: None,
             winch: None,
+            plan: None,
         }
     }
 
@@ -391,6 +395,12 @@ impl Summary {
                 max_torque_nm: drum_radius_m.map(|r| best as f64 * r),
             });
         }
+        self
+    }
+
+    /// Record the evaluation plan's reasons.
+    pub fn with_plan(mut self, plan: &crate::backend::EvaluationPlan) -> Self {
+        self.plan = Some(plan.reasons());
         self
     }
 

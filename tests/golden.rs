@@ -21,8 +21,9 @@ use sha2::{Digest, Sha256};
 const BIN: &str = env!("CARGO_BIN_EXE_cablespace");
 const MANIFEST: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/outputs.sha256");
 
-/// Keys whose values depend on the machine or the run, not on the physics.
-const VOLATILE: [&str; 5] = ["elapsed_s", "points_per_second", "backend", "cablespace_version", "elapsed"];
+/// Keys whose values depend on the machine or the run, not on the physics
+/// (`plan`: which device computed what, and why).
+const VOLATILE: [&str; 6] = ["elapsed_s", "points_per_second", "backend", "cablespace_version", "elapsed", "plan"];
 
 fn strip(v: &mut Value) {
     match v {

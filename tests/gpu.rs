@@ -1,17 +1,23 @@
-//! The GPU backend against the f64 CPU reference, on a real adapter (CI:
-//! Mesa lavapipe on Vulkan). These tests never pass for want of an adapter:
+//! The GPU backend on a real adapter (CI: Mesa lavapipe on Vulkan), held
+//! against two references. These tests never pass for want of an adapter:
 //! without one they fail and say what to install.
 //!
-//! Tolerance band: voxels whose f64 capacity margin is within
-//! `BAND · t_max` of zero (for any of the seven load cases) may differ,
-//! since f32 rounding decides them; everywhere else the bits must match.
-//! The tests print how many voxels lie in the band and how many differ.
+//! - The f64 CPU reference, within a tolerance band: voxels whose f64
+//!   capacity margin is within `BAND · t_max` of zero (for any of the seven
+//!   load cases) may differ, since f32 rounding decides them; everywhere
+//!   else the bits must match. The tests print how many voxels lie in the
+//!   band and how many differ.
+//! - The shader's CPU twin (`twin::dispatch`), bit for bit: every GPU run
+//!   here keeps what each slab's dispatch got and wrote
+//!   (`GpuBackend::run_raw`), the twin runs on the same parameter block, set
+//!   buffer, override constants and workgroup counts, and every word of
+//!   every buffer read back must be equal ([`assert_twin_matches`]).
 
 mod common;
 
 use cablespace::backend::{EvalOptions, cpu};
 use cablespace::volume::NodeMaps;
-use cablespace::backend::gpu::{GpuBackend, GpuOptions, twin};
+use cablespace::backend::gpu::{GpuBackend, GpuOptions, RawRun, twin};
 use cablespace::config::Scenario;
 use cablespace::geometry::{Grid, Motion, Robot};
 use cablespace::load::LoadCase;
@@ -43,6 +49,125 @@ fn gpu() -> GpuBackend {
         g.context.adapter.describe()
     );
     g
+}
+
+/// What one or more GPU runs wrote against the twin: slabs and nodes
+/// compared, and how many nodes differ in each buffer read back.
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+struct TwinComparison {
+    slabs: usize,
+    nodes: usize,
+    /// Nodes compared in the margin, capability and aux buffers (0 where the
+    /// pipeline does not write one).
+    wide_nodes: [usize; 3],
+    /// Nodes whose mask byte differs, and mask words whose padding past
+    /// the slab differs.
+    masks: usize,
+    padding: usize,
+    margins: usize,
+    capability: usize,
+    aux: usize,
+}
+
+impl TwinComparison {
+    fn add(&mut self, o: TwinComparison) {
+        self.slabs += o.slabs;
+        self.nodes += o.nodes;
+        for (a, b) in self.wide_nodes.iter_mut().zip(o.wide_nodes) {
+            *a += b;
+        }
+        self.masks += o.masks;
+        self.padding += o.padding;
+        self.margins += o.margins;
+        self.capability += o.capability;
+        self.aux += o.aux;
+    }
+
+    fn differing(&self) -> usize {
+        self.masks + self.padding + self.margins + self.capability + self.aux
+    }
+}
+
+impl std::fmt::Display for TwinComparison {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let [m, c, a] = self.wide_nodes;
+        write!(
+            f,
+            "{} slabs, {} nodes (margins {m}, capability {c}, aux {a}); differing: masks {}, mask padding {}, margins {}, capability {}, aux {}",
+            self.slabs, self.nodes, self.masks, self.padding, self.margins, self.capability, self.aux
+        )
+    }
+}
+
+/// Run the twin on exactly what each slab's dispatch got and hold the GPU's
+/// readback against it bit for bit: every node's mask byte (and the last
+/// word's padding), margin, static margin and aux word. Fails naming the
+/// first difference and the counts of all of them.
+///
+/// The twin rounds every f32 operation as the shader writes it (no fused
+/// multiply-add, correctly rounded division and square root), as lavapipe
+/// does; a GPU that contracts `a * b + c` differs in the last bit of some
+/// margins, and this test is where that shows.
+fn assert_twin_matches(g: &GpuBackend, raw: &RawRun, what: &str) -> TwinComparison {
+    let mut c = TwinComparison::default();
+    let mut first: Option<String> = None;
+    let mut note = |kind: &str, node: u64, gpu: String, twin: String| {
+        first.get_or_insert_with(|| format!("{kind} of node {node}: GPU {gpu}, twin {twin}"));
+    };
+    assert!(!raw.slabs.is_empty(), "{what}: no slabs read back");
+    for (d, gpu) in &raw.slabs {
+        let t = twin::dispatch_slab(&d.params, &raw.set_offsets, raw.overrides, d.workgroups);
+        let n = d.params.points as usize;
+        assert_eq!(
+            [gpu.masks.len(), gpu.margins.len(), gpu.capability.len(), gpu.aux.len()],
+            [t.masks.len(), t.margins.len(), t.capability.len(), t.aux.len()],
+            "{what}: buffer lengths"
+        );
+        assert_eq!(gpu.masks.len(), n.div_ceil(4), "{what}: mask words");
+        c.slabs += 1;
+        c.nodes += n;
+        let node = |i: usize| d.first_node + i as u64;
+        for i in 0..n {
+            if gpu.mask(i) != t.mask(i) {
+                c.masks += 1;
+                note("mask", node(i), format!("{:08b}", gpu.mask(i)), format!("{:08b}", t.mask(i)));
+            }
+        }
+        let last = n.div_ceil(4) - 1;
+        let used = 8 * (n - 4 * last) as u32;
+        if u64::from(gpu.masks[last]) >> used != u64::from(t.masks[last]) >> used {
+            c.padding += 1;
+            note("mask padding", node(n - 1), format!("{:#010x}", gpu.masks[last]), format!("{:#010x}", t.masks[last]));
+        }
+        for (k, (a, b)) in [(&gpu.margins, &t.margins), (&gpu.capability, &t.capability)].into_iter().enumerate() {
+            c.wide_nodes[k] += a.len();
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                if x.to_bits() != y.to_bits() {
+                    if k == 0 {
+                        c.margins += 1;
+                    } else {
+                        c.capability += 1;
+                    }
+                    note(["margin", "static margin"][k], node(i), format!("{x:e} ({:#010x})", x.to_bits()), format!("{y:e} ({:#010x})", y.to_bits()));
+                }
+            }
+        }
+        c.wide_nodes[2] += gpu.aux.len();
+        for (i, (x, y)) in gpu.aux.iter().zip(&t.aux).enumerate() {
+            if x != y {
+                c.aux += 1;
+                note("aux", node(i), format!("{x:#x}"), format!("{y:#x}"));
+            }
+        }
+    }
+    assert_eq!(
+        c.differing(),
+        0,
+        "{what} on {}: the GPU's buffers differ from the twin's: {c}; first: {}",
+        g.context.adapter.describe(),
+        first.unwrap_or_default()
+    );
+    c
 }
 
 #[derive(Debug, Default)]
@@ -87,15 +212,14 @@ fn compare(s: &Scenario, gpu_mask: &[u8], cpu_mask: &[u8]) -> Comparison {
 fn table1_at_quarter_metre_matches_the_cpu_reference_outside_the_band() {
     let g = gpu();
     let s = table1(&["grid.spacing=0.25"]);
-    let out = g.run(&s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
+    let (out, raw) = g.run_raw(&s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
     let reference = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
     let c = compare(&s, &out.volume.data, &reference.data);
-    // The twin runs the shader's arithmetic on the CPU: on lavapipe it agrees
-    // bit for bit; a GPU that fuses multiply-adds may differ on the boundary.
-    let twin_mask: Vec<u8> = twin::twin_volume(&s, false).iter().map(|n| n.mask).collect();
-    let twin_differs = compare(&s, &out.volume.data, &twin_mask).mismatched;
+    // The twin runs the shader's arithmetic on the CPU on the same inputs:
+    // every mask word equal.
+    let t = assert_twin_matches(&g, &raw, "Table 1 at 0.25 m");
     println!(
-        "Table 1 at 0.25 m on {}: {} voxels, {} within |margin| < {BAND}·t_max, {} GPU/CPU mismatches (largest |margin| among them {:.3e} N); GPU vs its CPU twin: {twin_differs} differ",
+        "Table 1 at 0.25 m on {}: {} voxels, {} within |margin| < {BAND}·t_max, {} GPU/CPU mismatches (largest |margin| among them {:.3e} N); GPU vs its CPU twin: {t}",
         g.context.adapter.describe(),
         c.voxels,
         c.in_band,
@@ -113,7 +237,8 @@ fn table1_at_quarter_metre_matches_the_cpu_reference_outside_the_band() {
 fn zero_minimum_tension_ties_on_the_outer_faces_are_decided_alike() {
     let g = gpu();
     let s = table1(&["robot.tension_min=0"]);
-    let out = g.run(&s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
+    let (out, raw) = g.run_raw(&s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
+    let t = assert_twin_matches(&g, &raw, "t_min = 0");
     let reference = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
     let c = compare(&s, &out.volume.data, &reference.data);
     let eval = PoseEvaluator::new(&s.robot, &s.motion);
@@ -129,7 +254,7 @@ fn zero_minimum_tension_ties_on_the_outer_faces_are_decided_alike() {
         .flat_map(|k| (0..grid.nx).map(move |i| (i, k)))
         .filter(|&(i, k)| reference.data[grid.index(i, 0, k)] & 1 != 0)
         .count();
-    println!("t_min = 0: {} GPU/CPU mismatches of {} voxels; {face_static} static nodes on the face y = -25 m", c.mismatched, c.voxels);
+    println!("t_min = 0: {} GPU/CPU mismatches of {} voxels; {face_static} static nodes on the face y = -25 m; GPU vs its CPU twin: {t}", c.mismatched, c.voxels);
     assert_eq!(c.mismatched, 0);
     assert!(face_static > grid.nx * grid.nz / 3, "{face_static} static nodes on the face");
 }
@@ -139,10 +264,12 @@ fn twenty_random_robots_match_the_cpu_reference_outside_the_band() {
     let g = gpu();
     let mut rng = rng(21);
     let (mut voxels, mut in_band, mut mismatched) = (0, 0, 0);
+    let mut twin_total = TwinComparison::default();
     for r in 0..20 {
         let (robot, motion) = random_robot(&mut rng);
         let s = scenario(robot, motion, 37, 29, 23);
-        let out = g.run(&s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
+        let (out, raw) = g.run_raw(&s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
+        twin_total.add(assert_twin_matches(&g, &raw, &format!("random robot {r}")));
         let reference = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
         let c = compare(&s, &out.volume.data, &reference.data);
         let feasible = reference.data.iter().filter(|m| **m != 0).count();
@@ -151,7 +278,7 @@ fn twenty_random_robots_match_the_cpu_reference_outside_the_band() {
         in_band += c.in_band;
         mismatched += c.mismatched;
     }
-    println!("20 random robots: {voxels} voxels, {in_band} within the band, {mismatched} GPU/CPU mismatches, all within it");
+    println!("20 random robots: {voxels} voxels, {in_band} within the band, {mismatched} GPU/CPU mismatches, all within it; GPU vs its CPU twin: {twin_total}");
 }
 
 /// The f64 reference: bitmask (with bit 7 when asked for) and maps.
@@ -183,18 +310,24 @@ fn chunked_runs_equal_a_single_dispatch_bit_for_bit() {
     let mut s = scenario(robot, motion, 37, 41, 19);
     s.motion.set.half_box = Some(DVec3::new(1.0, 0.5, 2.0));
     let all = GpuOptions { margin: true, isotropic: true, capability: true, ..Default::default() };
-    let whole = g.run(&s, all, &ProgressBar::hidden()).unwrap();
+    let (whole, raw) = g.run_raw(&s, all, &ProgressBar::hidden()).unwrap();
     assert_eq!(whole.timings.slabs, 1);
+    let t = assert_twin_matches(&g, &raw, "one dispatch");
+    println!("one dispatch: GPU vs its CPU twin: {t}");
     let same_f32 = |a: &Option<Vec<f32>>, b: &Option<Vec<f32>>| a.as_ref().unwrap().iter().zip(b.as_ref().unwrap()).all(|(x, y)| x.to_bits() == y.to_bits());
     for cap in [37 * 3, 1000, 4096] {
-        let chunked = g.run(&s, GpuOptions { max_slab_points: Some(cap), ..all }, &ProgressBar::hidden()).unwrap();
+        let (chunked, raw) = g.run_raw(&s, GpuOptions { max_slab_points: Some(cap), ..all }, &ProgressBar::hidden()).unwrap();
         assert!(chunked.timings.slabs > 1, "cap {cap} should force slabs");
+        let t = assert_twin_matches(&g, &raw, &format!("cap {cap}"));
         assert_eq!(chunked.volume.data, whole.volume.data, "bitmask differs with {} slabs", chunked.timings.slabs);
         assert!(same_f32(&chunked.maps.margin, &whole.maps.margin), "margins differ with {} slabs", chunked.timings.slabs);
         assert!(same_f32(&chunked.maps.capability, &whole.maps.capability), "capability differs with {} slabs", chunked.timings.slabs);
         assert_eq!(chunked.maps.limit, whole.maps.limit, "limit codes differ with {} slabs", chunked.timings.slabs);
         assert_eq!(chunked.maps.set, whole.maps.set, "set volume differs with {} slabs", chunked.timings.slabs);
-        println!("cap {cap} nodes: {} slabs, identical to one dispatch (bitmask with bit 7, margin, capability, limits, box set)", chunked.timings.slabs);
+        println!(
+            "cap {cap} nodes: {} slabs, identical to one dispatch (bitmask with bit 7, margin, capability, limits, box set); GPU vs its CPU twin: {t}",
+            chunked.timings.slabs
+        );
     }
 }
 
@@ -202,7 +335,8 @@ fn chunked_runs_equal_a_single_dispatch_bit_for_bit() {
 fn gpu_margin_volume_agrees_with_the_f64_margin() {
     let g = gpu();
     let s = table1(&["grid.spacing=1"]);
-    let out = g.run(&s, GpuOptions { margin: true, ..Default::default() }, &ProgressBar::hidden()).unwrap();
+    let (out, raw) = g.run_raw(&s, GpuOptions { margin: true, ..Default::default() }, &ProgressBar::hidden()).unwrap();
+    let t = assert_twin_matches(&g, &raw, "dynamic margin, Table 1 at 1 m");
     let reference = cpu_maps(&s, EvalOptions { margin: true, ..Default::default() }).1.margin.unwrap();
     let gpu_margin = out.maps.margin.unwrap();
     let mut worst = 0f64;
@@ -213,7 +347,7 @@ fn gpu_margin_volume_agrees_with_the_f64_margin() {
             assert_eq!(a, b, "degenerate voxels are -inf on both");
         }
     }
-    println!("dynamic margin, Table 1 at 1 m: largest |GPU f32 − CPU f64| = {worst:.3e} N");
+    println!("dynamic margin, Table 1 at 1 m: largest |GPU f32 − CPU f64| = {worst:.3e} N; GPU vs its CPU twin: {t}");
     assert!(worst < BAND * s.robot.tension_max, "margin differs by {worst} N");
     // The margin's sign is the dynamic workspace.
     for (m, mask) in gpu_margin.iter().zip(&out.volume.data) {
@@ -224,12 +358,28 @@ fn gpu_margin_volume_agrees_with_the_f64_margin() {
 
 #[test]
 fn the_cli_lists_the_adapter_and_uses_it_for_the_main_job() {
-    let _ = gpu();
+    let software = gpu().context.adapter.device_type == "Cpu";
     let info = assert_cmd::Command::cargo_bin("cablespace").unwrap().arg("info").assert().success();
     let text = String::from_utf8_lossy(&info.get_output().stdout).to_string();
     assert!(text.contains("vulkan") && text.contains("max storage binding"), "{text}");
     let dir = tempfile::tempdir().unwrap();
-    let run = assert_cmd::Command::cargo_bin("cablespace").unwrap().current_dir(dir.path()).args(["run", "--margin"]).assert().success();
+    // `auto` takes a hardware adapter, but on a software one (lavapipe, as
+    // on CI) the CPU backend, which is faster there, and says why.
+    let auto = assert_cmd::Command::cargo_bin("cablespace").unwrap().current_dir(dir.path()).args(["run", "--out", "auto"]).assert().success();
+    let stdout = String::from_utf8_lossy(&auto.get_output().stdout).to_string();
+    let stderr = String::from_utf8_lossy(&auto.get_output().stderr).to_string();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("auto/summary.json")).unwrap()).unwrap();
+    let plan = summary["plan"][0].as_str().unwrap().to_string();
+    if software {
+        assert!(stdout.contains("backend cpu"), "{stdout}");
+        assert!(stderr.contains("is a software one, slower here than the CPU backend"), "{stderr}");
+        assert!(plan.starts_with("volume and maps: cpu (auto: the only GPU adapter, "), "{plan}");
+    } else {
+        assert!(stdout.contains("backend gpu"), "{stdout}");
+        assert!(plan.starts_with("volume and maps: gpu (auto: GPU adapter"), "{plan}");
+    }
+    // `--backend gpu` uses the adapter, software or not.
+    let run = assert_cmd::Command::cargo_bin("cablespace").unwrap().current_dir(dir.path()).args(["run", "--margin", "--backend", "gpu"]).assert().success();
     let text = String::from_utf8_lossy(&run.get_output().stdout).to_string();
     assert!(text.contains("backend gpu"), "{text}");
     let cpu_out = dir.path().join("cpu");
@@ -321,7 +471,7 @@ struct BeyondComparison {
 /// of m·a (bit 7), the gap between the two nearest facets (limit code), the
 /// set's margin of 0 (set volume).
 fn compare_beyond(s: &Scenario, out: &cablespace::backend::gpu::GpuOutput) -> BeyondComparison {
-    use cablespace::physics::{StructureMatrix, V3, Zonotope};
+    use cablespace::physics::{StructureMatrix, Zonotope};
     let (mask, maps) = cpu_maps(s, EvalOptions { isotropic: true, capability: true, ..Default::default() });
     let eval = PoseEvaluator::new(&s.robot, &s.motion);
     let band = BAND * s.robot.tension_max;
@@ -352,17 +502,17 @@ fn compare_beyond(s: &Scenario, out: &cablespace::backend::gpu::GpuOutput) -> Be
         if l64 != l32 {
             c.limit_mismatched += 1;
             let z = zonotope(n).expect("a degenerate node has code 0 on both");
-            let mut m: Vec<f64> = z.slabs.iter().map(|slab| slab.margin(V3::from(f0))).collect();
+            let mut m: Vec<f64> = z.slabs.iter().map(|slab| slab.margin(f0)).collect();
             m.sort_by(f64::total_cmp);
             assert!(m[1] - m[0] < band, "limit code differs at node {n} ({l64} vs {l32}) but the nearest facets are {} N apart", m[1] - m[0]);
         }
-        if let (Some(a), Some(b)) = (&maps.set, &out.maps.set) {
-            if a[n] != b[n] {
-                c.set_mismatched += 1;
-                let z = zonotope(n).expect("degenerate nodes are outside the set on both");
-                let set_margin = offsets.iter().map(|o| z.margin(V3::from(f0) + *o)).fold(f64::INFINITY, f64::min);
-                assert!(set_margin.abs() < band, "set volume differs at node {n}: set margin {set_margin} N outside the band");
-            }
+        if let (Some(a), Some(b)) = (&maps.set, &out.maps.set)
+            && a[n] != b[n]
+        {
+            c.set_mismatched += 1;
+            let z = zonotope(n).expect("degenerate nodes are outside the set on both");
+            let set_margin = offsets.iter().map(|o| z.margin(f0 + *o)).fold(f64::INFINITY, f64::min);
+            assert!(set_margin.abs() < band, "set volume differs at node {n}: set margin {set_margin} N outside the band");
         }
     }
     let tolerance = BAND * s.robot.tension_max / s.robot.mass;
@@ -376,23 +526,13 @@ fn capability_isotropic_bit_limits_and_sets_match_the_f64_reference_outside_thei
     let all = GpuOptions { isotropic: true, capability: true, ..Default::default() };
     let mut s = table1(&["grid.spacing=0.25", "motion.acceleration_box=[2.0, 2.0, 1.0]"]);
     s.motion.set.listed = vec![DVec3::new(3.0, -1.0, 0.5), DVec3::new(-0.5, 2.5, -1.5)];
-    let out = g.run(&s, all, &ProgressBar::hidden()).unwrap();
+    let (out, raw) = g.run_raw(&s, all, &ProgressBar::hidden()).unwrap();
     let c = compare_beyond(&s, &out);
-    // The twin computes what the shader does.
-    let twin = twin::twin_volume(&s, true);
-    let twin_differs = twin
-        .iter()
-        .enumerate()
-        .filter(|(n, t)| {
-            t.mask != out.volume.data[*n]
-                || (t.aux & 0xff) as u8 != out.maps.limit.as_ref().unwrap()[*n]
-                || ((t.aux >> 8) & 1) as u8 != out.maps.set.as_ref().unwrap()[*n]
-                || twin::capability_from_margin(t.static_margin, s.robot.mass).to_bits() != out.maps.capability.as_ref().unwrap()[*n].to_bits()
-        })
-        .count();
+    // The twin computes what the shader does, word for word.
+    let t = assert_twin_matches(&g, &raw, "Table 1 at 0.25 m, isotropic + capability + set");
     println!(
         "Table 1 at 0.25 m, isotropic + capability + box/list set on {}: {} nodes; bit 7 differs at {}, limit code at {} (all at near-ties), \
-         set at {}; largest |a_max GPU − CPU| {:.2e} m/s²; GPU vs its CPU twin: {twin_differs} nodes differ",
+         set at {}; largest |a_max GPU − CPU| {:.2e} m/s²; GPU vs its CPU twin: {t}",
         g.context.adapter.describe(),
         c.nodes,
         c.isotropic_mismatched,
@@ -402,11 +542,13 @@ fn capability_isotropic_bit_limits_and_sets_match_the_f64_reference_outside_thei
     );
     let mut rng = rng(61);
     let mut total = BeyondComparison::default();
-    for _ in 0..10 {
+    let mut twin_total = TwinComparison::default();
+    for r in 0..10 {
         let (robot, motion) = random_robot(&mut rng);
         let mut s = scenario(robot, motion, 33, 29, 21);
         s.motion.set.half_box = Some(DVec3::new(1.0, 2.0, 0.5));
-        let out = g.run(&s, all, &ProgressBar::hidden()).unwrap();
+        let (out, raw) = g.run_raw(&s, all, &ProgressBar::hidden()).unwrap();
+        twin_total.add(assert_twin_matches(&g, &raw, &format!("random robot {r}, isotropic + capability + box set")));
         let c = compare_beyond(&s, &out);
         total.nodes += c.nodes;
         total.isotropic_mismatched += c.isotropic_mismatched;
@@ -414,5 +556,34 @@ fn capability_isotropic_bit_limits_and_sets_match_the_f64_reference_outside_thei
         total.set_mismatched += c.set_mismatched;
         total.capability_max_diff = total.capability_max_diff.max(c.capability_max_diff);
     }
-    println!("10 random robots: {total:?}");
+    println!("10 random robots: {total:?}; GPU vs its CPU twin: {twin_total}");
+}
+
+/// Each combination of the shader's override constants is its own pipeline,
+/// compiled on its own (what is off is compiled away, and what is left may
+/// be scheduled differently): all sixteen write the twin's words, here cut
+/// into slabs of at most 5,000 nodes.
+#[test]
+fn every_pipeline_specialisation_writes_the_twins_words_bit_for_bit() {
+    let g = gpu();
+    let plain = table1(&["grid.spacing=1"]);
+    let mut with_set = plain.clone();
+    with_set.motion.set.half_box = Some(DVec3::new(2.0, 1.0, 3.0));
+    with_set.motion.set.listed = vec![DVec3::new(-4.0, 0.5, 1.0)];
+    let mut total = TwinComparison::default();
+    for bits in 0..16u32 {
+        let options = GpuOptions {
+            margin: bits & 1 != 0,
+            isotropic: bits & 2 != 0,
+            capability: bits & 4 != 0,
+            max_slab_points: Some(5000),
+            ..Default::default()
+        };
+        let s = if bits & 8 != 0 { &with_set } else { &plain };
+        let (_, raw) = g.run_raw(s, options, &ProgressBar::hidden()).unwrap();
+        assert_eq!(raw.overrides.set, bits & 8 != 0);
+        assert!(raw.slabs.len() > 1);
+        total.add(assert_twin_matches(&g, &raw, &format!("{:?}", raw.overrides)));
+    }
+    println!("16 pipeline specialisations, Table 1 at 1 m in slabs of at most 5,000 nodes: GPU vs its CPU twin: {total}");
 }

@@ -133,7 +133,7 @@ fn colorized_rasters_on_the_gpu_equal_the_cpu_twin() {
 fn footprint_rasters_differ_between_gpu_and_cpu_only_on_the_boundary() {
     let g = gpu();
     let pipelines = RasterPipelines::new(&g.context).unwrap();
-    let engine = Engine::Gpu(Box::new(gpu()));
+    let engine = Engine::gpu(gpu());
     let base = table1(&[]);
     let colors = Colormap::categorical("footprint", &[[255, 255, 255, 255], [128, 128, 128, 255], [0, 0, 255, 255]]);
     let (mut differing, mut pixels) = (0, 0);

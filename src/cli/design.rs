@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Args;
 
-use super::{ScenarioArgs, emit};
+use super::common::{ScenarioArgs, emit};
 use cablespace::design::{MastSearch, min_mast_height};
 
 #[derive(Debug, Args)]

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use super::{ScenarioArgs, finish};
+use super::common::{ScenarioArgs, finish};
 use anyhow::Result;
 use cablespace::output::OutputDir;
 use cablespace::trajectory::{self, Trajectory};
@@ -36,7 +36,7 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
         out.write("path_check.csv", report.to_csv().as_bytes())?;
         let subtitle = format!(
             "{}, g = {} m/s²; {} samples, accelerations {}",
-            super::describe_rig(&rig, &robot),
+            super::format::describe_rig(&rig, &robot),
             robot.gravity,
             report.samples,
             report.accelerations

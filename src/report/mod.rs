@@ -50,9 +50,9 @@ pub struct Rasterizer<'a> {
 impl<'a> Rasterizer<'a> {
     pub fn new(engine: &'a Engine) -> Result<Self> {
         Ok(Rasterizer {
-            gpu: match engine {
-                Engine::Gpu(g) => Some((&g.context, RasterPipelines::new(&g.context)?)),
-                Engine::Cpu => None,
+            gpu: match engine.gpu_backend() {
+                Some(g) => Some((&g.context, RasterPipelines::new(&g.context)?)),
+                None => None,
             },
         })
     }

@@ -4,6 +4,10 @@
 //! buffer-binding, buffer-size and dispatch limits (and for a fixed memory
 //! footprint). Two sets of buffers alternate, so the GPU computes slab s+1
 //! while the host copies slab s out of its staging buffer.
+//!
+//! [`twin_run`] is the same run with the shader's CPU twin in place of the
+//! GPU (the same plan, parameter blocks, dispatch counts and readback), so
+//! everything but the device itself is tested without an adapter.
 
 use std::time::Instant;
 
@@ -418,13 +422,13 @@ impl FeasibilityPipeline {
             }
         }
         if let Some(done) = pending.take() {
-            read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps, kept.as_deref_mut())?;
+            read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps, kept)?;
             progress.inc(1);
         }
-        if options.skip_readback {
-            if let Some(s) = last_submission {
-                ctx.wait(s)?;
-            }
+        if options.skip_readback
+            && let Some(s) = last_submission
+        {
+            ctx.wait(s)?;
         }
         ctx.check("evaluating the grid")?;
         let timings = GpuTimings { slabs: plan.slabs, total_s: t0.elapsed().as_secs_f64() };
@@ -531,6 +535,7 @@ fn read_back(
 
 #[cfg(test)]
 mod tests {
+    use super::super::twin::tests::scenario;
     use super::*;
     use glam::DVec3;
 
@@ -559,5 +564,101 @@ mod tests {
         let limits = wgpu::Limits { max_storage_buffer_binding_size: 400, ..Default::default() };
         let e = plan_slabs(&grid(500, 2, 2), &limits, true, None).unwrap_err().to_string();
         assert!(e.contains("500 nodes") && e.contains("100 nodes"), "{e}");
+    }
+
+    fn same_f32(a: &[f32], b: &[f32]) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
+    fn same_maps(a: &NodeMaps, b: &NodeMaps) -> bool {
+        let f = |x: &Option<Vec<f32>>, y: &Option<Vec<f32>>| match (x, y) {
+            (Some(x), Some(y)) => same_f32(x, y),
+            (None, None) => true,
+            _ => false,
+        };
+        f(&a.margin, &b.margin) && f(&a.capability, &b.capability) && a.limit == b.limit && a.set == b.set && f(&a.winch, &b.winch)
+    }
+
+    #[test]
+    fn twin_runs_cut_into_slabs_equal_one_whole_grid_dispatch_bit_for_bit() {
+        // 37 × 41 × 19: rows of 37 nodes, so slab boundaries fall inside
+        // packed mask words and inside workgroups; 779 rows (19 · 41) leave a
+        // short last slab for most sizes.
+        let s = scenario(37, 41, 19);
+        let all = GpuOptions { margin: true, isotropic: true, capability: true, ..Default::default() };
+        let wide = wgpu::Limits::default();
+        let (whole, whole_raw) = twin_run(&s, all, &wide).unwrap();
+        assert_eq!(whole_raw.slabs.len(), 1);
+        assert!(whole_raw.overrides.set, "the scenario has a set");
+        let w = &whole_raw.slabs[0].1;
+        let n_all = s.grid.len();
+        // At most 3 × 3 workgroups a dispatch (2,304 nodes): 2-D dispatches,
+        // with idle workgroups where a slab needs 7 of the 9.
+        let narrow = wgpu::Limits { max_compute_workgroups_per_dimension: 3, ..Default::default() };
+        let cases = [
+            (&wide, Some(37 * 3)),
+            (&wide, Some(1000)),
+            (&wide, Some(4096)),
+            (&wide, Some(40)),
+            (&wide, Some(301)),
+            (&wide, Some(777)),
+            (&narrow, None),
+            (&narrow, Some(1800)),
+        ];
+        for (limits, cap) in cases {
+            let options = GpuOptions { max_slab_points: cap, ..all };
+            let (out, raw) = twin_run(&s, options, limits).unwrap();
+            let plan = plan_slabs(&s.grid, limits, true, cap).unwrap();
+            let what = format!(
+                "cap {cap:?}, {} workgroups a dimension: {} slabs of {} nodes",
+                limits.max_compute_workgroups_per_dimension, plan.slabs, plan.slab_points
+            );
+            assert!(raw.slabs.len() > 1 && raw.slabs.len() as u64 == plan.slabs, "{what}");
+            assert_eq!((raw.overrides, &raw.set_offsets), (whole_raw.overrides, &whole_raw.set_offsets));
+            // The slabs cover the grid once, in order, each dispatch within the
+            // device's limits and with enough invocations.
+            let mut next = 0;
+            for (d, b) in &raw.slabs {
+                let (first, n) = (d.first_node as usize, d.params.points as usize);
+                assert_eq!(first, next, "{what}");
+                next += n;
+                let [gx, gy] = d.workgroups.map(u64::from);
+                assert!(gx <= limits.max_compute_workgroups_per_dimension as u64 && gy <= limits.max_compute_workgroups_per_dimension as u64);
+                assert!(gx * gy * WORKGROUP as u64 >= n as u64 && d.params.groups_x as u64 == gx, "{what}");
+                let row = first as u64 / s.grid.nx as u64;
+                assert_eq!((d.params.first_j as u64, d.params.first_k as u64), (row % s.grid.ny as u64, row / s.grid.ny as u64));
+                // Its words are the whole grid's at its nodes, bit for bit.
+                assert_eq!(b.masks.len(), n.div_ceil(4), "{what}");
+                for node in 0..n {
+                    assert_eq!(b.mask(node), w.mask(first + node), "{what}: mask at node {}", first + node);
+                    assert_eq!(b.margins[node].to_bits(), w.margins[first + node].to_bits(), "{what}: margin at node {}", first + node);
+                    assert_eq!(b.capability[node].to_bits(), w.capability[first + node].to_bits(), "{what}: capability at node {}", first + node);
+                    assert_eq!(b.aux[node], w.aux[first + node], "{what}: aux at node {}", first + node);
+                }
+                // Past the slab's last node its last word holds zeros.
+                assert_eq!(u64::from(b.masks[n.div_ceil(4) - 1]) >> (8 * (n - 4 * (n.div_ceil(4) - 1))), 0, "{what}");
+            }
+            assert_eq!(next, n_all, "{what}");
+            // Assembled by the readback, the volumes are the whole run's.
+            assert_eq!(out.volume.data, whole.volume.data, "{what}: bitmask");
+            assert!(same_maps(&out.maps, &whole.maps), "{what}: maps");
+            assert_eq!(out.timings.slabs, plan.slabs);
+        }
+        // The readback: bytes, a_max = margin / m, limit code and set bit.
+        let m = whole.maps;
+        for n in 0..n_all {
+            assert_eq!(whole.volume.data[n], w.mask(n));
+            assert_eq!(m.margin.as_ref().unwrap()[n].to_bits(), w.margins[n].to_bits());
+            assert_eq!(m.capability.as_ref().unwrap()[n].to_bits(), twin::capability_from_margin(w.capability[n], s.robot.mass).to_bits());
+            assert_eq!(u32::from(m.limit.as_ref().unwrap()[n]) | (u32::from(m.set.as_ref().unwrap()[n]) << 8), w.aux[n]);
+        }
+    }
+
+    #[test]
+    fn an_empty_grid_has_no_slabs_to_dispatch() {
+        let mut s = scenario(37, 41, 19);
+        s.grid.nz = 0;
+        let (out, raw) = twin_run(&s, GpuOptions::default(), &wgpu::Limits::default()).unwrap();
+        assert!(raw.slabs.is_empty() && out.volume.data.is_empty());
     }
 }

@@ -62,7 +62,7 @@ pub struct FeasibilityParams {
 }
 
 // WGSL rounds a uniform struct up to 16 bytes; the Rust side must match.
-const _: () = assert!(std::mem::size_of::<FeasibilityParams>() % 16 == 0);
+const _: () = assert!(std::mem::size_of::<FeasibilityParams>().is_multiple_of(16));
 
 /// The evaluator with pulleys expressed relative to the grid origin: the
 /// platform's position is then `index · spacing`, small numbers that f32
@@ -187,7 +187,8 @@ impl Overrides {
 
 /// The shader's read_write storage buffers, bindings 1–4, as `u32`/`f32`
 /// words. Node `n` of a slab is byte `n % 4` (little-endian) of
-/// `masks[n / 4]` and word `n` of each other buffer.
+/// `masks[n / 4]` and word `n` of each other buffer. (`==` compares the
+/// floats by value; bit-for-bit comparisons use `to_bits`.)
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SlabBuffers {
     /// Binding 1: the masks, four nodes a word.
@@ -473,4 +474,161 @@ pub fn twin_volume(scenario: &Scenario, isotropic: bool) -> Vec<TwinNode> {
 #[inline]
 pub fn capability_from_margin(static_margin: f32, mass: f64) -> f32 {
     static_margin / mass as f32
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    use super::*;
+    use crate::config::{self, Source};
+    use glam::DVec3;
+
+    /// Table 1's robot on an nx × ny × nz grid spanning its pulleys, with a
+    /// box and two listed accelerations as its set.
+    pub(crate) fn scenario(nx: usize, ny: usize, nz: usize) -> Scenario {
+        let mut s = config::load(Source::Default, &[]).unwrap();
+        let (lo, hi) = s.robot.pulley_bounds();
+        let spacing = ((hi.x - lo.x) / (nx - 1) as f64).max((hi.y - lo.y) / (ny - 1) as f64).max(hi.z / (nz - 1) as f64);
+        s.grid = crate::geometry::Grid { nx, ny, nz, spacing, origin: DVec3::new(lo.x, lo.y, 0.0) };
+        s.motion.set.half_box = Some(DVec3::new(1.0, 0.5, 2.0));
+        s.motion.set.listed = vec![DVec3::new(3.0, -1.0, 0.5), DVec3::new(-0.5, 2.5, -1.5)];
+        s
+    }
+
+    /// The twin as it was before it took the shader's buffers: node (i, j, k)
+    /// from the scenario's evaluator, every output computed.
+    fn node_reference(eval: &PoseEvaluator, offsets: &[V3<f32>], spacing: f32, i: usize, j: usize, k: usize) -> TwinNode {
+        let x = V3::new(i as f32 * spacing, j as f32 * spacing, k as f32 * spacing);
+        let feasible = eval.feasibility_by_facets::<f32>(x);
+        let mut mask = feasible.iter().enumerate().fold(0u8, |m, (bit, ok)| m | ((*ok as u8) << bit));
+        let margins = eval.margins::<f32>(x);
+        let dynamic = margins[1..].iter().fold(f32::INFINITY, |acc, &d| if d < acc { d } else { acc });
+        let b = eval.beyond::<f32>(x, offsets);
+        if b.isotropic {
+            mask |= ISOTROPIC_BIT;
+        }
+        let set_bit = if offsets.is_empty() { 0 } else { (b.in_set as u32) << 8 };
+        TwinNode { mask, dynamic_margin: dynamic, static_margin: b.capability.margin, aux: b.capability.code as u32 | set_bit }
+    }
+
+    fn same(a: &TwinNode, b: &TwinNode) -> bool {
+        a.mask == b.mask
+            && a.dynamic_margin.to_bits() == b.dynamic_margin.to_bits()
+            && a.static_margin.to_bits() == b.static_margin.to_bits()
+            && a.aux == b.aux
+    }
+
+    #[test]
+    fn divmod_is_exact_below_2_pow_24_and_on_the_row_index_range_above() {
+        for d in [1u32, 2, 3, 37, 41, 1000, 4097, (1 << 24) - 1] {
+            let inv = 1.0 / d as f32;
+            let bad = (0..1u32 << 24).filter(|&n| divmod(n, d, inv) != (n / d, n % d)).count();
+            assert_eq!(bad, 0, "divisor {d}");
+        }
+        // The row index first_j + row reaches ny + 2^24/nx: past 2^24 by
+        // less than the divisor ny when nx = 1.
+        for d in 2u32..=4096 {
+            let inv = 1.0 / d as f32;
+            assert!((1u32 << 24..(1 << 24) + d).all(|n| divmod(n, d, inv) == (n / d, n % d)), "divisor {d}");
+        }
+    }
+
+    #[test]
+    fn the_dispatch_twin_keeps_the_node_twins_numbers_at_every_node() {
+        // One slab of the whole grid, every output on: node n of the
+        // dispatch is node (i, j, k) = (n % nx, n / nx % ny, n / (nx·ny)).
+        let s = scenario(37, 29, 23);
+        let offsets = set_offsets_f32(&s);
+        let params = FeasibilityParams::new(&s, offsets.len());
+        let points = s.grid.len() as u32;
+        let groups = points.div_ceil(WORKGROUP);
+        let params = params.for_slab(0, points, groups);
+        let all = Overrides { margin: true, isotropic: true, capability: true, set: true };
+        let b = dispatch_slab(&params, &set_buffer(&offsets), all, [groups, 1]);
+        let eval = relative_evaluator(&s);
+        let g = s.grid;
+        let mut feasible = 0;
+        for n in 0..g.len() {
+            let (i, j, k) = (n % g.nx, n / g.nx % g.ny, n / (g.nx * g.ny));
+            let want = node_reference(&eval, &offsets, g.spacing as f32, i, j, k);
+            let got = TwinNode { mask: b.mask(n), dynamic_margin: b.margins[n], static_margin: b.capability[n], aux: b.aux[n] };
+            assert!(same(&got, &want), "node ({i},{j},{k}): dispatch {got:?}, node twin {want:?}");
+            feasible += (got.mask & 1) as usize;
+        }
+        // The last word's unused bytes are 0.
+        assert_eq!(b.masks.len(), g.len().div_ceil(4));
+        assert_eq!(b.masks[b.masks.len() - 1] >> (8 * (g.len() % 4)), 0);
+        assert!(feasible > g.len() / 10 && feasible < g.len(), "{feasible} statically feasible nodes of {}", g.len());
+    }
+
+    #[test]
+    fn outputs_that_are_off_are_not_written_and_do_not_change_the_masks() {
+        let s = scenario(37, 11, 7);
+        let offsets = set_offsets_f32(&s);
+        let points = s.grid.len() as u32;
+        let groups = points.div_ceil(WORKGROUP);
+        let params = FeasibilityParams::new(&s, offsets.len()).for_slab(0, points, groups);
+        let set = set_buffer(&offsets);
+        let all = Overrides { margin: true, isotropic: true, capability: true, set: true };
+        let reference = dispatch_slab(&params, &set, all, [groups, 1]);
+        for bits in 0..16u32 {
+            let o = Overrides { margin: bits & 1 != 0, isotropic: bits & 2 != 0, capability: bits & 4 != 0, set: bits & 8 != 0 };
+            // Bindings larger than the slab, filled with a sentinel: only
+            // what the shader writes changes.
+            let slab_points = points as u64 + 300;
+            let mut b = SlabBuffers::bound(slab_points, o);
+            let sentinel = 0xdead_beef_u32;
+            b.masks.fill(sentinel);
+            b.margins.fill(f32::from_bits(sentinel));
+            b.capability.fill(f32::from_bits(sentinel));
+            b.aux.fill(sentinel);
+            dispatch(&params, &set, o, [groups, 1], &mut b);
+            let n = points as usize;
+            assert!(b.masks[n.div_ceil(4)..].iter().all(|w| *w == sentinel), "{o:?}: a mask word past the slab was written");
+            for (name, on, words) in [
+                ("margins", o.margin, b.margins.iter().map(|v| v.to_bits()).collect::<Vec<_>>()),
+                ("capability", o.capability, b.capability.iter().map(|v| v.to_bits()).collect()),
+                ("aux", o.aux(), b.aux.clone()),
+            ] {
+                let written = if on { n } else { 0 };
+                assert_eq!(words.len() as u64, if on { slab_points } else { 4 }, "{o:?}: {name} binding size");
+                assert!(words[written..].iter().all(|w| *w == sentinel), "{o:?}: {name} written past what the shader writes");
+            }
+            let b = b.readback(points as u64, o);
+            let isotropic = if o.isotropic { 0xff } else { 0x7f };
+            for node in 0..n {
+                assert_eq!(b.mask(node), reference.mask(node) & isotropic, "{o:?}: mask of node {node}");
+                if o.margin {
+                    assert_eq!(b.margins[node].to_bits(), reference.margins[node].to_bits(), "{o:?}: margin of node {node}");
+                }
+                if o.capability {
+                    assert_eq!(b.capability[node].to_bits(), reference.capability[node].to_bits(), "{o:?}: capability of node {node}");
+                }
+                // Without capability (and isotropic) the limit code is 0, without a set bit 8.
+                let code = if o.capability || o.isotropic { 0xff } else { 0 };
+                let set_bit = if o.set { 0x100 } else { 0 };
+                if o.aux() {
+                    assert_eq!(b.aux[node], reference.aux[node] & (code | set_bit), "{o:?}: aux of node {node}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_two_dimensional_dispatch_numbers_workgroups_by_rows_of_groups_x() {
+        // 9 workgroups of which the slab needs 7, as 3 × 3: the last two
+        // evaluate nothing, and the result is the 1-D dispatch's.
+        let s = scenario(37, 8, 6);
+        let offsets = set_offsets_f32(&s);
+        let points = s.grid.len() as u32;
+        assert_eq!(points.div_ceil(WORKGROUP), 7);
+        let base = FeasibilityParams::new(&s, offsets.len());
+        let set = set_buffer(&offsets);
+        let all = Overrides { margin: true, isotropic: true, capability: true, set: true };
+        let flat = dispatch_slab(&base.for_slab(0, points, 7), &set, all, [7, 1]);
+        let square = dispatch_slab(&base.for_slab(0, points, 3), &set, all, [3, 3]);
+        assert_eq!(flat.masks, square.masks);
+        assert!(flat.margins.iter().zip(&square.margins).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(flat.capability.iter().zip(&square.capability).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert_eq!(flat.aux, square.aux);
+    }
 }

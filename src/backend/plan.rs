@@ -1,0 +1,172 @@
+//! The evaluation plan: which device computes each output of one
+//! evaluation, and why, decided once before any work, so that no fallback
+//! is discovered half-way through a run.
+
+use super::{Device, Engine, EvalOptions, Evaluation, WinchCases, cpu, gpu};
+use crate::config::Scenario;
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+
+/// Where one output is computed, and why there.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct Placement {
+    /// `cpu` (f64) or `gpu` (f32).
+    pub device: &'static str,
+    pub why: String,
+}
+
+impl Placement {
+    fn cpu(why: impl Into<String>) -> Self {
+        Placement { device: "cpu", why: why.into() }
+    }
+    fn gpu(why: impl Into<String>) -> Self {
+        Placement { device: "gpu", why: why.into() }
+    }
+}
+
+/// Which device computes what for one scenario.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EvaluationPlan {
+    #[serde(skip)]
+    pub options: EvalOptions,
+    /// The bitmask and the margin, isotropic and capability maps.
+    pub volume: Placement,
+    /// The acceleration-set map, when the scenario has a set.
+    pub set: Option<Placement>,
+    /// Winch sizing, when asked for.
+    pub winch: Option<Placement>,
+    /// The points of the acceleration set that are tested (its convex
+    /// hull's), counted once here.
+    pub set_points: usize,
+    /// The device descriptions, for the one-line summary.
+    #[serde(skip)]
+    cpu_name: String,
+    #[serde(skip)]
+    gpu_name: Option<String>,
+}
+
+impl EvaluationPlan {
+    /// The plan in one line, as summary.json's `backend` has it.
+    pub fn describe(&self) -> String {
+        let name = |p: &Placement| if p.device == "gpu" { self.gpu_name.clone().unwrap_or_default() } else { self.cpu_name.clone() };
+        let mut text = name(&self.volume);
+        if self.volume.device == "cpu" && self.gpu_name.is_some() {
+            // A GPU engine that sends this scenario to the CPU says why.
+            text = format!("{text} ({})", self.volume.why);
+        }
+        if let Some(set) = &self.set
+            && set.device != self.volume.device
+        {
+            text.push_str(&format!("; acceleration set ({} points > {}): cpu f64", self.set_points, gpu::MAX_SET_POINTS));
+        }
+        if let Some(w) = &self.winch
+            && w.device != self.volume.device
+        {
+            text.push_str("; winch sizing: cpu f64");
+        }
+        text
+    }
+
+    /// Each output's device and reason, one line each (printed by `run`).
+    pub fn reasons(&self) -> Vec<String> {
+        let placed = |p: &Placement| if p == &self.volume { format!("{}, with the volume", p.device) } else { format!("{} ({})", p.device, p.why) };
+        let mut lines = vec![format!("volume and maps: {} ({})", self.volume.device, self.volume.why)];
+        if let Some(s) = &self.set {
+            lines.push(format!("acceleration set ({} points tested): {}", self.set_points, placed(s)));
+        }
+        if let Some(w) = &self.winch {
+            lines.push(format!("winch sizing: {}", placed(w)));
+        }
+        lines
+    }
+}
+
+impl Engine {
+    /// Decide, before any work, which device computes each output of
+    /// `scenario` with `options`, and check that the outputs fit in memory.
+    pub fn plan(&self, scenario: &Scenario, options: EvalOptions) -> Result<EvaluationPlan> {
+        if options.winch && options.winch_cases == WinchCases::Set && scenario.motion.set.is_empty() {
+            return Err(Error::Invalid(
+                "winch sizing over the acceleration set needs one: set motion.acceleration_box or motion.acceleration_list, or give --path-accelerations".into(),
+            ));
+        }
+        let nodes = scenario.grid.len();
+        crate::volume::check_memory(nodes, nodes as u64 * options.bytes_per_node(scenario))?;
+        let set_points = crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion).len();
+        let volume = match &self.device {
+            Device::Cpu => Placement::cpu(self.chosen_because.clone()),
+            Device::Gpu(_) => match gpu::f32_range_problem(scenario) {
+                Some(why) if self.cpu_fallback => Placement::cpu(format!("auto: {why}")),
+                Some(why) => return Err(Error::Invalid(format!("{why}; use --backend cpu (f64) or auto"))),
+                None => Placement::gpu(self.chosen_because.clone()),
+            },
+        };
+        let set = (!scenario.motion.set.is_empty()).then(|| {
+            if volume.device == "gpu" && set_points > gpu::MAX_SET_POINTS {
+                Placement::cpu(format!(
+                    "{set_points} hull points are more than the {} the shader tests per node (longer sets came out wrong on lavapipe)",
+                    gpu::MAX_SET_POINTS
+                ))
+            } else {
+                volume.clone()
+            }
+        });
+        let winch = options.winch.then(|| {
+            if volume.device == "cpu" {
+                volume.clone()
+            } else {
+                Placement::cpu("winch sizing needs the f64 tension solver, which only the CPU backend has")
+            }
+        });
+        Ok(EvaluationPlan {
+            options,
+            volume,
+            set,
+            winch,
+            set_points,
+            cpu_name: cpu::describe(),
+            gpu_name: self.gpu_backend().map(|g| g.describe()),
+        })
+    }
+
+    /// Carry out `plan` (made by [`Self::plan`] for `scenario`).
+    pub fn run(&self, scenario: &Scenario, plan: EvaluationPlan, progress: &dyn Progress) -> Result<Evaluation> {
+        let t0 = std::time::Instant::now();
+        let options = plan.options;
+        let (volume, mut maps) = match (&self.device, plan.volume.device) {
+            (Device::Gpu(g), "gpu") => {
+                let gpu_options = gpu::GpuOptions {
+                    margin: options.margin,
+                    isotropic: options.isotropic,
+                    capability: options.capability,
+                    max_slab_points: options.max_slab_points,
+                    skip_readback: false,
+                };
+                if plan.set.as_ref().is_some_and(|s| s.device == "cpu") {
+                    // The set map from the f64 CPU backend, the rest on the GPU.
+                    let mut out = g.run(&scenario.without_acceleration_set(), gpu_options, progress)?;
+                    out.maps.set = cpu::maps(scenario, &EvalOptions::default(), &mut out.volume, progress)?.set;
+                    (out.volume, out.maps)
+                } else {
+                    let out = g.run(scenario, gpu_options, progress)?;
+                    (out.volume, out.maps)
+                }
+            }
+            _ => {
+                let mut volume = cpu::evaluate(scenario, progress)?;
+                let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
+                (volume, maps)
+            }
+        };
+        if options.winch {
+            maps.winch = Some(cpu::winch(scenario, options.winch_cases, progress)?);
+        }
+        Ok(Evaluation { volume, maps, plan, elapsed_s: t0.elapsed().as_secs_f64() })
+    }
+
+    /// Plan and run in one step.
+    pub fn evaluate(&self, scenario: &Scenario, options: EvalOptions, progress: &dyn Progress) -> Result<Evaluation> {
+        let plan = self.plan(scenario, options)?;
+        self.run(scenario, plan, progress)
+    }
+}

@@ -1,0 +1,86 @@
+//! `cablespace bench`: throughput of each backend on Table 1 grids.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+
+use cablespace::backend::BackendChoice;
+use cablespace::output::OutputDir;
+
+use super::common::{backend_parser, emit, progress_bar, select_engine_for};
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Approximate grid sizes (nodes) of Table 1 grids, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1e5,1e6,1e7,3e7")]
+    pub sizes: Vec<f64>,
+    /// Repeats per measurement (the best is reported).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub repeat: u32,
+    /// auto: include the GPU when an adapter exists; cpu: CPU only; gpu: require it.
+    #[arg(long, default_value = "auto", value_parser = backend_parser())]
+    pub backend: BackendChoice,
+    /// GPU adapter name (part of it), as for `volume`.
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// Also write the results as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
+    if let Some(bad) = args.sizes.iter().find(|s| !(s.is_finite() && **s >= 1.0 && **s <= 2e9)) {
+        return Err(cablespace::Error::Invalid(format!("--sizes: {bad} is not a grid size between 1 and 2e9 nodes")).into());
+    }
+    // Check the JSON destination before the benchmark, not after.
+    let out = match &args.json {
+        Some(path) => {
+            let name = path.file_name().map(|n| n.to_string_lossy().to_string()).filter(|_| !path.is_dir());
+            let Some(name) = name else {
+                let e = std::io::Error::new(std::io::ErrorKind::IsADirectory, "--json needs a file name, not a directory");
+                return Err(cablespace::Error::Output { path: path.clone(), source: e }.into());
+            };
+            let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+            Some((OutputDir::prepare(dir)?, name))
+        }
+        None => None,
+    };
+    // The benchmark measures whatever GPU adapter there is, software ones
+    // included: auto here means "the GPU too, when one exists".
+    let engine = match args.backend {
+        BackendChoice::Auto => match cablespace::backend::Engine::select(BackendChoice::Gpu, args.adapter.as_deref()) {
+            Err(cablespace::Error::NoGpuAdapter(_)) => select_engine_for(BackendChoice::Cpu, None, quiet)?,
+            other => other?,
+        },
+        choice => select_engine_for(choice, args.adapter.as_deref(), quiet)?,
+    };
+    let gpu = engine.gpu_backend();
+    let bar = progress_bar(quiet, "bench");
+    let report = cablespace::bench::run(&args.sizes, args.repeat as usize, gpu, &bar)?;
+    bar.finish_and_clear();
+    let mut t = String::new();
+    writeln!(t, "CPU: {}", report.cpu)?;
+    writeln!(t, "GPU: {}", report.gpu.as_deref().unwrap_or("none"))?;
+    writeln!(t, "best of {} runs; 7 load cases per grid point\n", report.repeats)?;
+    t.push_str(&report.to_markdown());
+    if let Some(last) = report.sizes.last() {
+        let fastest = last.measurements.iter().map(|m| m.points_per_second).fold(0.0, f64::max);
+        let per_solve = 1.0 / (fastest * 7.0);
+        writeln!(
+            t,
+            "\nlargest grid: fastest backend {:.3e} points/s = {:.2e} s per tension solve (one pose, one load case), {:.0}× faster than the paper's 0.39 ms",
+            fastest,
+            per_solve,
+            cablespace::bench::PAPER_SOLVE_S / per_solve
+        )?;
+    }
+    // The table first: a failing JSON write must not lose the measurements.
+    emit(&t)?;
+    if let Some((dir, name)) = out {
+        dir.write(&name, (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
+        dir.commit(None)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! `cablespace footprint-sweep`: the ground footprint for each mast height.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+
+use cablespace::output::OutputDir;
+
+use super::common::{EngineArgs, ScenarioArgs, ValueList, finish, progress_bar, select_engine};
+use super::format::{footprint_text, is_table1};
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Mast heights, m: start:stop:step or a comma-separated list.
+    #[arg(long, value_name = "RANGE", default_value = "1:15:0.5", allow_hyphen_values = true)]
+    pub heights: ValueList,
+    /// Ground grid spacing, m.
+    #[arg(long, value_name = "M", default_value_t = 0.1)]
+    pub spacing: f64,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    /// Output directory (created if missing).
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
+    let scenario = args.scenario.load()?;
+    if !(args.spacing.is_finite() && args.spacing > 0.0) {
+        return Err(cablespace::Error::Invalid(format!("--spacing {} must be a positive number of metres", args.spacing)).into());
+    }
+    // Validate every height before any work.
+    cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;
+    for h in &args.heights.0 {
+        cablespace::sections::footprint::ground_scenario(&scenario, *h, args.spacing)?;
+    }
+    let out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
+    let result = (|| -> Result<String> {
+        let engine = select_engine(&args.engine, quiet)?;
+        let raster = cablespace::report::Rasterizer::new(&engine)?;
+        let bar = progress_bar(quiet, "footprints");
+        let f = cablespace::report::write_footprint_sweep(&scenario, &args.heights.0, args.spacing, &engine, &raster, &out, &bar)?;
+        bar.finish_and_clear();
+        let mut text = String::new();
+        writeln!(text, "{:>6} {:>14} {:>10} {:>9} {:>14} {:>11} {:>9}", "H (m)", "dyn area m²", "dyn side m", "dyn fill", "static area m²", "st. side m", "st. fill")?;
+        let o = |v: Option<f64>, p: usize| v.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
+        for r in &f.rows {
+            writeln!(
+                text,
+                "{:>6} {:>14.1} {:>10} {:>9} {:>14.1} {:>11} {:>9}",
+                r.h_m,
+                r.dynamic.area_m2,
+                o(r.dynamic.side_m, 2),
+                o(r.dynamic.bbox_fill, 4),
+                r.static_.area_m2,
+                o(r.static_.side_m, 2),
+                o(r.static_.bbox_fill, 4)
+            )?;
+        }
+        text.push_str(&footprint_text(&f, is_table1(&scenario)));
+        writeln!(text, "wrote footprint_sweep.csv, footprint_sweep.json, footprints.png, footprint_vs_height.png to {}", out.path().display())?;
+        Ok(text)
+    })();
+    finish(out, result, "footprint_sweep.json", quiet)
+}

@@ -1,0 +1,199 @@
+//! Text for the terminal: the summaries and findings the commands print.
+
+use std::fmt::Write as _;
+
+use cablespace::config::{self, Rig, Scenario, Source};
+use cablespace::geometry::{Motion, Robot};
+use cablespace::load::LoadCase;
+use cablespace::volume::Summary;
+
+/// One line describing the robot.
+pub fn describe_robot(rig: &Rig, robot: &Robot, motion: &Motion) -> String {
+    format!("{}, a = {} m/s², g = {} m/s²", describe_rig(rig, robot), motion.acceleration, robot.gravity)
+}
+
+/// The rig, mass and tension limits (no motion requirement).
+pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
+    let rig = match rig {
+        Rig::Square { mast_height, mast_spacing } => format!("square rig H = {mast_height} m, B = {mast_spacing} m"),
+        Rig::Pulleys(_) => {
+            let p: Vec<String> = robot.pulleys.iter().map(|b| format!("({}, {}, {})", b.x, b.y, b.z)).collect();
+            format!("pulleys {}", p.join(" "))
+        }
+    };
+    format!("{rig}, m = {} kg, t = [{}, {}] N", robot.mass, robot.tension_min, robot.tension_max)
+}
+
+/// Whether the scenario's rig, motion and grid bounds are the paper's Table 1
+/// (any spacing), so that the paper's figures apply.
+pub(super) fn is_table1(s: &Scenario) -> bool {
+    let g = &s.grid_spec;
+    let default_bounds = g.x.is_none() && g.y.is_none() && g.z.is_none();
+    default_bounds && config::load(Source::Default, &[]).is_ok_and(|t| t.robot == s.robot && t.motion == s.motion)
+}
+
+/// The configured acceleration set in words.
+pub(super) fn describe_set(m: &Motion) -> String {
+    let mut parts = Vec::new();
+    if let Some(b) = m.set.half_box {
+        parts.push(format!("box ±{} × ±{} × ±{} m/s²", b.x, b.y, b.z));
+    }
+    match m.set.listed.len() {
+        0 => {}
+        1 => parts.push("1 listed acceleration".to_string()),
+        n => parts.push(format!("{n} listed accelerations")),
+    }
+    let (all, tested) = (m.set.points().len(), m.set.hull_points().len());
+    let tested = if tested < all { format!(" ({tested} of the {all} points tested: the rest lie inside their convex hull)") } else { String::new() };
+    parts.join(" and ") + &tested
+}
+
+pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
+    let g = &summary.grid;
+    let c = &summary.counts;
+    let mut t = String::new();
+    let _ = writeln!(t, "robot: {}", describe_robot(&s.rig, &s.robot, &s.motion));
+    let _ = writeln!(
+        t,
+        "grid: {} × {} × {} = {} nodes at {} m spacing; backend {}",
+        g.nx,
+        g.ny,
+        g.nz,
+        g.nx * g.ny * g.nz,
+        g.spacing_m,
+        summary.backend
+    );
+    for reason in summary.plan.iter().flatten() {
+        let _ = writeln!(t, "  {reason}");
+    }
+    let _ = writeln!(t, "static workspace:  {:>10} nodes  {:>12.1} m³", c.static_, summary.volume_m3.static_);
+    let _ = writeln!(t, "dynamic workspace: {:>10} nodes  {:>12.1} m³", c.dynamic, summary.volume_m3.dynamic);
+    let paper = if is_table1(s) { "  (paper, Table 1: 81.4 %)" } else { "" };
+    let _ = match summary.dynamic_static_ratio {
+        Some(r) => writeln!(t, "dynamic / static:  {:.2} %{paper}", 100.0 * r),
+        None => writeln!(t, "dynamic / static:  undefined (the static workspace is empty)"),
+    };
+    let per_case: Vec<String> =
+        LoadCase::DYNAMIC.iter().map(|&case| format!("{} {}", case.label(), c.case(case))).collect();
+    let _ = writeln!(t, "per load case:     {}", per_case.join(", "));
+    let share = |n: u64| if c.static_ > 0 { format!("{:.2} % of static", 100.0 * n as f64 / c.static_ as f64) } else { "-".into() };
+    if let (Some(n), Some(v)) = (c.isotropic, summary.volume_m3.isotropic) {
+        let _ = writeln!(
+            t,
+            "isotropic (|Ẍ| = {} m/s² in every direction): {n} nodes  {v:.1} m³  ({}; {} nodes of the six-axis workspace fail some other direction)",
+            s.motion.acceleration,
+            share(n),
+            c.dynamic.saturating_sub(n)
+        );
+    }
+    if let (Some(n), Some(v)) = (c.set, summary.volume_m3.set) {
+        let _ = writeln!(t, "acceleration set ({}): {n} nodes  {v:.1} m³  ({})", describe_set(&s.motion), share(n));
+    }
+    if let Some(cap) = &summary.capability {
+        let top: Vec<String> = cap.limits.iter().take(2).map(|l| format!("{} ({} nodes)", l.cables, l.nodes)).collect();
+        let _ = writeln!(
+            t,
+            "capability a_max: median {} m/s² over the static workspace, largest {:.3} m/s² at ({:.2}, {:.2}, {:.2}); most common limits: {}",
+            cap.median_a_m_s2.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into()),
+            cap.max_a_m_s2,
+            cap.max_at_m[0],
+            cap.max_at_m[1],
+            cap.max_at_m[2],
+            top.join("; ")
+        );
+    }
+    if let Some(w) = &summary.winch {
+        let torque = w.max_torque_nm.map(|q| format!(", {q:.1} N·m on a {} m drum", w.drum_radius_m.unwrap_or(0.0))).unwrap_or_default();
+        let _ = writeln!(
+            t,
+            "winch sizing: {:.1} N at most{torque}, {}; median {:.1} N, 95th percentile {:.1} N ({}; {} nodes)",
+            w.max_tension_n,
+            if w.nodes_at_max > 1 {
+                let limit = if (w.max_tension_n - s.robot.tension_max).abs() < 1e-3 { " (t_max, which bounds the workspace there)" } else { "" };
+                format!("needed at {} nodes{limit}", w.nodes_at_max)
+            } else {
+                format!("at ({:.2}, {:.2}, {:.2})", w.max_at_m[0], w.max_at_m[1], w.max_at_m[2])
+            },
+            w.median_tension_n,
+            w.p95_tension_n,
+            w.load_cases,
+            w.nodes
+        );
+    }
+    let _ = writeln!(
+        t,
+        "evaluated in {:.3} s ({:.3e} grid points/s, 7 load cases each{})",
+        summary.elapsed_s,
+        summary.points_per_second,
+        if c.isotropic.is_some() || c.set.is_some() || summary.capability.is_some() || summary.winch.is_some() {
+            ", with the maps asked for"
+        } else {
+            ""
+        }
+    );
+    t
+}
+
+pub(super) fn footprint_text(f: &cablespace::report::FootprintFindings, table1: bool) -> String {
+    let o = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "n/a".into());
+    if !table1 {
+        // The paper's questions (sides at H = 4 and 15 m) are about its rig.
+        return format!("ground footprint, dynamic: area/bounding box ≥ 0.99 from H = {} m up\n", o(f.rectangular_from_m));
+    }
+    let paper = |s: &str| format!(" (paper: {s})");
+    format!(
+        "ground footprint, dynamic: side {} m at H = 4 m{}, {} m at H = 15 m{}; area change 4 → 15 m: {} %{}; area/bounding box ≥ 0.99 from H = {} m up{}\n",
+        o(f.side_at_4_m),
+        paper("48 m"),
+        o(f.side_at_15_m),
+        paper("45 m"),
+        o(f.area_change_4_to_15_percent),
+        paper("about −12 %"),
+        o(f.rectangular_from_m),
+        paper("a rectangle for H > 4 m, concave edges below")
+    )
+}
+
+pub(super) fn beyond_text(b: &cablespace::report::BeyondFindings) -> String {
+    let ratio = b.isotropic_six_axis_ratio.map(|r| format!("{:.2} %", 100.0 * r)).unwrap_or_else(|| "-".into());
+    let most = b.six_axis_only_by_height.iter().map(|(_, n)| *n).max().unwrap_or(0);
+    let mut t = format!(
+        "isotropic vs six-axis (a = {} m/s²): {} of {} six-axis nodes fail some other direction ({:.1} m³; isotropic / six-axis {ratio}); \
+         the layer with the most is z = {} m ({most} nodes); {} isotropic nodes outside the six-axis workspace\n",
+        b.acceleration_m_s2, b.six_axis_only_nodes, b.six_axis_nodes, b.six_axis_only_m3, b.difference_plane_z_m, b.isotropic_outside_six_axis_nodes
+    );
+    t.push_str("wrote isotropic_difference.png, isotropic_difference_top.png, isotropic_volume_vs_a.png, capability.png, limits.png, winch.png, beyond.json\n");
+    t
+}
+
+pub(super) fn findings_text(f: &cablespace::report::Findings, table1: bool) -> String {
+    let mut t = String::new();
+    let ts = &f.top_surface;
+    let _ = writeln!(
+        t,
+        "top surface (dynamic): centre {} m, highest {:.2} m at ({}, {}), largest asymmetry under the square's mirrors {}",
+        ts.centre_top_m.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into()),
+        ts.max_top_m,
+        ts.max_top_at_m[0],
+        ts.max_top_at_m[1],
+        ts.max_asymmetry_m.map(|a| format!("{a:.2e} m")).unwrap_or_else(|| "n/a (the rig is not square)".into())
+    );
+    for tr in &f.transversals {
+        let cases: Vec<String> = tr.binding_cases.iter().map(|(c, n)| format!("{c} at {n}")).collect();
+        let fd = tr.finding;
+        let _ = writeln!(
+            t,
+            "{} transversal: {} points, capped by {}; a cable at t_max at {} points, the shortest one at {} of them",
+            tr.line.label(),
+            fd.points,
+            cases.join(", "),
+            fd.at_t_max,
+            fd.shortest_at_t_max
+        );
+    }
+    if let Some(fp) = &f.footprint {
+        t.push_str(&footprint_text(fp, table1));
+    }
+    let _ = writeln!(t, "rasters: {}", f.rasters);
+    t
+}

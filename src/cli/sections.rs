@@ -1,0 +1,73 @@
+//! `cablespace run` (the main job) and `cablespace sections`: the section
+//! figures and data, with the volume and every map for `run`.
+
+use std::fmt::Write as _;
+
+use anyhow::Result;
+use clap::Args;
+
+use cablespace::backend::EvalOptions;
+use cablespace::output::OutputDir;
+use cablespace::report::SectionOptions;
+
+use super::common::{ValueList, finish, progress_bar, select_engine};
+use super::format::{beyond_text, findings_text, is_table1};
+use super::volume::{BeyondArgs, VolumeArgs, compute_and_write};
+
+#[derive(Debug, Args)]
+pub struct SectionsArgs {
+    #[command(flatten)]
+    pub volume: VolumeArgs,
+    /// Mast heights of the footprint sweep, m: start:stop:step or a comma-separated list.
+    #[arg(long, value_name = "RANGE", default_value = "1:15:0.5", allow_hyphen_values = true)]
+    pub heights: ValueList,
+    /// Ground grid spacing of the footprint sweep, m.
+    #[arg(long, value_name = "M", default_value_t = 0.1)]
+    pub footprint_spacing: f64,
+}
+
+pub fn run(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
+    if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy] || args.volume.beyond.any()) {
+        return Err(cablespace::Error::Invalid(
+            "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`".into(),
+        )
+        .into());
+    }
+    args.volume.beyond.validate(true)?;
+    let mut scenario = args.volume.scenario.load()?;
+    args.volume.beyond.apply(&mut scenario)?;
+    cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;
+    if !(args.footprint_spacing.is_finite() && args.footprint_spacing > 0.0) {
+        return Err(cablespace::Error::Invalid(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)).into());
+    }
+    let out = OutputDir::prepare(&args.volume.out)?;
+    out.remove_stale_temporaries();
+    let result = (|| -> Result<String> {
+        let mut beyond_maps = None;
+        let engine = select_engine(&args.volume.engine, quiet)?;
+        let (mut text, volume) = if with_volume {
+            // The main job computes everything beyond the paper too.
+            let beyond = BeyondArgs::all(&args.volume.beyond);
+            let (text, volume, maps) = compute_and_write(&args.volume, &beyond, &scenario, &engine, &out, quiet)?;
+            beyond_maps = Some(maps);
+            (text, volume)
+        } else {
+            let bar = progress_bar(quiet, "workspace");
+            let ev = engine.evaluate(&scenario, EvalOptions::default(), &bar)?;
+            bar.finish_and_clear();
+            (String::new(), ev.volume)
+        };
+        let bar = progress_bar(quiet, "sections");
+        let options = SectionOptions { heights: args.heights.0.clone(), footprint_spacing: args.footprint_spacing };
+        let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, &out, &bar)?;
+        bar.finish_and_clear();
+        text.push_str(&findings_text(&findings, is_table1(&scenario)));
+        if let Some(maps) = &beyond_maps {
+            let b = cablespace::report::write_beyond(&scenario, &volume, maps, &engine, &out)?;
+            text.push_str(&beyond_text(&b));
+        }
+        writeln!(text, "wrote the section figures and data to {}", out.path().display())?;
+        Ok(text)
+    })();
+    finish(out, result, if with_volume { "summary.json" } else { "sections.json" }, quiet)
+}

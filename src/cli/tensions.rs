@@ -1,0 +1,97 @@
+//! `cablespace tensions`: the pose report of one pose, printed.
+
+use std::fmt::Write as _;
+
+use anyhow::Result;
+use clap::Args;
+use glam::DVec3;
+
+use cablespace::geometry::Robot;
+
+use super::common::{ScenarioArgs, emit, parse_point};
+use super::format::describe_robot;
+
+#[derive(Debug, Args)]
+pub struct TensionsArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Platform position x,y,z in metres, e.g. --at 0,0,5
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point, allow_hyphen_values = true)]
+    pub at: DVec3,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &TensionsArgs) -> Result<()> {
+    // A single pose needs no grid: validate only the rig and the motion.
+    let (rig, robot, motion) = args.scenario.load_rig()?;
+    let x = args.at;
+    let report = cablespace::inspect::inspect_pose(&robot, &motion, x)?;
+    let lengths = report.cable_lengths_m;
+    if args.json {
+        return emit(&(serde_json::to_string_pretty(&report)? + "\n"));
+    }
+    let mut t = String::new();
+    writeln!(t, "robot: {}", describe_robot(&rig, &robot, &motion))?;
+    writeln!(t, "pose X = ({}, {}, {}) m", x.x, x.y, x.z)?;
+    let cables: Vec<String> = lengths.iter().enumerate().map(|(i, l)| format!("L{} = {l:.4} m", i + 1)).collect();
+    writeln!(t, "cable lengths: {}", cables.join(", "))?;
+    if let Some(d) = &report.degenerate {
+        writeln!(t, "degenerate pose: {d}; infeasible for every load case")?;
+        return emit(&t);
+    }
+    writeln!(
+        t,
+        "{:<7} {:<9} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10}",
+        "case", "feasible", "λ_l", "λ_u", "t1 N", "t2 N", "t3 N", "t4 N", "margin N", "a_add m/s²"
+    )?;
+    for c in &report.cases {
+        let [lo, hi] = c.lambda_interval.unwrap_or([f64::NAN; 2]);
+        let dash = || "-".to_string();
+        let t4 = c.min_norm_tensions_n.map(|t| t.map(|v| format!("{v:.2}"))).unwrap_or_else(|| [dash(), dash(), dash(), dash()]);
+        writeln!(
+            t,
+            "{:<7} {:<9} {:>12.5e} {:>12.5e} {:>9} {:>9} {:>9} {:>9} {:>10.3} {:>10.3}",
+            c.case,
+            if c.feasible { "yes" } else { "no" },
+            lo,
+            hi,
+            t4[0],
+            t4[1],
+            t4[2],
+            t4[3],
+            c.margin_n.unwrap_or(f64::NAN),
+            c.margin_acceleration_m_s2.unwrap_or(f64::NAN)
+        )?;
+    }
+    if let Some(a) = report.capability_m_s2.filter(|a| *a < 0.0) {
+        writeln!(
+            t,
+            "capability: the platform cannot hover here (a_max = {a:.3} m/s²: the static load lies {:.3} N outside the forces the cables can supply)",
+            -a * robot.mass
+        )?;
+    } else if let (Some(a), Some(cables), Some(iso), Some(d)) = (report.capability_m_s2, &report.limiting_cables, report.isotropic, report.weakest_direction) {
+        let verdict = if iso { "in" } else { "outside" };
+        writeln!(
+            t,
+            "capability a_max = {a:.3} m/s² in every direction, reached along Ẍ ∥ ({:.3}, {:.3}, {:.3}) with {cables}: {verdict} the isotropic workspace for a = {} m/s²",
+            d[0],
+            d[1],
+            d[2],
+            motion.acceleration
+        )?;
+    }
+    writeln!(t, "cables: 1 → pulley ({}), 2 → ({}), 3 → ({}), 4 → ({})", pulley(&robot, 0), pulley(&robot, 1), pulley(&robot, 2), pulley(&robot, 3))?;
+    writeln!(
+        t,
+        "tensions: minimum 2-norm distribution (λ* = clamp(0, λ_l, λ_u)); margin: hyperplane-shifting capacity margin \
+         (negative when infeasible); a_add = margin / m, the acceleration the pose can add in every direction"
+    )?;
+    emit(&t)
+}
+
+fn pulley(robot: &Robot, i: usize) -> String {
+    let b = robot.pulleys[i];
+    format!("{}, {}, {}", b.x, b.y, b.z)
+}

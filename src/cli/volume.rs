@@ -1,0 +1,145 @@
+//! `cablespace volume`: the bitmask volume, the maps asked for and
+//! summary.json; also the volume part of the main job (`run`).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use cablespace::backend::{EvalOptions, Engine};
+use cablespace::config::Scenario;
+use cablespace::output::OutputDir;
+
+use super::common::{EngineArgs, FormatList, ScenarioArgs, finish, progress_bar, select_engine, winch_cases_parser};
+use super::format::summary_text;
+
+#[derive(Debug, Args)]
+pub struct VolumeArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    /// Also write the margin volume: the dynamic capacity margin per node (N, f32; min over the six inertial cases).
+    #[arg(long)]
+    pub margin: bool,
+    /// Volume formats, comma-separated: npy (numpy), vti (VTK/ParaView), nrrd (Slicer/ITK).
+    #[arg(long, value_name = "LIST", default_value = "npy")]
+    pub format: FormatList,
+    #[command(flatten)]
+    pub beyond: BeyondArgs,
+    /// Output directory (created if missing).
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Beyond the paper's six axis cases (`run` turns all of these on).
+#[derive(Debug, Args, Clone, PartialEq, Default)]
+pub struct BeyondArgs {
+    /// Add bit 7, the isotropic dynamic workspace (poses that sustain |Ẍ| = a in every direction), to the volume and its counts to summary.json.
+    #[arg(long)]
+    pub isotropic: bool,
+    /// Also write the capability map (capability.*: a_max, the acceleration sustained in every direction, m/s²) and the limit-code volume (limit.*: which cables bind).
+    #[arg(long)]
+    pub capability: bool,
+    /// Also write the winch-sizing volume (winch.*: the largest minimum-2-norm tension any cable needs over the load cases, N).
+    #[arg(long)]
+    pub winch: bool,
+    /// Winch drum radius, m: summary.json then gives the winch torque too.
+    #[arg(long, value_name = "M")]
+    pub drum_radius: Option<f64>,
+    /// Load cases the winch sizing covers besides the static one: all (the six axis cases and the acceleration set), axis, set.
+    #[arg(long, default_value = "all", value_parser = winch_cases_parser())]
+    pub winch_cases: cablespace::backend::WinchCases,
+    /// Add a camera move's accelerations (CSV as for check-path) to the acceleration set: set.* then marks the poses that can fly all of them.
+    #[arg(long, value_name = "PATH.csv")]
+    pub path_accelerations: Option<PathBuf>,
+}
+
+impl BeyondArgs {
+    pub(super) fn any(&self) -> bool {
+        self.isotropic
+            || self.capability
+            || self.winch
+            || self.drum_radius.is_some()
+            || self.path_accelerations.is_some()
+            || self.winch_cases != cablespace::backend::WinchCases::All
+    }
+
+    /// Everything on, for the main job.
+    pub(super) fn all(given: &BeyondArgs) -> Self {
+        BeyondArgs { isotropic: true, capability: true, winch: true, ..given.clone() }
+    }
+
+    /// The scenario with the move's accelerations added to its set, if
+    /// given; refuses winch sizing over a set the scenario lacks (before any
+    /// output directory exists).
+    pub(super) fn apply(&self, scenario: &mut Scenario) -> Result<()> {
+        if let Some(path) = &self.path_accelerations {
+            let trajectory = cablespace::trajectory::Trajectory::read_csv(path)?;
+            *scenario = cablespace::trajectory::with_move_accelerations(scenario, &trajectory)?.0;
+        }
+        if self.winch_cases == cablespace::backend::WinchCases::Set && scenario.motion.set.is_empty() {
+            return Err(cablespace::Error::Invalid(
+                "--winch-cases set needs an acceleration set: set motion.acceleration_box or motion.acceleration_list, or give --path-accelerations".into(),
+            )
+            .into());
+        }
+        Ok(())
+    }
+
+    pub(super) fn validate(&self, main_job: bool) -> Result<()> {
+        if let Some(r) = self.drum_radius {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(cablespace::Error::Invalid(format!("--drum-radius {r} must be a positive number of metres")).into());
+            }
+            if !self.winch && !main_job {
+                return Err(cablespace::Error::Invalid("--drum-radius sizes the winch: add --winch".into()).into());
+            }
+        }
+        if self.winch_cases != cablespace::backend::WinchCases::All && !self.winch && !main_job {
+            return Err(cablespace::Error::Invalid("--winch-cases chooses what the winch sizing covers: add --winch".into()).into());
+        }
+        Ok(())
+    }
+}
+
+pub fn run(args: &VolumeArgs, quiet: bool) -> Result<()> {
+    let mut scenario = args.scenario.load()?;
+    args.beyond.validate(false)?;
+    args.beyond.apply(&mut scenario)?;
+    // Fail on an unwritable destination before computing anything.
+    let out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
+    let result = select_engine(&args.engine, quiet)
+        .and_then(|engine| compute_and_write(args, &args.beyond, &scenario, &engine, &out, quiet).map(|(text, ..)| text));
+    finish(out, result, "summary.json", quiet)
+}
+
+/// Evaluate and write the volume outputs; returns the human summary, the
+/// volume and its maps.
+pub(super) fn compute_and_write(
+    args: &VolumeArgs,
+    maps: &BeyondArgs,
+    scenario: &Scenario,
+    engine: &Engine,
+    out: &OutputDir,
+    quiet: bool,
+) -> Result<(String, cablespace::volume::WorkspaceVolume, cablespace::volume::NodeMaps)> {
+    let bar = progress_bar(quiet, "workspace");
+    let options = EvalOptions {
+        margin: args.margin,
+        isotropic: maps.isotropic,
+        capability: maps.capability,
+        winch: maps.winch,
+        winch_cases: maps.winch_cases,
+        ..Default::default()
+    };
+    let request = cablespace::job::VolumeRequest { options, formats: &args.format.0, drum_radius: maps.drum_radius };
+    let job = cablespace::job::stage_volume(scenario, engine, request, out, &bar).context("writing the volume")?;
+    bar.finish_and_clear();
+    let mut text = summary_text(scenario, &job.summary);
+    let names: Vec<String> = job.files.iter().map(|p| p.display().to_string()).collect();
+    writeln!(text, "wrote {}", names.join(", "))?;
+    Ok((text, job.evaluation.volume, job.evaluation.maps))
+}

@@ -1,0 +1,51 @@
+//! Jobs: evaluate → summarise → stage. One function serves every command
+//! that writes a volume (`run`, `volume`) and every batch variant; the
+//! caller stages whatever else belongs to the run (sections, a variant's
+//! result) and commits the directory once.
+
+use std::path::PathBuf;
+
+use crate::backend::{Engine, EvalOptions, Evaluation};
+use crate::config::Scenario;
+use crate::error::Result;
+use crate::export::{self, Format};
+use crate::output::OutputDir;
+use crate::progress::Progress;
+use crate::volume::Summary;
+
+/// What a volume job computes and writes.
+#[derive(Debug, Clone, Copy)]
+pub struct VolumeRequest<'a> {
+    pub options: EvalOptions,
+    /// Volume formats to write (the bitmask and every map computed); empty:
+    /// the summary only (a batch variant without the `volume` output).
+    pub formats: &'a [Format],
+    /// Winch drum radius, m: the summary then gives the torque too.
+    pub drum_radius: Option<f64>,
+}
+
+/// A staged volume job.
+pub struct VolumeJob {
+    pub evaluation: Evaluation,
+    pub summary: Summary,
+    /// The files staged, `summary.json` last.
+    pub files: Vec<PathBuf>,
+}
+
+/// Evaluate `scenario` on `engine` as `request` says, summarise it, and
+/// stage the volume files and `summary.json` in `out` (nothing is in place
+/// before `out` is committed, with `summary.json` as its marker).
+pub fn stage_volume(scenario: &Scenario, engine: &Engine, request: VolumeRequest, out: &OutputDir, progress: &dyn Progress) -> Result<VolumeJob> {
+    let evaluation = engine.evaluate(scenario, request.options, progress)?;
+    let volume = &evaluation.volume;
+    let summary = Summary::new(scenario, volume, &evaluation.backend(), evaluation.elapsed_s)
+        .with_maps(volume, &evaluation.maps, request.options.isotropic, scenario, request.options.winch_cases, request.drum_radius)
+        .with_plan(&evaluation.plan);
+    let mut files = Vec::new();
+    if !request.formats.is_empty() {
+        // Volumes of formats not asked for this time go.
+        files = export::stage_volumes(out, &volume.grid, &volume.data, &evaluation.maps, request.formats)?;
+    }
+    files.push(out.write("summary.json", summary.to_json().as_bytes())?);
+    Ok(VolumeJob { evaluation, summary, files })
+}

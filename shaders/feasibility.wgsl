@@ -1,9 +1,13 @@
 // Workspace feasibility of one slab of grid nodes, all seven load cases.
 //
-// One invocation per node. Its CPU twin is `backend::gpu::twin`, which runs
-// the generic physics (`physics::structure`, `physics::zonotope`) in f32 with
-// the same inputs; this file is a transliteration of that code, operation for
-// operation, so read them side by side.
+// One invocation per node. Its CPU twin is `backend::gpu::twin::dispatch`:
+// it takes what this shader gets (the `Params` block, the set buffer, the
+// override constants, the workgroup counts), decodes node indices and packs
+// masks as `main` and `evaluate` do, and runs the generic physics
+// (`physics::structure`, `physics::zonotope`, `physics::capability`) in f32
+// for each node; this file is a transliteration of that code, operation for
+// operation, so read them side by side. tests/gpu.rs holds every word this
+// shader writes against the twin's, bit for bit.
 //
 // Formulation (f32): the hyperplane-shifting test of the paper's section 2.
 // Every quantity is a dot or cross product of unit vectors and forces (no

@@ -587,3 +587,29 @@ fn every_pipeline_specialisation_writes_the_twins_words_bit_for_bit() {
     }
     println!("16 pipeline specialisations, Table 1 at 1 m in slabs of at most 5,000 nodes: GPU vs its CPU twin: {total}");
 }
+
+/// The largest set the GPU engine sends to the shader (`MAX_SET_POINTS`
+/// hull points: a half circle, every point a vertex) writes the twin's
+/// words. (On lavapipe, Table 1 at 1 m with a 13,000-point half circle of
+/// radius 3 m/s² in the xy-plane: 18 of 41,616 nodes have the set bit where
+/// the twin has not, 25,909 set nodes against 25,891; with 11,000 points
+/// none differ; the cause is not found, and the engine stops at 4,096.)
+#[test]
+fn the_largest_acceleration_set_the_gpu_takes_writes_the_twins_words_bit_for_bit() {
+    let g = gpu();
+    let mut s = table1(&["grid.spacing=2"]);
+    let count = cablespace::backend::gpu::MAX_SET_POINTS;
+    s.motion.set.listed = (0..count)
+        .map(|i| {
+            let t = i as f64 / count as f64 * std::f64::consts::PI;
+            DVec3::new(3.0 * t.cos(), 3.0 * t.sin(), 0.0)
+        })
+        .collect();
+    let options = GpuOptions { capability: true, ..Default::default() };
+    let (out, raw) = g.run_raw(&s, options, &ProgressBar::hidden()).unwrap();
+    assert_eq!(raw.set_offsets.len(), count, "every point of the half circle is a hull vertex");
+    let t = assert_twin_matches(&g, &raw, &format!("a {count}-point set"));
+    let in_set = out.maps.set.unwrap().iter().filter(|v| **v != 0).count();
+    assert!(in_set > 0);
+    println!("{count}-point set, Table 1 at 2 m: {in_set} nodes sustain it; GPU vs its CPU twin: {t}");
+}

@@ -47,6 +47,9 @@ if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import numpy, nrrd, v
 fi
 export CABLESPACE_PYTHON="$PWD/$venv/bin/python"
 
+# Lints first: clippy clean is part of passing.
+cargo clippy --release --all-targets -- -D warnings
+
 # One optimised build serves the library, the binary and every test.
 cargo test --release --no-fail-fast "$@"
 

@@ -132,8 +132,8 @@ pub fn min_mast_height(base: &Scenario, search: &MastSearch) -> Result<MastAnswe
     }
     // A peak that reaches the target between two short scanned heights: a
     // window narrower than the step, found by the refinement.
-    if let (Some(h), Some(v)) = (widest_at, widest) {
-        if v >= s.footprint_side_m && !ranges.iter().any(|r| r[0] <= h && h <= r[1]) {
+    if let (Some(h), Some(v)) = (widest_at, widest)
+        && v >= s.footprint_side_m && !ranges.iter().any(|r| r[0] <= h && h <= r[1]) {
             let lower = scan.iter().rev().find(|(x, _)| *x < h).copied();
             let upper = scan.iter().find(|(x, _)| *x > h).copied();
             let (from, below) = match lower {
@@ -150,7 +150,6 @@ pub fn min_mast_height(base: &Scenario, search: &MastSearch) -> Result<MastAnswe
             ranges.push([from, to]);
             ranges.sort_by(|a, b| a[0].total_cmp(&b[0]));
         }
-    }
     let answer = ranges.first().map(|r| r[0]);
     let side_at_answer = match answer {
         Some(h) => f.side(h)?,

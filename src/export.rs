@@ -166,51 +166,6 @@ pub fn parse_formats(s: &str) -> Result<Vec<Format>, String> {
     Ok(formats)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use base64::Engine as _;
-    use glam::DVec3;
-
-    fn grid() -> Grid {
-        Grid { nx: 3, ny: 2, nz: 2, spacing: 0.5, origin: DVec3::new(-1.0, 2.0, 0.0) }
-    }
-
-    #[test]
-    fn nrrd_header_then_raw_bytes() {
-        let mut out = Vec::new();
-        let data: Vec<u8> = (0..12).collect();
-        write(&mut out, Format::Nrrd, &grid(), "workspace", Values::U8(&data)).unwrap();
-        let split = out.windows(2).position(|w| w == b"\n\n").unwrap() + 2;
-        let header = String::from_utf8_lossy(&out[..split]);
-        assert!(header.contains("sizes: 3 2 2"), "{header}");
-        assert!(header.contains("space directions: (0.5,0,0) (0,0.5,0) (0,0,0.5)"), "{header}");
-        assert!(header.contains("space origin: (-1,2,0)"), "{header}");
-        assert_eq!(&out[split..], &data[..]);
-    }
-
-    #[test]
-    fn vti_carries_extent_origin_spacing_and_the_bytes() {
-        let mut out = Vec::new();
-        let data: Vec<f32> = (0..12).map(|v| v as f32 - 3.5).collect();
-        write(&mut out, Format::Vti, &grid(), "margin", Values::F32(&data)).unwrap();
-        let text = String::from_utf8(out).unwrap();
-        assert!(text.contains(r#"WholeExtent="0 2 0 1 0 1""#), "{text}");
-        assert!(text.contains(r#"Origin="-1 2 0" Spacing="0.5 0.5 0.5""#), "{text}");
-        let b64 = text.lines().find(|l| !l.trim_start().starts_with('<')).unwrap();
-        let raw = base64::engine::general_purpose::STANDARD.decode(b64).unwrap();
-        assert_eq!(u64::from_le_bytes(raw[..8].try_into().unwrap()), 48);
-        let back: Vec<f32> = raw[8..].chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
-        assert_eq!(back, data);
-    }
-
-    #[test]
-    fn formats_parse() {
-        assert_eq!(parse_formats("npy,VTI, nrrd,npy").unwrap(), vec![Format::Npy, Format::Vti, Format::Nrrd]);
-        assert!(parse_formats("stl").is_err());
-        assert!(parse_formats("").is_err());
-    }
-}
 
 /// One exported volume besides the bitmask: its file stem, its array name
 /// inside formats that name arrays, and what it holds.
@@ -273,4 +228,50 @@ pub fn stage_volumes(
         }
     }
     Ok(staged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use base64::Engine as _;
+    use glam::DVec3;
+
+    fn grid() -> Grid {
+        Grid { nx: 3, ny: 2, nz: 2, spacing: 0.5, origin: DVec3::new(-1.0, 2.0, 0.0) }
+    }
+
+    #[test]
+    fn nrrd_header_then_raw_bytes() {
+        let mut out = Vec::new();
+        let data: Vec<u8> = (0..12).collect();
+        write(&mut out, Format::Nrrd, &grid(), "workspace", Values::U8(&data)).unwrap();
+        let split = out.windows(2).position(|w| w == b"\n\n").unwrap() + 2;
+        let header = String::from_utf8_lossy(&out[..split]);
+        assert!(header.contains("sizes: 3 2 2"), "{header}");
+        assert!(header.contains("space directions: (0.5,0,0) (0,0.5,0) (0,0,0.5)"), "{header}");
+        assert!(header.contains("space origin: (-1,2,0)"), "{header}");
+        assert_eq!(&out[split..], &data[..]);
+    }
+
+    #[test]
+    fn vti_carries_extent_origin_spacing_and_the_bytes() {
+        let mut out = Vec::new();
+        let data: Vec<f32> = (0..12).map(|v| v as f32 - 3.5).collect();
+        write(&mut out, Format::Vti, &grid(), "margin", Values::F32(&data)).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.contains(r#"WholeExtent="0 2 0 1 0 1""#), "{text}");
+        assert!(text.contains(r#"Origin="-1 2 0" Spacing="0.5 0.5 0.5""#), "{text}");
+        let b64 = text.lines().find(|l| !l.trim_start().starts_with('<')).unwrap();
+        let raw = base64::engine::general_purpose::STANDARD.decode(b64).unwrap();
+        assert_eq!(u64::from_le_bytes(raw[..8].try_into().unwrap()), 48);
+        let back: Vec<f32> = raw[8..].chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+        assert_eq!(back, data);
+    }
+
+    #[test]
+    fn formats_parse() {
+        assert_eq!(parse_formats("npy,VTI, nrrd,npy").unwrap(), vec![Format::Npy, Format::Vti, Format::Nrrd]);
+        assert!(parse_formats("stl").is_err());
+        assert!(parse_formats("").is_err());
+    }
 }

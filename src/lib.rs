@@ -2,11 +2,21 @@
 //! (Spidercam/Skycam-style), after Yu, Qiu & Su, "Dynamic workspace of a
 //! high-speed cable-driven camera robot" (2013).
 //!
-//! Layout: [`config`] (TOML, overrides, validation) → [`geometry`] (robot,
-//! grid) and [`load`] (load cases, bit layout) → [`physics`] (the equations)
-//! → [`backend`] (evaluate a grid) → [`volume`] (bitmask volume, summary) →
-//! [`output`] (atomic files). The binary in `main.rs`/`cli.rs` is a thin
-//! layer over this library.
+//! Layout: [`config`] (TOML, overrides, validation) → [`scenario`] (the one
+//! typed scenario every command runs on) with [`geometry`] (robot, grid)
+//! and [`load`] (load cases, bit layout) → [`physics`] (the equations) →
+//! [`backend`] (which device computes what, decided once in an evaluation
+//! plan; the CPU reference and the GPU kernels) → [`job`] (evaluate,
+//! summarise, stage; shared by every command and batch variant) →
+//! [`volume`] and [`export`] (the volume, its maps, their files) →
+//! [`output`] (transactional output directories). Sections and figures in
+//! [`sections`], [`render`], [`report`]; studies in [`study`] and
+//! [`batch`]. The binary (`main.rs`, `cli/`) is a thin layer over this
+//! library: flags parsed and validated, one file per command.
+
+// `!(a < b)` is how this code says "not less, or NaN": deliberate, so that a
+// NaN input fails a range check instead of passing it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod backend;
 pub mod batch;

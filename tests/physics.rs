@@ -106,7 +106,8 @@ fn capacity_margin_is_the_radius_of_the_force_ball_the_cables_can_add() {
         let z = Zonotope::new(&j, robot.tension_min, robot.tension_max);
         let f = physics::required_force(&robot, LoadCase::PlusX.acceleration(motion.acceleration));
         let r = z.margin(f.into());
-        if !(r > 1e-3 * robot.tension_max) {
+        // Only poses well inside (a NaN margin is not one).
+        if r.is_nan() || r <= 1e-3 * robot.tension_max {
             continue;
         }
         tested += 1;

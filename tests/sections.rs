@@ -103,7 +103,7 @@ fn the_shortest_cable_reaches_t_max_on_the_top_surface() {
         assert_eq!(f.shortest_at_t_max, f.at_t_max, "and it is the shortest cable");
         for p in &t.points {
             // The top point is feasible for the binding case: tensions in limits.
-            assert!(p.tensions_n.iter().all(|&x| x >= 10.0 - 1e-6 && x <= 980.0 + 1e-6));
+            assert!(p.tensions_n.iter().all(|&x| (10.0 - 1e-6..=980.0 + 1e-6).contains(&x)));
         }
     }
 }
@@ -176,7 +176,8 @@ fn the_gpu_view_matches_its_cpu_twin_except_at_a_few_edge_pixels() {
     println!("3-D view, 480×320: {d} pixels differ between the GPU and the CPU twin");
     assert!(d * 200 < (a.width * a.height) as usize, "more than 0.5 % of the view differs");
     // The image shows the workspace, masts and pulleys.
-    for color in [cablespace::render::view::PULLEY] {
+    {
+        let color = cablespace::render::view::PULLEY;
         assert!(b.pixels.iter().any(|p| p[0] > 150 && p[1] < 60 && p[2] < 60), "no pulley pixels for {color:?}");
     }
 }

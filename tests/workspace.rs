@@ -26,9 +26,10 @@ fn table1_volume_has_the_square_symmetry() {
     let eval = PoseEvaluator::new(&s.robot, &s.motion);
     let band = 1e-6 * s.robot.tension_max;
     type AxisMap = fn(DVec3) -> DVec3;
+    type NodeMap = Box<dyn Fn(usize, usize) -> (usize, usize)>;
     // (name, node map (i, j) -> (i', j'), acceleration map)
     let n = g.nx - 1;
-    let symmetries: [(&str, Box<dyn Fn(usize, usize) -> (usize, usize)>, AxisMap); 3] = [
+    let symmetries: [(&str, NodeMap, AxisMap); 3] = [
         ("x → −x", Box::new(move |i, j| (n - i, j)), |d| DVec3::new(-d.x, d.y, d.z)),
         ("y → −y", Box::new(move |i, j| (i, n - j)), |d| DVec3::new(d.x, -d.y, d.z)),
         ("x ↔ y", Box::new(|i, j| (j, i)), |d| DVec3::new(d.y, d.x, d.z)),

@@ -83,11 +83,10 @@ pub fn min_mast_height_cmd(args: &MinMastHeightArgs) -> Result<ExitCode> {
                 }
             },
         }
-        if let (Some(w), Some(h)) = (answer.widest_side_m, answer.widest_at_m) {
-            if answer.mast_height_m.is_some() {
+        if let (Some(w), Some(h)) = (answer.widest_side_m, answer.widest_at_m)
+            && answer.mast_height_m.is_some() {
                 let _ = writeln!(t, "widest side {w:.3} m at H = {h:.3} m");
             }
-        }
         if let (Some(h), Some(v)) = (answer.configured_height_m, answer.side_at_configured_height_m) {
             let _ = writeln!(t, "at the configured H = {h} m the side is {v:.3} m");
         }

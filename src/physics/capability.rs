@@ -303,7 +303,7 @@ mod tests {
         let a = 2.0;
         let eval = PoseEvaluator::new(&robot, &Motion::new(a));
         let offsets: Vec<V3<f64>> = LoadCase::DYNAMIC.iter().map(|c| V3::from(c.acceleration(a) * robot.mass)).collect();
-        let f0 = V3::from(eval.forces[0]);
+        let f0 = eval.forces[0];
         let mut rng = rand::rngs::StdRng::seed_from_u64(5);
         for x in poses(&mut rng, 5000) {
             let by_facets = eval.mask_by_facets(x) & DYNAMIC_MASK == DYNAMIC_MASK;

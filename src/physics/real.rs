@@ -205,6 +205,8 @@ impl Not for MaskN {
     }
 }
 
+// Lane loops are written as the SIMD operations they stand for.
+#[allow(clippy::needless_range_loop)]
 impl Real for F64xN {
     type Mask = MaskN;
 
@@ -310,11 +312,6 @@ impl<T: Real> V3<T> {
     #[inline(always)]
     pub fn scale(self, s: T) -> Self {
         V3 { x: self.x * s, y: self.y * s, z: self.z * s }
-    }
-
-    #[inline(always)]
-    pub fn div(self, s: T) -> Self {
-        V3 { x: self.x / s, y: self.y / s, z: self.z / s }
     }
 }
 

@@ -194,23 +194,6 @@ fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, heig
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The colour bar is drawn: its column carries the colormap's first and
-    /// last colours (it once had zero width).
-    #[test]
-    fn map_figures_draw_their_colour_bar() {
-        let raster = Raster::new(100, 80);
-        let map = Colormap::viridis();
-        let bar = ColorBar { colormap: &map, range: (0.0, 1.0), label: "value" };
-        let fig = map_figure(&raster, 0.0..1.0, 0.0..1.0, Some(bar), &[], "t").unwrap();
-        // The raster is black: every colormap colour in the figure is the bar's.
-        let shown = map.colors.iter().filter(|c| fig.rgb.chunks(3).any(|p| p == &c[..3])).count();
-        assert!(shown >= 60, "colour bar shows {shown} of the map's colours");
-    }
-}
 
 /// Where each legend entry goes: (x, row), wrapping to a new row before
 /// `width` pixels.
@@ -439,4 +422,22 @@ pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y
         fig.blit(raster, x0, y0);
     }
     Ok(fig)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The colour bar is drawn: its column carries the colormap's first and
+    /// last colours (it once had zero width).
+    #[test]
+    fn map_figures_draw_their_colour_bar() {
+        let raster = Raster::new(100, 80);
+        let map = Colormap::viridis();
+        let bar = ColorBar { colormap: &map, range: (0.0, 1.0), label: "value" };
+        let fig = map_figure(&raster, 0.0..1.0, 0.0..1.0, Some(bar), &[], "t").unwrap();
+        // The raster is black: every colormap colour in the figure is the bar's.
+        let shown = map.colors.iter().filter(|c| fig.rgb.chunks(3).any(|p| p == &c[..3])).count();
+        assert!(shown >= 60, "colour bar shows {shown} of the map's colours");
+    }
 }

@@ -46,7 +46,7 @@ pub struct ViewParams {
     pub _pad: [u32; 2],
 }
 
-const _: () = assert!(std::mem::size_of::<ViewParams>() % 16 == 0);
+const _: () = assert!(std::mem::size_of::<ViewParams>().is_multiple_of(16));
 
 pub const MAST: [u8; 4] = [120, 120, 130, 255];
 pub const PULLEY: [u8; 4] = [205, 40, 40, 255];
@@ -131,11 +131,10 @@ pub fn pixel(p: &ViewParams, volume: &[u32], lut: &[u32], px: u32, py: u32) -> [
     let eye = v3(p.eye);
     let mut best = Hit { t: f32::INFINITY, color: BACKGROUND, normal: Vec3::Z, shaded: false };
     let mut consider = |h: Option<Hit>| {
-        if let Some(h) = h {
-            if h.t < best.t {
+        if let Some(h) = h
+            && h.t < best.t {
                 best = h;
             }
-        }
     };
     consider(march(p, volume, lut, eye, dir));
     for b in p.pulleys {

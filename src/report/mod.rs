@@ -276,12 +276,11 @@ fn top_surface_findings(top: &TopSurface) -> TopSurfaceFindings {
                     _ => asym = f64::INFINITY,
                 }
             }
-            if let Some(v) = v {
-                if v > max.0 {
+            if let Some(v) = v
+                && v > max.0 {
                     let p = g.node(i, j, 0);
                     max = (v, [p.x, p.y]);
                 }
-            }
         }
     }
     let (ci, cj) = (g.nx / 2, g.ny / 2);

@@ -130,6 +130,20 @@ impl Grid {
         (k * self.ny + j) * self.nx + i
     }
 
+    /// Node (i, j, k) of linear index `n` in a C-order (nz, ny, nx) volume:
+    /// the inverse of [`Self::index`].
+    #[inline]
+    pub fn ijk(&self, n: usize) -> (usize, usize, usize) {
+        (n % self.nx, n / self.nx % self.ny, n / (self.nx * self.ny))
+    }
+
+    /// Position of the node of linear index `n`, m.
+    #[inline]
+    pub fn position(&self, n: usize) -> DVec3 {
+        let (i, j, k) = self.ijk(n);
+        self.node(i, j, k)
+    }
+
     /// Volume represented by one node, m³.
     pub fn cell_volume(&self) -> f64 {
         self.spacing.powi(3)

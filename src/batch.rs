@@ -122,7 +122,7 @@ fn recorded_index(root: &Path) -> Result<Option<StudyIndex>> {
     match std::fs::read_to_string(&path) {
         Ok(text) => serde_json::from_str(&text)
             .map(Some)
-            .map_err(|e| Error::Invalid(format!("{} is not a cablespace study index ({e}): is {} a batch output directory?", path.display(), root.display()))),
+            .map_err(|e| Error::BatchDirectory { path: path.clone(), why: format!("not a cablespace study index ({e}): is {} a batch output directory?", root.display()) }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(Error::output(path, e)),
     }
@@ -208,7 +208,7 @@ fn eval_options(study: &Study) -> EvalOptions {
 /// run is refused before its output directory exists: each variant's grid
 /// (and ground grid, for footprints) fits the memory budget.
 pub fn check(study: &Study) -> Result<()> {
-    let name = |v: &Variant, e: Error| Error::Invalid(format!("variant {} ({}): {e}", v.index, crate::study::describe_inputs(&v.inputs)));
+    let name = |v: &Variant, e: Error| Error::Variant { index: v.index, inputs: crate::study::describe_inputs(&v.inputs), source: Box::new(e) };
     for v in &study.variants {
         let nodes = v.scenario.grid.len();
         crate::volume::check_memory(nodes, nodes as u64 * eval_options(study).bytes_per_node(&v.scenario)).map_err(|e| name(v, e))?;
@@ -330,18 +330,18 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
 /// variant's hash, so the merge never depends on the order of `dirs`.
 pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
     let Some(first) = dirs.first() else {
-        return Err(Error::Invalid("merge needs at least one batch output directory".into()));
+        return Err(Error::Merge("it needs at least one batch output directory".into()));
     };
     let read_index = |d: &Path| -> Result<StudyIndex> {
         let p = d.join("study.json");
         let text = std::fs::read_to_string(&p)
-            .map_err(|_| Error::Invalid(format!("{} is not a cablespace batch output directory (it has no study.json)", d.display())))?;
-        serde_json::from_str(&text).map_err(|e| Error::Invalid(format!("{} is not a cablespace study index: {e}", p.display())))
+            .map_err(|_| Error::BatchDirectory { path: d.to_path_buf(), why: "not a cablespace batch output directory (it has no study.json)".into() })?;
+        serde_json::from_str(&text).map_err(|e| Error::BatchDirectory { path: p.clone(), why: format!("not a cablespace study index: {e}") })
     };
     let study = read_index(first)?;
     for d in &dirs[1..] {
         if read_index(d)? != study {
-            return Err(Error::Invalid(format!(
+            return Err(Error::Merge(format!(
                 "{} holds another study (or another version of it) than {}",
                 d.display(),
                 first.display()
@@ -365,7 +365,7 @@ pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
         for (path, row) in &copies[1..] {
             let differ = differing_fields(first_row, row);
             if !differ.is_empty() {
-                return Err(Error::Invalid(format!(
+                return Err(Error::Merge(format!(
                     "variant {} (hash {}) has conflicting results: {} and {} differ in {}; delete the wrong copy's variants/{} directory and run the batch into that directory again (finished variants are skipped)",
                     entry.variant,
                     entry.hash,
@@ -392,7 +392,7 @@ pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
                 format!(" (--shard {})", names.join(", "))
             })
             .unwrap_or_default();
-        return Err(Error::Invalid(format!(
+        return Err(Error::Merge(format!(
             "{} of {} variants of study `{}` have no result yet (variant {}{}); run the batch{shard_hint} again: finished variants are skipped",
             missing.len(),
             study.variants.len(),
@@ -416,13 +416,13 @@ fn merge_copy(dir: &Path, hash: &str) -> Result<Option<(PathBuf, ResultRow)>> {
     let text = match std::fs::read_to_string(&path) {
         Ok(text) => text,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(Error::Invalid(format!("cannot read {} ({e})", path.display()))),
+        Err(e) => return Err(Error::BatchDirectory { path: path.clone(), why: format!("cannot read it ({e})") }),
     };
     let rerun = format!("delete it and run the batch into {} again (finished variants are skipped)", dir.display());
     let row: ResultRow = serde_json::from_str(&text)
-        .map_err(|e| Error::Invalid(format!("{} is not a cablespace variant result ({e}); {rerun}", path.display())))?;
+        .map_err(|e| Error::BatchDirectory { path: path.clone(), why: format!("not a cablespace variant result ({e}); {rerun}") })?;
     if row.hash != hash {
-        return Err(Error::Invalid(format!("{} records variant hash {}, not {hash} (its directory); {rerun}", path.display(), row.hash)));
+        return Err(Error::BatchDirectory { path: path.clone(), why: format!("records variant hash {}, not {hash} (its directory); {rerun}", row.hash) });
     }
     Ok(Some((path, row)))
 }
@@ -493,7 +493,7 @@ pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
         );
     }
     header.extend(["backend", "elapsed_s"].map(String::from));
-    let fail = |e: csv::Error| Error::Invalid(format!("writing CSV: {e}"));
+    let fail = |e: csv::Error| Error::Internal(format!("writing CSV: {e}"));
     w.write_record(&header).map_err(fail)?;
     for r in rows {
         let mut rec: Vec<String> = vec![r.variant.to_string(), r.hash.clone()];
@@ -542,6 +542,6 @@ pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
         rec.push(format!("{:.4}", r.elapsed_s));
         w.write_record(&rec).map_err(fail)?;
     }
-    let bytes = w.into_inner().map_err(|e| Error::Invalid(format!("writing CSV: {e}")))?;
+    let bytes = w.into_inner().map_err(|e| Error::Internal(format!("writing CSV: {e}")))?;
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }

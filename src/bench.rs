@@ -85,7 +85,7 @@ pub fn run(sizes: &[f64], repeats: usize, gpu: Option<&gpu::GpuBackend>, progres
     let one_core = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
-        .map_err(|e| Error::Invalid(format!("cannot start a one-thread pool: {e}")))?;
+        .map_err(|e| Error::Internal(format!("cannot start a one-thread pool: {e}")))?;
     let hidden = crate::progress::Silent;
     progress.set_length((sizes.len() * if gpu.is_some() { 3 } else { 2 }) as u64);
     let mut reports = Vec::new();

@@ -119,6 +119,13 @@ fn default_spacing() -> f64 {
 
 pub use crate::scenario::{Rig, Scenario};
 
+/// A configuration value that breaks one of the model's invariants (the
+/// message names the key); [`Error::ConfigInvalid`] adds where the
+/// configuration came from.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct Invalid(pub String);
+
 /// One `--set key=value` override, e.g. `robot.mast_height=4`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
@@ -203,14 +210,14 @@ impl Source<'_> {
 /// Load, override and validate a configuration.
 pub fn load(source: Source<'_>, overrides: &[Override]) -> Result<Scenario, Error> {
     let (config, origin) = parse(source, overrides)?;
-    config.validate().map_err(|message| Error::ConfigInvalid { origin, message })
+    config.validate().map_err(|message| Error::ConfigInvalid { origin, message: message.0 })
 }
 
 /// Load and validate only the rig and motion (for single-pose commands, which
 /// need no grid).
 pub fn load_rig(source: Source<'_>, overrides: &[Override]) -> Result<(Rig, Robot, Motion), Error> {
     let (config, origin) = parse(source, overrides)?;
-    config.validate_rig().map_err(|message| Error::ConfigInvalid { origin, message })
+    config.validate_rig().map_err(|message| Error::ConfigInvalid { origin, message: message.0 })
 }
 
 /// Source text → TOML table → overrides → integers widened → typed config.
@@ -287,14 +294,14 @@ impl Config {
 
     /// Check every invariant of [`Robot`], [`Motion`] and [`Grid`]; the message
     /// names the offending key and value.
-    pub fn validate(&self) -> Result<Scenario, String> {
+    pub fn validate(&self) -> Result<Scenario, Invalid> {
         let (rig, robot, motion) = self.validate_rig()?;
         let grid = self.grid.resolve(&robot)?;
         Ok(Scenario { rig, robot, motion, grid, grid_spec: self.grid.clone() })
     }
 
     /// Check the invariants of [`Robot`] and [`Motion`] (not the grid).
-    pub fn validate_rig(&self) -> Result<(Rig, Robot, Motion), String> {
+    pub fn validate_rig(&self) -> Result<(Rig, Robot, Motion), Invalid> {
         let r = &self.robot;
         let (rig, pulleys) = match (r.pulleys, r.mast_height, r.mast_spacing) {
             (Some(p), None, None) => {
@@ -307,9 +314,9 @@ impl Config {
                 (Rig::Pulleys(p), p)
             }
             (Some(_), _, _) => {
-                return Err("give either robot.pulleys or robot.mast_height + robot.mast_spacing, not both \
+                return Err(Invalid("give either robot.pulleys or robot.mast_height + robot.mast_spacing, not both \
                             (to set pulleys from the command line, start from a config file that has no mast_height/mast_spacing)"
-                    .into());
+                    .into()));
             }
             (None, Some(h), Some(b)) => {
                 positive("robot.mast_height", h)?;
@@ -317,31 +324,31 @@ impl Config {
                 (Rig::Square { mast_height: h, mast_spacing: b }, Robot::square_pulleys(h, b))
             }
             (None, _, _) => {
-                return Err("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into());
+                return Err(Invalid("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into()));
             }
         };
         for (i, p) in pulleys.iter().enumerate() {
             if p.abs().max_element() > MAX_COORDINATE_M {
-                return Err(format!(
+                return Err(Invalid(format!(
                     "pulley {} at ({}, {}, {}) m is more than {} m from the origin along an axis: cablespace resolves rigs up to 10 km",
                     i + 1,
                     num(p.x),
                     num(p.y),
                     num(p.z),
                     num(MAX_COORDINATE_M)
-                ));
+                )));
             }
         }
         for a in 0..4 {
             for b in a + 1..4 {
                 let d = pulleys[a].distance(pulleys[b]);
                 if d < MIN_PULLEY_DISTANCE {
-                    return Err(format!(
+                    return Err(Invalid(format!(
                         "pulleys {} and {} coincide (at {:?}, {d:.3e} m apart): each cable needs its own pulley",
                         a + 1,
                         b + 1,
                         pulleys[a].to_array()
-                    ));
+                    )));
                 }
             }
         }
@@ -350,10 +357,10 @@ impl Config {
         non_negative("robot.tension_min", r.tension_min)?;
         positive("robot.tension_max", r.tension_max)?;
         if r.tension_min >= r.tension_max {
-            return Err(format!(
+            return Err(Invalid(format!(
                 "robot.tension_min ({}) must be less than robot.tension_max ({})",
                 r.tension_min, r.tension_max
-            ));
+            )));
         }
         for (c, v) in r.external_force.iter().enumerate() {
             finite(&format!("robot.external_force[{c}]"), *v)?;
@@ -371,16 +378,16 @@ impl Config {
         };
         let scale = robot.force_scale(self.motion.acceleration);
         if r.tension_max > MAX_TENSION_RATIO * scale {
-            return Err(format!(
+            return Err(Invalid(format!(
                 "robot.tension_max = {} N is more than 10⁷× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
                  the margins and a_max would lose their precision against it; for a winch without a practical limit use tension_max = {} N, \
                  which gives the same workspace",
                 num(r.tension_max),
                 num((MAX_TENSION_RATIO * scale).floor())
-            ));
+            )));
         }
         if let Some(line) = holds_no_pose(&robot) {
-            return Err(line);
+            return Err(Invalid(line));
         }
         Ok((rig, robot, Motion { acceleration: self.motion.acceleration, set }))
     }
@@ -425,7 +432,7 @@ fn holds_no_pose(robot: &Robot) -> Option<String> {
 
 impl MotionSection {
     /// The validated acceleration set (box and list).
-    fn acceleration_set(&self) -> Result<AccelerationSet, String> {
+    fn acceleration_set(&self) -> Result<AccelerationSet, Invalid> {
         let half_box = match self.acceleration_box {
             Some(b) => {
                 for (c, v) in b.iter().enumerate() {
@@ -436,10 +443,10 @@ impl MotionSection {
             None => None,
         };
         if self.acceleration_list.len() > MAX_LISTED_ACCELERATIONS {
-            return Err(format!(
+            return Err(Invalid(format!(
                 "motion.acceleration_list has {} vectors, more than the {MAX_LISTED_ACCELERATIONS} cablespace tests per node",
                 self.acceleration_list.len()
-            ));
+            )));
         }
         for (i, a) in self.acceleration_list.iter().enumerate() {
             for (c, v) in a.iter().enumerate() {
@@ -453,15 +460,15 @@ impl MotionSection {
 impl GridSection {
     /// Resolve bounds (defaulting to the pulleys' bounding box above the
     /// ground) and node counts.
-    fn resolve(&self, robot: &Robot) -> Result<Grid, String> {
+    fn resolve(&self, robot: &Robot) -> Result<Grid, Invalid> {
         positive("grid.spacing", self.spacing)?;
         let (lo, hi) = robot.pulley_bounds();
         if self.z.is_none() && hi.z < 0.0 {
-            return Err(format!(
+            return Err(Invalid(format!(
                 "every pulley is below the ground z = 0 (the highest at z = {} m), where the grid starts by default: \
                  set grid.z = [lowest, highest] to the heights the platform flies at",
                 num(hi.z)
-            ));
+            )));
         }
         let axes = [
             ("grid.x", self.x.unwrap_or([lo.x, hi.x])),
@@ -474,31 +481,31 @@ impl GridSection {
             finite(&format!("{key}[0]"), *a)?;
             finite(&format!("{key}[1]"), *b)?;
             if a.abs().max(b.abs()) > MAX_COORDINATE_M {
-                return Err(format!("{key} = [{}, {}] reaches beyond {} m: cablespace resolves rigs up to 10 km", num(*a), num(*b), num(MAX_COORDINATE_M)));
+                return Err(Invalid(format!("{key} = [{}, {}] reaches beyond {} m: cablespace resolves rigs up to 10 km", num(*a), num(*b), num(MAX_COORDINATE_M))));
             }
             if b < a {
-                return Err(format!("{key} = [{}, {}] is empty: the upper bound is below the lower one", num(*a), num(*b)));
+                return Err(Invalid(format!("{key} = [{}, {}] is empty: the upper bound is below the lower one", num(*a), num(*b))));
             }
             let n = Grid::nodes_on_axis(*a, *b, self.spacing);
             if n > u32::MAX as f64 {
-                return Err(format!("{key} with spacing {} m needs {n:.3e} nodes: too many", num(self.spacing)));
+                return Err(Invalid(format!("{key} with spacing {} m needs {n:.3e} nodes: too many", num(self.spacing))));
             }
             total *= n;
             counts[axis] = n as usize;
         }
         let extent = axes.iter().map(|(_, [a, b])| b - a).fold(0.0, f64::max);
         if (extent > 0.0 && self.spacing > extent) || !(self.spacing.powi(3)).is_finite() {
-            return Err(format!(
+            return Err(Invalid(format!(
                 "grid.spacing = {} m is larger than the grid itself ({} m across at most): use a spacing of at most a fraction of the rig",
                 num(self.spacing),
                 num(extent)
-            ));
+            )));
         }
         if total > MAX_GRID_NODES {
-            return Err(format!(
+            return Err(Invalid(format!(
                 "the grid has {}×{}×{} = {total:.3e} nodes at spacing {} m, more than the {MAX_GRID_NODES:.3e} cablespace accepts; use a coarser spacing (grid.spacing; --spacing or --footprint-spacing for footprint grids) or smaller bounds",
                 counts[0], counts[1], counts[2], num(self.spacing)
-            ));
+            )));
         }
         Ok(Grid {
             nx: counts[0],
@@ -559,18 +566,18 @@ pub fn num(v: f64) -> String {
     if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) { format!("{v}") } else { format!("{v:e}") }
 }
 
-fn finite(key: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() { Ok(()) } else { Err(format!("{key} = {v} is not a finite number")) }
+fn finite(key: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() { Ok(()) } else { Err(Invalid(format!("{key} = {v} is not a finite number"))) }
 }
 
-fn positive(key: &str, v: f64) -> Result<(), String> {
+fn positive(key: &str, v: f64) -> Result<(), Invalid> {
     finite(key, v)?;
-    if v > 0.0 { Ok(()) } else { Err(format!("{key} = {} must be positive", num(v))) }
+    if v > 0.0 { Ok(()) } else { Err(Invalid(format!("{key} = {} must be positive", num(v)))) }
 }
 
-fn non_negative(key: &str, v: f64) -> Result<(), String> {
+fn non_negative(key: &str, v: f64) -> Result<(), Invalid> {
     finite(key, v)?;
-    if v >= 0.0 { Ok(()) } else { Err(format!("{key} = {} must not be negative", num(v))) }
+    if v >= 0.0 { Ok(()) } else { Err(Invalid(format!("{key} = {} must not be negative", num(v)))) }
 }
 
 #[cfg(test)]

@@ -63,25 +63,25 @@ pub struct MastAnswer {
 pub fn min_mast_height(base: &Scenario, search: &MastSearch) -> Result<MastAnswer> {
     let s = search;
     let positive = |name: &str, v: f64| {
-        if v.is_finite() && v > 0.0 { Ok(()) } else { Err(Error::Invalid(format!("{name} {v} must be a positive number of metres"))) }
+        if v.is_finite() && v > 0.0 { Ok(()) } else { Err(Error::Range(format!("the {name} {v} m must be a positive number of metres"))) }
     };
-    positive("--footprint-side", s.footprint_side_m)?;
-    positive("--step", s.step_m)?;
-    positive("--tolerance", s.tolerance_m)?;
+    positive("footprint side", s.footprint_side_m)?;
+    positive("scan step", s.step_m)?;
+    positive("tolerance", s.tolerance_m)?;
     positive("the ground grid spacing", s.spacing_m)?;
     positive("the lowest mast height", s.lowest_m)?;
     if !(s.highest_m.is_finite() && s.highest_m >= s.lowest_m) {
-        return Err(Error::Invalid(format!("the mast-height range {}:{} is empty", s.lowest_m, s.highest_m)));
+        return Err(Error::Range(format!("the mast-height range {}:{} is empty", s.lowest_m, s.highest_m)));
     }
     if s.highest_m > s.lowest_m && s.step_m > s.highest_m - s.lowest_m {
-        return Err(Error::Invalid(format!("--step {} m is longer than the range {}:{}", s.step_m, s.lowest_m, s.highest_m)));
+        return Err(Error::Range(format!("the scan step {} m is longer than the range {}:{}", s.step_m, s.lowest_m, s.highest_m)));
     }
     if s.tolerance_m >= s.step_m {
-        return Err(Error::Invalid(format!("--tolerance {} m must be smaller than --step {} m", s.tolerance_m, s.step_m)));
+        return Err(Error::Range(format!("the tolerance {} m must be smaller than the scan step {} m", s.tolerance_m, s.step_m)));
     }
     let steps = ((s.highest_m - s.lowest_m) / s.step_m + 1e-9).floor() as usize;
     if steps > 1_000_000 {
-        return Err(Error::Invalid(format!("the scan {}:{} in {} m steps has {steps} heights; use a larger --step", s.lowest_m, s.highest_m, s.step_m)));
+        return Err(Error::Range(format!("the scan {}:{} in {} m steps has {steps} heights, more than a million; use a larger step", s.lowest_m, s.highest_m, s.step_m)));
     }
     let mut f = SideFunction { base, spacing_m: s.spacing_m, target_m: s.footprint_side_m, tolerance_m: s.tolerance_m, evaluations: 0 };
     let mut scan = Vec::with_capacity(steps + 1);

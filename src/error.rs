@@ -1,5 +1,7 @@
-//! The library's error type. Every variant is something a user can cause and
-//! fix; the binary maps them all to exit code 2.
+//! The library's error type: one variant per kind of problem, each naming
+//! what is wrong in the library's own terms (config keys, files, values).
+//! The binary adds the command-line flags and hints (`cli::common::hint`)
+//! and maps user errors to exit code 2.
 
 use std::path::PathBuf;
 
@@ -24,7 +26,7 @@ pub enum Error {
     Override { raw: String, message: String },
 
     #[error(
-        "the grid is too large: {nodes} nodes need {needed} of memory for the volume, but only {available} {by}; use a coarser spacing (grid.spacing; --spacing or --footprint-spacing for footprint grids) or smaller grid bounds"
+        "the grid is too large: {nodes} nodes need {needed} of memory for the volume, but only {available} {by}; use a coarser spacing or smaller grid bounds"
     )]
     GridTooLarge { nodes: usize, needed: Bytes, available: Bytes, by: &'static str },
 
@@ -43,24 +45,75 @@ pub enum Error {
     #[error("cannot write to standard output")]
     Stdout(#[source] std::io::Error),
 
-    #[error("no GPU adapter found; {0}. The CPU backend (--backend cpu) needs none")]
+    #[error("no GPU adapter found; {0}. The CPU backend needs none")]
     NoGpuAdapter(String),
+
+    /// No adapter's name contains the one asked for (`from`: where the name
+    /// came from, the caller's flag or WGPU_ADAPTER_NAME).
+    #[error("no GPU adapter matches {from} `{wanted}`; found: {found} (see `cablespace info`)")]
+    AdapterNotFound { wanted: String, from: &'static str, found: String },
+
+    /// The scenario is beyond what the GPU backend resolves (its f32
+    /// arithmetic, its buffer or index limits); the CPU backend takes it.
+    #[error("{0}")]
+    BeyondGpu(String),
+
+    /// One variant of a study cannot run.
+    #[error("variant {index} ({inputs}): {source}")]
+    Variant { index: usize, inputs: String, source: Box<Error> },
+
+    /// A directory that is not, or not entirely, a batch output directory
+    /// of the study at hand (no or unreadable study.json, a foreign or
+    /// corrupt variant result).
+    #[error("{path}: {why}")]
+    BatchDirectory { path: PathBuf, why: String },
+
+    /// Shards whose results cannot be merged (missing or conflicting).
+    #[error("cannot merge: {0}")]
+    Merge(String),
+
+    /// A camera move (CSV of timed positions) that cannot be checked.
+    #[error("path {path}: {message}")]
+    Move { path: PathBuf, message: String },
+
+    /// A range of values to sweep or search that is empty or too long.
+    #[error("{0}")]
+    Range(String),
+
+    /// Outputs asked for that the scenario cannot give (e.g. winch sizing
+    /// over an acceleration set it does not have).
+    #[error("{0}")]
+    Request(String),
+
+    /// A pose the model cannot represent (too far from the rig).
+    #[error("{0}")]
+    Pose(String),
+
+    /// An environment setting (e.g. CABLESPACE_MEMORY_LIMIT) with a value
+    /// cablespace cannot use.
+    #[error("{0}")]
+    Setting(String),
+
+    /// A failure inside cablespace that no input explains.
+    #[error("internal error: {0}")]
+    Internal(String),
 
     #[error("GPU failure: {0}")]
     Gpu(String),
 
     #[error("drawing a figure failed: {0}")]
     Render(String),
-
-    #[error("{0}")]
-    Invalid(String),
 }
 
 impl Error {
     /// Whether the user can fix this (exit code 2). A device that fails
     /// mid-run is not the user's doing (exit code 1).
     pub fn is_user_error(&self) -> bool {
-        !matches!(self, Error::Gpu(_) | Error::Render(_))
+        match self {
+            Error::Variant { source, .. } => source.is_user_error(),
+            Error::Gpu(_) | Error::Render(_) | Error::Internal(_) => false,
+            _ => true,
+        }
     }
 
     pub(crate) fn output(path: impl Into<PathBuf>, source: std::io::Error) -> Self {

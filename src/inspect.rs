@@ -45,8 +45,8 @@ pub struct PoseReport {
 pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseReport> {
     let lengths = crate::physics::structure::cable_lengths(&crate::physics::structure::cable_vectors(&robot.pulleys.map(V3::from), x.into()));
     if lengths.iter().any(|l| !l.is_finite()) {
-        return Err(Error::Invalid(format!(
-            "--at {},{},{} is too far from the rig for its cable lengths to be represented",
+        return Err(Error::Pose(format!(
+            "the pose ({}, {}, {}) is too far from the rig for its cable lengths to be represented",
             x.x, x.y, x.z
         )));
     }

@@ -23,12 +23,10 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            let user_error = e.chain().any(|c| c.downcast_ref::<cablespace::Error>().is_some_and(|e| e.is_user_error()));
-            if user_error {
-                ExitCode::from(2)
-            } else {
-                ExitCode::FAILURE
+            if let Some(hint) = cli::hint(&e) {
+                eprintln!("hint: {hint}");
             }
+            if cli::is_user_error(&e) { ExitCode::from(2) } else { ExitCode::FAILURE }
         }
     }
 }

@@ -110,7 +110,7 @@ impl Scenario {
     fn changed(&self, what: &str, change: impl FnOnce(&mut Config)) -> Result<Scenario> {
         let mut config = self.config();
         change(&mut config);
-        config.validate().map_err(|message| Error::ConfigInvalid { origin: what.to_string(), message })
+        config.validate().map_err(|message| Error::ConfigInvalid { origin: what.to_string(), message: message.0 })
     }
 
     /// Masts of height `h` ([`Rig::with_mast_height`]); the grid bounds

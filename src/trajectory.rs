@@ -72,7 +72,7 @@ impl Trajectory {
     /// move of more than [`MAX_SAMPLES`] samples (without reading past the
     /// first row beyond the cap).
     pub fn read_csv(path: &Path) -> Result<Trajectory> {
-        let bad = |message: String| Error::Invalid(format!("path {}: {message}", path.display()));
+        let bad = |message: String| Error::Move { path: path.to_path_buf(), message };
         // Streamed (the CSV reader buffers): a file past the cap is not read whole.
         let file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read it ({e})")))?;
         let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(file);
@@ -217,7 +217,7 @@ pub fn with_move_accelerations(scenario: &crate::config::Scenario, trajectory: &
     let added: Vec<DVec3> = trajectory.samples.iter().map(|s| s.acceleration).filter(|a| seen.insert(bits(a))).collect();
     let n = scenario.motion.set.listed.len() + added.len();
     if n > crate::config::MAX_LISTED_ACCELERATIONS {
-        return Err(Error::Invalid(format!(
+        return Err(Error::Request(format!(
             "the acceleration set would hold {n} distinct vectors, more than the {} cablespace tests per node; sample the move more coarsely",
             crate::config::MAX_LISTED_ACCELERATIONS
         )));

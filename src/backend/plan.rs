@@ -86,8 +86,8 @@ impl Engine {
     /// `scenario` with `options`, and check that the outputs fit in memory.
     pub fn plan(&self, scenario: &Scenario, options: EvalOptions) -> Result<EvaluationPlan> {
         if options.winch && options.winch_cases == WinchCases::Set && scenario.motion.set.is_empty() {
-            return Err(Error::Invalid(
-                "winch sizing over the acceleration set needs one: set motion.acceleration_box or motion.acceleration_list, or give --path-accelerations".into(),
+            return Err(Error::Request(
+                "winch sizing over the acceleration set needs one: set motion.acceleration_box or motion.acceleration_list, or add a camera move's accelerations".into(),
             ));
         }
         let nodes = scenario.grid.len();
@@ -97,7 +97,7 @@ impl Engine {
             Device::Cpu => Placement::cpu(self.chosen_because.clone()),
             Device::Gpu(_) => match gpu::f32_range_problem(scenario) {
                 Some(why) if self.cpu_fallback => Placement::cpu(format!("auto: {why}")),
-                Some(why) => return Err(Error::Invalid(format!("{why}; use --backend cpu (f64) or auto"))),
+                Some(why) => return Err(Error::BeyondGpu(format!("{why}; the f64 CPU backend takes it"))),
                 None => Placement::gpu(self.chosen_because.clone()),
             },
         };

@@ -9,7 +9,7 @@ use clap::Args;
 use cablespace::backend::BackendChoice;
 use cablespace::output::OutputDir;
 
-use super::common::{backend_parser, emit, progress_bar, select_engine_for};
+use super::common::{usage, backend_parser, emit, progress_bar, select_engine_for};
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -32,7 +32,7 @@ pub struct BenchArgs {
 
 pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
     if let Some(bad) = args.sizes.iter().find(|s| !(s.is_finite() && **s >= 1.0 && **s <= 2e9)) {
-        return Err(cablespace::Error::Invalid(format!("--sizes: {bad} is not a grid size between 1 and 2e9 nodes")).into());
+        return Err(usage(format!("--sizes: {bad} is not a grid size between 1 and 2e9 nodes")));
     }
     // Check the JSON destination before the benchmark, not after.
     let out = match &args.json {

@@ -180,3 +180,38 @@ pub(super) fn select_engine_for(choice: BackendChoice, adapter: Option<&str>, qu
     }
     Ok(engine)
 }
+
+/// A command line the library never sees: flags that contradict each other
+/// or values out of range. Exit code 2, like the library's user errors.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Usage(pub String);
+
+pub(super) fn usage(message: impl Into<String>) -> anyhow::Error {
+    Usage(message.into()).into()
+}
+
+/// Whether `e` is the user's to fix (exit code 2).
+pub fn is_user_error(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.downcast_ref::<Usage>().is_some() || c.downcast_ref::<cablespace::Error>().is_some_and(|e| e.is_user_error()))
+}
+
+/// The command-line flags that fix a library error, when there are some:
+/// the library names config keys and values, the binary its flags.
+pub fn hint(e: &anyhow::Error) -> Option<&'static str> {
+    use cablespace::Error;
+    let e = e.chain().find_map(|c| c.downcast_ref::<Error>())?;
+    let e = match e {
+        Error::Variant { source, .. } => source.as_ref(),
+        e => e,
+    };
+    Some(match e {
+        Error::GridTooLarge { .. } => "--set grid.spacing=… for the volume; --spacing (footprint-sweep) or --footprint-spacing (run, sections) for footprint grids",
+        Error::NoGpuAdapter(_) => "--backend cpu needs no adapter",
+        Error::AdapterNotFound { .. } => "--adapter takes a case-insensitive part of an adapter's name",
+        Error::BeyondGpu(_) => "--backend cpu (f64) takes it, or --backend auto",
+        Error::Request(_) => "--path-accelerations PATH.csv adds a camera move's accelerations to the set",
+        Error::OtherStudy { .. } => "--out DIR for another directory, or --replace",
+        _ => return None,
+    })
+}

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Args;
 
-use super::common::{ScenarioArgs, emit};
+use super::common::{usage, ScenarioArgs, emit};
 use cablespace::design::{MastSearch, min_mast_height};
 
 #[derive(Debug, Args)]
@@ -38,14 +38,14 @@ pub struct MinMastHeightArgs {
 pub fn min_mast_height_cmd(args: &MinMastHeightArgs) -> Result<ExitCode> {
     let mut set = args.scenario.set.clone();
     if let Some(a) = args.acceleration {
-        set.push(cablespace::config::Override::new("motion.acceleration", toml::Value::Float(a)).map_err(cablespace::Error::Invalid)?);
+        set.push(cablespace::config::Override::new("motion.acceleration", toml::Value::Float(a)).map_err(usage)?);
     }
     let scenario = ScenarioArgs { config: args.scenario.config.clone(), set }.load()?;
     let (lo, hi) = args
         .heights
         .split_once(':')
         .and_then(|(a, b)| Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?)))
-        .ok_or_else(|| cablespace::Error::Invalid(format!("--heights `{}` is not LOWEST:HIGHEST in metres, e.g. 0.5:40", args.heights)))?;
+        .ok_or_else(|| usage(format!("--heights `{}` is not LOWEST:HIGHEST in metres, e.g. 0.5:40", args.heights)))?;
     let search = MastSearch { footprint_side_m: args.footprint_side, lowest_m: lo, highest_m: hi, step_m: args.step, tolerance_m: args.tolerance, spacing_m: 0.1 };
     let answer = min_mast_height(&scenario, &search)?;
     let found = answer.mast_height_m.is_some();

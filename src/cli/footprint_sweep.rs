@@ -8,7 +8,7 @@ use clap::Args;
 
 use cablespace::output::OutputDir;
 
-use super::common::{EngineArgs, ScenarioArgs, ValueList, finish, progress_bar, select_engine};
+use super::common::{usage, EngineArgs, ScenarioArgs, ValueList, finish, progress_bar, select_engine};
 use super::format::{footprint_text, is_table1};
 
 #[derive(Debug, Args)]
@@ -31,7 +31,7 @@ pub struct SweepArgs {
 pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
     let scenario = args.scenario.load()?;
     if !(args.spacing.is_finite() && args.spacing > 0.0) {
-        return Err(cablespace::Error::Invalid(format!("--spacing {} must be a positive number of metres", args.spacing)).into());
+        return Err(usage(format!("--spacing {} must be a positive number of metres", args.spacing)));
     }
     // Validate every height before any work.
     cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;

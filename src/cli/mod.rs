@@ -20,7 +20,7 @@ mod sections;
 mod tensions;
 mod volume;
 
-pub use common::parse_failure;
+pub use common::{hint, is_user_error, parse_failure};
 
 #[derive(Debug, Parser)]
 #[command(

@@ -10,7 +10,7 @@ use cablespace::backend::EvalOptions;
 use cablespace::output::OutputDir;
 use cablespace::report::SectionOptions;
 
-use super::common::{ValueList, finish, progress_bar, select_engine};
+use super::common::{usage, ValueList, finish, progress_bar, select_engine};
 use super::format::{beyond_text, findings_text, is_table1};
 use super::volume::{BeyondArgs, VolumeArgs, compute_and_write};
 
@@ -28,17 +28,16 @@ pub struct SectionsArgs {
 
 pub fn run(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
     if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy] || args.volume.beyond.any()) {
-        return Err(cablespace::Error::Invalid(
-            "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`".into(),
-        )
-        .into());
+        return Err(usage(
+            "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`",
+        ));
     }
     args.volume.beyond.validate(true)?;
     let mut scenario = args.volume.scenario.load()?;
     args.volume.beyond.apply(&mut scenario)?;
     cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;
     if !(args.footprint_spacing.is_finite() && args.footprint_spacing > 0.0) {
-        return Err(cablespace::Error::Invalid(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)).into());
+        return Err(usage(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)));
     }
     let out = OutputDir::prepare(&args.volume.out)?;
     out.remove_stale_temporaries();

@@ -11,7 +11,7 @@ use cablespace::backend::{EvalOptions, Engine};
 use cablespace::config::Scenario;
 use cablespace::output::OutputDir;
 
-use super::common::{EngineArgs, FormatList, ScenarioArgs, finish, progress_bar, select_engine, winch_cases_parser};
+use super::common::{usage, EngineArgs, FormatList, ScenarioArgs, finish, progress_bar, select_engine, winch_cases_parser};
 use super::format::summary_text;
 
 #[derive(Debug, Args)]
@@ -80,10 +80,9 @@ impl BeyondArgs {
             *scenario = cablespace::trajectory::with_move_accelerations(scenario, &trajectory)?.0;
         }
         if self.winch_cases == cablespace::backend::WinchCases::Set && scenario.motion.set.is_empty() {
-            return Err(cablespace::Error::Invalid(
-                "--winch-cases set needs an acceleration set: set motion.acceleration_box or motion.acceleration_list, or give --path-accelerations".into(),
-            )
-            .into());
+            return Err(usage(
+                "--winch-cases set needs an acceleration set: set motion.acceleration_box or motion.acceleration_list, or give --path-accelerations",
+            ));
         }
         Ok(())
     }
@@ -91,14 +90,14 @@ impl BeyondArgs {
     pub(super) fn validate(&self, main_job: bool) -> Result<()> {
         if let Some(r) = self.drum_radius {
             if !(r.is_finite() && r > 0.0) {
-                return Err(cablespace::Error::Invalid(format!("--drum-radius {r} must be a positive number of metres")).into());
+                return Err(usage(format!("--drum-radius {r} must be a positive number of metres")));
             }
             if !self.winch && !main_job {
-                return Err(cablespace::Error::Invalid("--drum-radius sizes the winch: add --winch".into()).into());
+                return Err(usage("--drum-radius sizes the winch: add --winch"));
             }
         }
         if self.winch_cases != cablespace::backend::WinchCases::All && !self.winch && !main_job {
-            return Err(cablespace::Error::Invalid("--winch-cases chooses what the winch sizing covers: add --winch".into()).into());
+            return Err(usage("--winch-cases chooses what the winch sizing covers: add --winch"));
         }
         Ok(())
     }

@@ -107,7 +107,7 @@ fn run(ctx: &GpuContext, p: &Pipeline, uniform: &[u8], data: &[u8], lut: &[u8], 
     let (width, height) = size;
     let max = ctx.limits.max_texture_dimension_2d;
     if width == 0 || height == 0 || width > max || height > max {
-        return Err(Error::Invalid(format!("a {width}×{height} image exceeds the GPU's {max}-pixel texture limit")));
+        return Err(Error::BeyondGpu(format!("a {width}×{height} image exceeds the GPU's {max}-pixel texture limit")));
     }
     let device = &ctx.device;
     let init = |label, contents: &[u8], usage| {

@@ -47,7 +47,7 @@ pub const MAX_SWEEP_HEIGHTS: usize = 2_000;
 /// Refuse a sweep of more heights than [`MAX_SWEEP_HEIGHTS`].
 pub fn check_sweep_heights(heights: &[f64]) -> Result<()> {
     if heights.len() > MAX_SWEEP_HEIGHTS {
-        return Err(Error::Invalid(format!(
+        return Err(Error::Range(format!(
             "the footprint sweep has {} mast heights, more than the {MAX_SWEEP_HEIGHTS} one sweep takes: use a larger step (e.g. 1:15:0.01 is 1,401 heights)",
             heights.len()
         )));

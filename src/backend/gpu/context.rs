@@ -165,10 +165,7 @@ pub fn open(name: Option<&str>) -> Result<GpuContext, Error> {
                 Some(i) => found.swap_remove(i),
                 None => {
                     let names: Vec<String> = found.iter().map(label).collect();
-                    return Err(Error::Invalid(format!(
-                        "no GPU adapter matches {from} `{w}`; found: {} (see `cablespace info`)",
-                        names.join(", ")
-                    )));
+                    return Err(Error::AdapterNotFound { wanted: w, from, found: names.join(", ") });
                 }
             }
         }

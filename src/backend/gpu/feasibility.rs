@@ -56,7 +56,7 @@ pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, wide_outputs: bool, max_sl
     let nx = grid.nx as u64;
     let rows = (grid.ny * grid.nz) as u64;
     if rows > u32::MAX as u64 {
-        return Err(Error::Invalid(format!("the GPU backend indexes rows with 32 bits; this grid has {rows} rows (ny·nz)")));
+        return Err(Error::BeyondGpu(format!("the GPU backend indexes rows with 32 bits; this grid has {rows} rows (ny·nz)")));
     }
     // Masks take ~1 byte per node (4 per word); margins, capability and aux
     // words 4 (each its own buffer).
@@ -73,7 +73,7 @@ pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, wide_outputs: bool, max_sl
         // Keep whole words of packed masks.
         & !3;
     if nx > cap {
-        return Err(Error::Invalid(format!(
+        return Err(Error::BeyondGpu(format!(
             "a grid row of {nx} nodes exceeds the GPU backend's slab of at most {cap} nodes (its index arithmetic stops at 2^24 nodes, device buffers at {buffer_limit} bytes); use fewer nodes along x, or --backend cpu"
         )));
     }

@@ -148,6 +148,19 @@ impl OutputDir {
         Ok(out)
     }
 
+    /// The directory of an output *file* `path` (its parent, or `.`),
+    /// prepared, and the file's name: for flags that name one file
+    /// (`import -o robot.toml`, `bench --json FILE`). A path that is a
+    /// directory, or has no file name, is an error.
+    pub fn for_file(path: &Path) -> Result<(Self, String)> {
+        let Some(name) = path.file_name().map(|n| n.to_string_lossy().to_string()).filter(|_| !path.is_dir()) else {
+            let e = io::Error::new(io::ErrorKind::IsADirectory, "needs a file name, not a directory");
+            return Err(Error::output(path, e));
+        };
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        Ok((OutputDir::prepare(dir)?, name))
+    }
+
     fn new(path: PathBuf, created: Vec<PathBuf>) -> Self {
         OutputDir { path, created, staged: Default::default(), removals: Default::default() }
     }

@@ -36,15 +36,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
     }
     // Check the JSON destination before the benchmark, not after.
     let out = match &args.json {
-        Some(path) => {
-            let name = path.file_name().map(|n| n.to_string_lossy().to_string()).filter(|_| !path.is_dir());
-            let Some(name) = name else {
-                let e = std::io::Error::new(std::io::ErrorKind::IsADirectory, "--json needs a file name, not a directory");
-                return Err(cablespace::Error::Output { path: path.clone(), source: e }.into());
-            };
-            let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-            Some((OutputDir::prepare(dir)?, name))
-        }
+        Some(path) => Some(OutputDir::for_file(path)?),
         None => None,
     };
     // The benchmark measures whatever GPU adapter there is, software ones

@@ -46,13 +46,7 @@ pub fn run(args: &ImportArgs, quiet: bool) -> Result<()> {
     match &args.out {
         None => emit(&text),
         Some(path) => {
-            let name = path.file_name().map(|n| n.to_string_lossy().to_string()).filter(|_| !path.is_dir());
-            let Some(name) = name else {
-                let e = std::io::Error::new(std::io::ErrorKind::IsADirectory, "--out needs a file name");
-                return Err(cablespace::Error::Output { path: path.clone(), source: e }.into());
-            };
-            let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-            let out = OutputDir::prepare(dir)?;
+            let (out, name) = OutputDir::for_file(path)?;
             out.write(&name, text.as_bytes())?;
             finish(out, Ok(format!("wrote {}\n", path.display())), &name, quiet)
         }

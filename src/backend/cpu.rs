@@ -35,8 +35,13 @@ pub fn evaluate(scenario: &Scenario, progress: &dyn Progress) -> Result<Workspac
 /// acceleration-set volume comes whenever the scenario has a set. Winch
 /// sizing is [`winch`].
 pub fn maps(scenario: &Scenario, options: &EvalOptions, volume: &mut WorkspaceVolume, progress: &dyn Progress) -> Result<NodeMaps> {
+    maps_with_set(scenario, options, &set_offsets(&scenario.robot, &scenario.motion), volume, progress)
+}
+
+/// [`maps`] with the set's offset forces (its hull's, [`set_offsets`])
+/// already computed.
+pub fn maps_with_set(scenario: &Scenario, options: &EvalOptions, offsets: &[V3<f64>], volume: &mut WorkspaceVolume, progress: &dyn Progress) -> Result<NodeMaps> {
     let grid = scenario.grid;
-    let offsets = set_offsets(&scenario.robot, &scenario.motion);
     let with_set = !offsets.is_empty();
     let wanted = |on: bool| on && !grid.is_empty();
     let mut maps = NodeMaps {
@@ -64,7 +69,7 @@ pub fn maps(scenario: &Scenario, options: &EvalOptions, volume: &mut WorkspaceVo
                 m[i] = margins[1..].iter().fold(f64::INFINITY, |acc, &d| if d < acc { d } else { acc }) as f32;
             }
             if options.isotropic || options.capability || with_set {
-                let b = eval.beyond::<f64>(x.into(), &offsets);
+                let b = eval.beyond::<f64>(x.into(), offsets);
                 if options.isotropic && b.isotropic {
                     out.mask[i] |= ISOTROPIC_BIT;
                 }

@@ -5,6 +5,7 @@
 use super::{Device, Engine, EvalOptions, Evaluation, WinchCases, cpu, gpu};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
+use crate::physics::V3;
 use crate::progress::Progress;
 
 /// Where one output is computed, and why there.
@@ -38,6 +39,10 @@ pub struct EvaluationPlan {
     /// The points of the acceleration set that are tested (its convex
     /// hull's), counted once here.
     pub set_points: usize,
+    /// Their offset forces m·Ẍ_j, N: the hull is computed once, here, and
+    /// both backends take it from the plan.
+    #[serde(skip)]
+    set_offsets: Vec<V3<f64>>,
     /// The device descriptions, for the one-line summary.
     #[serde(skip)]
     cpu_name: String,
@@ -92,7 +97,8 @@ impl Engine {
         }
         let nodes = scenario.grid.len();
         crate::volume::check_memory(nodes, nodes as u64 * options.bytes_per_node(scenario))?;
-        let set_points = crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion).len();
+        let set_offsets = crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion);
+        let set_points = set_offsets.len();
         let volume = match &self.device {
             Device::Cpu => Placement::cpu(self.chosen_because.clone()),
             Device::Gpu(_) => match gpu::f32_range_problem(scenario) {
@@ -124,6 +130,7 @@ impl Engine {
             set,
             winch,
             set_points,
+            set_offsets,
             cpu_name: cpu::describe(),
             gpu_name: self.gpu_backend().map(|g| g.describe()),
         })
@@ -144,17 +151,17 @@ impl Engine {
                 };
                 if plan.set.as_ref().is_some_and(|s| s.device == "cpu") {
                     // The set map from the f64 CPU backend, the rest on the GPU.
-                    let mut out = g.run(&scenario.without_acceleration_set(), gpu_options, progress)?;
-                    out.maps.set = cpu::maps(scenario, &EvalOptions::default(), &mut out.volume, progress)?.set;
+                    let mut out = g.run_with_set(&scenario.without_acceleration_set(), gpu_options, &[], progress)?;
+                    out.maps.set = cpu::maps_with_set(scenario, &EvalOptions::default(), &plan.set_offsets, &mut out.volume, progress)?.set;
                     (out.volume, out.maps)
                 } else {
-                    let out = g.run(scenario, gpu_options, progress)?;
+                    let out = g.run_with_set(scenario, gpu_options, &plan.set_offsets, progress)?;
                     (out.volume, out.maps)
                 }
             }
             _ => {
                 let mut volume = cpu::evaluate(scenario, progress)?;
-                let maps = cpu::maps(scenario, &options, &mut volume, progress)?;
+                let maps = cpu::maps_with_set(scenario, &options, &plan.set_offsets, &mut volume, progress)?;
                 (volume, maps)
             }
         };

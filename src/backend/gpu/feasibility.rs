@@ -16,6 +16,7 @@ use super::twin::{self, FeasibilityParams, Overrides, SlabBuffers, WORKGROUP};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
+use crate::physics::V3;
 use crate::progress::Progress;
 use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
@@ -138,15 +139,14 @@ struct Prepared {
     dispatches: Vec<SlabDispatch>,
 }
 
-fn prepare(scenario: &Scenario, options: GpuOptions, limits: &wgpu::Limits) -> Result<Prepared> {
+fn prepare(scenario: &Scenario, options: GpuOptions, offsets: &[V3<f32>], limits: &wgpu::Limits) -> Result<Prepared> {
     let grid = scenario.grid;
-    let offsets = twin::set_offsets_f32(scenario);
     let overrides =
         Overrides { margin: options.margin, isotropic: options.isotropic, capability: options.capability, set: !offsets.is_empty() };
     let plan = plan_slabs(&grid, limits, overrides.wide(), options.max_slab_points)?;
     let base = FeasibilityParams::new(scenario, offsets.len());
     let dispatches = slab_dispatches(&plan, grid.nx as u64, &base, limits.max_compute_workgroups_per_dimension as u64);
-    Ok(Prepared { overrides, set_offsets: twin::set_buffer(&offsets), plan, dispatches })
+    Ok(Prepared { overrides, set_offsets: twin::set_buffer(offsets), plan, dispatches })
 }
 
 /// The host volumes a run fills, zeroed.
@@ -170,7 +170,7 @@ fn allocate(grid: Grid, overrides: Overrides) -> Result<(WorkspaceVolume, NodeMa
 /// the output and everything the twin shader got and wrote.
 pub fn twin_run(scenario: &Scenario, options: GpuOptions, limits: &wgpu::Limits) -> Result<(GpuOutput, RawRun)> {
     let t0 = Instant::now();
-    let prepared = prepare(scenario, options, limits)?;
+    let prepared = prepare(scenario, options, &twin::set_offsets_f32(scenario), limits)?;
     let (mut volume, mut maps) = allocate(scenario.grid, prepared.overrides)?;
     let mut raw = RawRun { overrides: prepared.overrides, set_offsets: prepared.set_offsets, slabs: Vec::new() };
     for dispatch in &prepared.dispatches {
@@ -344,14 +344,20 @@ impl FeasibilityPipeline {
 
     /// Evaluate the scenario's grid.
     pub fn run(&self, ctx: &GpuContext, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {
-        self.run_keeping(ctx, scenario, options, progress, false).map(|(output, _)| output)
+        self.run_with_set(ctx, scenario, options, &twin::set_offsets_f32(scenario), progress)
+    }
+
+    /// [`Self::run`] with the acceleration set's offset forces (its hull's,
+    /// [`crate::physics::pose::set_offsets`]) already computed.
+    pub fn run_with_set(&self, ctx: &GpuContext, scenario: &Scenario, options: GpuOptions, offsets: &[V3<f32>], progress: &dyn Progress) -> Result<GpuOutput> {
+        self.run_keeping(ctx, scenario, options, offsets, progress, false).map(|(output, _)| output)
     }
 
     /// [`Self::run`], also returning everything the shader got and wrote,
     /// slab by slab (tests hold it against the twin; no slabs with
     /// `skip_readback`).
     pub fn run_raw(&self, ctx: &GpuContext, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<(GpuOutput, RawRun)> {
-        self.run_keeping(ctx, scenario, options, progress, true)
+        self.run_keeping(ctx, scenario, options, &twin::set_offsets_f32(scenario), progress, true)
     }
 
     fn run_keeping(
@@ -359,11 +365,12 @@ impl FeasibilityPipeline {
         ctx: &GpuContext,
         scenario: &Scenario,
         options: GpuOptions,
+        offsets: &[V3<f32>],
         progress: &dyn Progress,
         keep: bool,
     ) -> Result<(GpuOutput, RawRun)> {
         let grid = scenario.grid;
-        let Prepared { overrides, set_offsets, plan, dispatches } = prepare(scenario, options, &ctx.limits)?;
+        let Prepared { overrides, set_offsets, plan, dispatches } = prepare(scenario, options, offsets, &ctx.limits)?;
         let (mut volume, mut maps) = allocate(grid, overrides)?;
         let mut raw = RawRun { overrides, set_offsets, slabs: Vec::new() };
         if grid.is_empty() {

@@ -15,6 +15,7 @@ pub use context::{AdapterReport, GpuContext, INSTALL_HINT, list_adapters};
 pub use feasibility::{GpuOptions, GpuOutput, RawRun, SlabDispatch, SlabPlan, plan_slabs, slab_dispatches, twin_run};
 
 use crate::config::Scenario;
+use crate::physics::V3;
 use crate::error::Result;
 
 /// The largest t_max, as a multiple of the load's force scale (m·g + ‖W_e‖,
@@ -65,6 +66,13 @@ impl GpuBackend {
 
     pub fn run(&self, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {
         self.pipeline.run(&self.context, scenario, options, progress)
+    }
+
+    /// [`Self::run`] with the set's offset forces (f64, as the plan
+    /// computed them once) given.
+    pub fn run_with_set(&self, scenario: &Scenario, options: GpuOptions, offsets: &[V3<f64>], progress: &dyn Progress) -> Result<GpuOutput> {
+        let offsets: Vec<V3<f32>> = offsets.iter().copied().map(V3::<f32>::from).collect();
+        self.pipeline.run_with_set(&self.context, scenario, options, &offsets, progress)
     }
 
     /// [`Self::run`], also returning everything the shader got and wrote,

@@ -1,0 +1,266 @@
+//! The invariants a configuration must meet to become a [`Scenario`]: the
+//! rig, the platform and its tension limits, the motion and its
+//! acceleration set, and the grid. Each refusal names the key.
+
+use glam::DVec3;
+
+use super::*;
+use crate::geometry::{Grid, Motion, Robot};
+use crate::load::AccelerationSet;
+
+impl Config {
+    /// The value this configuration has at a dotted key (`robot.mass`), if
+    /// it sets one.
+    pub fn value_at(&self, key: &str) -> Option<toml::Value> {
+        let mut v = toml::Value::try_from(self).ok()?;
+        for part in key.split('.') {
+            v = v.as_table_mut()?.remove(part)?;
+        }
+        Some(v)
+    }
+
+    /// The configuration as TOML text (round-trips through [`load`]).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise config: {e}\n"))
+    }
+
+    /// Check every invariant of [`Robot`], [`Motion`] and [`Grid`]; the message
+    /// names the offending key and value.
+    pub fn validate(&self) -> Result<Scenario, Invalid> {
+        let (rig, robot, motion) = self.validate_rig()?;
+        let grid = self.grid.resolve(&robot)?;
+        Ok(Scenario { rig, robot, motion, grid, grid_spec: self.grid.clone() })
+    }
+
+    /// Check the invariants of [`Robot`] and [`Motion`] (not the grid).
+    pub fn validate_rig(&self) -> Result<(Rig, Robot, Motion), Invalid> {
+        let r = &self.robot;
+        let (rig, pulleys) = match (r.pulleys, r.mast_height, r.mast_spacing) {
+            (Some(p), None, None) => {
+                for (i, b) in p.iter().enumerate() {
+                    for (c, v) in b.iter().enumerate() {
+                        finite(&format!("robot.pulleys[{i}][{c}]"), *v)?;
+                    }
+                }
+                let p = p.map(DVec3::from_array);
+                (Rig::Pulleys(p), p)
+            }
+            (Some(_), _, _) => {
+                return Err(Invalid("give either robot.pulleys or robot.mast_height + robot.mast_spacing, not both \
+                            (to set pulleys from the command line, start from a config file that has no mast_height/mast_spacing)"
+                    .into()));
+            }
+            (None, Some(h), Some(b)) => {
+                positive("robot.mast_height", h)?;
+                positive("robot.mast_spacing", b)?;
+                (Rig::Square { mast_height: h, mast_spacing: b }, Robot::square_pulleys(h, b))
+            }
+            (None, _, _) => {
+                return Err(Invalid("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into()));
+            }
+        };
+        for (i, p) in pulleys.iter().enumerate() {
+            if p.abs().max_element() > MAX_COORDINATE_M {
+                return Err(Invalid(format!(
+                    "pulley {} at ({}, {}, {}) m is more than {} m from the origin along an axis: cablespace resolves rigs up to 10 km",
+                    i + 1,
+                    num(p.x),
+                    num(p.y),
+                    num(p.z),
+                    num(MAX_COORDINATE_M)
+                )));
+            }
+        }
+        for a in 0..4 {
+            for b in a + 1..4 {
+                let d = pulleys[a].distance(pulleys[b]);
+                if d < MIN_PULLEY_DISTANCE {
+                    return Err(Invalid(format!(
+                        "pulleys {} and {} coincide (at {:?}, {d:.3e} m apart): each cable needs its own pulley",
+                        a + 1,
+                        b + 1,
+                        pulleys[a].to_array()
+                    )));
+                }
+            }
+        }
+        positive("robot.mass", r.mass)?;
+        non_negative("robot.gravity", r.gravity)?;
+        non_negative("robot.tension_min", r.tension_min)?;
+        positive("robot.tension_max", r.tension_max)?;
+        if r.tension_min >= r.tension_max {
+            return Err(Invalid(format!(
+                "robot.tension_min ({}) must be less than robot.tension_max ({})",
+                r.tension_min, r.tension_max
+            )));
+        }
+        for (c, v) in r.external_force.iter().enumerate() {
+            finite(&format!("robot.external_force[{c}]"), *v)?;
+        }
+        non_negative("motion.acceleration", self.motion.acceleration)?;
+        let set = self.motion.acceleration_set()?;
+
+        let robot = Robot {
+            pulleys,
+            mass: r.mass,
+            gravity: r.gravity,
+            tension_min: r.tension_min,
+            tension_max: r.tension_max,
+            external_force: DVec3::from_array(r.external_force),
+        };
+        let scale = robot.force_scale(self.motion.acceleration);
+        if r.tension_max > MAX_TENSION_RATIO * scale {
+            return Err(Invalid(format!(
+                "robot.tension_max = {} N is more than 10⁷× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
+                 the margins and a_max would lose their precision against it; for a winch without a practical limit use tension_max = {} N, \
+                 which gives the same workspace",
+                num(r.tension_max),
+                num((MAX_TENSION_RATIO * scale).floor())
+            )));
+        }
+        if let Some(line) = holds_no_pose(&robot) {
+            return Err(Invalid(line));
+        }
+        Ok((rig, robot, Motion { acceleration: self.motion.acceleration, set }))
+    }
+}
+
+/// Why no pose of `robot` can hold its static load, when that follows from
+/// the pulleys alone: seen along the load (gravity plus the external force),
+/// the pulleys lie on one line (they are collinear, or in a plane that
+/// contains the load's direction, e.g. a vertical one). Then every cable
+/// pulls to one side of that plane (or within it, where J has rank < 3), so
+/// positive tensions have a net component across it that nothing balances.
+fn holds_no_pose(robot: &Robot) -> Option<String> {
+    let load = robot.gravity_force() + robot.external_force;
+    if load.length() == 0.0 {
+        return None;
+    }
+    let d = load.normalize();
+    let flat: Vec<DVec3> = robot.pulleys.iter().map(|p| *p - d * p.dot(d)).collect();
+    let span = robot.pulleys.iter().flat_map(|a| robot.pulleys.iter().map(move |b| a.distance(*b))).fold(0.0, f64::max);
+    let mut area: f64 = 0.0;
+    for a in 0..4 {
+        for b in a + 1..4 {
+            for c in b + 1..4 {
+                area = area.max((flat[b] - flat[a]).cross(flat[c] - flat[a]).length());
+            }
+        }
+    }
+    (area <= 1e-9 * span * span).then(|| {
+        let line = robot.pulleys.iter().all(|p| (*p - robot.pulleys[0]).cross(robot.pulleys[1] - robot.pulleys[0]).length() <= 1e-9 * span * span);
+        let what = if line {
+            "the pulleys lie on one line".to_string()
+        } else {
+            format!("the pulleys lie in one plane that contains the load's direction ({:.3}, {:.3}, {:.3}), e.g. a vertical plane", d.x, d.y, d.z)
+        };
+        format!(
+            "{what}, so no pose can hold the platform's weight (the cables' pull always has a part across {} that nothing balances); \
+             place the pulleys around the area the platform flies over",
+            if line { "any plane through that line" } else { "that plane" }
+        )
+    })
+}
+
+impl MotionSection {
+    /// The validated acceleration set (box and list).
+    fn acceleration_set(&self) -> Result<AccelerationSet, Invalid> {
+        let half_box = match self.acceleration_box {
+            Some(b) => {
+                for (c, v) in b.iter().enumerate() {
+                    non_negative(&format!("motion.acceleration_box[{c}]"), *v)?;
+                }
+                Some(DVec3::from_array(b))
+            }
+            None => None,
+        };
+        if self.acceleration_list.len() > MAX_LISTED_ACCELERATIONS {
+            return Err(Invalid(format!(
+                "motion.acceleration_list has {} vectors, more than the {MAX_LISTED_ACCELERATIONS} cablespace tests per node",
+                self.acceleration_list.len()
+            )));
+        }
+        for (i, a) in self.acceleration_list.iter().enumerate() {
+            for (c, v) in a.iter().enumerate() {
+                finite(&format!("motion.acceleration_list[{i}][{c}]"), *v)?;
+            }
+        }
+        Ok(AccelerationSet { half_box, listed: self.acceleration_list.iter().map(|a| DVec3::from_array(*a)).collect() })
+    }
+}
+
+impl GridSection {
+    /// Resolve bounds (defaulting to the pulleys' bounding box above the
+    /// ground) and node counts.
+    fn resolve(&self, robot: &Robot) -> Result<Grid, Invalid> {
+        positive("grid.spacing", self.spacing)?;
+        let (lo, hi) = robot.pulley_bounds();
+        if self.z.is_none() && hi.z < 0.0 {
+            return Err(Invalid(format!(
+                "every pulley is below the ground z = 0 (the highest at z = {} m), where the grid starts by default: \
+                 set grid.z = [lowest, highest] to the heights the platform flies at",
+                num(hi.z)
+            )));
+        }
+        let axes = [
+            ("grid.x", self.x.unwrap_or([lo.x, hi.x])),
+            ("grid.y", self.y.unwrap_or([lo.y, hi.y])),
+            ("grid.z", self.z.unwrap_or([0.0, hi.z])),
+        ];
+        let mut counts = [0usize; 3];
+        let mut total = 1.0f64;
+        for (axis, (key, [a, b])) in axes.iter().enumerate() {
+            finite(&format!("{key}[0]"), *a)?;
+            finite(&format!("{key}[1]"), *b)?;
+            if a.abs().max(b.abs()) > MAX_COORDINATE_M {
+                return Err(Invalid(format!("{key} = [{}, {}] reaches beyond {} m: cablespace resolves rigs up to 10 km", num(*a), num(*b), num(MAX_COORDINATE_M))));
+            }
+            if b < a {
+                return Err(Invalid(format!("{key} = [{}, {}] is empty: the upper bound is below the lower one", num(*a), num(*b))));
+            }
+            let n = Grid::nodes_on_axis(*a, *b, self.spacing);
+            if n > u32::MAX as f64 {
+                return Err(Invalid(format!("{key} with spacing {} m needs {n:.3e} nodes: too many", num(self.spacing))));
+            }
+            total *= n;
+            counts[axis] = n as usize;
+        }
+        let extent = axes.iter().map(|(_, [a, b])| b - a).fold(0.0, f64::max);
+        if (extent > 0.0 && self.spacing > extent) || !(self.spacing.powi(3)).is_finite() {
+            return Err(Invalid(format!(
+                "grid.spacing = {} m is larger than the grid itself ({} m across at most): use a spacing of at most a fraction of the rig",
+                num(self.spacing),
+                num(extent)
+            )));
+        }
+        if total > MAX_GRID_NODES {
+            return Err(Invalid(format!(
+                "the grid has {}×{}×{} = {total:.3e} nodes at spacing {} m, more than the {MAX_GRID_NODES:.3e} cablespace accepts; use a coarser spacing (grid.spacing; --spacing or --footprint-spacing for footprint grids) or smaller bounds",
+                counts[0], counts[1], counts[2], num(self.spacing)
+            )));
+        }
+        Ok(Grid {
+            nx: counts[0],
+            ny: counts[1],
+            nz: counts[2],
+            spacing: self.spacing,
+            origin: DVec3::new(axes[0].1[0], axes[1].1[0], axes[2].1[0]),
+        })
+    }
+}
+
+
+fn finite(key: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() { Ok(()) } else { Err(Invalid(format!("{key} = {v} is not a finite number"))) }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), Invalid> {
+    finite(key, v)?;
+    if v > 0.0 { Ok(()) } else { Err(Invalid(format!("{key} = {} must be positive", num(v)))) }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), Invalid> {
+    finite(key, v)?;
+    if v >= 0.0 { Ok(()) } else { Err(Invalid(format!("{key} = {} must not be negative", num(v)))) }
+}
+

@@ -19,7 +19,7 @@ use crate::physics::capability::LimitCode;
 use crate::render::colorize::FieldImage;
 use crate::render::figure::{self, ColorBar, Figure};
 use crate::render::{BACKGROUND, Colormap};
-use crate::sections::Workspace;
+use crate::sections::{Ray, Workspace};
 use crate::volume::{NodeMaps, WorkspaceVolume};
 
 /// What `beyond.json` reports.
@@ -67,28 +67,6 @@ pub struct BoundaryInset {
     pub inset_m: f64,
 }
 
-/// The first exit of `inside` along `start + s·dir`, s ∈ [0, reach], to 1 µm;
-/// `None` when the start is outside.
-fn exit_distance(inside: &dyn Fn(DVec3) -> bool, start: DVec3, dir: DVec3, reach: f64, step: f64) -> Option<f64> {
-    if !inside(start) {
-        return None;
-    }
-    let mut s = 0.0;
-    while s < reach {
-        let next = (s + step).min(reach);
-        if !inside(start + dir * next) {
-            let (mut lo, mut hi) = (s, next);
-            while hi - lo > 1e-6 {
-                let mid = 0.5 * (lo + hi);
-                if inside(start + dir * mid) { lo = mid } else { hi = mid }
-            }
-            return Some(lo);
-        }
-        s = next;
-    }
-    Some(reach)
-}
-
 /// Boundary insets along the median and diagonal at a few heights, and up
 /// the centre axis.
 fn boundary_insets(scenario: &Scenario) -> Vec<BoundaryInset> {
@@ -101,7 +79,8 @@ fn boundary_insets(scenario: &Scenario) -> Vec<BoundaryInset> {
     let step = scenario.grid.spacing / 4.0;
     let mut out = Vec::new();
     let mut push = |line: &str, z_m: Option<f64>, start: DVec3, dir: DVec3| {
-        if let (Some(a), Some(b)) = (exit_distance(&six_axis, start, dir, reach, step), exit_distance(&isotropic, start, dir, reach, step)) {
+        let ray = Ray { origin: start, dir };
+        if let (Some(a), Some(b)) = (ray.exit(six_axis, 0.0, reach, step), ray.exit(isotropic, 0.0, reach, step)) {
             out.push(BoundaryInset { line: line.into(), z_m, six_axis_m: a, isotropic_m: b, inset_m: a - b });
         }
     };

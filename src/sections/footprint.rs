@@ -6,7 +6,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use super::{TOLERANCE_M, Workspace, bisect};
+use super::{Ray, Workspace};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
@@ -116,29 +116,19 @@ pub fn dynamic_side_at(base: &Scenario, h: f64, spacing: f64) -> Result<Option<f
 
 /// The chord of the footprint along y = centre through the rig's centre:
 /// walk outward in quarter-spacing steps to the first point outside, then
-/// bisect back to the boundary, on both sides.
+/// bisect back to the boundary ([`Ray::exit`]), on both sides.
 fn median_side(eval: &PoseEvaluator, ws: Workspace, g: &Grid) -> Option<f64> {
     let (lo, hi) = (g.origin, g.node(g.nx - 1, g.ny - 1, 0));
     let centre = DVec3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, g.origin.z);
-    if !ws.at(eval, centre) {
-        return None;
-    }
+    let inside = |p: DVec3| ws.at(eval, p);
     let step = g.spacing / 4.0;
-    let reach = |dir: f64| -> f64 {
-        let limit = if dir > 0.0 { hi.x - centre.x } else { centre.x - lo.x };
-        let mut inside = centre;
-        let mut d = 0.0;
-        while d < limit {
-            d = (d + step).min(limit);
-            let p = centre + DVec3::X * dir * d;
-            if !ws.at(eval, p) {
-                return bisect(eval, ws, inside, p, TOLERANCE_M).distance(centre);
-            }
-            inside = p;
-        }
-        limit
+    // The median line parameterised by ±x, so that t is the coordinate
+    // itself: from the centre (t = ±centre.x) to the grid's edge.
+    let outward = |sign: f64, limit: f64| {
+        let median = Ray { origin: DVec3::new(0.0, centre.y, centre.z), dir: DVec3::X * sign };
+        median.exit(inside, sign * centre.x, limit, step)
     };
-    Some(reach(1.0) + reach(-1.0))
+    Some(outward(1.0, hi.x - centre.x)? + outward(-1.0, centre.x - lo.x)?)
 }
 
 impl FootprintRow {

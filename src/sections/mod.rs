@@ -50,18 +50,53 @@ impl Workspace {
     }
 }
 
-/// Bisect between a point `inside` and a point `outside` the workspace along
-/// the segment joining them; returns the last inside point once the two are
-/// within `tolerance` m (or after 64 halvings).
-pub fn bisect(eval: &PoseEvaluator, ws: Workspace, mut inside: DVec3, mut outside: DVec3, tolerance: f64) -> DVec3 {
-    for _ in 0..64 {
-        if inside.distance(outside) <= tolerance {
-            break;
-        }
-        let mid = (inside + outside) * 0.5;
-        if ws.at(eval, mid) { inside = mid } else { outside = mid }
+/// A straight line of poses, `origin + t·dir` (t in m along the unit vector
+/// `dir`): the lines along which sections find the workspace's boundary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ray {
+    pub origin: DVec3,
+    pub dir: DVec3,
+}
+
+impl Ray {
+    /// The pose at parameter `t`.
+    #[inline]
+    pub fn at(&self, t: f64) -> DVec3 {
+        self.origin + self.dir * t
     }
-    inside
+
+    /// The boundary of `inside` between `t_in` (inside) and `t_out`
+    /// (outside), by bisection of t until the two are within
+    /// [`TOLERANCE_M`] (or after 64 halvings): the last t inside.
+    pub fn bisect(&self, inside: impl Fn(DVec3) -> bool, mut t_in: f64, mut t_out: f64) -> f64 {
+        for _ in 0..64 {
+            if (t_in - t_out).abs() <= TOLERANCE_M {
+                break;
+            }
+            let mid = 0.5 * (t_in + t_out);
+            if inside(self.at(mid)) { t_in = mid } else { t_out = mid }
+        }
+        t_in
+    }
+
+    /// How far `inside` holds walking from t = `from` towards larger t: in
+    /// steps of `step` to the first pose outside, then [`Self::bisect`] back
+    /// to the boundary; `reach` when it holds that far; `None` when the
+    /// start `at(from)` is outside.
+    pub fn exit(&self, inside: impl Fn(DVec3) -> bool, from: f64, reach: f64, step: f64) -> Option<f64> {
+        if !inside(self.at(from)) {
+            return None;
+        }
+        let mut s = 0.0;
+        while s < reach {
+            let next = (s + step).min(reach);
+            if !inside(self.at(from + next)) {
+                return Some(self.bisect(&inside, from + s, from + next) - from);
+            }
+            s = next;
+        }
+        Some(reach)
+    }
 }
 
 /// Sub-voxel tolerance of every bisection, m.

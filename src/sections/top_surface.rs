@@ -4,7 +4,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{TOLERANCE_M, Workspace, bisect};
+use super::{Ray, Workspace};
 use crate::config::Scenario;
 use crate::geometry::Grid;
 use crate::physics::PoseEvaluator;
@@ -20,14 +20,15 @@ pub struct ColumnTop {
 }
 
 /// The top of `ws` above (x, y): scan the grid's heights z0 + k·s from the
-/// top down for the first node in the workspace, then bisect between it and
-/// the node above. `None` when the column holds no such node.
+/// top down for the first node in the workspace, then bisect up the column
+/// between it and the node above. `None` when the column holds no such node.
 pub fn column_top(eval: &PoseEvaluator, ws: Workspace, grid: &Grid, x: f64, y: f64) -> Option<ColumnTop> {
-    let at = |k: usize| DVec3::new(x, y, grid.origin.z + k as f64 * grid.spacing);
-    let top = (0..grid.nz).rev().find(|&k| ws.at(eval, at(k)))?;
-    let voxel = at(top);
-    let refined = if top + 1 < grid.nz { bisect(eval, ws, voxel, at(top + 1), TOLERANCE_M) } else { voxel };
-    Some(ColumnTop { voxel_m: voxel.z, refined_m: refined.z })
+    let column = Ray { origin: DVec3::new(x, y, 0.0), dir: DVec3::Z };
+    let height = |k: usize| grid.origin.z + k as f64 * grid.spacing;
+    let top = (0..grid.nz).rev().find(|&k| ws.at(eval, column.at(height(k))))?;
+    let voxel = height(top);
+    let refined = if top + 1 < grid.nz { column.bisect(|p| ws.at(eval, p), voxel, height(top + 1)) } else { voxel };
+    Some(ColumnTop { voxel_m: voxel, refined_m: refined })
 }
 
 /// Top surfaces over the grid's (x, y) columns, row-major (j, i); NaN where a
@@ -49,7 +50,7 @@ impl TopSurface {
             (0..grid.nx * grid.ny)
                 .into_par_iter()
                 .map(|n| {
-                    let p = grid.node(n % grid.nx, n / grid.nx, 0);
+                    let p = grid.position(n);
                     column_top(&eval, ws, &grid, p.x, p.y)
                 })
                 .collect()
@@ -86,8 +87,8 @@ impl TopSurface {
         let mut out = String::from("i,j,x_m,y_m,top_dynamic_m,top_dynamic_voxel_m,top_static_m,top_static_voxel_m\n");
         let f = |c: &ColumnTopOrNone| c.map_or((String::new(), String::new()), |c| (format!("{:.6}", c.refined_m), format!("{}", c.voxel_m)));
         for n in 0..self.grid.nx * self.grid.ny {
-            let (i, j) = (n % self.grid.nx, n / self.grid.nx);
-            let p = self.grid.node(i, j, 0);
+            let (i, j, _) = self.grid.ijk(n);
+            let p = self.grid.position(n);
             let (d, dv) = f(&self.dynamic[n]);
             let (s, sv) = f(&self.static_[n]);
             out.push_str(&format!("{i},{j},{},{},{d},{dv},{s},{sv}\n", p.x, p.y));

@@ -22,7 +22,11 @@ pub enum Error {
     #[error("model file {path} cannot be imported: {message}")]
     Import { path: PathBuf, message: String },
 
-    #[error("bad --set `{raw}`: {message}")]
+    /// A model file that lacks what cablespace needs and the user can give.
+    #[error("model file {path} cannot be imported: {message}")]
+    ModelIncomplete { path: PathBuf, message: String },
+
+    #[error("bad override `{raw}`: {message}")]
     Override { raw: String, message: String },
 
     #[error(

@@ -72,6 +72,12 @@ pub const MAX_DEPTH: usize = 256;
 /// bound on memory for an oversized file; real ones have a few hundred.
 const MAX_NODES: u32 = 1_000_000;
 
+/// What a model file lacks and the user can give instead (the mass, the
+/// tension range).
+fn incomplete(path: &Path, message: impl std::fmt::Display) -> Error {
+    Error::ModelIncomplete { path: path.to_path_buf(), message: message.to_string() }
+}
+
 fn bad(path: &Path, message: impl std::fmt::Display) -> Error {
     Error::Import { path: path.to_path_buf(), message: message.to_string() }
 }
@@ -295,9 +301,9 @@ fn caspr(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Res
             m
         }
         (None, Some(b)) if !b.exists() && options.bodies.is_none() => {
-            return Err(bad(
+            return Err(incomplete(
                 path,
-                format!("no platform mass: {} (the CASPR bodies file beside it) does not exist; give --bodies FILE or --mass KG", b.display()),
+                format!("no platform mass: {} (the CASPR bodies file beside it) does not exist; give the bodies file or the platform mass", b.display()),
             ));
         }
         (None, Some(b)) => {
@@ -311,7 +317,7 @@ fn caspr(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Res
             notes.push(format!("mass from {}", b.display()));
             number(&b, "mass", m)?
         }
-        (None, None) => return Err(bad(path, "no platform mass: give the CASPR bodies file (--bodies) or --mass")),
+        (None, None) => return Err(incomplete(path, "no platform mass: give the CASPR bodies file or the platform mass")),
     };
     finish(path, cables, mass, options, notes)
 }
@@ -340,7 +346,7 @@ fn wirex(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Res
     let mass = match (options.mass, file_mass) {
         (Some(m), _) => m,
         (None, Some(m)) => number(path, "platform mass", m)?,
-        (None, None) => return Err(bad(path, "no platform mass in the .wcrfx: give --mass")),
+        (None, None) => return Err(incomplete(path, "no platform mass in the .wcrfx: give the platform mass")),
     };
     notes.push("a .wcrfx has no force limits (WireX keeps them in the algorithm configuration): they come from the command line".into());
     finish(path, cables, mass, options, notes)
@@ -374,14 +380,14 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
         (lo, hi) => {
             let range = |l: Option<(f64, f64)>| l.map_or("none".to_string(), |(a, b)| format!("[{a}, {b}] N"));
             if cables.iter().all(|c| c.limits.is_none()) {
-                return Err(bad(path, "no cable force limits in the file: give --tension-min and --tension-max"));
+                return Err(incomplete(path, "no cable force limits in the file: give the tension range"));
             }
             let first = &cables[0];
             if let Some(other) = cables.iter().find(|c| c.limits != first.limits) {
-                return Err(bad(
+                return Err(incomplete(
                     path,
                     format!(
-                        "{} has force limits {} and {} has {}: cablespace uses one tension range for all four cables; give it with --tension-min and --tension-max",
+                        "{} has force limits {} and {} has {}: cablespace uses one tension range for all four cables; give that range",
                         first.name,
                         range(first.limits),
                         other.name,

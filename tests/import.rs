@@ -78,7 +78,7 @@ fn what_cablespace_cannot_represent_is_refused_with_what_the_file_has() {
     std::fs::write(dir.path().join("rig_bodies.xml"), "<links><link_rigid num=\"1\"><physical><mass>1</mass></physical></link_rigid><link_rigid num=\"2\"><physical><mass>1</mass></physical></link_rigid></links>").unwrap();
     expect(&dir.path().join("rig_cables.xml"), &ImportOptions::default(), "2 moving links");
     // A .wcrfx without limits, other XML, not XML.
-    expect(Path::new("assets/import/spidercam.wcrfx"), &ImportOptions::default(), "--tension-min and --tension-max");
+    expect(Path::new("assets/import/spidercam.wcrfx"), &ImportOptions::default(), "give the tension range");
     let other = dir.path().join("other.xml");
     std::fs::write(&other, "<robot/>").unwrap();
     expect(&other, &ImportOptions::default(), "neither a CASPR cables file");

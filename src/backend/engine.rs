@@ -25,12 +25,12 @@ pub struct Engine {
 impl Engine {
     /// The CPU backend, as asked for.
     pub fn cpu() -> Engine {
-        Engine { device: Device::Cpu, chosen_because: "--backend cpu".into(), cpu_fallback: false }
+        Engine { device: Device::Cpu, chosen_because: "the CPU backend was asked for".into(), cpu_fallback: false }
     }
 
     /// A GPU backend, as asked for.
     pub fn gpu(backend: gpu::GpuBackend) -> Engine {
-        Engine { device: Device::Gpu(Box::new(backend)), chosen_because: "--backend gpu".into(), cpu_fallback: false }
+        Engine { device: Device::Gpu(Box::new(backend)), chosen_because: "the GPU backend was asked for".into(), cpu_fallback: false }
     }
 
     /// Resolve the user's choice. `auto` takes the fastest backend the
@@ -46,7 +46,7 @@ impl Engine {
                 let named = adapter.is_some() || std::env::var("WGPU_ADAPTER_NAME").is_ok_and(|n| !n.is_empty());
                 if !named && let Some(best) = gpu::list_adapters().first().filter(|a| a.device_type == "Cpu") {
                     let because = format!(
-                        "auto: the only GPU adapter, {} ({}), is a software one, slower here than the CPU backend (--backend gpu uses it)",
+                        "auto: the only GPU adapter, {} ({}), is a software one, slower here than the CPU backend (asking for the GPU backend uses it)",
                         best.name, best.backend
                     );
                     return Ok(Engine { device: Device::Cpu, chosen_because: because, cpu_fallback: false });

@@ -48,7 +48,7 @@ pub fn write_index(study: &Study, root: &Path, replace: bool) -> Result<()> {
         return Err(Error::OtherStudy {
             path: root.to_path_buf(),
             why: format!(
-                "it holds the results of study `{}` ({} variants, {shared} of them also in study `{}`, which a --replace would reuse); give another output directory, or --replace to start `{}` there",
+                "it holds the results of study `{}` ({} variants, {shared} of them also in study `{}`, which replacing would reuse); give another output directory, or --replace to start `{}` there",
                 old.name,
                 old.variants.len(),
                 new.name,

@@ -73,7 +73,7 @@ pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
                 shards.sort_unstable();
                 shards.dedup();
                 let names: Vec<String> = shards.iter().map(|i| format!("{i}/{n}")).collect();
-                format!(" (--shard {})", names.join(", "))
+                format!(" (shards {})", names.join(", "))
             })
             .unwrap_or_default();
         return Err(Error::Merge(format!(

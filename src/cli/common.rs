@@ -212,6 +212,8 @@ pub fn hint(e: &anyhow::Error) -> Option<&'static str> {
         Error::BeyondGpu(_) => "--backend cpu (f64) takes it, or --backend auto",
         Error::Request(_) => "--path-accelerations PATH.csv adds a camera move's accelerations to the set",
         Error::OtherStudy { .. } => "--out DIR for another directory, or --replace",
+        Error::ModelIncomplete { .. } => "--bodies FILE, --mass KG and --tension-min N --tension-max N give what a model file lacks",
+        Error::Merge(m) if m.contains("no result yet") => "rerun `cablespace batch STUDY --shard I/N --out DIR` for the shards named; finished variants are skipped",
         _ => return None,
     })
 }

@@ -224,7 +224,7 @@ pub fn load_rig(source: Source<'_>, overrides: &[Override]) -> Result<(Rig, Robo
 /// Returns the config and a description of where it came from.
 fn parse(source: Source<'_>, overrides: &[Override]) -> Result<(Config, String), Error> {
     let name = source.name();
-    let origin = if overrides.is_empty() { name.clone() } else { format!("{name} with --set overrides") };
+    let origin = if overrides.is_empty() { name.clone() } else { format!("{name} with overrides") };
     let text = match &source {
         Source::Default => TABLE1_TOML.to_string(),
         Source::File(p) => std::fs::read_to_string(p)

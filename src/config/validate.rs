@@ -235,7 +235,7 @@ impl GridSection {
         }
         if total > MAX_GRID_NODES {
             return Err(Invalid(format!(
-                "the grid has {}×{}×{} = {total:.3e} nodes at spacing {} m, more than the {MAX_GRID_NODES:.3e} cablespace accepts; use a coarser spacing (grid.spacing; --spacing or --footprint-spacing for footprint grids) or smaller bounds",
+                "the grid has {}×{}×{} = {total:.3e} nodes at spacing {} m, more than the {MAX_GRID_NODES:.3e} cablespace accepts; use a coarser grid.spacing or smaller bounds",
                 counts[0], counts[1], counts[2], num(self.spacing)
             )));
         }

@@ -154,7 +154,7 @@ pub fn open(name: Option<&str>) -> Result<GpuContext, Error> {
         format!("{} ({})", info.name, info.backend.to_str())
     };
     let (wanted, from) = match name {
-        Some(n) => (Some(n.to_string()), "--adapter"),
+        Some(n) => (Some(n.to_string()), "the name"),
         None => (std::env::var("WGPU_ADAPTER_NAME").ok(), "WGPU_ADAPTER_NAME"),
     };
     let adapter = match wanted.filter(|n| !n.is_empty()) {

@@ -36,11 +36,10 @@ pub struct MinMastHeightArgs {
 
 /// Exit status 0 with an answer, 1 when no scanned height reaches the side.
 pub fn min_mast_height_cmd(args: &MinMastHeightArgs) -> Result<ExitCode> {
-    let mut set = args.scenario.set.clone();
+    let mut scenario = args.scenario.load()?;
     if let Some(a) = args.acceleration {
-        set.push(cablespace::config::Override::new("motion.acceleration", toml::Value::Float(a)).map_err(usage)?);
+        scenario = scenario.with_acceleration(a)?;
     }
-    let scenario = ScenarioArgs { config: args.scenario.config.clone(), set }.load()?;
     let (lo, hi) = args
         .heights
         .split_once(':')

@@ -28,23 +28,37 @@ pub struct SweepArgs {
     pub out: PathBuf,
 }
 
+/// A footprint sweep checked in full before any work: the rig, and every
+/// height's ground scenario.
+struct SweepPlan {
+    scenario: cablespace::config::Scenario,
+    heights: Vec<f64>,
+    spacing: f64,
+}
+
+impl SweepArgs {
+    fn plan(&self) -> Result<SweepPlan> {
+        let scenario = self.scenario.load()?;
+        if !(self.spacing.is_finite() && self.spacing > 0.0) {
+            return Err(usage(format!("--spacing {} must be a positive number of metres", self.spacing)));
+        }
+        cablespace::sections::footprint::check_sweep_heights(&self.heights.0)?;
+        for h in &self.heights.0 {
+            cablespace::sections::footprint::ground_scenario(&scenario, *h, self.spacing)?;
+        }
+        Ok(SweepPlan { scenario, heights: self.heights.0.clone(), spacing: self.spacing })
+    }
+}
+
 pub fn run(args: &SweepArgs, quiet: bool) -> Result<()> {
-    let scenario = args.scenario.load()?;
-    if !(args.spacing.is_finite() && args.spacing > 0.0) {
-        return Err(usage(format!("--spacing {} must be a positive number of metres", args.spacing)));
-    }
-    // Validate every height before any work.
-    cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;
-    for h in &args.heights.0 {
-        cablespace::sections::footprint::ground_scenario(&scenario, *h, args.spacing)?;
-    }
+    let SweepPlan { scenario, heights, spacing } = args.plan()?;
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
         let engine = select_engine(&args.engine, quiet)?;
         let raster = cablespace::report::Rasterizer::new(&engine)?;
         let bar = progress_bar(quiet, "footprints");
-        let f = cablespace::report::write_footprint_sweep(&scenario, &args.heights.0, args.spacing, &engine, &raster, &out, &bar)?;
+        let f = cablespace::report::write_footprint_sweep(&scenario, &heights, spacing, &engine, &raster, &out, &bar)?;
         bar.finish_and_clear();
         let mut text = String::new();
         writeln!(text, "{:>6} {:>14} {:>10} {:>9} {:>14} {:>11} {:>9}", "H (m)", "dyn area m²", "dyn side m", "dyn fill", "static area m²", "st. side m", "st. fill")?;

@@ -105,7 +105,9 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig { cases: 1024, ..ProptestConfig::default() })]
 
-        /// Any command line parses or is a clap error (exit 2); none panics.
+        /// Any command line parses into the command it names first, or is
+        /// a clap error with exit code 2 (none panics); a backend or format
+        /// it accepts is one of the listed names.
         #[test]
         fn any_command_line_parses_or_is_an_error(args in prop::collection::vec(prop::sample::select(vec![
             "run", "volume", "tensions", "config", "info", "bench", "batch", "merge", "sections", "footprint-sweep",
@@ -115,7 +117,28 @@ mod tests {
         ]), 0..8)) {
             let mut argv = vec!["cablespace"];
             argv.extend(args.iter().copied());
-            let _ = Cli::try_parse_from(argv);
+            match Cli::try_parse_from(&argv) {
+                Ok(cli) => {
+                    // The subcommand: the first word that is not the global -q.
+                    let first = args.iter().copied().find(|a| *a != "-q").unwrap_or_default();
+                    let name = format!("{:?}", cli.command).to_lowercase().replace('"', "");
+                    prop_assert!(name.starts_with(&first.replace('-', "")), "{argv:?} parsed as {name}");
+                    let backend = match &cli.command {
+                        Command::Volume(a) => Some(a.engine.backend),
+                        Command::Batch(a) => Some(a.engine.backend),
+                        _ => None,
+                    };
+                    if let Some(b) = backend {
+                        let i = args.iter().rposition(|a| *a == "--backend").map(|i| args[i + 1]).unwrap_or("auto");
+                        prop_assert_eq!(b, i.parse::<cablespace::backend::BackendChoice>().unwrap());
+                    }
+                }
+                Err(e) => {
+                    use clap::error::ErrorKind::*;
+                    let informational = matches!(e.kind(), DisplayHelp | DisplayVersion | DisplayHelpOnMissingArgumentOrSubcommand);
+                    prop_assert!(informational || e.exit_code() == 2, "{argv:?}: exit {} for {e}", e.exit_code());
+                }
+            }
         }
     }
 }

@@ -51,10 +51,19 @@ fn the_mast_height_study_matches_footprint_sweep() {
     assert_eq!(sweep.len(), 30);
     let col = |name: &str| batch[0].iter().position(|h| h == name).unwrap();
     let (h, first) = (col("robot.mast_height"), col("dynamic_area_m2"));
-    for (b, s) in batch[1..].iter().zip(&sweep[1..]) {
-        assert_eq!(b[h].parse::<f64>().unwrap(), s[0].parse::<f64>().unwrap());
+    // The same six columns, by name, in both files.
+    assert_eq!(&batch[0][first..first + 6], &sweep[0][1..7]);
+    let mut areas = Vec::new();
+    for (i, (b, s)) in batch[1..].iter().zip(&sweep[1..]).enumerate() {
+        // H = 1, 1.5, ..., 15 m in both.
+        let height = 1.0 + 0.5 * i as f64;
+        assert_eq!((b[h].parse::<f64>().unwrap(), s[0].parse::<f64>().unwrap()), (height, height));
+        assert_eq!(b[col("footprint_H_m")].parse::<f64>().unwrap(), height);
         assert_eq!(&b[first..first + 6], &s[1..7], "footprint figures differ at H = {}", s[0]);
+        areas.push(s[1].parse::<f64>().unwrap());
     }
+    // Figures worth comparing: a footprint at every height, not one value.
+    assert!(areas.iter().all(|a| *a > 0.0) && areas[0] < areas[areas.len() - 1], "{areas:?}");
 }
 
 /// A study slow enough on the CPU to be stopped midway.
@@ -280,6 +289,9 @@ fn a_batch_directory_holds_one_study_and_one_run_at_a_time() {
     ok(&["batch", &v2, "--backend", "cpu", "-q", "--out", o]);
     let result_hashes: Vec<String> = rows(&out).iter().map(|r| r["hash"].as_str().unwrap().to_string()).collect();
     assert_eq!(result_hashes, hashes(&out));
+    // They are v2's variants, not v1's.
+    let masses: Vec<f64> = rows(&out).iter().map(|r| r["inputs"]["robot.mass"].as_f64().unwrap()).collect();
+    assert_eq!(masses, [20.0, 40.0, 50.0]);
     // Another study into the same directory: refused, nothing changed.
     let other = write("other.toml", &study("t", "25"));
     let before: Vec<(PathBuf, Vec<u8>)> = walk(&out).into_iter().map(|p| (p.clone(), std::fs::read(&p).unwrap())).collect();
@@ -358,7 +370,10 @@ fn a_batch_refused_for_its_size_leaves_no_directory() {
         .env("CABLESPACE_MEMORY_LIMIT", "100K")
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    // Its 0.1 m footprint grid, 501 × 501 nodes, is what does not fit.
+    assert!(stderr.contains("variant 0") && stderr.contains("251001 nodes") && stderr.contains("only 100.0 KiB is allowed by CABLESPACE_MEMORY_LIMIT"), "{stderr}");
     assert!(!out.exists(), "{:?}", walk(&out));
 }
 
@@ -375,7 +390,7 @@ fn the_size_check_counts_the_maps_a_study_asks_for() {
     let study = dir.path().join("cap.toml");
     std::fs::write(&study, "[study]\nname = \"cap\"\noutputs = [\"capability\"]\n[sweep]\n\"robot.mass\" = [20, 30]\n").unwrap();
     let out = dir.path().join("never");
-    // Table 1 at 0.5 m: 255,051 nodes, 1.5 MiB with the capability maps.
+    // Table 1 at 0.5 m: 316,231 nodes, 1.8 MiB with the capability maps.
     let o = Command::new(bin())
         .args(["batch", study.to_str().unwrap(), "--backend", "cpu", "--out", out.to_str().unwrap()])
         .env("CABLESPACE_MEMORY_LIMIT", "1M")
@@ -383,6 +398,17 @@ fn the_size_check_counts_the_maps_a_study_asks_for() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("variant 0"), "{stderr}");
+    assert!(stderr.contains("variant 0") && stderr.contains("316231 nodes need 1.8 MiB"), "{stderr}");
     assert!(!out.exists(), "{:?}", walk(&out));
+    // The same study without the maps, 309 KiB a variant, runs under the same limit.
+    let plain = dir.path().join("plain.toml");
+    std::fs::write(&plain, "[study]\nname = \"plain\"\n[sweep]\n\"robot.mass\" = [20, 30]\n").unwrap();
+    let fits = dir.path().join("fits");
+    let o = Command::new(bin())
+        .args(["batch", plain.to_str().unwrap(), "--backend", "cpu", "-q", "--out", fits.to_str().unwrap()])
+        .env("CABLESPACE_MEMORY_LIMIT", "1M")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(rows(&fits).len(), 2);
 }

@@ -10,7 +10,7 @@ use std::path::Path;
 use assert_cmd::Command;
 use cablespace::backend::{EvalOptions, cpu};
 use cablespace::load::{DYNAMIC_MASK, ISOTROPIC_BIT, STATIC_BIT};
-use cablespace::physics::{PoseEvaluator, solve};
+use cablespace::physics::PoseEvaluator;
 use common::*;
 use glam::{DMat3, DVec3};
 use indicatif::ProgressBar;
@@ -41,11 +41,9 @@ fn the_six_axis_workspace_contains_the_isotropic_one_and_table1_shows_where_they
         let outside = mask.iter().filter(|m| **m & ISOTROPIC_BIT != 0 && **m & DYNAMIC_MASK != DYNAMIC_MASK).count();
         assert_eq!(outside, 0, "isotropic nodes outside the six-axis workspace at {spacing} m");
         assert!(iso < six, "at {spacing} m the isotropic workspace should be strictly smaller ({iso} vs {six})");
-        // Bit 7 is exactly a_max ≥ a (up to the f32 rounding of the map).
+        // (Bit 7 against an a_max computed without cablespace:
+        // one_capability_map_gives_the_isotropic_workspace_for_any_threshold.)
         let cap = maps.capability.unwrap();
-        let a = s.motion.acceleration as f32;
-        let disagree = mask.iter().zip(&cap).filter(|(m, c)| ((**m & ISOTROPIC_BIT != 0) != (**c >= a)) && (**c - a).abs() > 1e-5).count();
-        assert_eq!(disagree, 0);
         // a_max < g everywhere: downward accelerations of g or more need pushing cables.
         assert!(cap.iter().all(|c| *c < s.robot.gravity as f32), "a_max reaches g");
         let cell = s.grid.cell_volume();
@@ -92,32 +90,79 @@ fn acceleration_set_workspaces_nest_around_the_isotropic_one() {
     println!("Table 1 at 0.5 m, a = {a}: box ±a {n_outer} ⊂ isotropic {n_iso} ⊂ box ±a/√3 {n_inner} nodes");
 }
 
-/// The winch volume is the largest minimum-norm tension of the tension
-/// solver over the seven cases, at every node where all are feasible.
+/// Minimum-2-norm tensions of J t = f with t ∈ [t_min, t_max]⁴, written
+/// without cablespace: the null vector n of J by cofactors, a particular
+/// solution t_p with one cable at zero (the best-conditioned 3×3 solve), the
+/// admissible λ of t_p + λn from the limits, and the λ of that interval
+/// nearest the unconstrained minimum −(t_p·n)/|n|². Returns the tensions and
+/// the width of the admissible interval in newtons (negative: infeasible,
+/// by that much).
+fn min_norm_by_hand(pulleys: &[DVec3; 4], t_min: f64, t_max: f64, x: DVec3, f: DVec3) -> ([f64; 4], f64) {
+    let u: Vec<DVec3> = pulleys.iter().map(|b| (*b - x).normalize()).collect();
+    let without = |k: usize| -> DMat3 {
+        let c: Vec<DVec3> = (0..4).filter(|i| *i != k).map(|i| u[i]).collect();
+        DMat3::from_cols(c[0], c[1], c[2])
+    };
+    let n: [f64; 4] = std::array::from_fn(|k| if k % 2 == 0 { 1.0 } else { -1.0 } * without(k).determinant());
+    let slack_col = (0..4).max_by(|a, b| n[*a].abs().total_cmp(&n[*b].abs())).unwrap();
+    let solved = without(slack_col).inverse() * f;
+    let mut t_p = [0.0; 4];
+    for (i, k) in (0..4).filter(|i| *i != slack_col).enumerate() {
+        t_p[k] = solved[i];
+    }
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for k in 0..4 {
+        let (a, b) = ((t_min - t_p[k]) / n[k], (t_max - t_p[k]) / n[k]);
+        lo = lo.max(a.min(b));
+        hi = hi.min(a.max(b));
+    }
+    let norm2: f64 = n.iter().map(|v| v * v).sum();
+    let free = -(0..4).map(|k| t_p[k] * n[k]).sum::<f64>() / norm2;
+    let lambda = free.max(lo).min(hi);
+    (std::array::from_fn(|k| t_p[k] + lambda * n[k]), (hi - lo) * norm2.sqrt())
+}
+
+/// The winch volume is, at every node where all seven load cases are
+/// feasible, the largest minimum-norm tension over them, here computed
+/// without cablespace; NaN where one is infeasible.
 #[test]
-fn winch_sizing_is_the_largest_solver_tension_over_the_load_cases() {
+fn winch_sizing_is_the_largest_minimum_norm_tension_over_the_load_cases() {
     let s = table1(&["grid.spacing=1"]);
     let winch = cpu::winch(&s, cablespace::backend::WinchCases::All, &ProgressBar::hidden()).unwrap();
     let eval = PoseEvaluator::new(&s.robot, &s.motion);
     let g = s.grid;
-    let mut checked = 0;
+    let r = &s.robot;
+    let weight = DVec3::new(0.0, 0.0, r.mass * r.gravity);
+    let (mut sized, mut infeasible, mut near_a_limit) = (0, 0, 0);
     for n in (0..g.len()).step_by(7) {
-        let (i, r) = (n % g.nx, n / g.nx);
-        let x = g.node(i, r % g.ny, r / g.ny);
-        let cases = cablespace::load::LoadCase::ALL.map(|c| solve(&s.robot, x, c.acceleration(s.motion.acceleration)));
-        let tensions: Option<Vec<[f64; 4]>> = cases.iter().map(|c| c.as_ref().ok().and_then(|c| c.min_norm_tensions())).collect();
-        match tensions {
-            Some(ts) => {
-                let worst = ts.iter().flatten().copied().fold(f64::NEG_INFINITY, f64::max);
-                assert!((winch[n] as f64 - worst).abs() <= 1e-4 * worst, "node {n}: winch {} vs solver {worst}", winch[n]);
-                assert!(worst <= s.robot.tension_max * (1.0 + 1e-12));
-                assert_eq!(eval.mask(x) & (DYNAMIC_MASK | STATIC_BIT), DYNAMIC_MASK | STATIC_BIT);
-                checked += 1;
-            }
-            None => assert!(winch[n].is_nan(), "node {n} has an infeasible case but winch {}", winch[n]),
+        let (i, row) = (n % g.nx, n / g.nx);
+        let x = g.node(i, row % g.ny, row / g.ny);
+        if r.pulleys.iter().all(|b| b.z == x.z) {
+            // Pulley height: all cables horizontal, rank J < 3.
+            assert!(winch[n].is_nan(), "node {n} at pulley height: winch {}", winch[n]);
+            continue;
         }
+        let cases: Vec<([f64; 4], f64)> =
+            cablespace::load::LoadCase::ALL.iter().map(|c| min_norm_by_hand(&r.pulleys, r.tension_min, r.tension_max, x, c.acceleration(s.motion.acceleration) * r.mass + weight)).collect();
+        let narrowest = cases.iter().map(|(_, width)| *width).fold(f64::INFINITY, f64::min);
+        if narrowest.abs() < 1e-6 * r.tension_max {
+            near_a_limit += 1; // the two computations may round either way
+            continue;
+        }
+        if narrowest < 0.0 {
+            assert!(winch[n].is_nan(), "node {n} at {x}: a case is infeasible by hand but winch {}", winch[n]);
+            infeasible += 1;
+            continue;
+        }
+        let worst = cases.iter().flat_map(|(t, _)| *t).fold(f64::NEG_INFINITY, f64::max);
+        assert!((winch[n] as f64 - worst).abs() <= 1e-5 * worst, "node {n} at {x}: winch {} vs by hand {worst}", winch[n]);
+        assert!(worst <= r.tension_max * (1.0 + 1e-12));
+        assert_eq!(eval.mask(x) & (DYNAMIC_MASK | STATIC_BIT), DYNAMIC_MASK | STATIC_BIT);
+        sized += 1;
     }
-    assert!(checked > 1000, "{checked}");
+    assert!(sized > 1000 && infeasible > 1000, "{sized} sized, {infeasible} infeasible nodes");
+    assert!(near_a_limit * 100 < sized, "{near_a_limit} nodes at a limit");
+    println!("winch sizing at 1 m: {sized} nodes sized, {infeasible} infeasible, {near_a_limit} at a limit, as by hand");
 }
 
 /// Independent of cablespace: feasibility of J t = f with t ∈ [t_min, t_max]⁴
@@ -169,7 +214,9 @@ fn check_path_finds_the_first_infeasible_sample_an_independent_calculation_finds
         acc[0] = acc[1];
         acc[n - 1] = acc[n - 2];
         let weight = DVec3::new(0.0, 0.0, s.robot.mass * s.robot.gravity);
-        let first = (0..n).find(|&i| !feasible_by_vertices(&s.robot.pulleys, s.robot.tension_min, s.robot.tension_max, samples[i].1, acc[i] * s.robot.mass + weight));
+        let by_vertices: Vec<bool> =
+            (0..n).map(|i| feasible_by_vertices(&s.robot.pulleys, s.robot.tension_min, s.robot.tension_max, samples[i].1, acc[i] * s.robot.mass + weight)).collect();
+        let first = by_vertices.iter().position(|ok| !ok);
         assert_eq!(first.is_some(), expect_infeasible, "{file}: independent first infeasible sample {first:?}");
 
         let dir = tempfile::tempdir().unwrap();
@@ -182,8 +229,19 @@ fn check_path_finds_the_first_infeasible_sample_an_independent_calculation_finds
         for name in ["path_check.csv", "path_check.png"] {
             assert!(out.join(name).is_file(), "{name} missing");
         }
+        // Every sample is judged as vertex enumeration judges it (the ones
+        // after the first infeasible too), and the count of feasible ones is theirs.
+        let checks = report["checks"].as_array().unwrap();
+        assert_eq!(checks.len(), n);
+        for (i, c) in checks.iter().enumerate() {
+            assert_eq!(c["index"].as_u64(), Some(i as u64));
+            assert_eq!(c["feasible"].as_bool(), Some(by_vertices[i]), "{file}: sample {i} (margin {} N)", c["margin_n"]);
+            assert_eq!(c["tensions_n"].is_array(), by_vertices[i], "{file}: sample {i}: tensions iff feasible");
+        }
+        let feasible = by_vertices.iter().filter(|ok| **ok).count();
+        assert_eq!(report["feasible_samples"].as_u64(), Some(feasible as u64), "{file}");
         // Every feasible sample's tensions are within limits and balance the load.
-        for c in report["checks"].as_array().unwrap() {
+        for c in checks {
             if let Some(t) = c["tensions_n"].as_array() {
                 let i = c["index"].as_u64().unwrap() as usize;
                 let t: Vec<f64> = t.iter().map(|v| v.as_f64().unwrap()).collect();
@@ -294,21 +352,86 @@ fn volume_reports_the_isotropic_and_set_workspaces_in_summary_json() {
     cablespace().args(["sections", "--isotropic"]).assert().code(2);
 }
 
-/// One capability map answers every threshold: the isotropic workspace at
-/// a = 1, 3, 5 m/s² counted from the a = 2 map equals bit 7 computed at
-/// each a (to the f32 rounding of the map).
+/// a_max at `x` without cablespace: the smallest distance, along the 12
+/// facet normals ±(u_a × u_b) of the available-force zonotope, that the
+/// required force can move from the static one and stay feasible by vertex
+/// enumeration (bisection), over m. Along the nearest facet's normal the ray
+/// leaves exactly at the inscribed ball's radius, along any other no
+/// earlier, so the least exit is the radius. None where the static load
+/// itself is infeasible.
+fn a_max_by_hand(robot: &cablespace::geometry::Robot, x: DVec3) -> Option<f64> {
+    let f0 = DVec3::new(0.0, 0.0, robot.mass * robot.gravity) - robot.external_force;
+    let feasible = |a: f64, d: DVec3| feasible_by_vertices(&robot.pulleys, robot.tension_min, robot.tension_max, x, f0 + d * (robot.mass * a));
+    if !feasible(0.0, DVec3::ZERO) {
+        return None;
+    }
+    let u: Vec<DVec3> = robot.pulleys.iter().map(|b| (*b - x).normalize()).collect();
+    let mut best = f64::INFINITY;
+    for a in 0..4 {
+        for b in a + 1..4 {
+            let q = u[a].cross(u[b]).normalize();
+            for d in [q, -q] {
+                if best.is_finite() && feasible(best, d) {
+                    continue; // this ray leaves no earlier
+                }
+                let (mut lo, mut hi) = (0.0, 1.0);
+                while feasible(hi, d) && hi < 1e3 {
+                    hi *= 2.0;
+                }
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if feasible(mid, d) { lo = mid } else { hi = mid }
+                }
+                best = best.min(0.5 * (lo + hi));
+            }
+        }
+    }
+    Some(best)
+}
+
+/// One capability map answers every threshold: the map is a_max computed
+/// without cablespace (at a sample of nodes), bit 7 computed at a = 1, 2,
+/// 3, 5 m/s² is a_max ≥ a there, and the isotropic workspace counted from
+/// the a = 2 map equals bit 7 at each a (to the f32 rounding of the map).
 #[test]
 fn one_capability_map_gives_the_isotropic_workspace_for_any_threshold() {
     let s = table1(&["grid.spacing=0.5"]);
     let (_, maps) = evaluate(&s, EvalOptions { capability: true, ..Default::default() });
     let cap = maps.capability.unwrap();
-    for a in [1.0, 3.0, 5.0] {
+    let g = s.grid;
+    // Every 1,201st node: about 210 across the grid, inside and outside
+    // the static workspace.
+    let sample: Vec<(usize, Option<f64>)> = (0..g.len()).step_by(1201).map(|n| (n, a_max_by_hand(&s.robot, g.position(n)))).collect();
+    let (mut inside, mut outside) = (0, 0);
+    for &(n, by_hand) in &sample {
+        let c = cap[n] as f64;
+        match by_hand {
+            Some(by_hand) => {
+                assert!((c - by_hand).abs() <= 1e-5 * by_hand.max(1.0), "node {n} at {}: map {c} vs by hand {by_hand}", g.position(n));
+                inside += 1;
+            }
+            None => {
+                // The static load itself is infeasible: the map says so.
+                assert!(c <= 1e-5, "node {n} at {}: map {c} but the static load is infeasible by hand", g.position(n));
+                outside += 1;
+            }
+        }
+    }
+    assert!(inside > 100 && outside > 10, "{inside} sampled nodes inside, {outside} outside");
+    for a in [1.0, 2.0, 3.0, 5.0] {
         let at_a = table1(&["grid.spacing=0.5", &format!("motion.acceleration={a}")]);
         let (mask, _) = evaluate(&at_a, EvalOptions { isotropic: true, ..Default::default() });
+        for &(n, by_hand) in &sample {
+            let by_hand = by_hand.unwrap_or(f64::NEG_INFINITY);
+            if (by_hand - a).abs() > 1e-5 * a {
+                assert_eq!(mask[n] & ISOTROPIC_BIT != 0, by_hand >= a, "a = {a}, node {n} at {}: a_max by hand {by_hand}", g.position(n));
+            }
+        }
         let direct = mask.iter().filter(|m| **m & ISOTROPIC_BIT != 0).count();
         let from_map = cap.iter().filter(|c| **c >= a as f32).count();
         let near = cap.iter().filter(|c| (**c - a as f32).abs() < 1e-5).count();
         assert!(direct.abs_diff(from_map) <= near, "a = {a}: {direct} by bit 7, {from_map} from the map ({near} nodes within rounding)");
+        assert!(direct > 0 && direct < mask.len(), "a = {a}: {direct} isotropic nodes");
         println!("a = {a} m/s²: isotropic {direct} nodes by bit 7, {from_map} from the a = 2 capability map");
     }
 }
@@ -341,10 +464,21 @@ fn batch_studies_report_the_isotropic_capability_and_winch_figures_volume_report
             .assert()
             .success();
         let summary: Value = serde_json::from_str(&std::fs::read_to_string(vol.join("summary.json")).unwrap()).unwrap();
+        // The figures are there (not both absent) and are the variant's own.
+        assert!(row["counts"]["isotropic"].as_u64().is_some_and(|n| n > 0), "a = {a}: {}", row["counts"]);
+        assert!(row["capability"]["median_a_m_s2"].as_f64().is_some_and(|v| v > 0.0), "a = {a}: {}", row["capability"]);
+        assert!(row["winch"]["max_tension_n"].as_f64().is_some_and(|v| v > 0.0), "a = {a}: {}", row["winch"]);
+        assert_eq!(row["inputs"]["motion.acceleration"].as_f64(), Some(a.parse().unwrap()), "{}", row["inputs"]);
         assert_eq!(row["counts"], summary["counts"], "a = {a}");
         assert_eq!(row["capability"], summary["capability"], "a = {a}");
         assert_eq!(row["winch"], summary["winch"], "a = {a}");
     }
+    // The sweep took effect: at 6 m/s² fewer nodes are isotropic and fewer
+    // can be sized; a_max is the pose's own, the same at either a.
+    let count = |r: &Value, k: &str| r["counts"][k].as_u64().unwrap();
+    assert!(count(&rows[1], "isotropic") < count(&rows[0], "isotropic"), "{} vs {}", rows[0]["counts"], rows[1]["counts"]);
+    assert!(rows[1]["winch"]["nodes"].as_u64() < rows[0]["winch"]["nodes"].as_u64(), "{} vs {}", rows[0]["winch"], rows[1]["winch"]);
+    assert_eq!(rows[0]["capability"], rows[1]["capability"]);
 }
 
 /// A concrete pose the paper's test accepts and a diagonal acceleration

@@ -88,14 +88,24 @@ fn tensions_reports_every_load_case_at_a_pose() {
     let t = cases[0]["min_norm_tensions_n"].as_array().unwrap();
     // Centre hover: the weight shared equally, W / (4 u_z) with u_z = 10/√1350.
     let expected = 26.5 * 9.8 / (4.0 * 10.0 / 1350f64.sqrt());
+    assert_eq!(t.len(), 4);
     for ti in t {
-        assert!((ti.as_f64().unwrap() - expected).abs() < 1e-9);
+        assert!((ti.as_f64().unwrap() - expected).abs() < 1e-9, "{ti} vs {expected}");
     }
-    cablespace()
-        .args(["tensions", "--at", "-24,-24,14.9"])
-        .assert()
-        .success()
-        .stdout(predicate::str::contains("λ_l").and(predicate::str::contains("no")));
+    // Just below a corner pulley no case can be held: each row says "no",
+    // with no tensions.
+    let out = cablespace().args(["tensions", "--at", "-24,-24,14.9"]).assert().success();
+    let stdout = String::from_utf8_lossy(&out.get_output().stdout).to_string();
+    assert!(stdout.contains("λ_l"), "{stdout}");
+    for case in ["static", "+x", "-x", "+y", "-y", "+z", "-z"] {
+        let row = stdout.lines().find(|l| l.split_whitespace().next() == Some(case)).unwrap_or_else(|| panic!("no {case} row: {stdout}"));
+        assert_eq!(row.split_whitespace().nth(1), Some("no"), "{row}");
+    }
+    let out = cablespace().args(["tensions", "--at", "-24,-24,14.9", "--json"]).assert().success();
+    let report: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    for c in report["cases"].as_array().unwrap() {
+        assert_eq!((c["feasible"].as_bool(), c["min_norm_tensions_n"].is_null()), (Some(false), true), "{c}");
+    }
     cablespace()
         .args(["tensions", "--at", "25,25,15"])
         .assert()
@@ -211,16 +221,39 @@ fn unwritable_output_is_reported_before_computing() {
 fn bad_flags_exit_2() {
     cablespace().args(["volume", "--set", "robot.mass"]).assert().code(2).stderr(predicate::str::contains("key=value"));
     cablespace().args(["tensions", "--at", "1,2"]).assert().code(2).stderr(predicate::str::contains("three"));
-    cablespace().args(["volume", "--backend", "quantum"]).assert().code(2);
+    cablespace().args(["volume", "--backend", "quantum"]).assert().code(2).stderr(predicate::str::contains("invalid value 'quantum' for '--backend"));
+}
+
+/// Integers read as reals, as cablespace reads config numbers.
+fn widen(v: &toml::Value) -> toml::Value {
+    match v {
+        toml::Value::Integer(i) => toml::Value::Float(*i as f64),
+        toml::Value::Array(a) => toml::Value::Array(a.iter().map(widen).collect()),
+        toml::Value::Table(t) => toml::Value::Table(t.iter().map(|(k, v)| (k.clone(), widen(v))).collect()),
+        other => other.clone(),
+    }
 }
 
 #[test]
 fn config_prints_the_effective_configuration() {
-    cablespace()
-        .args(["config", "--set", "robot.mast_height=4"])
-        .assert()
-        .success()
-        .stdout(predicate::str::contains("mast_height = 4.0"));
+    let out = cablespace().args(["config", "--set", "robot.mast_height=4"]).assert().success();
+    let stdout = String::from_utf8_lossy(&out.get_output().stdout).to_string();
+    assert!(stdout.contains("mast_height = 4.0"), "{stdout}");
+    // It is Table 1 with that one key changed, as TOML.
+    let printed: toml::Value = toml::from_str(&stdout).unwrap_or_else(|e| panic!("not TOML ({e}):\n{stdout}"));
+    let mut expected = widen(&toml::from_str(cablespace::config::TABLE1_TOML).unwrap());
+    expected["robot"].as_table_mut().unwrap().insert("mast_height".into(), toml::Value::Float(4.0));
+    // Keys Table 1 leaves to their defaults are printed with them.
+    let defaults = [("robot", "gravity", toml::Value::Float(9.8)), ("robot", "external_force", toml::Value::Array(vec![toml::Value::Float(0.0); 3]))];
+    for (section, key, value) in defaults {
+        expected[section].as_table_mut().unwrap().entry(key).or_insert(value);
+    }
+    assert_eq!(printed, expected, "{stdout}");
+    // And it loads as the same scenario the override gives.
+    let file = config_file(&stdout);
+    let again = cablespace::config::load(cablespace::config::Source::File(file.path()), &[]).unwrap();
+    let direct = cablespace::config::load(cablespace::config::Source::Default, &["robot.mast_height=4".parse().unwrap()]).unwrap();
+    assert_eq!(again, direct);
 }
 
 #[test]
@@ -341,11 +374,27 @@ fn backend_gpu_without_an_adapter_is_a_clear_error_and_auto_falls_back_to_the_cp
 
 #[test]
 fn an_unknown_adapter_name_lists_the_adapters() {
-    cablespace()
-        .args(["volume", "--backend", "gpu", "--adapter", "no-such-gpu-anywhere", "--set", "grid.spacing=1", "--out", "/tmp/x"])
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    let assert = cablespace()
+        .args(["volume", "--backend", "gpu", "--adapter", "no-such-gpu-anywhere", "--set", "grid.spacing=1", "--out"])
+        .arg(&out)
         .assert()
         .code(2)
         .stderr(predicate::str::contains("no-such-gpu-anywhere"));
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(!out.exists());
+    // Every adapter `cablespace info` finds is listed, by name and backend.
+    let info = cablespace().args(["info", "--json"]).assert().success();
+    let info: Value = serde_json::from_slice(&info.get_output().stdout).unwrap();
+    let adapters = info["gpu_adapters"].as_array().unwrap();
+    if adapters.is_empty() {
+        assert!(stderr.contains("no GPU adapter found"), "{stderr}");
+    }
+    for a in adapters {
+        let listed = format!("{} ({})", a["name"].as_str().unwrap(), a["backend"].as_str().unwrap());
+        assert!(stderr.contains("found: ") && stderr.contains(&listed), "`{listed}` not in: {stderr}");
+    }
 }
 
 #[test]
@@ -393,8 +442,8 @@ fn sections_writes_every_figure_and_data_file_as_valid_png_and_csv() {
 
 #[test]
 fn footprint_sweep_rejects_bad_heights_and_scales_explicit_pulleys() {
-    for bad in ["15:1:0.5", "1:15:0", "a,b", "1:15"] {
-        cablespace().args(["footprint-sweep", "--heights", bad, "--out", "/tmp/never"]).assert().code(2);
+    for (bad, why) in [("15:1:0.5", "stop is below start"), ("1:15:0", "must be positive"), ("a,b", "`a` is not a finite number"), ("1:15", "neither start:stop:step")] {
+        rejects_sweep(&["--heights", bad], why);
     }
     rejects_sweep(&["--heights", "-1,4"], "mast_height = -1 must be positive");
     let f = config_file(

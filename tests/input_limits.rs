@@ -140,19 +140,27 @@ fn no_pose_of_a_vertical_plane_rig_holds_the_static_load() {
         tension_max: 1e5,
         external_force: DVec3::ZERO,
     };
-    let mut tried = 0;
+    let (mut solved, mut in_plane) = (0, 0);
     for i in -10..=10 {
         for j in -10..=10 {
             for k in 0..=15 {
                 let x = DVec3::new(i as f64 * 2.5, j as f64 * 0.5, k as f64);
-                if let Ok(sol) = cablespace::physics::solve(&robot, x, DVec3::ZERO) {
-                    assert!(!sol.is_feasible(), "{x} holds the platform");
+                match cablespace::physics::solve(&robot, x, DVec3::ZERO) {
+                    Ok(sol) => {
+                        assert!(!sol.is_feasible(), "{x} holds the platform");
+                        solved += 1;
+                    }
+                    // In the plane every cable lies in it: rank J < 3 (or at a pulley).
+                    Err(e) => {
+                        assert_eq!(x.y, 0.0, "{x} off the plane is degenerate: {e:?}");
+                        in_plane += 1;
+                    }
                 }
-                tried += 1;
             }
         }
     }
-    assert_eq!(tried, 21 * 21 * 16);
+    // Every pose off the plane was solved, and found infeasible.
+    assert_eq!((solved, in_plane), (21 * 20 * 16, 21 * 16));
 }
 
 #[test]
@@ -169,6 +177,11 @@ fn pulleys_below_the_ground_are_named_not_the_grid() {
     let out = dir.path().join("pit");
     let o = cablespace(&["volume", "-q", "-c", p.to_str().unwrap(), "--set", "grid.z=[-15, -3]", "--set", "grid.spacing=2", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // ... on the grid it was given, where poses below the pulleys hold.
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["grid"]["origin_m"], serde_json::json!([-25.0, -25.0, -15.0]));
+    assert_eq!(summary["grid"]["nz"].as_u64(), Some(7));
+    assert!(summary["counts"]["dynamic"].as_u64().unwrap() > 1000, "{}", summary["counts"]);
 }
 
 #[test]

@@ -74,12 +74,15 @@ fn an_unwritable_standard_output_fails_the_run_and_commits_nothing() {
     let crane = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/paths/crane_up.csv");
     let (code, stderr) = run(&["check-path", crane], &dir.path().join("path-ok"), Stdio::null());
     assert_eq!(code, Some(1), "{stderr}");
+    assert!(dir.path().join("path-ok/path_check.json").is_file(), "an infeasible move's report is committed");
     let (code, stderr) = run(&["check-path", crane], &dir.path().join("path-full"), dev_full());
     assert_eq!(code, Some(2), "{stderr}");
     assert!(!dir.path().join("path-full").exists());
-    // --quiet prints nothing, so the run succeeds.
-    let (code, stderr) = run(&["volume", "-q", "--set", "grid.spacing=1"], &dir.path().join("quiet"), dev_full());
+    // --quiet prints nothing, so the run succeeds and commits its results.
+    let quiet = dir.path().join("quiet");
+    let (code, stderr) = run(&["volume", "-q", "--set", "grid.spacing=1"], &quiet, dev_full());
     assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(snapshot(&quiet).keys().collect::<Vec<_>>(), ["summary.json", "workspace.npy"]);
 }
 
 #[test]

@@ -47,6 +47,8 @@ fn check_path_refuses_a_header_naming_a_column_twice() {
     let path = dir.path().join("ok.csv");
     std::fs::write(&path, "t,x,y,z,note,note\n0,0,0,6,a,b\n1,0,0,6,c,d\n2,0,0,6,e,f\n").unwrap();
     cablespace().arg("check-path").arg(&path).arg("--out").arg(dir.path().join("ok")).assert().success();
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("ok/path_check.json")).unwrap()).unwrap();
+    assert_eq!((report["samples"].as_u64(), report["feasible_samples"].as_u64()), (Some(3), Some(3)), "{report}");
 }
 
 #[test]

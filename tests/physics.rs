@@ -50,6 +50,16 @@ fn lambda_interval_and_hyperplane_shifting_agree_outside_a_thin_band() {
     );
     let share = feasible as f64 / checked as f64;
     assert!(share > 0.15 && share < 0.85, "test poses should mix feasible and infeasible: {share}");
+    // The band the methods may disagree in is thin: a few poses in 10^5.
+    assert!(in_band * 10_000 < checked, "{in_band} of {checked} checks within the band");
+}
+
+/// J·t − f written from the pulleys, not through cablespace's structure
+/// matrix or required force: Σ t_k (b_k − x)/|b_k − x| − (m·Ẍ + m·g·e_z − W_e).
+fn residual_by_hand(robot: &cablespace::geometry::Robot, x: DVec3, acceleration: DVec3, t: &[f64; 4]) -> DVec3 {
+    let pull: DVec3 = robot.pulleys.iter().zip(t).map(|(b, tk)| (*b - x) / (*b - x).length() * *tk).sum();
+    let load = acceleration * robot.mass + DVec3::new(0.0, 0.0, robot.mass * robot.gravity) - robot.external_force;
+    pull - load
 }
 
 #[test]
@@ -61,17 +71,18 @@ fn tensions_solve_j_t_equals_f_within_limits_and_with_minimum_norm() {
         for _ in 0..POSES_PER_ROBOT / 4 {
             let x = random_pose(&mut rng, &robot);
             let case = LoadCase::ALL[rng.random_range(0..7)];
-            let Ok(sol) = physics::solve(&robot, x, case.acceleration(motion.acceleration)) else { continue };
+            let acceleration = case.acceleration(motion.acceleration);
+            let Ok(sol) = physics::solve(&robot, x, acceleration) else { continue };
             let scale = sol.force.length().max(robot.tension_max);
             // The particular solution and every member of the family solve J t = f.
             for lambda in [0.0, 1.0, -3.0] {
                 let t = tensions::general_tensions(&sol.particular, &sol.null_vector, lambda * scale);
-                let r = sol.residual(&t).length() / scale;
+                let r = residual_by_hand(&robot, x, acceleration, &t).length() / scale;
                 assert!(r < 1e-9, "residual {r} at {x:?}");
             }
             let Some(t) = sol.min_norm_tensions() else { continue };
             solved += 1;
-            let r = sol.residual(&t).length() / sol.force.length().max(1e-300);
+            let r = residual_by_hand(&robot, x, acceleration, &t).length() / sol.force.length().max(1e-300);
             worst_residual = worst_residual.max(r);
             assert!(r < 1e-9, "min-norm residual {r} at {x:?}");
             let tol = 1e-9 * robot.tension_max;

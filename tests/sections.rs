@@ -101,9 +101,25 @@ fn the_shortest_cable_reaches_t_max_on_the_top_surface() {
         assert!(f.points > 50);
         assert_eq!(f.at_t_max, f.points, "every top point is capped by a cable at t_max");
         assert_eq!(f.shortest_at_t_max, f.at_t_max, "and it is the shortest cable");
+        // The same from the points themselves, with lengths and the load
+        // balance recomputed from the pulleys.
+        let r = &s.robot;
         for p in &t.points {
-            // The top point is feasible for the binding case: tensions in limits.
-            assert!(p.tensions_n.iter().all(|&x| (10.0 - 1e-6..=980.0 + 1e-6).contains(&x)));
+            let x = glam::DVec3::new(p.x_m, p.y_m, p.top_m);
+            let lengths = r.pulleys.map(|b| b.distance(x));
+            for (reported, length) in p.lengths_m.iter().zip(lengths) {
+                assert!((reported - length).abs() < 1e-9, "{p:?}");
+            }
+            let shortest = lengths.iter().copied().fold(f64::INFINITY, f64::min);
+            let (loaded, t_top) = (0..4).map(|k| (k, p.tensions_n[k])).fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            assert!(t_top >= r.tension_max * (1.0 - 1e-3), "no cable at t_max at {x}: {:?}", p.tensions_n);
+            assert!(lengths[loaded] <= shortest + 1e-9, "at {x} cable {} is at t_max, the shortest is {shortest} m: {lengths:?}", loaded + 1);
+            // The tensions are within limits and hold the binding case's load.
+            assert!(p.tensions_n.iter().all(|&x| (r.tension_min - 1e-6..=r.tension_max + 1e-6).contains(&x)));
+            let case = cablespace::load::LoadCase::DYNAMIC.into_iter().find(|c| c.label() == p.binding_case).unwrap();
+            let pull: glam::DVec3 = (0..4).map(|k| (r.pulleys[k] - x) / lengths[k] * p.tensions_n[k]).sum();
+            let load = case.acceleration(s.motion.acceleration) * r.mass + glam::DVec3::new(0.0, 0.0, r.mass * r.gravity);
+            assert!((pull - load).length() < 1e-6 * r.tension_max, "at {x}: J·t − f = {}", pull - load);
         }
     }
 }
@@ -123,9 +139,20 @@ fn colorized_rasters_on_the_gpu_equal_the_cpu_twin() {
         let b = colorize_cpu(&image);
         assert_eq!((a.width, a.height), (w, h));
         assert_eq!(a.count_differences(&b), 0, "{w}×{h} raster differs");
-        // Empty columns show the background, not the bottom of the map.
-        let empty = heights.iter().position(|v| v.is_nan()).expect("Table 1 has empty edge columns");
-        assert!(b.pixels.contains(&cablespace::render::BACKGROUND), "{empty}");
+        // Empty columns show the background, not the bottom of the map, and
+        // only they do (north up: pixel row 0 is the last grid row).
+        assert!(heights.iter().any(|v| v.is_nan()), "Table 1 has empty edge columns");
+        let mut empty_pixels = 0;
+        for py in 0..h {
+            for px in 0..w {
+                let (i, j) = ((px as usize * nx) / w as usize, ny - 1 - (py as usize * ny) / h as usize);
+                let empty = heights[j * nx + i].is_nan();
+                let pixel = b.pixels[(py * w + px) as usize];
+                assert_eq!(pixel == cablespace::render::BACKGROUND, empty, "{w}×{h}: pixel ({px},{py}) of column ({i},{j}) is {pixel:?}");
+                empty_pixels += empty as usize;
+            }
+        }
+        assert!(empty_pixels > 0);
     }
 }
 
@@ -175,9 +202,19 @@ fn the_gpu_view_matches_its_cpu_twin_except_at_a_few_edge_pixels() {
     let d = a.count_differences(&b);
     println!("3-D view, 480×320: {d} pixels differ between the GPU and the CPU twin");
     assert!(d * 200 < (a.width * a.height) as usize, "more than 0.5 % of the view differs");
-    // The image shows the workspace, masts and pulleys.
-    {
-        let color = cablespace::render::view::PULLEY;
-        assert!(b.pixels.iter().any(|p| p[0] > 150 && p[1] < 60 && p[2] < 60), "no pulley pixels for {color:?}");
-    }
+    // The image shows the workspace, masts and pulleys: each, left out,
+    // changes pixels, and the pulleys' are their red, shaded.
+    let total = (b.width * b.height) as usize;
+    let empty = view_cpu(&params, &vec![0; packed.len()], &viridis);
+    let workspace = b.count_differences(&empty);
+    let no_masts = view_cpu(&ViewParams { mast_radius: 0.0, ..params }, &packed, &viridis);
+    let masts = b.count_differences(&no_masts);
+    let no_pulleys = view_cpu(&ViewParams { pulley_radius: 0.0, ..params }, &packed, &viridis);
+    let pulleys: Vec<[u8; 4]> = b.pixels.iter().zip(&no_pulleys.pixels).filter(|(a, b)| a != b).map(|(a, _)| *a).collect();
+    println!("3-D view: workspace {workspace}, masts {masts}, pulleys {} of {total} pixels", pulleys.len());
+    assert!(workspace * 10 > total, "the workspace covers {workspace} of {total} pixels");
+    assert!(masts > 100, "the masts cover {masts} pixels");
+    let [r, g, _, _] = cablespace::render::view::PULLEY.map(f32::from);
+    let red = |p: &[u8; 4]| p[1] == p[2] && (f32::from(p[0]) / r - f32::from(p[1]) / g).abs() < 0.05;
+    assert!(pulleys.len() > 20 && pulleys.iter().filter(|p| red(p)).count() * 10 > pulleys.len() * 9, "pulley pixels {pulleys:?}");
 }

@@ -35,22 +35,29 @@ fn table1_volume_has_the_square_symmetry() {
         ("x ↔ y", Box::new(|i, j| (j, i)), |d| DVec3::new(d.y, d.x, d.z)),
     ];
     for (name, node_map, axis_map) in symmetries {
-        let (mut mismatches, mut near_boundary) = (0, 0);
+        // Nodes whose mask the symmetry changes (e.g. +x feasible, −x not):
+        // the comparison is not of a volume with itself.
+        let (mut mismatches, mut moved) = (0, 0);
         for k in 0..g.nz {
             for j in 0..g.ny {
                 for i in 0..g.nx {
                     let (i2, j2) = node_map(i, j);
-                    if map_mask(v.get(i, j, k), axis_map) != v.get(i2, j2, k) {
+                    let mapped = map_mask(v.get(i, j, k), axis_map);
+                    moved += (mapped != v.get(i, j, k)) as usize;
+                    if mapped != v.get(i2, j2, k) {
                         mismatches += 1;
                         let m = min_abs_margin(&eval, &g, i, j, k);
                         assert!(m < band, "{name}: asymmetric node ({i},{j},{k}) with margin {m} N");
-                        near_boundary += 1;
                     }
                 }
             }
         }
-        println!("{name}: {mismatches} mismatched nodes of {}, all {near_boundary} within |margin| < {band} N", g.len());
+        println!("{name}: {mismatches} mismatched nodes of {} (all within |margin| < {band} N); the map changes {moved} masks", g.len());
+        assert!(moved > 1000, "{name}: the symmetry changes only {moved} masks");
+        assert!(mismatches * 10_000 < g.len(), "{name}: {mismatches} asymmetric nodes");
     }
+    let c = v.counts();
+    assert!(c.dynamic > 0 && c.static_ < g.len() as u64, "{c:?}");
 }
 
 #[test]
@@ -58,6 +65,7 @@ fn simd_row_kernel_equals_a_plain_loop() {
     // The test crate compiles PoseEvaluator::mask for baseline x86-64; the
     // backend runs its AVX2/AVX-512 copy. Bits must be identical.
     let mut rng = rng(11);
+    let (mut feasible, mut total) = (0, 0);
     for _ in 0..20 {
         let (robot, motion) = random_robot(&mut rng);
         let (lo, hi) = robot.pulley_bounds();
@@ -81,7 +89,11 @@ fn simd_row_kernel_equals_a_plain_loop() {
             }
         }
         assert_eq!(fast, plain, "robot {robot:?}");
+        feasible += plain.iter().filter(|m| **m != 0).count();
+        total += plain.len();
     }
+    // The robots' grids hold feasible and infeasible nodes both.
+    assert!(feasible > total / 20 && feasible < total, "{feasible} of {total} nodes feasible");
     println!("row kernel ran with {}", cpu::simd_level());
 }
 
@@ -130,5 +142,8 @@ fn the_f32_gpu_formulation_matches_the_f64_reference_outside_a_thin_band() {
             }
         }
         println!("{name}: f32 twin vs f64 reference: {mismatched} of {} voxels differ, all within |margin| < {band} N", g.len());
+        assert!(mismatched * 10_000 < g.len(), "{name}: {mismatched} voxels differ");
+        let dynamic = mask.iter().filter(|m| **m & 0x7e == 0x7e).count();
+        assert!(dynamic > g.len() / 4 && dynamic < g.len(), "{name}: {dynamic} dynamic voxels of {}", g.len());
     }
 }

@@ -336,6 +336,11 @@ impl OutputDir {
         self.write_with(name, |w| w.write_all(bytes))
     }
 
+    /// Stage `value` as pretty-printed JSON with a final newline.
+    pub fn write_json<T: serde::Serialize + ?Sized>(&self, name: &str, value: &T) -> Result<PathBuf> {
+        self.write(name, (serde_json::to_string_pretty(value).unwrap_or_default() + "\n").as_bytes())
+    }
+
     /// Give up: staged files are deleted, and the directories this run
     /// created are removed if empty.
     pub fn abandon(self) {

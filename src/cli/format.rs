@@ -154,7 +154,7 @@ pub(super) fn footprint_text(f: &cablespace::report::FootprintFindings, table1: 
     )
 }
 
-pub(super) fn beyond_text(b: &cablespace::report::BeyondFindings) -> String {
+pub(super) fn acceleration_maps_text(b: &cablespace::report::AccelerationFindings) -> String {
     let ratio = b.isotropic_six_axis_ratio.map(|r| format!("{:.2} %", 100.0 * r)).unwrap_or_else(|| "-".into());
     let most = b.six_axis_only_by_height.iter().map(|(_, n)| *n).max().unwrap_or(0);
     let mut t = format!(

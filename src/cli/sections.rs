@@ -11,8 +11,8 @@ use cablespace::output::OutputDir;
 use cablespace::report::SectionOptions;
 
 use super::common::{usage, ValueList, finish, progress_bar, select_engine};
-use super::format::{beyond_text, findings_text, is_table1};
-use super::volume::{BeyondArgs, VolumeArgs, compute_and_write};
+use super::format::{acceleration_maps_text, findings_text, is_table1};
+use super::volume::{MapArgs, VolumeArgs, compute_and_write};
 
 #[derive(Debug, Args)]
 pub struct SectionsArgs {
@@ -27,14 +27,14 @@ pub struct SectionsArgs {
 }
 
 pub fn run(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
-    if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy] || args.volume.beyond.any()) {
+    if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy] || args.volume.maps.any()) {
         return Err(usage(
             "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`",
         ));
     }
-    args.volume.beyond.validate(true)?;
+    args.volume.maps.validate(true)?;
     let mut scenario = args.volume.scenario.load()?;
-    args.volume.beyond.apply(&mut scenario)?;
+    args.volume.maps.apply(&mut scenario)?;
     cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;
     if !(args.footprint_spacing.is_finite() && args.footprint_spacing > 0.0) {
         return Err(usage(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)));
@@ -42,13 +42,13 @@ pub fn run(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
     let out = OutputDir::prepare(&args.volume.out)?;
     out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
-        let mut beyond_maps = None;
+        let mut acceleration_maps = None;
         let engine = select_engine(&args.volume.engine, quiet)?;
         let (mut text, volume) = if with_volume {
             // The main job computes everything beyond the paper too.
-            let beyond = BeyondArgs::all(&args.volume.beyond);
-            let (text, volume, maps) = compute_and_write(&args.volume, &beyond, &scenario, &engine, &out, quiet)?;
-            beyond_maps = Some(maps);
+            let all = MapArgs::all(&args.volume.maps);
+            let (text, volume, maps) = compute_and_write(&args.volume, &all, &scenario, &engine, &out, quiet)?;
+            acceleration_maps = Some(maps);
             (text, volume)
         } else {
             let bar = progress_bar(quiet, "workspace");
@@ -61,9 +61,9 @@ pub fn run(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
         let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, &out, &bar)?;
         bar.finish_and_clear();
         text.push_str(&findings_text(&findings, is_table1(&scenario)));
-        if let Some(maps) = &beyond_maps {
-            let b = cablespace::report::write_beyond(&scenario, &volume, maps, &engine, &out)?;
-            text.push_str(&beyond_text(&b));
+        if let Some(maps) = &acceleration_maps {
+            let findings = cablespace::report::write_acceleration_maps(&scenario, &volume, maps, &engine, &out)?;
+            text.push_str(&acceleration_maps_text(&findings));
         }
         writeln!(text, "wrote the section figures and data to {}", out.path().display())?;
         Ok(text)

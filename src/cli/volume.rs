@@ -27,7 +27,7 @@ pub struct VolumeArgs {
     #[arg(long, value_name = "LIST", default_value = "npy")]
     pub format: FormatList,
     #[command(flatten)]
-    pub beyond: BeyondArgs,
+    pub maps: MapArgs,
     /// Output directory (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
@@ -35,7 +35,7 @@ pub struct VolumeArgs {
 
 /// Beyond the paper's six axis cases (`run` turns all of these on).
 #[derive(Debug, Args, Clone, PartialEq, Default)]
-pub struct BeyondArgs {
+pub struct MapArgs {
     /// Add bit 7, the isotropic dynamic workspace (poses that sustain |Ẍ| = a in every direction), to the volume and its counts to summary.json.
     #[arg(long)]
     pub isotropic: bool,
@@ -56,7 +56,7 @@ pub struct BeyondArgs {
     pub path_accelerations: Option<PathBuf>,
 }
 
-impl BeyondArgs {
+impl MapArgs {
     pub(super) fn any(&self) -> bool {
         self.isotropic
             || self.capability
@@ -67,8 +67,8 @@ impl BeyondArgs {
     }
 
     /// Everything on, for the main job.
-    pub(super) fn all(given: &BeyondArgs) -> Self {
-        BeyondArgs { isotropic: true, capability: true, winch: true, ..given.clone() }
+    pub(super) fn all(given: &MapArgs) -> Self {
+        MapArgs { isotropic: true, capability: true, winch: true, ..given.clone() }
     }
 
     /// The scenario with the move's accelerations added to its set, if
@@ -105,13 +105,13 @@ impl BeyondArgs {
 
 pub fn run(args: &VolumeArgs, quiet: bool) -> Result<()> {
     let mut scenario = args.scenario.load()?;
-    args.beyond.validate(false)?;
-    args.beyond.apply(&mut scenario)?;
+    args.maps.validate(false)?;
+    args.maps.apply(&mut scenario)?;
     // Fail on an unwritable destination before computing anything.
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
     let result = select_engine(&args.engine, quiet)
-        .and_then(|engine| compute_and_write(args, &args.beyond, &scenario, &engine, &out, quiet).map(|(text, ..)| text));
+        .and_then(|engine| compute_and_write(args, &args.maps, &scenario, &engine, &out, quiet).map(|(text, ..)| text));
     finish(out, result, "summary.json", quiet)
 }
 
@@ -119,7 +119,7 @@ pub fn run(args: &VolumeArgs, quiet: bool) -> Result<()> {
 /// volume and its maps.
 pub(super) fn compute_and_write(
     args: &VolumeArgs,
-    maps: &BeyondArgs,
+    maps: &MapArgs,
     scenario: &Scenario,
     engine: &Engine,
     out: &OutputDir,

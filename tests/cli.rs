@@ -194,10 +194,13 @@ fn empty_and_zero_spacing_grids_are_rejected() {
 
 #[test]
 fn grids_beyond_memory_are_refused_with_the_numbers() {
-    // 5001 × 5001 × 1501 nodes = 37.5 GB of bitmask, beyond this 24 GiB machine.
-    rejects(&["--set", "grid.spacing=0.01"], "is available on this machine");
-    // The same check under an explicit budget.
-    rejects_with(&["--set", "grid.spacing=0.1"], "only 1.0 MiB is allowed by CABLESPACE_MEMORY_LIMIT", &[("CABLESPACE_MEMORY_LIMIT", "1M")]);
+    // 5001 × 5001 × 1501 nodes with the margin and capability maps (10
+    // bytes a node): 350 GiB, beyond the memory of the machines this runs on
+    // (a bitmask alone, 35 GiB, would fit some and start computing).
+    rejects(&["--set", "grid.spacing=0.01", "--margin", "--capability"], "37540011501 nodes need 349.6 GiB of memory for the volume, but only");
+    rejects(&["--set", "grid.spacing=0.01", "--margin", "--capability"], "is available on this machine");
+    // The same check under an explicit budget: 501 × 501 × 151 nodes, a byte each.
+    rejects_with(&["--set", "grid.spacing=0.1"], "37901151 nodes need 36.1 MiB of memory for the volume, but only 1.0 MiB is allowed by CABLESPACE_MEMORY_LIMIT", &[("CABLESPACE_MEMORY_LIMIT", "1M")]);
     rejects_with(&[], "CABLESPACE_MEMORY_LIMIT=`lots` is not a size", &[("CABLESPACE_MEMORY_LIMIT", "lots")]);
     // Beyond any machine: refused while validating.
     rejects(&["--set", "grid.spacing=0.001"], "more than the");

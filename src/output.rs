@@ -398,7 +398,7 @@ mod tests {
         assert!(r.is_err());
         // Nothing is in place before the commit; abandoning cleans up.
         let names: Vec<_> = std::fs::read_dir(out.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert!(names.iter().all(|n| n.to_string_lossy().ends_with(".tmp")), "{names:?}");
+        assert!(!names.is_empty() && names.iter().all(|n| n.to_string_lossy().ends_with(".tmp")), "{names:?}");
         out.abandon();
         assert!(!dir.path().join("a").exists());
     }

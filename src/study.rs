@@ -341,6 +341,7 @@ mod tests {
         assert_eq!((v.scenario.robot.mass, v.scenario.motion.acceleration), (30.0, 2.0));
         // Distinct configurations, distinct hashes.
         let mut hashes: Vec<_> = s.variants.iter().map(|v| v.hash.clone()).collect();
+        hashes.sort();
         hashes.dedup();
         assert_eq!(hashes.len(), 6);
     }

@@ -420,7 +420,9 @@ mod tests {
     fn second_differences_are_exact_for_parabolas_on_uneven_steps() {
         let f = |t: f64| DVec3::new(1.5 * t * t - t, -0.25 * t * t, 3.0 + 2.0 * t);
         let s = samples(f, &[0.0, 0.1, 0.35, 0.4, 0.9, 1.0]);
-        for a in finite_difference_accelerations(&s) {
+        let accelerations = finite_difference_accelerations(&s);
+        assert_eq!(accelerations.len(), s.len());
+        for a in accelerations {
             assert!((a - DVec3::new(3.0, -0.5, 0.0)).length() < 1e-9, "{a}");
         }
     }

@@ -87,30 +87,9 @@ fn check_refusal_names_the_key(section: &str, key: &str, value_text: &str, messa
     Ok(())
 }
 
-/// Loads that give a wrong refusal today (src/config.rs): a finite mass
-/// or gravity whose weight m·g overflows to inf is refused as "the pulleys
-/// lie in one plane that contains the load's direction (0, 0, NaN)",
-/// naming neither the key nor the value. Asserted by
-/// `an_overflowing_weight_is_refused_naming_the_key` (ignored until fixed).
+/// A finite mass or gravity whose weight m·g overflows to inf: refused
+/// naming the keys (it once read as pulleys in a plane along (0, 0, NaN)).
 const OVERFLOWING_WEIGHT: [(&str, &str); 2] = [("robot.mass", "1e308"), ("robot.gravity", "1e308")];
-
-/// Whether `key = value` on Table 1 makes the load m·g·e_z + external
-/// force overflow (the wrong refusal above).
-fn load_overflows(key: &str, value: &toml::Value) -> bool {
-    let (mut mass, mut gravity, mut external) = (26.5, 9.8, [0.0; 3]);
-    match (key, value) {
-        ("robot.mass", toml::Value::Float(v)) => mass = *v,
-        ("robot.gravity", toml::Value::Float(v)) => gravity = *v,
-        ("robot.external_force", toml::Value::Array(a)) if a.len() == 3 => {
-            for (e, v) in external.iter_mut().zip(a) {
-                *e = v.as_float().unwrap_or(0.0);
-            }
-        }
-        _ => return false,
-    }
-    let load = [external[0], external[1], mass * gravity + external[2]];
-    !(load[0].hypot(load[1]).hypot(load[2])).is_finite()
-}
 
 /// A config file that is Table 1 with `section.key = value`, loaded: either
 /// the value lands at its key and nothing else changes (and the scenario
@@ -145,9 +124,6 @@ fn a_config_with_one_key_changed_means_that_key_or_is_refused_naming_it() {
     for section in ["robot", "motion", "grid", "other"] {
         for key in ["mass", "mast_height", "spacing", "x", "tension_min", "acceleration", "pulleys", "z", "gravity"] {
             for value in ["1", "-1", "0", "nan", "inf", "1e308", "[0, 1]", "[1, 0]", "\"s\"", "[[1,2,3]]", "true", "1e-300", "7.25", "[-3, 4.5]"] {
-                if OVERFLOWING_WEIGHT.contains(&(&format!("{section}.{key}"), value)) {
-                    continue;
-                }
                 accepted += check_one_key_config(section, key, value).map_err(|e| panic!("{section}.{key} = {value}: {e}")).unwrap() as usize;
             }
         }
@@ -157,7 +133,6 @@ fn a_config_with_one_key_changed_means_that_key_or_is_refused_naming_it() {
 }
 
 #[test]
-#[ignore = "src/config.rs: a weight m·g that overflows is refused as pulleys in a plane along (0, 0, NaN)"]
 fn an_overflowing_weight_is_refused_naming_the_key() {
     for (key, value) in OVERFLOWING_WEIGHT {
         let (section, leaf) = key.split_once('.').unwrap();
@@ -226,7 +201,6 @@ proptest! {
         let o: Override = arg.parse().map_err(|e| TestCaseError::fail(format!("`{arg}` does not parse: {e}")))?;
         prop_assert_eq!(o.key(), key.clone());
         prop_assert_eq!(widen(&o.value), value.clone());
-        prop_assume!(!load_overflows(&key, &value), "the known wrong refusal (an_overflowing_weight_is_refused_naming_the_key)");
         match config::load(Source::Default, &[o]) {
             Ok(s) => {
                 prop_assert_eq!(s.config().value_at(&key), Some(value));

@@ -108,6 +108,15 @@ impl Config {
             tension_max: r.tension_max,
             external_force: DVec3::from_array(r.external_force),
         };
+        let load = robot.gravity_force() + robot.external_force;
+        if !(load.is_finite() && (robot.mass * self.motion.acceleration).is_finite()) {
+            return Err(Invalid(format!(
+                "robot.mass = {} kg with robot.gravity = {} m/s², robot.external_force and motion.acceleration = {} m/s² make a load that overflows: no tension range can hold it",
+                num(r.mass),
+                num(r.gravity),
+                num(self.motion.acceleration)
+            )));
+        }
         let scale = robot.force_scale(self.motion.acceleration);
         if r.tension_max > MAX_TENSION_RATIO * scale {
             return Err(Invalid(format!(
@@ -155,7 +164,7 @@ fn holds_no_pose(robot: &Robot) -> Option<String> {
             format!("the pulleys lie in one plane that contains the load's direction ({:.3}, {:.3}, {:.3}), e.g. a vertical plane", d.x, d.y, d.z)
         };
         format!(
-            "{what}, so no pose can hold the platform's weight (the cables' pull always has a part across {} that nothing balances); \
+            "{what}, so no pose can hold the platform's load (the cables' pull always has a part across {} that nothing balances); \
              place the pulleys around the area the platform flies over",
             if line { "any plane through that line" } else { "that plane" }
         )

@@ -236,7 +236,13 @@ mod tests {
         let p = table1();
         let x = DVec3::new(1.0, 2.0, 3.0);
         let j = StructureMatrix::at(&p, x).unwrap();
-        let rates = j.cable_rates((p[0] - x).normalize().into());
+        // Moving toward pulley 1 at 1 m/s: each cable k changes at −u_k·v.
+        let v = (p[0] - x).normalize();
+        let rates = j.cable_rates(v.into());
         assert!((rates[0] + 1.0).abs() < 1e-15);
+        for k in 0..4 {
+            let u = (p[k] - x).normalize();
+            assert!((rates[k] + u.dot(v)).abs() < 1e-15, "cable {}: {} vs {}", k + 1, rates[k], -u.dot(v));
+        }
     }
 }

@@ -12,7 +12,7 @@ use cablespace::report::SectionOptions;
 
 use super::common::{usage, ValueList, finish, progress_bar, select_engine};
 use super::format::{acceleration_maps_text, findings_text, is_table1};
-use super::volume::{MapArgs, VolumeArgs, compute_and_write};
+use super::volume::{VolumeArgs, VolumePlan, stage};
 
 #[derive(Debug, Args)]
 pub struct SectionsArgs {
@@ -26,38 +26,53 @@ pub struct SectionsArgs {
     pub footprint_spacing: f64,
 }
 
+/// The sections (and, for `run`, the volume job) with every flag checked.
+struct SectionsPlan {
+    /// `run`: the volume and every map; `sections`: none.
+    volume: Option<VolumePlan>,
+    scenario: cablespace::config::Scenario,
+    options: SectionOptions,
+}
+
+impl SectionsArgs {
+    fn plan(&self, with_volume: bool) -> Result<SectionsPlan> {
+        let v = &self.volume;
+        if !with_volume && (v.margin || v.format.0 != [cablespace::export::Format::Npy] || v.maps.any()) {
+            return Err(usage(
+                "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`",
+            ));
+        }
+        cablespace::sections::footprint::check_sweep_heights(&self.heights.0)?;
+        if !(self.footprint_spacing.is_finite() && self.footprint_spacing > 0.0) {
+            return Err(usage(format!("--footprint-spacing {} must be a positive number of metres", self.footprint_spacing)));
+        }
+        let plan = v.plan(true)?;
+        let scenario = plan.scenario.clone();
+        let options = SectionOptions { heights: self.heights.0.clone(), footprint_spacing: self.footprint_spacing };
+        Ok(SectionsPlan { volume: with_volume.then_some(plan), scenario, options })
+    }
+}
+
 pub fn run(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
-    if !with_volume && (args.volume.margin || args.volume.format.0 != [cablespace::export::Format::Npy] || args.volume.maps.any()) {
-        return Err(usage(
-            "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`",
-        ));
-    }
-    args.volume.maps.validate(true)?;
-    let mut scenario = args.volume.scenario.load()?;
-    args.volume.maps.apply(&mut scenario)?;
-    cablespace::sections::footprint::check_sweep_heights(&args.heights.0)?;
-    if !(args.footprint_spacing.is_finite() && args.footprint_spacing > 0.0) {
-        return Err(usage(format!("--footprint-spacing {} must be a positive number of metres", args.footprint_spacing)));
-    }
+    let SectionsPlan { volume: volume_plan, scenario, options } = args.plan(with_volume)?;
     let out = OutputDir::prepare(&args.volume.out)?;
     out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
-        let mut acceleration_maps = None;
         let engine = select_engine(&args.volume.engine, quiet)?;
-        let (mut text, volume) = if with_volume {
-            // The main job computes everything beyond the paper too.
-            let all = MapArgs::all(&args.volume.maps);
-            let (text, volume, maps) = compute_and_write(&args.volume, &all, &scenario, &engine, &out, quiet)?;
-            acceleration_maps = Some(maps);
-            (text, volume)
-        } else {
-            let bar = progress_bar(quiet, "workspace");
-            let ev = engine.evaluate(&scenario, EvalOptions::default(), &bar)?;
-            bar.finish_and_clear();
-            (String::new(), ev.volume)
+        let (mut text, volume, acceleration_maps) = match &volume_plan {
+            // The main job computes every map too.
+            Some(plan) => {
+                let (text, job) = stage(plan, &engine, &out, quiet)?;
+                (text, job.evaluation.volume, Some(job.evaluation.maps))
+            }
+            None => {
+                let bar = progress_bar(quiet, "workspace");
+                let ev = engine.evaluate(&scenario, EvalOptions::default(), &bar)?;
+                bar.finish_and_clear();
+                (String::new(), ev.volume, None)
+            }
         };
         let bar = progress_bar(quiet, "sections");
-        let options = SectionOptions { heights: args.heights.0.clone(), footprint_spacing: args.footprint_spacing };
         let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, &out, &bar)?;
         bar.finish_and_clear();
         text.push_str(&findings_text(&findings, is_table1(&scenario)));

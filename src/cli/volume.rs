@@ -103,42 +103,52 @@ impl MapArgs {
     }
 }
 
+/// A volume job with every flag checked and the scenario loaded, before
+/// any output directory exists or any work starts.
+pub(super) struct VolumePlan {
+    pub scenario: Scenario,
+    pub options: EvalOptions,
+    pub formats: Vec<cablespace::export::Format>,
+    pub drum_radius: Option<f64>,
+}
+
+impl VolumeArgs {
+    /// `main_job` (`run`): every map on.
+    pub(super) fn plan(&self, main_job: bool) -> Result<VolumePlan> {
+        self.maps.validate(main_job)?;
+        let mut scenario = self.scenario.load()?;
+        self.maps.apply(&mut scenario)?;
+        let maps = if main_job { MapArgs::all(&self.maps) } else { self.maps.clone() };
+        let options = EvalOptions {
+            margin: self.margin,
+            isotropic: maps.isotropic,
+            capability: maps.capability,
+            winch: maps.winch,
+            winch_cases: maps.winch_cases,
+            ..Default::default()
+        };
+        Ok(VolumePlan { scenario, options, formats: self.format.0.clone(), drum_radius: maps.drum_radius })
+    }
+}
+
 pub fn run(args: &VolumeArgs, quiet: bool) -> Result<()> {
-    let mut scenario = args.scenario.load()?;
-    args.maps.validate(false)?;
-    args.maps.apply(&mut scenario)?;
+    let plan = args.plan(false)?;
     // Fail on an unwritable destination before computing anything.
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
-    let result = select_engine(&args.engine, quiet)
-        .and_then(|engine| compute_and_write(args, &args.maps, &scenario, &engine, &out, quiet).map(|(text, ..)| text));
+    let result = select_engine(&args.engine, quiet).and_then(|engine| stage(&plan, &engine, &out, quiet).map(|(text, _)| text));
     finish(out, result, "summary.json", quiet)
 }
 
-/// Evaluate and write the volume outputs; returns the human summary, the
-/// volume and its maps.
-pub(super) fn compute_and_write(
-    args: &VolumeArgs,
-    maps: &MapArgs,
-    scenario: &Scenario,
-    engine: &Engine,
-    out: &OutputDir,
-    quiet: bool,
-) -> Result<(String, cablespace::volume::WorkspaceVolume, cablespace::volume::NodeMaps)> {
+/// Evaluate and stage the volume outputs of `plan`; returns the human
+/// summary and the job (its volume and maps).
+pub(super) fn stage(plan: &VolumePlan, engine: &Engine, out: &OutputDir, quiet: bool) -> Result<(String, cablespace::job::VolumeJob)> {
     let bar = progress_bar(quiet, "workspace");
-    let options = EvalOptions {
-        margin: args.margin,
-        isotropic: maps.isotropic,
-        capability: maps.capability,
-        winch: maps.winch,
-        winch_cases: maps.winch_cases,
-        ..Default::default()
-    };
-    let request = cablespace::job::VolumeRequest { options, formats: &args.format.0, drum_radius: maps.drum_radius };
-    let job = cablespace::job::stage_volume(scenario, engine, request, out, &bar).context("writing the volume")?;
+    let request = cablespace::job::VolumeRequest { options: plan.options, formats: &plan.formats, drum_radius: plan.drum_radius };
+    let job = cablespace::job::stage_volume(&plan.scenario, engine, request, out, &bar).context("writing the volume")?;
     bar.finish_and_clear();
-    let mut text = summary_text(scenario, &job.summary);
+    let mut text = summary_text(&plan.scenario, &job.summary);
     let names: Vec<String> = job.files.iter().map(|p| p.display().to_string()).collect();
     writeln!(text, "wrote {}", names.join(", "))?;
-    Ok((text, job.evaluation.volume, job.evaluation.maps))
+    Ok((text, job))
 }

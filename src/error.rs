@@ -63,8 +63,8 @@ pub enum Error {
     BeyondGpu(String),
 
     /// One variant of a study cannot run.
-    #[error("variant {index} ({inputs}): {source}")]
-    Variant { index: usize, inputs: String, source: Box<Error> },
+    #[error("variant {index} ({inputs}): {cause}")]
+    Variant { index: usize, inputs: String, cause: Box<Error> },
 
     /// A directory that is not, or not entirely, a batch output directory
     /// of the study at hand (no or unreadable study.json, a foreign or
@@ -114,7 +114,7 @@ impl Error {
     /// mid-run is not the user's doing (exit code 1).
     pub fn is_user_error(&self) -> bool {
         match self {
-            Error::Variant { source, .. } => source.is_user_error(),
+            Error::Variant { cause, .. } => cause.is_user_error(),
             Error::Gpu(_) | Error::Render(_) | Error::Internal(_) => false,
             _ => true,
         }

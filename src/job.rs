@@ -46,6 +46,6 @@ pub fn stage_volume(scenario: &Scenario, engine: &Engine, request: VolumeRequest
         // Volumes of formats not asked for this time go.
         files = export::stage_volumes(out, &volume.grid, &volume.data, &evaluation.maps, request.formats)?;
     }
-    files.push(out.write("summary.json", summary.to_json().as_bytes())?);
+    files.push(out.write_json("summary.json", &summary)?);
     Ok(VolumeJob { evaluation, summary, files })
 }

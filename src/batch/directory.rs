@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::{StudyIndex, index, json};
+use super::{StudyIndex, index};
 use crate::error::{Error, Result};
 use crate::output::OutputDir;
 use crate::study::{Shard, Study};
@@ -65,7 +65,7 @@ pub fn write_index(study: &Study, root: &Path, replace: bool) -> Result<()> {
             }
         }
     }
-    index_dir.write("study.json", &json(&new))?;
+    index_dir.write_json("study.json", &new)?;
     index_dir.commit(None).map(|_| ())
 }
 

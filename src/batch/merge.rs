@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{ResultRow, StudyIndex, json, results_csv, variant_dir};
+use super::{ResultRow, StudyIndex, results_csv, variant_dir};
 use crate::error::{Error, Result};
 use crate::output::OutputDir;
 
@@ -86,8 +86,8 @@ pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
         )));
     }
     out.write("results.csv", results_csv(&study.keys, &rows)?.as_bytes())?;
-    out.write("results.json", &json(&rows))?;
-    out.write("study.json", &json(&study))?;
+    out.write_json("results.json", &rows)?;
+    out.write_json("study.json", &study)?;
     Ok(rows)
 }
 

@@ -114,10 +114,6 @@ fn finished(out: &Path, hash: &str) -> Option<ResultRow> {
     (row.hash == hash).then_some(row)
 }
 
-fn json(value: &impl Serialize) -> Vec<u8> {
-    (serde_json::to_string_pretty(value).unwrap_or_default() + "\n").into_bytes()
-}
-
 /// What every variant of `study` evaluates besides the bitmask.
 fn eval_options(study: &Study) -> EvalOptions {
     let wants = |o: Output| study.outputs.contains(&o);
@@ -128,7 +124,7 @@ fn eval_options(study: &Study) -> EvalOptions {
 /// run is refused before its output directory exists: each variant's grid
 /// (and ground grid, for footprints) fits the memory budget.
 pub fn check(study: &Study) -> Result<()> {
-    let name = |v: &Variant, e: Error| Error::Variant { index: v.index, inputs: crate::study::describe_inputs(&v.inputs), source: Box::new(e) };
+    let name = |v: &Variant, e: Error| Error::Variant { index: v.index, inputs: crate::study::describe_inputs(&v.inputs), cause: Box::new(e) };
     for v in &study.variants {
         let nodes = v.scenario.grid.len();
         crate::volume::check_memory(nodes, nodes as u64 * eval_options(study).bytes_per_node(&v.scenario)).map_err(|e| name(v, e))?;
@@ -180,10 +176,10 @@ pub fn run(study: &Study, engine: &Engine, out: &OutputDir, _lock: &DirLock, sha
     let mut written = Vec::new();
     if shard == Shard::ALL {
         written.push(out.write("results.csv", results_csv(&study.keys, &rows)?.as_bytes())?);
-        written.push(out.write("results.json", &json(&rows))?);
+        written.push(out.write_json("results.json", &rows)?);
     } else {
         let name = format!("shard-{}-of-{}.json", shard.index, shard.count);
-        written.push(out.write(&name, &json(&rows))?);
+        written.push(out.write_json(&name, &rows)?);
     }
     Ok(BatchReport { ran, skipped, rows, written })
 }
@@ -228,7 +224,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
             files: files.iter().map(rel).collect(),
             config: v.scenario.config(),
         };
-        vout.write("result.json", &json(&row))?;
+        vout.write_json("result.json", &row)?;
         Ok(row)
     })();
     match result {

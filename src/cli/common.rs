@@ -46,7 +46,7 @@ impl ScenarioArgs {
 /// Which backend evaluates the grids: shared by every command that computes volumes.
 #[derive(Debug, Args)]
 pub struct EngineArgs {
-    /// Backend that evaluates the grid: auto uses a GPU adapter when one exists, else the CPU.
+    /// Backend that evaluates the grid: auto takes a hardware GPU adapter, else the CPU backend (faster than a software adapter); gpu takes any adapter.
     #[arg(long, default_value = "auto", value_parser = backend_parser())]
     pub backend: BackendChoice,
     /// GPU adapter to use: a case-insensitive part of its name (see `cablespace info`; default: the best one, or WGPU_ADAPTER_NAME).
@@ -201,10 +201,11 @@ pub fn is_user_error(e: &anyhow::Error) -> bool {
 pub fn hint(e: &anyhow::Error) -> Option<&'static str> {
     use cablespace::Error;
     let e = e.chain().find_map(|c| c.downcast_ref::<Error>())?;
-    let e = match e {
-        Error::Variant { source, .. } => source.as_ref(),
-        e => e,
-    };
+    if let Error::Variant { cause, .. } = e {
+        // Studies are changed in their file, not with flags.
+        return matches!(cause.as_ref(), Error::GridTooLarge { .. })
+            .then_some("a coarser grid.spacing (or study.footprint_spacing) in the study file, or smaller grid bounds");
+    }
     Some(match e {
         Error::GridTooLarge { .. } => "--set grid.spacing=… for the volume; --spacing (footprint-sweep) or --footprint-spacing (run, sections) for footprint grids",
         Error::NoGpuAdapter(_) => "--backend cpu needs no adapter",

@@ -138,7 +138,10 @@ pub(super) fn footprint_text(f: &cablespace::report::FootprintFindings, table1: 
     let o = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "n/a".into());
     if !table1 {
         // The paper's questions (sides at H = 4 and 15 m) are about its rig.
-        return format!("ground footprint, dynamic: area/bounding box ≥ 0.99 from H = {} m up\n", o(f.rectangular_from_m));
+        return match f.rectangular_from_m {
+            Some(h) => format!("ground footprint, dynamic: area/bounding box ≥ 0.99 from H = {h:.2} m up\n"),
+            None => "ground footprint, dynamic: no height of the sweep has area/bounding box ≥ 0.99\n".to_string(),
+        };
     }
     let paper = |s: &str| format!(" (paper: {s})");
     format!(

@@ -33,7 +33,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     if adapters.is_empty() {
         writeln!(t, "GPU adapters: none found; {}", gpu::INSTALL_HINT)?;
     } else {
-        writeln!(t, "GPU adapters (best first; --backend auto uses the first, --adapter NAME picks another):")?;
+        writeln!(t, "GPU adapters (best first; --backend auto uses the first unless it is a software one, then the CPU backend; --adapter NAME picks another):")?;
     }
     for (i, a) in adapters.iter().enumerate() {
         writeln!(t, "  {}. {}", i + 1, a.describe())?;

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 
 use cablespace::backend::{EvalOptions, Engine};
@@ -145,7 +145,7 @@ pub fn run(args: &VolumeArgs, quiet: bool) -> Result<()> {
 pub(super) fn stage(plan: &VolumePlan, engine: &Engine, out: &OutputDir, quiet: bool) -> Result<(String, cablespace::job::VolumeJob)> {
     let bar = progress_bar(quiet, "workspace");
     let request = cablespace::job::VolumeRequest { options: plan.options, formats: &plan.formats, drum_radius: plan.drum_radius };
-    let job = cablespace::job::stage_volume(&plan.scenario, engine, request, out, &bar).context("writing the volume")?;
+    let job = cablespace::job::stage_volume(&plan.scenario, engine, request, out, &bar)?;
     bar.finish_and_clear();
     let mut text = summary_text(&plan.scenario, &job.summary);
     let names: Vec<String> = job.files.iter().map(|p| p.display().to_string()).collect();

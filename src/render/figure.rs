@@ -7,6 +7,7 @@ use std::ops::Range;
 use std::sync::Once;
 
 use plotters::coord::Shift;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::prelude::*;
 
 use super::{Colormap, Raster};
@@ -382,37 +383,60 @@ pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32)
     Ok(fig)
 }
 
+/// Space of a small multiple around its raster, px: caption above, tick
+/// labels left and below, a margin right.
+const CELL_CAPTION: u32 = 20;
+const CELL_LEFT: u32 = 40;
+const CELL_BOTTOM: u32 = 22;
+const CELL_RIGHT: u32 = 10;
+
 /// Small multiples: rasters of equal size in a grid, each with its own
-/// caption, over a common extent; a shared legend and title.
+/// caption, over a common extent; a shared legend and title. Each panel's
+/// plotting area is exactly its raster, so the raster is drawn at the scale
+/// of its axes (refused otherwise, never drawn at another scale).
 pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y: Range<f64>, legend: Legend, title: &str) -> Result<Figure> {
     register_font();
     let Some((first, _)) = panels.first() else {
         return Err(Error::Render("no panels".into()));
     };
     let (rw, rh) = (first.width, first.height);
+    let columns = columns.clamp(1, panels.len());
     let rows = panels.len().div_ceil(columns);
-    let (cell_w, cell_h) = (rw + 64, rh + 56);
+    let (cell_w, cell_h) = (CELL_LEFT + rw + CELL_RIGHT, CELL_CAPTION + rh + CELL_BOTTOM + 14);
     let (w, h) = (cell_w * columns as u32 + 20, TOP + cell_h * rows as u32 + LEGEND_ROW + 12);
     let mut fig = Figure::blank(w, h);
     let mut origins = Vec::new();
+    // plotters puts a range's ends on the first and last pixel's centre, a
+    // raster's edges on its outer pixel edges: the chart's range is the
+    // raster's less half a pixel at each end, so that both agree.
+    let half = |r: &Range<f64>, n: u32| {
+        let d = (r.end - r.start) / n as f64 / 2.0;
+        r.start + d..r.end - d
+    };
+    let (x, y) = (half(&x, rw), half(&y, rh));
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
         drawing(root.fill(&WHITE))?;
         draw_title(&root, title)?;
         for (n, (_, caption)) in panels.iter().enumerate() {
             let (col, row) = ((n % columns) as u32, (n / columns) as u32);
-            let area = root.clone().shrink((col * cell_w, TOP + row * cell_h), (cell_w, cell_h));
+            let area = root.clone().shrink((col * cell_w, TOP + row * cell_h), (cell_w, CELL_CAPTION + rh + CELL_BOTTOM));
+            drawing(area.draw_text(caption, &text(13).pos(Pos::new(HPos::Center, VPos::Top)), ((CELL_LEFT + rw / 2) as i32, 2)))?;
             let mut chart = drawing(
                 ChartBuilder::on(&area)
-                    .caption(caption.as_str(), text(13))
-                    .margin_right(8)
-                    .x_label_area_size(22)
-                    .y_label_area_size(40)
+                    .margin_top(CELL_CAPTION)
+                    .margin_right(CELL_RIGHT)
+                    .x_label_area_size(CELL_BOTTOM)
+                    .y_label_area_size(CELL_LEFT)
                     .build_cartesian_2d(x.clone(), y.clone()),
             )?;
             drawing(chart.configure_mesh().disable_mesh().x_labels(3).y_labels(3).label_style(text(10)).draw())?;
             let (px, py) = chart.plotting_area().get_pixel_range();
-            origins.push((px.start, py.start, (px.end - px.start) as u32, (py.end - py.start) as u32));
+            let size = ((px.end - px.start) as u32, (py.end - py.start) as u32);
+            if size != (rw, rh) {
+                return Err(Error::Render(format!("a {rw}×{rh} panel would be drawn in a {}×{} plotting area", size.0, size.1)));
+            }
+            origins.push((px.start, py.start, size.0, size.1));
         }
         let legend_area = root.clone().shrink((0, h - LEGEND_ROW - 10), (w, LEGEND_ROW + 10));
         draw_legend(&legend_area, legend, 20)?;
@@ -439,5 +463,67 @@ mod tests {
         // The raster is black: every colormap colour in the figure is the bar's.
         let shown = map.colors.iter().filter(|c| fig.rgb.chunks(3).any(|p| p == &c[..3])).count();
         assert!(shown >= 60, "colour bar shows {shown} of the map's colours");
+    }
+
+    /// Centres of the runs of dark pixels along a line of the figure.
+    fn dark_runs(fig: &Figure, pixels: impl Iterator<Item = (u32, u32)>, along_x: bool) -> Vec<f64> {
+        let mut runs: Vec<(u32, u32)> = Vec::new();
+        for (x, y) in pixels {
+            let o = ((y * fig.width + x) * 3) as usize;
+            if fig.rgb[o..o + 3].iter().all(|&c| c < 90) {
+                let at = if along_x { x } else { y };
+                match runs.last_mut() {
+                    Some((_, end)) if *end + 1 == at => *end = at,
+                    _ => runs.push((at, at)),
+                }
+            }
+        }
+        runs.into_iter().map(|(a, b)| (a + b) as f64 / 2.0).collect()
+    }
+
+    /// Small multiples are drawn at the scale of their own axes: the tick
+    /// marks of ±20 m and 0 sit where the raster's pixels put those
+    /// coordinates, to one pixel (the footprint panels once filled only
+    /// 92 % of their axes, pinned top-left).
+    #[test]
+    fn small_multiples_are_drawn_at_the_scale_of_their_axes() {
+        for (rw, rh) in [(170u32, 170u32), (170, 113), (101, 150)] {
+            let mut raster = Raster::new(rw, rh);
+            raster.pixels.iter_mut().for_each(|p| *p = [200, 30, 30, 255]);
+            let (x, y) = (-25.25..25.25, -16.75..16.75);
+            let panels = vec![(raster.clone(), "a".to_string()), (raster, "b".to_string())];
+            let fig = grid_figure(&panels, 6, x.clone(), y.clone(), &[], "t").unwrap();
+            // The first panel's raster: its bounding box in the figure.
+            let red: Vec<(u32, u32)> = (0..fig.height)
+                .flat_map(|py| (0..fig.width).map(move |px| (px, py)))
+                .filter(|&(px, py)| {
+                    let o = ((py * fig.width + px) * 3) as usize;
+                    fig.rgb[o..o + 3] == [200, 30, 30]
+                })
+                .filter(|&(px, _)| px < fig.width / 2)
+                .collect();
+            let (x0, x1) = (red.iter().map(|p| p.0).min().unwrap(), red.iter().map(|p| p.0).max().unwrap());
+            let (y0, y1) = (red.iter().map(|p| p.1).min().unwrap(), red.iter().map(|p| p.1).max().unwrap());
+            assert_eq!((x1 - x0 + 1, y1 - y0 + 1), (rw, rh), "the raster is drawn whole");
+            // Tick marks below the plot (x) and left of it (y).
+            // The pixel (index) whose cell holds v.
+            let at_x = |v: f64| x0 as f64 + (v - x.start) / (x.end - x.start) * rw as f64 - 0.5;
+            let at_y = |v: f64| y0 as f64 + (y.end - v) / (y.end - y.start) * rh as f64 - 0.5;
+            let x_ticks = (y1 + 2..y1 + 8)
+                .map(|row| dark_runs(&fig, (x0..=x1).map(|px| (px, row)), true))
+                .find(|r| r.len() == 3)
+                .expect("three x tick marks below the panel");
+            let y_ticks = (x0.saturating_sub(8)..x0.saturating_sub(1))
+                .rev()
+                .map(|col| dark_runs(&fig, (y0..=y1).map(|py| (col, py)), false))
+                .find(|r| r.len() == 3)
+                .expect("three y tick marks left of the panel");
+            for (tick, v) in x_ticks.iter().zip([-20.0, 0.0, 20.0]) {
+                assert!((tick - at_x(v)).abs() <= 1.0, "{rw}×{rh}: x = {v} m tick at {tick} px, the raster puts it at {:.1}", at_x(v));
+            }
+            for (tick, v) in y_ticks.iter().zip([10.0, 0.0, -10.0]) {
+                assert!((tick - at_y(v)).abs() <= 1.0, "{rw}×{rh}: y = {v} m tick at {tick} px, the raster puts it at {:.1}", at_y(v));
+            }
+        }
     }
 }

@@ -474,3 +474,21 @@ fn rejects_sweep(args: &[&str], needle: &str) {
     assert!(stderr.contains(needle), "{stderr}");
     assert!(!out.exists());
 }
+
+/// docs/exports.md's ParaView recipe, applied to a `run` output: Threshold
+/// 127–255 on `workspace` selects the dynamic workspace (bit 7 is set by
+/// `run` and implies bits 0–6), 255 alone the isotropic one.
+#[test]
+fn the_documented_threshold_selects_the_dynamic_workspace_of_a_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    cablespace().args(["run", "-q", "--backend", "cpu", "--heights", "15", "--out"]).arg(&out).assert().success();
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (_, data) = read_npy_u8(&out.join("workspace.npy"));
+    let in_threshold = data.iter().filter(|&&v| (127..=255).contains(&v)).count() as u64;
+    assert_eq!(in_threshold, summary["counts"]["dynamic"].as_u64().unwrap());
+    assert_eq!(in_threshold, 197_309, "Table 1 at 0.5 m, as the docs say");
+    assert_eq!(data.iter().filter(|&&v| v == 255).count() as u64, summary["counts"]["isotropic"].as_u64().unwrap());
+    // The only values from 127 up are 127 and 255.
+    assert!(data.iter().all(|&v| v <= 127 || v == 255));
+}

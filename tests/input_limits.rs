@@ -254,3 +254,27 @@ fn sections_of_an_explicit_rectangular_rig_have_footprints_and_no_symmetry_numbe
     let own_row = std::fs::read_to_string(own.join("footprint_sweep.csv")).unwrap().lines().nth(1).unwrap().to_string();
     assert_eq!(sweep.lines().nth(2).unwrap(), own_row);
 }
+
+/// A footprint sweep defaults to the paper's sweep scaled to the rig's own
+/// masts: 29 heights from H/15 to H (Table 1: 1, 1.5, …, 15 m).
+#[test]
+fn footprint_sweeps_default_to_heights_around_the_rigs_own_masts() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = dir.path().join("stadium.toml");
+    std::fs::write(&rig, "[robot]\npulleys = [[60, 40, 30], [-60, 40, 32], [-60, -40, 28], [60, -40, 31]]\nmass = 40\ntension_min = 50\ntension_max = 4000\n[motion]\nacceleration = 3\n").unwrap();
+    let heights = |args: &[&str]| -> Vec<f64> {
+        let out = dir.path().join(format!("o{}", args.len()));
+        let mut all = vec!["footprint-sweep", "-q", "--spacing", "2", "--out", out.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let o = cablespace(&all);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv = std::fs::read_to_string(out.join("footprint_sweep.csv")).unwrap();
+        csv.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect()
+    };
+    let own = heights(&["-c", rig.to_str().unwrap()]);
+    assert_eq!(own.len(), 29);
+    assert_eq!((own[0], own[28]), (2.13, 32.0), "{own:?}");
+    let table1 = heights(&[]);
+    let paper: Vec<f64> = (0..29).map(|k| 1.0 + 0.5 * k as f64).collect();
+    assert_eq!(table1, paper);
+}

@@ -15,9 +15,9 @@ use super::format::{footprint_text, is_table1};
 pub struct SweepArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Mast heights, m: start:stop:step or a comma-separated list.
-    #[arg(long, value_name = "RANGE", default_value = "1:15:0.5", allow_hyphen_values = true)]
-    pub heights: ValueList,
+    /// Mast heights, m: start:stop:step or a comma-separated list (default: 29 heights from H/15 to the rig's mast height H; for Table 1 the paper's 1:15:0.5).
+    #[arg(long, value_name = "RANGE", allow_hyphen_values = true)]
+    pub heights: Option<ValueList>,
     /// Ground grid spacing, m.
     #[arg(long, value_name = "M", default_value_t = 0.1)]
     pub spacing: f64,
@@ -42,11 +42,12 @@ impl SweepArgs {
         if !(self.spacing.is_finite() && self.spacing > 0.0) {
             return Err(usage(format!("--spacing {} must be a positive number of metres", self.spacing)));
         }
-        cablespace::sections::footprint::check_sweep_heights(&self.heights.0)?;
-        for h in &self.heights.0 {
+        let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(&scenario), |h| h.0.clone());
+        cablespace::sections::footprint::check_sweep_heights(&heights)?;
+        for h in &heights {
             cablespace::sections::footprint::ground_scenario(&scenario, *h, self.spacing)?;
         }
-        Ok(SweepPlan { scenario, heights: self.heights.0.clone(), spacing: self.spacing })
+        Ok(SweepPlan { scenario, heights, spacing: self.spacing })
     }
 }
 

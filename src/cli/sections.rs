@@ -18,9 +18,9 @@ use super::volume::{VolumeArgs, VolumePlan, stage};
 pub struct SectionsArgs {
     #[command(flatten)]
     pub volume: VolumeArgs,
-    /// Mast heights of the footprint sweep, m: start:stop:step or a comma-separated list.
-    #[arg(long, value_name = "RANGE", default_value = "1:15:0.5", allow_hyphen_values = true)]
-    pub heights: ValueList,
+    /// Mast heights of the footprint sweep, m: start:stop:step or a comma-separated list (default: 29 heights from H/15 to the rig's mast height H; for Table 1 the paper's 1:15:0.5).
+    #[arg(long, value_name = "RANGE", allow_hyphen_values = true)]
+    pub heights: Option<ValueList>,
     /// Ground grid spacing of the footprint sweep, m.
     #[arg(long, value_name = "M", default_value_t = 0.1)]
     pub footprint_spacing: f64,
@@ -42,13 +42,16 @@ impl SectionsArgs {
                 "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`",
             ));
         }
-        cablespace::sections::footprint::check_sweep_heights(&self.heights.0)?;
+        if let Some(h) = &self.heights {
+            cablespace::sections::footprint::check_sweep_heights(&h.0)?;
+        }
         if !(self.footprint_spacing.is_finite() && self.footprint_spacing > 0.0) {
             return Err(usage(format!("--footprint-spacing {} must be a positive number of metres", self.footprint_spacing)));
         }
         let plan = v.plan(true)?;
         let scenario = plan.scenario.clone();
-        let options = SectionOptions { heights: self.heights.0.clone(), footprint_spacing: self.footprint_spacing };
+        let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(&scenario), |h| h.0.clone());
+        let options = SectionOptions { heights, footprint_spacing: self.footprint_spacing };
         Ok(SectionsPlan { volume: with_volume.then_some(plan), scenario, options })
     }
 }

@@ -44,6 +44,16 @@ pub struct FootprintRow {
 /// than running for hours (silently, under `--quiet`).
 pub const MAX_SWEEP_HEIGHTS: usize = 2_000;
 
+/// The default mast heights of a footprint sweep: the paper's Fig. 6 sweep
+/// (1 to 15 m in 0.5 m steps for its 15 m masts) scaled to the rig's own
+/// mast height H (the highest pulley of an explicit rig): 29 heights from
+/// H/15 to H, to the centimetre. For Table 1 they are the paper's heights
+/// exactly.
+pub fn default_heights(s: &Scenario) -> Vec<f64> {
+    let h = s.rig.mast_height();
+    (0..29).map(|k| ((h / 15.0 + k as f64 * (h - h / 15.0) / 28.0) * 100.0).round() / 100.0).collect()
+}
+
 /// Refuse a sweep of more heights than [`MAX_SWEEP_HEIGHTS`].
 pub fn check_sweep_heights(heights: &[f64]) -> Result<()> {
     if heights.len() > MAX_SWEEP_HEIGHTS {

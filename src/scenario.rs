@@ -27,21 +27,21 @@ impl Rig {
     /// pulleys have every z scaled by h / (the highest pulley's z), so the
     /// masts keep their ratios and the highest stands at h.
     pub fn with_mast_height(&self, h: f64) -> Result<Rig> {
+        let top = self.mast_height();
+        if let Rig::Pulleys(_) = self
+            && top.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+        {
+            return Err(Error::ConfigInvalid {
+                origin: format!("mast height {h} m"),
+                message: format!("the highest pulley is at z = {top} m: scaling the masts needs pulleys above the ground"),
+            });
+        }
         if !(h.is_finite() && h > 0.0) {
             return Err(Error::ConfigInvalid { origin: format!("mast height {h} m"), message: format!("mast_height = {h} must be positive") });
         }
         Ok(match *self {
             Rig::Square { mast_spacing, .. } => Rig::Square { mast_height: h, mast_spacing },
-            Rig::Pulleys(p) => {
-                let top = Rig::Pulleys(p).mast_height();
-                if top.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-                    return Err(Error::ConfigInvalid {
-                        origin: format!("mast height {h} m"),
-                        message: format!("the highest pulley is at z = {top} m: scaling the masts needs pulleys above the ground"),
-                    });
-                }
-                Rig::Pulleys(p.map(|b| DVec3::new(b.x, b.y, b.z * h / top)))
-            }
+            Rig::Pulleys(p) => Rig::Pulleys(p.map(|b| DVec3::new(b.x, b.y, b.z * h / top))),
         })
     }
 

@@ -15,7 +15,7 @@ use cablespace::config::{self, Override, Rig, Scenario, Source};
 use cablespace::geometry::{Motion, Robot};
 use cablespace::output::OutputDir;
 
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct ScenarioArgs {
     /// Robot config (TOML). Default: the built-in Table 1 robot (assets/table1.toml).
     #[arg(long, short, value_name = "FILE")]
@@ -44,7 +44,7 @@ impl ScenarioArgs {
 }
 
 /// Which backend evaluates the grids: shared by every command that computes volumes.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct EngineArgs {
     /// Backend that evaluates the grid: auto takes a hardware GPU adapter, else the CPU backend (faster than a software adapter); gpu takes any adapter.
     #[arg(long, default_value = "auto", value_parser = backend_parser())]

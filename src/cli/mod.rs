@@ -44,7 +44,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// The main job: volume, summary and every section figure of the robot (default: Table 1) into ./out.
-    Run(sections::SectionsArgs),
+    Run(sections::RunArgs),
     /// Compute the workspace bitmask volume: writes DIR/workspace.{npy,vti,nrrd} and DIR/summary.json.
     Volume(volume::VolumeArgs),
     /// Section figures and data: top surfaces, 3-D view, transversals, ground footprint versus mast height.
@@ -81,8 +81,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
     let quiet = cli.quiet;
     let ok = |r: Result<()>| r.map(|()| ExitCode::SUCCESS);
     match cli.command {
-        Command::Run(args) => ok(sections::run(&args, true, quiet)),
-        Command::Sections(args) => ok(sections::run(&args, false, quiet)),
+        Command::Run(args) => ok(sections::run_main_job(&args, quiet)),
+        Command::Sections(args) => ok(sections::run(&args, quiet)),
         Command::Volume(args) => ok(volume::run(&args, quiet)),
         Command::FootprintSweep(args) => ok(footprint_sweep::run(&args, quiet)),
         Command::Tensions(args) => ok(tensions::run(&args)),

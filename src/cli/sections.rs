@@ -10,20 +10,86 @@ use cablespace::backend::EvalOptions;
 use cablespace::output::OutputDir;
 use cablespace::report::SectionOptions;
 
-use super::common::{usage, ValueList, finish, progress_bar, select_engine};
-use super::format::{acceleration_maps_text, findings_text, is_table1};
-use super::volume::{VolumeArgs, VolumePlan, stage};
+use std::path::PathBuf;
 
-#[derive(Debug, Args)]
-pub struct SectionsArgs {
-    #[command(flatten)]
-    pub volume: VolumeArgs,
+use super::common::{EngineArgs, FormatList, ScenarioArgs, ValueList, finish, progress_bar, select_engine, usage, winch_cases_parser};
+use super::format::{acceleration_maps_text, findings_text, is_table1};
+use super::volume::{MapArgs, VolumeArgs, VolumePlan, stage};
+
+/// The footprint sweep of the section figures.
+#[derive(Debug, Clone, Args)]
+pub struct SweepFlags {
     /// Mast heights of the footprint sweep, m: start:stop:step or a comma-separated list (default: 29 heights from H/15 to the rig's mast height H; for Table 1 the paper's 1:15:0.5).
     #[arg(long, value_name = "RANGE", allow_hyphen_values = true)]
     pub heights: Option<ValueList>,
     /// Ground grid spacing of the footprint sweep, m.
     #[arg(long, value_name = "M", default_value_t = 0.1)]
     pub footprint_spacing: f64,
+}
+
+/// `cablespace sections`: the figures and data only (no volume files).
+#[derive(Debug, Args)]
+pub struct SectionsArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub sweep: SweepFlags,
+    /// Output directory (created if missing).
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// `cablespace run`, the main job: the volume with every map (isotropic,
+/// capability, winch), summary.json, and every section figure.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    /// Also write the margin volume: the dynamic capacity margin per node (N, f32; min over the six inertial cases).
+    #[arg(long)]
+    pub margin: bool,
+    /// Volume formats, comma-separated: npy (numpy), vti (VTK/ParaView), nrrd (Slicer/ITK).
+    #[arg(long, value_name = "LIST", default_value = "npy")]
+    pub format: FormatList,
+    /// Winch drum radius, m: summary.json then gives the winch torque too.
+    #[arg(long, value_name = "M")]
+    pub drum_radius: Option<f64>,
+    /// Load cases the winch sizing covers besides the static one: all (the six axis cases and the acceleration set), axis, set.
+    #[arg(long, default_value = "all", value_parser = winch_cases_parser())]
+    pub winch_cases: cablespace::backend::WinchCases,
+    /// Add a camera move's accelerations (CSV as for check-path) to the acceleration set: set.* then marks the poses that can fly all of them.
+    #[arg(long, value_name = "PATH.csv")]
+    pub path_accelerations: Option<PathBuf>,
+    #[command(flatten)]
+    pub sweep: SweepFlags,
+    /// Output directory (created if missing).
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+impl RunArgs {
+    /// The volume job of the main job: `volume` with every map on.
+    fn volume(&self) -> VolumeArgs {
+        VolumeArgs {
+            scenario: self.scenario.clone(),
+            engine: self.engine.clone(),
+            margin: self.margin,
+            format: self.format.clone(),
+            maps: MapArgs {
+                isotropic: true,
+                capability: true,
+                winch: true,
+                drum_radius: self.drum_radius,
+                winch_cases: self.winch_cases,
+                path_accelerations: self.path_accelerations.clone(),
+            },
+            out: self.out.clone(),
+        }
+    }
 }
 
 /// The sections (and, for `run`, the volume job) with every flag checked.
@@ -34,34 +100,41 @@ struct SectionsPlan {
     options: SectionOptions,
 }
 
-impl SectionsArgs {
-    fn plan(&self, with_volume: bool) -> Result<SectionsPlan> {
-        let v = &self.volume;
-        if !with_volume && (v.margin || v.format.0 != [cablespace::export::Format::Npy] || v.maps.any()) {
-            return Err(usage(
-                "--margin, --format, --isotropic, --capability, --winch, --drum-radius, --winch-cases and --path-accelerations choose volume files: they apply to `run` and `volume`, not to `sections`",
-            ));
-        }
+impl SweepFlags {
+    fn options(&self, scenario: &cablespace::config::Scenario) -> Result<SectionOptions> {
         if let Some(h) = &self.heights {
             cablespace::sections::footprint::check_sweep_heights(&h.0)?;
         }
         if !(self.footprint_spacing.is_finite() && self.footprint_spacing > 0.0) {
             return Err(usage(format!("--footprint-spacing {} must be a positive number of metres", self.footprint_spacing)));
         }
-        let plan = v.plan(true)?;
-        let scenario = plan.scenario.clone();
-        let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(&scenario), |h| h.0.clone());
-        let options = SectionOptions { heights, footprint_spacing: self.footprint_spacing };
-        Ok(SectionsPlan { volume: with_volume.then_some(plan), scenario, options })
+        let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(scenario), |h| h.0.clone());
+        Ok(SectionOptions { heights, footprint_spacing: self.footprint_spacing })
     }
 }
 
-pub fn run(args: &SectionsArgs, with_volume: bool, quiet: bool) -> Result<()> {
-    let SectionsPlan { volume: volume_plan, scenario, options } = args.plan(with_volume)?;
-    let out = OutputDir::prepare(&args.volume.out)?;
+/// `cablespace run`.
+pub fn run_main_job(args: &RunArgs, quiet: bool) -> Result<()> {
+    let volume = args.volume().plan(true)?;
+    let scenario = volume.scenario.clone();
+    let options = args.sweep.options(&scenario)?;
+    execute(SectionsPlan { volume: Some(volume), scenario, options }, &args.engine, &args.out, quiet)
+}
+
+/// `cablespace sections`.
+pub fn run(args: &SectionsArgs, quiet: bool) -> Result<()> {
+    let scenario = args.scenario.load()?;
+    let options = args.sweep.options(&scenario)?;
+    execute(SectionsPlan { volume: None, scenario, options }, &args.engine, &args.out, quiet)
+}
+
+fn execute(plan: SectionsPlan, engine: &EngineArgs, out_dir: &std::path::Path, quiet: bool) -> Result<()> {
+    let SectionsPlan { volume: volume_plan, scenario, options } = plan;
+    let with_volume = volume_plan.is_some();
+    let out = OutputDir::prepare(out_dir)?;
     out.remove_stale_temporaries();
     let result = (|| -> Result<String> {
-        let engine = select_engine(&args.volume.engine, quiet)?;
+        let engine = select_engine(engine, quiet)?;
         let (mut text, volume, acceleration_maps) = match &volume_plan {
             // The main job computes every map too.
             Some(plan) => {

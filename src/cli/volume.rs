@@ -14,7 +14,7 @@ use cablespace::output::OutputDir;
 use super::common::{usage, EngineArgs, FormatList, ScenarioArgs, finish, progress_bar, select_engine, winch_cases_parser};
 use super::format::summary_text;
 
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct VolumeArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
@@ -57,15 +57,6 @@ pub struct MapArgs {
 }
 
 impl MapArgs {
-    pub(super) fn any(&self) -> bool {
-        self.isotropic
-            || self.capability
-            || self.winch
-            || self.drum_radius.is_some()
-            || self.path_accelerations.is_some()
-            || self.winch_cases != cablespace::backend::WinchCases::All
-    }
-
     /// Everything on, for the main job.
     pub(super) fn all(given: &MapArgs) -> Self {
         MapArgs { isotropic: true, capability: true, winch: true, ..given.clone() }

@@ -126,6 +126,13 @@ fn invalid(origin: &Path, message: impl std::fmt::Display) -> Error {
 /// Parse a study file and expand and validate every variant (so a bad
 /// variant is reported before any work starts).
 pub fn load(path: &Path) -> Result<Study> {
+    load_with(path, &[])
+}
+
+/// [`load`] with `extra` overrides on the study's base (after its `[base]
+/// set`, before each variant's own keys, so a swept key keeps its values):
+/// `cablespace batch STUDY --set grid.spacing=0.25`.
+pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::ConfigRead { path: path.to_path_buf(), source: e })?;
     let origin = format!("study {}", path.display());
     let table: toml::Table = text
@@ -152,7 +159,8 @@ pub fn load(path: &Path) -> Result<Study> {
         None | Some("table1") => None,
         Some(p) => Some(path.parent().unwrap_or(Path::new(".")).join(p)),
     };
-    let base_overrides = table_overrides(path, &file.base.set)?;
+    let mut base_overrides = table_overrides(path, &file.base.set)?;
+    base_overrides.extend(extra.iter().cloned());
     let (keys, rows) = match (&file.sweep, &file.variant) {
         (Some(_), Some(_)) => return Err(invalid(path, "give either [sweep] or [[variant]], not both")),
         (Some(sweep), None) => sweep_rows(path, sweep)?,

@@ -19,6 +19,9 @@ pub struct BatchArgs {
     /// Output directory (default: results/<study name>).
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Override one config key of every variant's base, e.g. --set grid.spacing=0.25 (repeatable; a swept key keeps its swept values).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<cablespace::config::Override>,
     #[command(flatten)]
     pub engine: EngineArgs,
     /// Run only variants i, i+n, i+2n, … (0-based; e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT); merge the shards with `cablespace merge`.
@@ -45,7 +48,7 @@ pub struct MergeArgs {
 pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
     // Every variant is validated, and every size checked, before any work
     // and before the output directory exists.
-    let study = cablespace::study::load(&args.study)?;
+    let study = cablespace::study::load_with(&args.study, &args.set)?;
     cablespace::batch::check(&study)?;
     let shard = args.shard.unwrap_or(cablespace::study::Shard::ALL);
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&study.name));

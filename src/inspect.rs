@@ -17,9 +17,44 @@ pub struct CaseReport {
     pub feasible: bool,
     pub lambda_interval: Option<[f64; 2]>,
     pub min_norm_tensions_n: Option<[f64; 4]>,
+    /// Where the case is infeasible: the tensions of the family
+    /// t_d + λ·n (eq. 5) that miss the limits least (the largest miss made
+    /// smallest), N, and by how much each cable misses its limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closest_tensions_n: Option<[f64; 4]>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub limit_misses: Vec<LimitMiss>,
     pub margin_n: Option<f64>,
     /// margin / m: the acceleration the pose can add in every direction.
     pub margin_acceleration_m_s2: Option<f64>,
+}
+
+/// A cable whose closest tension is outside its limits.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct LimitMiss {
+    /// 1-based.
+    pub cable: usize,
+    /// `t_min` or `t_max`.
+    pub limit: &'static str,
+    /// By how much the tension misses it, N.
+    pub by_n: f64,
+}
+
+/// The λ of the tension family t_d + λ·n that makes the largest limit miss
+/// smallest: the miss is convex and piecewise linear in λ, so a ternary
+/// search over a bracket of its breakpoints finds it.
+fn least_miss_lambda(t_d: &[f64; 4], n: &[f64; 4], t_min: f64, t_max: f64) -> f64 {
+    let miss = |l: f64| (0..4).map(|i| (t_min - (t_d[i] + l * n[i])).max(t_d[i] + l * n[i] - t_max).max(0.0)).fold(0.0, f64::max);
+    let breaks: Vec<f64> = (0..4).filter(|&i| n[i].abs() > 1e-300).flat_map(|i| [(t_min - t_d[i]) / n[i], (t_max - t_d[i]) / n[i]]).collect();
+    let (mut lo, mut hi) = breaks.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    if !(lo.is_finite() && hi.is_finite()) {
+        return 0.0;
+    }
+    for _ in 0..200 {
+        let (a, b) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+        if miss(a) <= miss(b) { hi = b } else { lo = a }
+    }
+    (lo + hi) / 2.0
 }
 
 /// Everything `cablespace tensions` reports about one pose.
@@ -37,6 +72,9 @@ pub struct PoseReport {
     pub isotropic: Option<bool>,
     /// The direction of Ẍ in which a_max is reached (unit vector).
     pub weakest_direction: Option<[f64; 3]>,
+    /// The pose is at or above the highest pulley: every cable pulls down
+    /// (or sideways), so no tension holds the weight.
+    pub above_pulleys: bool,
 }
 
 /// The pose report at `x`: cable lengths; per load case the λ interval,
@@ -59,12 +97,24 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
             let acc = case.acceleration(motion.acceleration);
             let force = crate::physics::required_force(robot, acc);
             let margin = zonotope.map(|z| z.margin(force.into())).filter(|m| m.is_finite());
+            let mut closest = None;
+            let mut misses = Vec::new();
             let (feasible, interval, t) = match crate::physics::solve(robot, x, acc) {
-                Ok(sol) => (
-                    sol.is_feasible(),
-                    Some([sol.interval.lower, sol.interval.upper]),
-                    sol.min_norm_tensions(),
-                ),
+                Ok(sol) => {
+                    if !sol.is_feasible() {
+                        let l = least_miss_lambda(&sol.particular, &sol.null_vector, robot.tension_min, robot.tension_max);
+                        let t: [f64; 4] = std::array::from_fn(|i| sol.particular[i] + l * sol.null_vector[i]);
+                        for (i, &ti) in t.iter().enumerate() {
+                            if ti < robot.tension_min {
+                                misses.push(LimitMiss { cable: i + 1, limit: "t_min", by_n: robot.tension_min - ti });
+                            } else if ti > robot.tension_max {
+                                misses.push(LimitMiss { cable: i + 1, limit: "t_max", by_n: ti - robot.tension_max });
+                            }
+                        }
+                        closest = Some(t);
+                    }
+                    (sol.is_feasible(), Some([sol.interval.lower, sol.interval.upper]), sol.min_norm_tensions())
+                }
                 Err(d) => {
                     degenerate = Some(match d {
                         Degenerate::AtPulley(i) => format!("the platform is at pulley {}", i + 1),
@@ -78,6 +128,8 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
                 acceleration_m_s2: acc.to_array(),
                 required_force_n: force.to_array(),
                 feasible,
+                closest_tensions_n: closest,
+                limit_misses: misses,
                 lambda_interval: interval,
                 min_norm_tensions_n: t,
                 margin_n: margin,
@@ -90,6 +142,7 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
         .filter(|c| c.margin.is_finite());
     Ok(PoseReport {
         position_m: x.to_array(),
+        above_pulleys: x.z >= robot.pulley_bounds().1.z,
         cable_lengths_m: lengths,
         degenerate,
         cases,

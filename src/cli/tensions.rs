@@ -65,6 +65,24 @@ pub fn run(args: &TensionsArgs) -> Result<()> {
             c.margin_acceleration_m_s2.unwrap_or(f64::NAN)
         )?;
     }
+    for c in &report.cases {
+        if let Some(closest) = c.closest_tensions_n {
+            let misses: Vec<String> = c.limit_misses.iter().map(|m| format!("cable {} misses {} by {:.2} N", m.cable, m.limit, m.by_n)).collect();
+            writeln!(
+                t,
+                "{}: infeasible; the tensions closest to the limits would be ({:.2}, {:.2}, {:.2}, {:.2}) N: {}",
+                c.case,
+                closest[0],
+                closest[1],
+                closest[2],
+                closest[3],
+                misses.join(", ")
+            )?;
+        }
+    }
+    if report.above_pulleys {
+        writeln!(t, "note: the pose is at or above the highest pulley: every cable pulls down or sideways, so none can hold the weight")?;
+    }
     if let Some(a) = report.capability_m_s2.filter(|a| *a < 0.0) {
         writeln!(
             t,

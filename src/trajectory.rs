@@ -274,6 +274,9 @@ pub struct PathReport {
     pub feasible_samples: usize,
     /// The first infeasible sample, if any.
     pub first_infeasible: Option<usize>,
+    /// Every run of consecutive infeasible samples: first and last sample
+    /// and their times, s.
+    pub infeasible_windows: Vec<InfeasibleWindow>,
     /// Smallest margin over the move, N, and its sample.
     pub min_margin_n: Option<f64>,
     pub min_margin_index: Option<usize>,
@@ -293,6 +296,30 @@ pub struct PathReport {
     pub tension_min_n: f64,
     pub tension_max_n: f64,
     pub checks: Vec<SampleCheck>,
+}
+
+/// A run of consecutive infeasible samples of a move.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct InfeasibleWindow {
+    pub first: usize,
+    pub last: usize,
+    pub from_s: f64,
+    pub to_s: f64,
+}
+
+/// The runs of consecutive infeasible samples.
+fn infeasible_windows(checks: &[SampleCheck]) -> Vec<InfeasibleWindow> {
+    let mut windows: Vec<InfeasibleWindow> = Vec::new();
+    for c in checks.iter().filter(|c| !c.feasible) {
+        match windows.last_mut() {
+            Some(w) if w.last + 1 == c.index => {
+                w.last = c.index;
+                w.to_s = c.t_s;
+            }
+            _ => windows.push(InfeasibleWindow { first: c.index, last: c.index, from_s: c.t_s, to_s: c.t_s }),
+        }
+    }
+    windows
 }
 
 /// Check one pose under one platform acceleration: the λ-interval solver
@@ -361,6 +388,7 @@ pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
         accelerations: if trajectory.accelerations_given { "given in the file" } else { "by finite differences of the positions" },
         feasible_samples: checks.iter().filter(|c| c.feasible).count(),
         first_infeasible,
+        infeasible_windows: infeasible_windows(&checks),
         min_margin_n: min_margin.map(|m| m.0),
         min_margin_index: min_margin.map(|m| m.1),
         max_tension_n: max_tension.map(|m| m.0),

@@ -124,3 +124,60 @@ fn moves_beyond_max_samples_are_refused_while_reading() {
     assert!(stderr.contains(&cap_line), "{stderr}");
     assert!(!out.exists());
 }
+
+/// Every infeasible window of a move is reported, first and last sample:
+/// the crane rise flown twice (the second rise 10 m further up is
+/// replaced by the same rise after a 1 s hover) has two windows, each the
+/// run of samples the per-sample check marks infeasible.
+#[test]
+fn check_path_reports_every_infeasible_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let crane = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/paths/crane_up.csv")).unwrap();
+    let rows: Vec<(f64, String)> = crane
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| {
+            let (t, rest) = l.split_once(',').unwrap();
+            (t.parse().unwrap(), rest.to_string())
+        })
+        .collect();
+    let end = rows.last().unwrap().0;
+    let mut text = String::from("t,x,y,z\n");
+    for (t, rest) in &rows {
+        text += &format!("{t},{rest}\n");
+    }
+    // Back down to the start, hovering 1 s, then the same rise again.
+    for (t, rest) in &rows {
+        text += &format!("{},{rest}\n", (end + 1.0 + t) * 1.0);
+    }
+    let path = dir.path().join("twice.csv");
+    // The jump back down between the two copies is itself infeasible; the
+    // windows are whatever runs the per-sample check finds.
+    std::fs::write(&path, text).unwrap();
+    let out = dir.path().join("o");
+    let o = cablespace().args(["check-path", path.to_str().unwrap(), "--out", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("path_check.json")).unwrap()).unwrap();
+    // The runs of infeasible samples, from the per-sample flags.
+    let flags: Vec<bool> = report["checks"].as_array().unwrap().iter().map(|c| c["feasible"].as_bool().unwrap()).collect();
+    let mut runs = Vec::new();
+    let mut i = 0;
+    while i < flags.len() {
+        if !flags[i] {
+            let start = i;
+            while i + 1 < flags.len() && !flags[i + 1] {
+                i += 1;
+            }
+            runs.push((start as u64, i as u64));
+        }
+        i += 1;
+    }
+    let windows: Vec<(u64, u64)> =
+        report["infeasible_windows"].as_array().unwrap().iter().map(|w| (w["first"].as_u64().unwrap(), w["last"].as_u64().unwrap())).collect();
+    assert_eq!(windows, runs);
+    assert!(windows.len() >= 2, "{windows:?}");
+    // The first window is the crane's braking (samples 114–125).
+    assert_eq!(windows[0], (114, 125));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains(&format!("infeasible in {} windows: samples 114–125 (t = 2.28–2.5 s)", windows.len())), "{stdout}");
+}

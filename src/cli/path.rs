@@ -78,6 +78,12 @@ fn summary(r: &trajectory::PathReport, path: &std::path::Path, out: &OutputDir) 
                 c.acceleration_m_s2[2],
                 c.reason.as_deref().unwrap_or("infeasible")
             );
+            let windows: Vec<String> = r
+                .infeasible_windows
+                .iter()
+                .map(|w| format!("samples {}–{} (t = {}–{} s)", w.first, w.last, w.from_s, w.to_s))
+                .collect();
+            let _ = writeln!(t, "infeasible in {} window{}: {}", windows.len(), if windows.len() == 1 { "" } else { "s" }, windows.join(", "));
             let _ = writeln!(t, "{} of {} samples feasible", r.feasible_samples, r.samples);
         }
         None => {

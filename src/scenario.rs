@@ -139,10 +139,45 @@ impl Scenario {
         self.changed("the acceleration set with a move's accelerations", |c| c.motion.acceleration_list.extend(extra.iter().map(|a| a.to_array())))
     }
 
+    /// Whether this is the paper's Table 1 robot and motion on the default
+    /// grid bounds (any spacing): where the paper's figures and numbers
+    /// apply, and the only scenario whose outputs cite them.
+    pub fn is_table1(&self) -> bool {
+        let g = &self.grid_spec;
+        let default_bounds = g.x.is_none() && g.y.is_none() && g.z.is_none();
+        default_bounds
+            && crate::config::load(crate::config::Source::Default, &[]).is_ok_and(|t| t.robot == self.robot && t.motion == self.motion)
+    }
+
+    /// " (paper Fig. …)" for Table 1, nothing for any other rig.
+    pub fn paper(&self, figure: &str) -> String {
+        if self.is_table1() { format!(" (paper {figure})") } else { String::new() }
+    }
+
     /// The same scenario with no acceleration set (box or list).
     pub fn without_acceleration_set(&self) -> Scenario {
         let mut s = self.clone();
         s.motion.set = Default::default();
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::{Source, load};
+
+    #[test]
+    fn only_table1_cites_the_paper() {
+        let set = |s: &str| s.parse().unwrap();
+        let t1 = load(Source::Default, &[]).unwrap();
+        assert!(t1.is_table1());
+        assert_eq!(t1.paper("Fig. 6"), " (paper Fig. 6)");
+        // Any spacing is still Table 1; another rig, load or bounds are not.
+        assert!(load(Source::Default, &[set("grid.spacing=0.25")]).unwrap().is_table1());
+        for other in ["robot.mass=40", "robot.mast_height=25", "motion.acceleration=3", "grid.z=[0, 10]"] {
+            let s = load(Source::Default, &[set(other)]).unwrap();
+            assert!(!s.is_table1(), "{other}");
+            assert_eq!(s.paper("Fig. 6"), "", "{other}");
+        }
     }
 }

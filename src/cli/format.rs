@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use cablespace::config::{self, Rig, Scenario, Source};
+use cablespace::config::{Rig, Scenario};
 use cablespace::geometry::{Motion, Robot};
 use cablespace::load::LoadCase;
 use cablespace::volume::Summary;
@@ -27,9 +27,7 @@ pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
 /// Whether the scenario's rig, motion and grid bounds are the paper's Table 1
 /// (any spacing), so that the paper's figures apply.
 pub(super) fn is_table1(s: &Scenario) -> bool {
-    let g = &s.grid_spec;
-    let default_bounds = g.x.is_none() && g.y.is_none() && g.z.is_none();
-    default_bounds && config::load(Source::Default, &[]).is_ok_and(|t| t.robot == s.robot && t.motion == s.motion)
+    s.is_table1()
 }
 
 /// The configured acceleration set in words.

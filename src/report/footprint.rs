@@ -61,7 +61,7 @@ pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, eng
     out.write_json("footprint_sweep.json", &rows)?;
     if let Some((xr, yr)) = extent_xy {
         let legend = [(BLUE, "dynamic workspace"), (GREY, "static only")];
-        let title = format!("Ground footprint (z = 0) versus mast height (paper Fig. 6), grid {spacing} m\n{}", title_without_height(base));
+        let title = format!("Ground footprint (z = 0) versus mast height{}, grid {spacing} m\n{}", base.paper("Fig. 6"), title_without_height(base));
         let fig = figure::grid_figure(&panels, 6, xr, yr, &legend, &title)?;
         write_png(out, "footprints.png", &fig)?;
     }

@@ -91,7 +91,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
         let r = raster.colorize(&image)?;
         let bar = ColorBar { colormap: &viridis, range: (lo as f64, hi as f64), label: "top height z (m)" };
         let legend = [(BACKGROUND, "no workspace in the column")];
-        let title = format!("Top surface of the {} workspace (paper Fig. 3b), bisection to 1 µm\n{title_robot}", ws.label());
+        let title = format!("Top surface of the {} workspace{}, bisection to 1 µm\n{title_robot}", ws.label(), scenario.paper("Fig. 3b"));
         let fig = figure::map_figure(&r, xr.clone(), yr.clone(), Some(bar), &legend, &title)?;
         write_png(out, &format!("top_surface_{}.png", ws.label()), &fig)?;
     }
@@ -110,7 +110,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     let params = ViewParams::new(scenario, 960, 640, viridis.colors.len());
     let r = raster.view(&params, &view::pack_volume(volume), &viridis)?;
     let legend = [([60, 150, 140, 255], "dynamic workspace (coloured by height)"), (view::MAST, "masts"), (view::PULLEY, "pulleys")];
-    let fig = figure::picture_figure(&r, &legend, &format!("Dynamic workspace (paper Fig. 3a), one cube per grid node\n{title_robot}"))?;
+    let fig = figure::picture_figure(&r, &legend, &format!("Dynamic workspace{}, one cube per grid node\n{title_robot}", scenario.paper("Fig. 3a")))?;
     write_png(out, "view3d.png", &fig)?;
     progress.inc(1);
 
@@ -119,7 +119,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     for line in Line::BOTH {
         let t = transversal::compute(scenario, line);
         out.write(&format!("transversal_{}.csv", line.label()), t.to_csv().as_bytes())?;
-        write_png(out, &format!("transversal_{}.png", line.label()), &transversal_figure(&t, &title_robot)?)?;
+        write_png(out, &format!("transversal_{}.png", line.label()), &transversal_figure(&t, &title_robot, &scenario.paper(if line == Line::Median { "Figs. 3c, 4" } else { "Figs. 3c, 5" }))?)?;
         transversals.push(TransversalFindings { line, finding: t.finding, binding_cases: binding_cases(&t) });
         progress.inc(1);
     }
@@ -191,7 +191,8 @@ fn top_surface_findings(top: &TopSurface) -> TopSurfaceFindings {
     }
 }
 
-fn transversal_figure(t: &Transversal, title_robot: &str) -> Result<Figure> {
+/// `paper`: the paper's figures this one corresponds to, for Table 1.
+fn transversal_figure(t: &Transversal, title_robot: &str, paper_transversal: &str) -> Result<Figure> {
     let s: Vec<f64> = t.points.iter().map(|p| p.s_m).collect();
     let along = |f: &dyn Fn(&transversal::ProfilePoint) -> f64| s.iter().copied().zip(t.points.iter().map(f)).collect::<Vec<_>>();
     let x_label = format!("distance along the {} transversal (m)", t.line.label());
@@ -215,9 +216,9 @@ fn transversal_figure(t: &Transversal, title_robot: &str) -> Result<Figure> {
     };
     let f = t.finding;
     let title = format!(
-        "{} transversal of the dynamic top surface (paper Figs. 3c, {})\na cable is at t_max at {} of {} points, and it is the shortest cable at {} of those; tensions of the case that caps the top (curves of equal cables coincide)\n{title_robot}",
+        "{} transversal of the dynamic top surface{}\na cable is at t_max at {} of {} points, and it is the shortest cable at {} of those; tensions of the case that caps the top (curves of equal cables coincide)\n{title_robot}",
         t.line.label(),
-        if t.line == Line::Median { 4 } else { 5 },
+        paper_transversal,
         f.at_t_max,
         f.points,
         f.shortest_at_t_max

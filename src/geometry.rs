@@ -30,12 +30,19 @@ impl Robot {
     /// Pulleys of a square rig: masts of height `h` at the corners of a square
     /// of side `b` centred on the origin, ordered counter-clockwise from (+,+).
     pub fn square_pulleys(h: f64, b: f64) -> [DVec3; 4] {
-        let s = b / 2.0;
+        Robot::rectangle_pulleys(h, b, b)
+    }
+
+    /// Pulleys of a rectangular rig: masts of height `h` at the corners of a
+    /// `w` × `d` rectangle (x × y) centred on the origin, in the square
+    /// rig's order.
+    pub fn rectangle_pulleys(h: f64, w: f64, d: f64) -> [DVec3; 4] {
+        let (sx, sy) = (w / 2.0, d / 2.0);
         [
-            DVec3::new(s, s, h),
-            DVec3::new(-s, s, h),
-            DVec3::new(-s, -s, h),
-            DVec3::new(s, -s, h),
+            DVec3::new(sx, sy, h),
+            DVec3::new(-sx, sy, h),
+            DVec3::new(-sx, -sy, h),
+            DVec3::new(sx, -sy, h),
         ]
     }
 

@@ -9,15 +9,16 @@
 
 use glam::DVec3;
 
-use crate::config::{Config, GridSection, MotionSection, RobotSection};
+use crate::config::{Config, GridSection, MastSpacing, MotionSection, RobotSection};
 use crate::error::{Error, Result};
 use crate::geometry::{Grid, Motion, Robot};
 
 /// How the pulleys were given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Rig {
-    /// The paper's square rig: pulleys at (±B/2, ±B/2, H).
-    Square { mast_height: f64, mast_spacing: f64 },
+    /// Masts of one height on a square (the paper's: pulleys at
+    /// (±B/2, ±B/2, H)) or a rectangle (±width/2, ±depth/2, H).
+    Square { mast_height: f64, mast_spacing: MastSpacing },
     /// Four pulley exit points, m.
     Pulleys([DVec3; 4]),
 }
@@ -56,7 +57,7 @@ impl Rig {
     /// One line: the square rig's H and B, or "custom rig".
     pub fn short_description(&self) -> String {
         match *self {
-            Rig::Square { mast_height, mast_spacing } => format!("H = {mast_height} m, B = {mast_spacing} m"),
+            Rig::Square { mast_height, mast_spacing } => format!("H = {mast_height} m, {}", mast_spacing.describe()),
             Rig::Pulleys(_) => "custom rig".to_string(),
         }
     }

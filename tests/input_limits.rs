@@ -240,7 +240,7 @@ fn sections_of_an_explicit_rectangular_rig_have_footprints_and_no_symmetry_numbe
     let o = cablespace(&["sections", "-c", rig.to_str().unwrap(), "--heights", "20,32", "--footprint-spacing", "1", "--out", out.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(stdout.contains("asymmetry under the square's mirrors n/a"), "{stdout}");
+    assert!(!stdout.contains("asymmetry") && !stdout.contains("n/a"), "{stdout}");
     assert!(!stdout.contains("paper"), "{stdout}");
     let findings: Value = serde_json::from_str(&std::fs::read_to_string(out.join("sections.json")).unwrap()).unwrap();
     assert!(findings["top_surface"]["max_asymmetry_m"].is_null(), "{}", findings["top_surface"]);

@@ -76,7 +76,9 @@ fn check_path_refuses_non_physical_magnitudes_naming_line_and_column() {
     std::fs::write(&path, "t,x,y,z,ax,ay,az\n-1e9,1e6,-1e6,1e6,1e4,-1e4,1e4\n1e9,0,0,5,0,0,0\n").unwrap();
     let assert = cablespace().arg("check-path").arg(&path).arg("--out").arg(dir.path().join("edge")).assert().code(1);
     let stdout = String::from_utf8_lossy(&assert.get_output().stdout).to_string();
-    assert!(!stdout.contains("inf") && stdout.len() < 2000, "{stdout}");
+    // No infinite number printed ("inf" only as in "infeasible").
+    let no_inf = stdout.to_lowercase().match_indices("inf").all(|(i, _)| stdout.to_lowercase()[i..].starts_with("infeas"));
+    assert!(no_inf && stdout.len() < 2000, "{stdout}");
     let t = Trajectory::read_csv(&path).unwrap();
     assert_eq!(t.samples.len(), 2);
     assert_eq!((MAX_POSITION_M, MAX_ACCELERATION_M_S2, MAX_TIME_S, MIN_FD_STEP_S), (1e6, 1e4, 1e9, 1e-6));

@@ -15,7 +15,10 @@ pub fn describe_robot(rig: &Rig, robot: &Robot, motion: &Motion) -> String {
 /// The rig, mass and tension limits (no motion requirement).
 pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
     let rig = match rig {
-        Rig::Square { mast_height, mast_spacing } => format!("square rig H = {mast_height} m, B = {mast_spacing} m"),
+        Rig::Square { mast_height, mast_spacing: cablespace::config::MastSpacing::Square(b) } => format!("square rig H = {mast_height} m, B = {b} m"),
+        Rig::Square { mast_height, mast_spacing: cablespace::config::MastSpacing::Rectangle([w, d]) } => {
+            format!("rectangular rig {w} × {d} m, H = {mast_height} m")
+        }
         Rig::Pulleys(_) => {
             let p: Vec<String> = robot.pulleys.iter().map(|b| format!("({}, {}, {})", b.x, b.y, b.z)).collect();
             format!("pulleys {}", p.join(" "))
@@ -172,12 +175,13 @@ pub(super) fn findings_text(f: &cablespace::report::Findings, table1: bool) -> S
     let ts = &f.top_surface;
     let _ = writeln!(
         t,
-        "top surface (dynamic): centre {} m, highest {:.2} m at ({}, {}), largest asymmetry under the square's mirrors {}",
-        ts.centre_top_m.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into()),
+        "top surface (dynamic): centre {}, highest {:.2} m at ({}, {}){}",
+        ts.centre_top_m.map(|v| format!("{v:.2} m")).unwrap_or_else(|| "outside the workspace".into()),
         ts.max_top_m,
         ts.max_top_at_m[0],
         ts.max_top_at_m[1],
-        ts.max_asymmetry_m.map(|a| format!("{a:.2e} m")).unwrap_or_else(|| "n/a (the rig is not square)".into())
+        // The symmetry question is a square rig's.
+        ts.max_asymmetry_m.map(|a| format!(", largest asymmetry under the square's mirrors {a:.2e} m")).unwrap_or_default()
     );
     for tr in &f.transversals {
         let cases: Vec<String> = tr.binding_cases.iter().map(|(c, n)| format!("{c} at {n}")).collect();

@@ -56,7 +56,7 @@ pub struct RobotSection {
     pub mast_height: Option<f64>,
     /// B, m: distance between adjacent masts.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mast_spacing: Option<f64>,
+    pub mast_spacing: Option<MastSpacing>,
     /// Explicit pulley exit points instead of H/B, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pulleys: Option<[[f64; 3]; 4]>,
@@ -67,6 +67,34 @@ pub struct RobotSection {
     pub tension_max: f64,
     #[serde(default)]
     pub external_force: [f64; 3],
+}
+
+/// The distance between the masts: one number B for the paper's square rig
+/// (pulleys at (±B/2, ±B/2, H)), or `[width, depth]` for a rectangle
+/// (pulleys at (±width/2, ±depth/2, H)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum MastSpacing {
+    Square(f64),
+    Rectangle([f64; 2]),
+}
+
+impl MastSpacing {
+    /// (width along x, depth along y), m.
+    pub fn sides(self) -> (f64, f64) {
+        match self {
+            MastSpacing::Square(b) => (b, b),
+            MastSpacing::Rectangle([w, d]) => (w, d),
+        }
+    }
+
+    /// "B = 50 m" or "60 × 40 m".
+    pub fn describe(self) -> String {
+        match self {
+            MastSpacing::Square(b) => format!("B = {b} m"),
+            MastSpacing::Rectangle([w, d]) => format!("{w} × {d} m"),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -50,10 +50,17 @@ impl Config {
                             (to set pulleys from the command line, start from a config file that has no mast_height/mast_spacing)"
                     .into()));
             }
-            (None, Some(h), Some(b)) => {
+            (None, Some(h), Some(spacing)) => {
                 positive("robot.mast_height", h)?;
-                positive("robot.mast_spacing", b)?;
-                (Rig::Square { mast_height: h, mast_spacing: b }, Robot::square_pulleys(h, b))
+                let (w, d) = spacing.sides();
+                match spacing {
+                    MastSpacing::Square(b) => positive("robot.mast_spacing", b)?,
+                    MastSpacing::Rectangle(_) => {
+                        positive("robot.mast_spacing[0]", w)?;
+                        positive("robot.mast_spacing[1]", d)?;
+                    }
+                }
+                (Rig::Square { mast_height: h, mast_spacing: spacing }, Robot::rectangle_pulleys(h, w, d))
             }
             (None, _, _) => {
                 return Err(Invalid("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into()));

@@ -16,7 +16,7 @@ pub(crate) fn robot_title(s: &Scenario) -> String {
 /// the grid.
 pub(crate) fn title_without_height(s: &Scenario) -> String {
     let rig = match s.rig {
-        Rig::Square { mast_spacing, .. } => format!("B = {mast_spacing} m"),
+        Rig::Square { mast_spacing, .. } => mast_spacing.describe(),
         Rig::Pulleys(_) => "custom rig".to_string(),
     };
     format!(

@@ -12,9 +12,9 @@ use cablespace::report::SectionOptions;
 
 use std::path::PathBuf;
 
-use super::common::{EngineArgs, FormatList, ScenarioArgs, ValueList, finish, progress_bar, select_engine, usage, winch_cases_parser};
+use super::common::{EngineArgs, ScenarioArgs, ValueList, finish, progress_bar, select_engine, usage, winch_cases_parser};
 use super::format::{acceleration_maps_text, findings_text, is_table1};
-use super::volume::{MapArgs, VolumeArgs, VolumePlan, stage};
+use super::volume::{MapArgs, VolumeArgs, VolumeFiles, VolumePlan, stage};
 
 /// The footprint sweep of the section figures.
 #[derive(Debug, Clone, Args)]
@@ -49,12 +49,8 @@ pub struct RunArgs {
     pub scenario: ScenarioArgs,
     #[command(flatten)]
     pub engine: EngineArgs,
-    /// Also write the margin volume: the dynamic capacity margin per node (N, f32; min over the six inertial cases).
-    #[arg(long)]
-    pub margin: bool,
-    /// Volume formats, comma-separated: npy (numpy), vti (VTK/ParaView), nrrd (Slicer/ITK).
-    #[arg(long, value_name = "LIST", default_value = "npy")]
-    pub format: FormatList,
+    #[command(flatten)]
+    pub files: VolumeFiles,
     /// Winch drum radius, m: summary.json then gives the winch torque too.
     #[arg(long, value_name = "M")]
     pub drum_radius: Option<f64>,
@@ -77,8 +73,7 @@ impl RunArgs {
         VolumeArgs {
             scenario: self.scenario.clone(),
             engine: self.engine.clone(),
-            margin: self.margin,
-            format: self.format.clone(),
+            files: self.files.clone(),
             maps: MapArgs {
                 isotropic: true,
                 capability: true,

@@ -20,17 +20,24 @@ pub struct VolumeArgs {
     pub scenario: ScenarioArgs,
     #[command(flatten)]
     pub engine: EngineArgs,
+    #[command(flatten)]
+    pub files: VolumeFiles,
+    #[command(flatten)]
+    pub maps: MapArgs,
+    /// Output directory (created if missing).
+    #[arg(long, short, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// The volume files a run writes (`volume`, `run`).
+#[derive(Debug, Clone, Args)]
+pub struct VolumeFiles {
     /// Also write the margin volume: the dynamic capacity margin per node (N, f32; min over the six inertial cases).
     #[arg(long)]
     pub margin: bool,
     /// Volume formats, comma-separated: npy (numpy), vti (VTK/ParaView), nrrd (Slicer/ITK).
     #[arg(long, value_name = "LIST", default_value = "npy")]
     pub format: FormatList,
-    #[command(flatten)]
-    pub maps: MapArgs,
-    /// Output directory (created if missing).
-    #[arg(long, short, value_name = "DIR", default_value = "out")]
-    pub out: PathBuf,
 }
 
 /// Beyond the paper's six axis cases (`run` turns all of these on).
@@ -111,14 +118,14 @@ impl VolumeArgs {
         self.maps.apply(&mut scenario)?;
         let maps = if main_job { MapArgs::all(&self.maps) } else { self.maps.clone() };
         let options = EvalOptions {
-            margin: self.margin,
+            margin: self.files.margin,
             isotropic: maps.isotropic,
             capability: maps.capability,
             winch: maps.winch,
             winch_cases: maps.winch_cases,
             ..Default::default()
         };
-        Ok(VolumePlan { scenario, options, formats: self.format.0.clone(), drum_radius: maps.drum_radius })
+        Ok(VolumePlan { scenario, options, formats: self.files.format.0.clone(), drum_radius: maps.drum_radius })
     }
 }
 

@@ -343,7 +343,8 @@ proptest! {
     #[test]
     fn a_refused_set_exits_2_with_one_line_naming_the_key(
         key in prop::sample::select(vec!["robot.mass", "robot.mast_height", "robot.mast_spacing", "robot.tension_max", "grid.spacing", "motion.acceleration", "robot.tension_min", "robot.masss"]),
-        value in prop::sample::select(vec!["-1", "nan", "-inf", "\"x\"", "[1, 2]", "-1e-9"]),
+        // ([1, 2] is a valid robot.mast_spacing: a 1 × 2 m rectangle.)
+        value in prop::sample::select(vec!["-1", "nan", "-inf", "\"x\"", "[1, 2, 3]", "-1e-9"]),
     ) {
         let o = std::process::Command::new(BIN).args(["config", "--set", &format!("{key}={value}")]).output().unwrap();
         let stderr = String::from_utf8_lossy(&o.stderr).to_string();

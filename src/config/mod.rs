@@ -72,11 +72,40 @@ pub struct RobotSection {
 /// The distance between the masts: one number B for the paper's square rig
 /// (pulleys at (±B/2, ±B/2, H)), or `[width, depth]` for a rectangle
 /// (pulleys at (±width/2, ±depth/2, H)).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum MastSpacing {
     Square(f64),
     Rectangle([f64; 2]),
+}
+
+impl<'de> Deserialize<'de> for MastSpacing {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Spacing;
+        impl<'de> serde::de::Visitor<'de> for Spacing {
+            type Value = MastSpacing;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("one number B (a square rig) or [width, depth] (a rectangle), m")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<MastSpacing, E> {
+                Ok(MastSpacing::Square(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<MastSpacing, E> {
+                Ok(MastSpacing::Square(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<MastSpacing, A::Error> {
+                let mut sides = Vec::new();
+                while let Some(v) = seq.next_element::<f64>()? {
+                    sides.push(v);
+                }
+                match sides[..] {
+                    [w, d] => Ok(MastSpacing::Rectangle([w, d])),
+                    _ => Err(serde::de::Error::invalid_length(sides.len(), &self)),
+                }
+            }
+        }
+        d.deserialize_any(Spacing)
+    }
 }
 
 impl MastSpacing {

@@ -12,9 +12,9 @@ use cablespace::report::SectionOptions;
 
 use std::path::PathBuf;
 
-use super::common::{EngineArgs, ScenarioArgs, ValueList, finish, progress_bar, select_engine, usage, winch_cases_parser};
+use super::common::{EngineArgs, ScenarioArgs, ValueList, finish, progress_bar, select_engine, usage};
 use super::format::{acceleration_maps_text, findings_text, is_table1};
-use super::volume::{MapArgs, VolumeArgs, VolumeFiles, VolumePlan, stage};
+use super::volume::{MapArgs, MapSettings, VolumeArgs, VolumeFiles, VolumePlan, stage};
 
 /// The footprint sweep of the section figures.
 #[derive(Debug, Clone, Args)]
@@ -51,15 +51,8 @@ pub struct RunArgs {
     pub engine: EngineArgs,
     #[command(flatten)]
     pub files: VolumeFiles,
-    /// Winch drum radius, m: summary.json then gives the winch torque too.
-    #[arg(long, value_name = "M")]
-    pub drum_radius: Option<f64>,
-    /// Load cases the winch sizing covers besides the static one: all (the six axis cases and the acceleration set), axis, set.
-    #[arg(long, default_value = "all", value_parser = winch_cases_parser())]
-    pub winch_cases: cablespace::backend::WinchCases,
-    /// Add a camera move's accelerations (CSV as for check-path) to the acceleration set: set.* then marks the poses that can fly all of them.
-    #[arg(long, value_name = "PATH.csv")]
-    pub path_accelerations: Option<PathBuf>,
+    #[command(flatten)]
+    pub settings: MapSettings,
     #[command(flatten)]
     pub sweep: SweepFlags,
     /// Output directory (created if missing).
@@ -78,9 +71,7 @@ impl RunArgs {
                 isotropic: true,
                 capability: true,
                 winch: true,
-                drum_radius: self.drum_radius,
-                winch_cases: self.winch_cases,
-                path_accelerations: self.path_accelerations.clone(),
+                settings: self.settings.clone(),
             },
             out: self.out.clone(),
         }

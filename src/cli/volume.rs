@@ -52,6 +52,13 @@ pub struct MapArgs {
     /// Also write the winch-sizing volume (winch.*: the largest minimum-2-norm tension any cable needs over the load cases, N).
     #[arg(long)]
     pub winch: bool,
+    #[command(flatten)]
+    pub settings: MapSettings,
+}
+
+/// How the maps are computed (`volume` and `run` alike).
+#[derive(Debug, Args, Clone, PartialEq, Default)]
+pub struct MapSettings {
     /// Winch drum radius, m: summary.json then gives the winch torque too.
     #[arg(long, value_name = "M")]
     pub drum_radius: Option<f64>,
@@ -73,11 +80,11 @@ impl MapArgs {
     /// given; refuses winch sizing over a set the scenario lacks (before any
     /// output directory exists).
     pub(super) fn apply(&self, scenario: &mut Scenario) -> Result<()> {
-        if let Some(path) = &self.path_accelerations {
+        if let Some(path) = &self.settings.path_accelerations {
             let trajectory = cablespace::trajectory::Trajectory::read_csv(path)?;
             *scenario = cablespace::trajectory::with_move_accelerations(scenario, &trajectory)?.0;
         }
-        if self.winch_cases == cablespace::backend::WinchCases::Set && scenario.motion.set.is_empty() {
+        if self.settings.winch_cases == cablespace::backend::WinchCases::Set && scenario.motion.set.is_empty() {
             return Err(usage(
                 "--winch-cases set needs an acceleration set: set motion.acceleration_box or motion.acceleration_list, or give --path-accelerations",
             ));
@@ -86,7 +93,7 @@ impl MapArgs {
     }
 
     pub(super) fn validate(&self, main_job: bool) -> Result<()> {
-        if let Some(r) = self.drum_radius {
+        if let Some(r) = self.settings.drum_radius {
             if !(r.is_finite() && r > 0.0) {
                 return Err(usage(format!("--drum-radius {r} must be a positive number of metres")));
             }
@@ -94,7 +101,7 @@ impl MapArgs {
                 return Err(usage("--drum-radius sizes the winch: add --winch"));
             }
         }
-        if self.winch_cases != cablespace::backend::WinchCases::All && !self.winch && !main_job {
+        if self.settings.winch_cases != cablespace::backend::WinchCases::All && !self.winch && !main_job {
             return Err(usage("--winch-cases chooses what the winch sizing covers: add --winch"));
         }
         Ok(())
@@ -122,10 +129,10 @@ impl VolumeArgs {
             isotropic: maps.isotropic,
             capability: maps.capability,
             winch: maps.winch,
-            winch_cases: maps.winch_cases,
+            winch_cases: maps.settings.winch_cases,
             ..Default::default()
         };
-        Ok(VolumePlan { scenario, options, formats: self.files.format.0.clone(), drum_radius: maps.drum_radius })
+        Ok(VolumePlan { scenario, options, formats: self.files.format.0.clone(), drum_radius: maps.settings.drum_radius })
     }
 }
 

@@ -129,6 +129,12 @@ impl Scenario {
         self.changed("ground footprint", |c| c.grid = GridSection { spacing, x: None, y: None, z: Some([0.0, 0.0]) })
     }
 
+    /// The same rig on a 2-D grid at height `z` over the pulley box, at
+    /// `spacing` (a horizontal section; `z = 0` is [`Self::with_ground_grid`]).
+    pub fn with_plane_grid(&self, z: f64, spacing: f64) -> Result<Scenario> {
+        self.changed(&format!("horizontal section at z = {z} m"), |c| c.grid = GridSection { spacing, x: None, y: None, z: Some([z, z]) })
+    }
+
     /// The same scenario with motion.acceleration = `a`.
     pub fn with_acceleration(&self, a: f64) -> Result<Scenario> {
         self.changed(&format!("acceleration {a} m/s²"), |c| c.motion.acceleration = a)

@@ -417,6 +417,7 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
         robot: RobotSection {
             mast_height: None,
             mast_spacing: None,
+            centre: None,
             pulleys: Some([0, 1, 2, 3].map(|i| cables[i].pulley.to_array())),
             mass,
             gravity: 9.8,
@@ -426,6 +427,7 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
         },
         motion: MotionSection { acceleration, acceleration_box: None, acceleration_list: Vec::new() },
         grid: GridSection { spacing, ..GridSection::default() },
+        site: Default::default(),
     };
     config.validate().map_err(|message| bad(path, message))?;
     Ok(Imported { config, notes })

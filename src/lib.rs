@@ -40,6 +40,7 @@ pub mod progress;
 pub mod render;
 pub mod report;
 pub mod scenario;
+pub mod site;
 pub mod volume;
 
 pub use error::{Error, Result};

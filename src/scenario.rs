@@ -9,16 +9,18 @@
 
 use glam::DVec3;
 
-use crate::config::{Config, GridSection, MastSpacing, MotionSection, RobotSection};
+use crate::config::{Config, GridSection, MastSpacing, MotionSection, RobotSection, SiteSection};
 use crate::error::{Error, Result};
 use crate::geometry::{Grid, Motion, Robot};
+use crate::site::Site;
 
 /// How the pulleys were given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Rig {
     /// Masts of one height on a square (the paper's: pulleys at
-    /// (±B/2, ±B/2, H)) or a rectangle (±width/2, ±depth/2, H).
-    Square { mast_height: f64, mast_spacing: MastSpacing },
+    /// (±B/2, ±B/2, H)) or a rectangle (±width/2, ±depth/2, H), centred on
+    /// `centre` (x, y) in the site's coordinates.
+    Square { mast_height: f64, mast_spacing: MastSpacing, centre: [f64; 2] },
     /// Four pulley exit points, m.
     Pulleys([DVec3; 4]),
 }
@@ -41,7 +43,7 @@ impl Rig {
             return Err(Error::ConfigInvalid { origin: format!("mast height {h} m"), message: format!("mast_height = {h} must be positive") });
         }
         Ok(match *self {
-            Rig::Square { mast_spacing, .. } => Rig::Square { mast_height: h, mast_spacing },
+            Rig::Square { mast_spacing, centre, .. } => Rig::Square { mast_height: h, mast_spacing, centre },
             Rig::Pulleys(p) => Rig::Pulleys(p.map(|b| DVec3::new(b.x, b.y, b.z * h / top))),
         })
     }
@@ -57,10 +59,27 @@ impl Rig {
     /// One line: the square rig's H and B, or "custom rig".
     pub fn short_description(&self) -> String {
         match *self {
-            Rig::Square { mast_height, mast_spacing } => format!("H = {mast_height} m, {}", mast_spacing.describe()),
-            Rig::Pulleys(_) => "custom rig".to_string(),
+            Rig::Square { mast_height, mast_spacing, .. } => format!("H = {mast_height} m, {}", mast_spacing.describe()),
+            Rig::Pulleys(p) => format!("{}, masts {}", pulley_span(&p), mast_range(&p)),
         }
     }
+}
+
+/// "110 × 70 m": the extent of the pulleys in x and y.
+pub fn pulley_span(p: &[DVec3; 4]) -> String {
+    let (lo, hi) = p.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), q| (a.min(*q), b.max(*q)));
+    format!("{} × {} m", round_cm(hi.x - lo.x), round_cm(hi.y - lo.y))
+}
+
+/// "28–31 m", or "25 m" when the pulleys are at one height.
+pub fn mast_range(p: &[DVec3; 4]) -> String {
+    let lo = p.iter().map(|q| q.z).fold(f64::INFINITY, f64::min);
+    let hi = p.iter().map(|q| q.z).fold(f64::NEG_INFINITY, f64::max);
+    if hi - lo < 5e-3 { format!("{} m", round_cm(hi)) } else { format!("{}–{} m", round_cm(lo), round_cm(hi)) }
+}
+
+fn round_cm(v: f64) -> f64 {
+    (v * 100.0).round() / 100.0 + 0.0
 }
 
 /// A validated scenario.
@@ -74,6 +93,10 @@ pub struct Scenario {
     /// The grid as configured (spacing; bounds, or the defaults that follow
     /// the pulleys): what a changed rig re-resolves.
     pub grid_spec: GridSection,
+    /// The pitch, stands and working heights around the rig.
+    pub site: Site,
+    /// The site as configured, for the configuration echo.
+    pub site_spec: SiteSection,
 }
 
 impl Scenario {
@@ -82,14 +105,15 @@ impl Scenario {
     /// `summary.json`, `cablespace config` and a study's variant hash.
     pub fn config(&self) -> Config {
         let r = &self.robot;
-        let (mast_height, mast_spacing, pulleys) = match self.rig {
-            Rig::Square { mast_height, mast_spacing } => (Some(mast_height), Some(mast_spacing), None),
-            Rig::Pulleys(p) => (None, None, Some(p.map(|b| b.to_array()))),
+        let (mast_height, mast_spacing, centre, pulleys) = match self.rig {
+            Rig::Square { mast_height, mast_spacing, centre } => (Some(mast_height), Some(mast_spacing), (centre != [0.0, 0.0]).then_some(centre), None),
+            Rig::Pulleys(p) => (None, None, None, Some(p.map(|b| b.to_array()))),
         };
         Config {
             robot: RobotSection {
                 mast_height,
                 mast_spacing,
+                centre,
                 pulleys,
                 mass: r.mass,
                 gravity: r.gravity,
@@ -103,6 +127,7 @@ impl Scenario {
                 acceleration_list: self.motion.set.listed.iter().map(|a| a.to_array()).collect(),
             },
             grid: self.grid_spec.clone(),
+            site: self.site_spec.clone(),
         }
     }
 

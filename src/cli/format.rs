@@ -15,9 +15,12 @@ pub fn describe_robot(rig: &Rig, robot: &Robot, motion: &Motion) -> String {
 /// The rig, mass and tension limits (no motion requirement).
 pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
     let rig = match rig {
-        Rig::Square { mast_height, mast_spacing: cablespace::config::MastSpacing::Square(b) } => format!("square rig H = {mast_height} m, B = {b} m"),
-        Rig::Square { mast_height, mast_spacing: cablespace::config::MastSpacing::Rectangle([w, d]) } => {
-            format!("rectangular rig {w} × {d} m, H = {mast_height} m")
+        Rig::Square { mast_height, mast_spacing, centre } => {
+            let at = if *centre == [0.0, 0.0] { String::new() } else { format!(" centred at ({}, {})", centre[0], centre[1]) };
+            match mast_spacing {
+                cablespace::config::MastSpacing::Square(b) => format!("square rig H = {mast_height} m, B = {b} m{at}"),
+                cablespace::config::MastSpacing::Rectangle([w, d]) => format!("rectangular rig {w} × {d} m{at}, H = {mast_height} m"),
+            }
         }
         Rig::Pulleys(_) => {
             let p: Vec<String> = robot.pulleys.iter().map(|b| format!("({}, {}, {})", b.x, b.y, b.z)).collect();
@@ -156,6 +159,34 @@ pub(super) fn footprint_text(f: &cablespace::report::FootprintFindings, table1: 
         o(f.rectangular_from_m),
         paper("a rectangle for H > 4 m, concave edges below")
     )
+}
+
+/// One line per working height: the dynamic section's area, extent, largest
+/// rectangle and the pitch it covers.
+pub(super) fn coverage_text(f: &cablespace::report::CoverageFindings) -> String {
+    let mut t = String::from("coverage at working heights (dynamic workspace; cells of s × s, edges ±s/2):\n");
+    for r in &f.rows {
+        let d = &r.dynamic;
+        let _ = write!(t, "  z = {} m: {:.1} m²", r.z_m, d.area_m2);
+        match (d.x_extent_m, d.y_extent_m, d.largest_rectangle) {
+            (Some(x), Some(y), Some(rect)) => {
+                let _ = write!(
+                    t,
+                    ", x {:.1} … {:.1} m, y {:.1} … {:.1} m; largest rectangle {:.1} × {:.1} m at x {:.1} … {:.1}, y {:.1} … {:.1}",
+                    x[0], x[1], y[0], y[1], rect.width(), rect.depth(), rect.x_m[0], rect.x_m[1], rect.y_m[0], rect.y_m[1]
+                );
+            }
+            _ => t.push_str(", no dynamic workspace at this height"),
+        }
+        if let (Some(p), Some(missing)) = (d.pitch_covered_percent, d.pitch_uncovered_m2) {
+            let _ = write!(t, "; pitch {p:.1} % covered ({missing:.1} m² outside)");
+        }
+        t.push('\n');
+    }
+    if let Some(p) = f.pitch {
+        let _ = writeln!(t, "  pitch: {} × {} m at x {} … {}, y {} … {}", p.width(), p.depth(), p.x_m[0], p.x_m[1], p.y_m[0], p.y_m[1]);
+    }
+    t
 }
 
 pub(super) fn acceleration_maps_text(b: &cablespace::report::AccelerationFindings) -> String {

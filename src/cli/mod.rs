@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 mod batch;
 mod bench;
 mod common;
+mod coverage;
 mod design;
 mod footprint_sweep;
 mod format;
@@ -49,6 +50,8 @@ pub enum Command {
     Volume(volume::VolumeArgs),
     /// Section figures and data: top surfaces, 3-D view, transversals, ground footprint versus mast height.
     Sections(sections::SectionsArgs),
+    /// Coverage at working heights: horizontal sections of the workspace, their area, extent in x and y, largest rectangle and pitch coverage.
+    Coverage(coverage::CoverageArgs),
     /// Ground footprint (z = 0) of the static and dynamic workspaces for a range of mast heights.
     FootprintSweep(footprint_sweep::SweepArgs),
     /// Cable lengths, λ interval, minimum 2-norm tensions and margin at one pose, for each load case.
@@ -84,6 +87,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Run(args) => ok(sections::run_main_job(&args, quiet)),
         Command::Sections(args) => ok(sections::run(&args, quiet)),
         Command::Volume(args) => ok(volume::run(&args, quiet)),
+        Command::Coverage(args) => ok(coverage::run(&args, quiet)),
         Command::FootprintSweep(args) => ok(footprint_sweep::run(&args, quiet)),
         Command::Tensions(args) => ok(tensions::run(&args)),
         Command::Config(args) => ok(common::emit(&args.load()?.config().to_toml())),

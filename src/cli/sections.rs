@@ -13,7 +13,8 @@ use cablespace::report::SectionOptions;
 use std::path::PathBuf;
 
 use super::common::{EngineArgs, ScenarioArgs, ValueList, finish, progress_bar, select_engine, usage};
-use super::format::{acceleration_maps_text, findings_text, is_table1};
+use super::coverage::CoveragePlan;
+use super::format::{acceleration_maps_text, coverage_text, findings_text, is_table1};
 use super::volume::{MapArgs, MapSettings, VolumeArgs, VolumeFiles, VolumePlan, stage};
 
 /// The footprint sweep of the section figures.
@@ -22,9 +23,12 @@ pub struct SweepFlags {
     /// Mast heights of the footprint sweep, m: start:stop:step or a comma-separated list (default: 29 heights from H/15 to the rig's mast height H; for Table 1 the paper's 1:15:0.5).
     #[arg(long, value_name = "RANGE", allow_hyphen_values = true)]
     pub heights: Option<ValueList>,
-    /// Ground grid spacing of the footprint sweep, m.
+    /// Grid spacing of the footprint sweep and of the coverage sections, m.
     #[arg(long, value_name = "M", default_value_t = 0.1)]
     pub footprint_spacing: f64,
+    /// Heights of the coverage sections, m: start:stop:step or a list (default: site.working_heights, else the ground, H/3 and 2H/3).
+    #[arg(long, value_name = "Z", allow_hyphen_values = true)]
+    pub working_heights: Option<ValueList>,
 }
 
 /// `cablespace sections`: the figures and data only (no volume files).
@@ -84,6 +88,7 @@ struct SectionsPlan {
     volume: Option<VolumePlan>,
     scenario: cablespace::config::Scenario,
     options: SectionOptions,
+    coverage: CoveragePlan,
 }
 
 impl SweepFlags {
@@ -97,6 +102,10 @@ impl SweepFlags {
         let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(scenario), |h| h.0.clone());
         Ok(SectionOptions { heights, footprint_spacing: self.footprint_spacing })
     }
+
+    fn coverage(&self, scenario: &cablespace::config::Scenario) -> Result<CoveragePlan> {
+        super::coverage::plan(scenario, self.working_heights.as_ref(), self.footprint_spacing, "--footprint-spacing")
+    }
 }
 
 /// `cablespace run`.
@@ -104,18 +113,20 @@ pub fn run_main_job(args: &RunArgs, quiet: bool) -> Result<()> {
     let volume = args.volume().plan(true)?;
     let scenario = volume.scenario.clone();
     let options = args.sweep.options(&scenario)?;
-    execute(SectionsPlan { volume: Some(volume), scenario, options }, &args.engine, &args.out, quiet)
+    let coverage = args.sweep.coverage(&scenario)?;
+    execute(SectionsPlan { volume: Some(volume), scenario, options, coverage }, &args.engine, &args.out, quiet)
 }
 
 /// `cablespace sections`.
 pub fn run(args: &SectionsArgs, quiet: bool) -> Result<()> {
     let scenario = args.scenario.load()?;
     let options = args.sweep.options(&scenario)?;
-    execute(SectionsPlan { volume: None, scenario, options }, &args.engine, &args.out, quiet)
+    let coverage = args.sweep.coverage(&scenario)?;
+    execute(SectionsPlan { volume: None, scenario, options, coverage }, &args.engine, &args.out, quiet)
 }
 
 fn execute(plan: SectionsPlan, engine: &EngineArgs, out_dir: &std::path::Path, quiet: bool) -> Result<()> {
-    let SectionsPlan { volume: volume_plan, scenario, options } = plan;
+    let SectionsPlan { volume: volume_plan, scenario, options, coverage } = plan;
     let with_volume = volume_plan.is_some();
     let out = OutputDir::prepare(out_dir)?;
     out.remove_stale_temporaries();
@@ -138,6 +149,10 @@ fn execute(plan: SectionsPlan, engine: &EngineArgs, out_dir: &std::path::Path, q
         let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, &out, &bar)?;
         bar.finish_and_clear();
         text.push_str(&findings_text(&findings, is_table1(&scenario)));
+        let bar = progress_bar(quiet, "coverage");
+        let covered = cablespace::report::write_coverage(&scenario, &coverage.heights, coverage.spacing, &engine, &out, &bar)?;
+        bar.finish_and_clear();
+        text.push_str(&coverage_text(&covered));
         if let Some(maps) = &acceleration_maps {
             let findings = cablespace::report::write_acceleration_maps(&scenario, &volume, maps, &engine, &out)?;
             text.push_str(&acceleration_maps_text(&findings));

@@ -46,6 +46,9 @@ pub struct Config {
     pub motion: MotionSection,
     #[serde(default)]
     pub grid: GridSection,
+    /// What stands around the rig: the pitch, the stands, the working heights.
+    #[serde(default, skip_serializing_if = "SiteSection::is_empty")]
+    pub site: SiteSection,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -57,6 +60,11 @@ pub struct RobotSection {
     /// B, m: distance between adjacent masts.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mast_spacing: Option<MastSpacing>,
+    /// (x, y) of the centre of the mast rectangle, m, in the site's own
+    /// (stadium) coordinates; default (0, 0). Only with mast_spacing:
+    /// explicit pulleys are already in the site's coordinates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre: Option<[f64; 2]>,
     /// Explicit pulley exit points instead of H/B, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pulleys: Option<[[f64; 3]; 4]>,
@@ -123,6 +131,36 @@ impl MastSpacing {
             MastSpacing::Square(b) => format!("B = {b} m"),
             MastSpacing::Rectangle([w, d]) => format!("{w} × {d} m"),
         }
+    }
+}
+
+/// The site around the rig, in the rig's coordinates (m): drawn on every plan
+/// view and measured by the coverage sections. Nothing here changes the
+/// physics.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SiteSection {
+    /// The venue's name, for titles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The pitch's length along x and width along y, m (e.g. [105, 68]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch: Option<[f64; 2]>,
+    /// The pitch's centre (x, y), m; default: under the centre of the pulleys.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_centre: Option<[f64; 2]>,
+    /// Stand outlines, each a polygon of (x, y) corners, m.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stands: Vec<Vec<[f64; 2]>>,
+    /// Heights (m) at which `run` measures the coverage; default: the
+    /// ground, a third and two thirds of the mast height.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub working_heights: Option<Vec<f64>>,
+}
+
+impl SiteSection {
+    pub fn is_empty(&self) -> bool {
+        *self == SiteSection::default()
     }
 }
 

@@ -29,12 +29,18 @@ impl Config {
     pub fn validate(&self) -> Result<Scenario, Invalid> {
         let (rig, robot, motion) = self.validate_rig()?;
         let grid = self.grid.resolve(&robot)?;
-        Ok(Scenario { rig, robot, motion, grid, grid_spec: self.grid.clone() })
+        let site = self.site.resolve(&robot)?;
+        Ok(Scenario { rig, robot, motion, grid, grid_spec: self.grid.clone(), site, site_spec: self.site.clone() })
     }
 
     /// Check the invariants of [`Robot`] and [`Motion`] (not the grid).
     pub fn validate_rig(&self) -> Result<(Rig, Robot, Motion), Invalid> {
         let r = &self.robot;
+        if r.centre.is_some() && r.pulleys.is_some() {
+            return Err(Invalid(
+                "robot.centre places the mast rectangle of robot.mast_spacing; explicit robot.pulleys are already in the site's coordinates".into(),
+            ));
+        }
         let (rig, pulleys) = match (r.pulleys, r.mast_height, r.mast_spacing) {
             (Some(p), None, None) => {
                 for (i, b) in p.iter().enumerate() {
@@ -60,7 +66,11 @@ impl Config {
                         positive("robot.mast_spacing[1]", d)?;
                     }
                 }
-                (Rig::Square { mast_height: h, mast_spacing: spacing }, Robot::rectangle_pulleys(h, w, d))
+                let centre = r.centre.unwrap_or([0.0, 0.0]);
+                finite("robot.centre[0]", centre[0])?;
+                finite("robot.centre[1]", centre[1])?;
+                let pulleys = Robot::rectangle_pulleys(h, w, d).map(|p| p + DVec3::new(centre[0], centre[1], 0.0));
+                (Rig::Square { mast_height: h, mast_spacing: spacing, centre }, pulleys)
             }
             (None, _, _) => {
                 return Err(Invalid("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into()));
@@ -202,6 +212,72 @@ impl MotionSection {
             }
         }
         Ok(AccelerationSet { half_box, listed: self.acceleration_list.iter().map(|a| DVec3::from_array(*a)).collect() })
+    }
+}
+
+/// Most working heights and stand corners a site may list.
+const MAX_WORKING_HEIGHTS: usize = 64;
+const MAX_STAND_CORNERS: usize = 10_000;
+
+impl SiteSection {
+    /// The typed site: sizes positive, points finite and within
+    /// [`MAX_COORDINATE_M`], polygons of at least three corners.
+    fn resolve(&self, robot: &Robot) -> Result<crate::site::Site, Invalid> {
+        use crate::site::{Rect, Site};
+        use glam::DVec2;
+        let within = |key: &str, v: f64| -> Result<(), Invalid> {
+            finite(key, v)?;
+            if v.abs() > MAX_COORDINATE_M {
+                return Err(Invalid(format!("{key} = {} m is beyond {} m: cablespace resolves sites up to 10 km", num(v), num(MAX_COORDINATE_M))));
+            }
+            Ok(())
+        };
+        let (lo, hi) = robot.pulley_bounds();
+        let pitch = match self.pitch {
+            Some([length, width]) => {
+                positive("site.pitch[0]", length)?;
+                positive("site.pitch[1]", width)?;
+                let centre = self.pitch_centre.unwrap_or([(lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0]);
+                within("site.pitch_centre[0]", centre[0])?;
+                within("site.pitch_centre[1]", centre[1])?;
+                let rect = Rect::centred(DVec2::from_array(centre), [length, width]);
+                for (c, v) in [rect.x_m, rect.y_m].concat().into_iter().enumerate() {
+                    within(&format!("a corner of site.pitch ({})", ["x", "x", "y", "y"][c]), v)?;
+                }
+                Some(rect)
+            }
+            None if self.pitch_centre.is_some() => return Err(Invalid("site.pitch_centre needs site.pitch = [length, width]".into())),
+            None => None,
+        };
+        let corners: usize = self.stands.iter().map(Vec::len).sum();
+        if corners > MAX_STAND_CORNERS {
+            return Err(Invalid(format!("site.stands have {corners} corners, more than the {MAX_STAND_CORNERS} a plan view draws")));
+        }
+        let mut stands = Vec::new();
+        for (i, polygon) in self.stands.iter().enumerate() {
+            if polygon.len() < 3 {
+                return Err(Invalid(format!("site.stands[{i}] has {} corners: a stand outline is a polygon of at least 3 [x, y] corners", polygon.len())));
+            }
+            for (k, p) in polygon.iter().enumerate() {
+                within(&format!("site.stands[{i}][{k}][0]"), p[0])?;
+                within(&format!("site.stands[{i}][{k}][1]"), p[1])?;
+            }
+            stands.push(polygon.iter().map(|p| DVec2::from_array(*p)).collect());
+        }
+        if let Some(heights) = &self.working_heights {
+            if heights.is_empty() || heights.len() > MAX_WORKING_HEIGHTS {
+                return Err(Invalid(format!("site.working_heights lists {} heights: give 1 to {MAX_WORKING_HEIGHTS}", heights.len())));
+            }
+            for (i, z) in heights.iter().enumerate() {
+                within(&format!("site.working_heights[{i}]"), *z)?;
+            }
+        }
+        if let Some(name) = &self.name
+            && (name.trim().is_empty() || name.chars().count() > 120 || name.contains(['\n', '\r']))
+        {
+            return Err(Invalid("site.name must be one line of 1 to 120 characters".into()));
+        }
+        Ok(Site { name: self.name.clone(), pitch, stands, working_heights: self.working_heights.clone() })
     }
 }
 

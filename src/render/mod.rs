@@ -13,6 +13,7 @@
 pub mod colorize;
 pub mod figure;
 pub mod gpu;
+pub mod overlay;
 pub mod view;
 
 /// An RGBA8 image, row 0 at the top.

@@ -25,6 +25,7 @@ use crate::render::view::{self, ViewParams};
 use crate::render::{Colormap, Raster};
 
 mod capability;
+mod coverage;
 mod footprint;
 mod isotropic;
 mod maps;
@@ -33,6 +34,7 @@ mod sections;
 mod titles;
 mod winch;
 
+pub use coverage::{CoverageFindings, write_coverage};
 pub use footprint::{FootprintFindings, write_footprint_sweep};
 pub use isotropic::BoundaryInset;
 pub use maps::{AccelerationFindings, write_acceleration_maps};

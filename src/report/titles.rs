@@ -3,9 +3,14 @@
 use crate::config::Scenario;
 use crate::scenario::Rig;
 
+/// "Venue: " when the site has a name.
+fn venue(s: &Scenario) -> String {
+    s.site.name.as_ref().map_or(String::new(), |n| format!("{n}: "))
+}
+
 /// The rig, mass, tension limits, acceleration and grid spacing.
 pub(crate) fn robot_title(s: &Scenario) -> String {
-    let rig = s.rig.short_description();
+    let rig = format!("{}{}", venue(s), s.rig.short_description());
     format!(
         "{rig}, m = {} kg, t ∈ [{}, {}] N, a = {} m/s², grid {} m",
         s.robot.mass, s.robot.tension_min, s.robot.tension_max, s.motion.acceleration, s.grid.spacing
@@ -13,11 +18,16 @@ pub(crate) fn robot_title(s: &Scenario) -> String {
 }
 
 /// As [`robot_title`] without the mast height (which a sweep varies) and
-/// the grid.
+/// the grid. Explicit pulleys of unequal heights are swept by scaling
+/// ([`Rig::with_mast_height`]), and the title says so.
 pub(crate) fn title_without_height(s: &Scenario) -> String {
     let rig = match s.rig {
-        Rig::Square { mast_spacing, .. } => mast_spacing.describe(),
-        Rig::Pulleys(_) => "custom rig".to_string(),
+        Rig::Square { mast_spacing, .. } => format!("{}{}", venue(s), mast_spacing.describe()),
+        Rig::Pulleys(p) => {
+            let unequal = p.iter().any(|q| (q.z - p[0].z).abs() > 1e-9);
+            let how = if unequal { "masts scaled in proportion, the highest at H" } else { "masts of height H" };
+            format!("{}pulleys over {}, {how}", venue(s), crate::scenario::pulley_span(&p))
+        }
     };
     format!(
         "{rig}, m = {} kg, t ∈ [{}, {}] N, a = {} m/s²",

@@ -6,7 +6,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use super::{Ray, Workspace};
+use super::Workspace;
 use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
@@ -124,21 +124,11 @@ pub fn dynamic_side_at(base: &Scenario, h: f64, spacing: f64) -> Result<Option<f
     Ok(median_side(&eval, Workspace::Dynamic, &ground.grid))
 }
 
-/// The chord of the footprint along y = centre through the rig's centre:
-/// walk outward in quarter-spacing steps to the first point outside, then
-/// bisect back to the boundary ([`Ray::exit`]), on both sides.
+/// The chord of the footprint along the median (y = centre) through the
+/// centre of the ground grid ([`super::coverage::chord`] along x).
 fn median_side(eval: &PoseEvaluator, ws: Workspace, g: &Grid) -> Option<f64> {
     let (lo, hi) = (g.origin, g.node(g.nx - 1, g.ny - 1, 0));
-    let centre = DVec3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, g.origin.z);
-    let inside = |p: DVec3| ws.at(eval, p);
-    let step = g.spacing / 4.0;
-    // The median line parameterised by ±x, so that t is the coordinate
-    // itself: from the centre (t = ±centre.x) to the grid's edge.
-    let outward = |sign: f64, limit: f64| {
-        let median = Ray { origin: DVec3::new(0.0, centre.y, centre.z), dir: DVec3::X * sign };
-        median.exit(inside, sign * centre.x, limit, step)
-    };
-    Some(outward(1.0, hi.x - centre.x)? + outward(-1.0, centre.x - lo.x)?)
+    super::coverage::chord(eval, ws, g, DVec3::X, DVec3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, g.origin.z))
 }
 
 impl FootprintRow {

@@ -6,6 +6,7 @@
 //! [`crate::physics::PoseEvaluator`]. Images of these sections are in
 //! [`crate::render`].
 
+pub mod coverage;
 pub mod footprint;
 pub mod top_surface;
 pub mod transversal;

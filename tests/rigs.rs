@@ -1,5 +1,5 @@
 //! The shipped rigs of assets/rigs/ (a 60 × 40 m rectangle given by its
-//! sides, a 110 × 70 m stadium with unequal masts given by its pulleys)
+//! sides, a 130 × 90 m stadium with unequal masts given by its pulleys, over a pitch with stands)
 //! through the main commands: every text and data output speaks of the rig
 //! itself, with no NaN, no "n/a" and no paper reference (those are the
 //! Table 1 robot's alone).
@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_cablespace");
-const RIGS: [&str; 2] = ["assets/rigs/rectangle-60x40.toml", "assets/rigs/stadium-110x70.toml"];
+const RIGS: [&str; 2] = ["assets/rigs/rectangle-60x40.toml", "assets/rigs/stadium-130x90.toml"];
 
 fn run(args: &[&str], ok_codes: &[i32]) -> String {
     let o = Command::new(BIN).current_dir(env!("CARGO_MANIFEST_DIR")).args(args).env("NODEVICE_SELECT", "1").output().unwrap();
@@ -66,6 +66,15 @@ fn the_shipped_rigs_speak_of_themselves_in_every_output() {
         let top: f64 = sweep.last().unwrap().split(',').next().unwrap().parse().unwrap();
         let own_h = cablespace::config::load(cablespace::config::Source::File(&Path::new(env!("CARGO_MANIFEST_DIR")).join(rig)), &[]).unwrap().rig.mast_height();
         assert_eq!(top, own_h, "{rig}: the sweep ends at the rig's own mast height");
+        // Coverage at the rig's working heights (the site's, else 0, H/3, 2H/3).
+        let scenario = cablespace::config::load(cablespace::config::Source::File(&Path::new(env!("CARGO_MANIFEST_DIR")).join(rig)), &[]).unwrap();
+        let coverage: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("coverage.json")).unwrap()).unwrap();
+        let zs: Vec<f64> = coverage["rows"].as_array().unwrap().iter().map(|r| r["z_m"].as_f64().unwrap()).collect();
+        assert_eq!(zs, cablespace::sections::coverage::heights_for(&scenario, None).unwrap(), "{rig}");
+        assert_eq!(scenario.site.pitch.is_some(), coverage["rows"][0]["dynamic"]["pitch_covered_percent"].is_number(), "{rig}: the pitch's share when there is a pitch");
+        let d = dir("coverage");
+        assert_own(&format!("{rig}: coverage"), &run(&["coverage", "-c", rig, "--spacing", "1", "--out", d.to_str().unwrap()], &[0]));
+        check_dir(&d);
         let d = dir("sweep");
         assert_own(&format!("{rig}: footprint-sweep"), &run(&["footprint-sweep", "-c", rig, "--spacing", "1", "--out", d.to_str().unwrap()], &[0]));
         check_dir(&d);

@@ -473,6 +473,34 @@ mod tests {
         assert_eq!(s, again);
     }
 
+    /// The site and the rig's centre: read, echoed, and refused with the key
+    /// named when they make no sense.
+    #[test]
+    fn sites_and_centres_are_validated() {
+        let s = load(Source::Default, &[set("robot.centre=[10, -5]"), set("site.pitch=[40, 20]"), set("site.working_heights=[2, 5]")]).unwrap();
+        assert_eq!(s.robot.pulleys[0], DVec3::new(35.0, 20.0, 15.0));
+        assert_eq!(s.site.pitch.unwrap().x_m, [-10.0, 30.0]);
+        assert_eq!(s.grid.origin, DVec3::new(-15.0, -30.0, 0.0), "the grid follows the pulleys");
+        let again = load(Source::Text { name: "echo", text: &s.config().to_toml() }, &[]).unwrap();
+        assert_eq!(s, again);
+        for (bad, key) in [
+            ("site.pitch=[0, 68]", "site.pitch[0]"),
+            ("site.pitch_centre=[1, 2]", "site.pitch_centre"),
+            ("site.stands=[[[0, 0], [1, 1]]]", "site.stands[0]"),
+            ("site.stands=[[[0, 0], [1, 1], [1e9, 0]]]", "site.stands[0][2][0]"),
+            ("site.working_heights=[]", "site.working_heights"),
+            ("site.working_heights=[1, nan]", "site.working_heights[1]"),
+            ("site.name=\"\"", "site.name"),
+            ("robot.centre=[inf, 0]", "robot.centre[0]"),
+        ] {
+            let e = load(Source::Default, &[set(bad)]).unwrap_err().to_string();
+            assert!(e.contains(key), "{bad}: {e}");
+        }
+        let text = "[robot]\npulleys = [[1, 1, 5], [-1, 1, 5], [-1, -1, 5], [1, -1, 5]]\ncentre = [1, 1]\nmass = 1\ntension_min = 1\ntension_max = 100\n[motion]\nacceleration = 1\n";
+        let e = load(Source::Text { name: "t", text }, &[]).unwrap_err().to_string();
+        assert!(e.contains("robot.centre"), "{e}");
+    }
+
     #[test]
     fn spacing_that_does_not_divide_the_extent_keeps_nodes_inside() {
         let s = load(Source::Default, &[set("grid.spacing=0.3")]).unwrap();

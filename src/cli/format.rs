@@ -211,8 +211,9 @@ pub(super) fn findings_text(f: &cablespace::report::Findings, table1: bool) -> S
         ts.max_top_m,
         ts.max_top_at_m[0],
         ts.max_top_at_m[1],
-        // The symmetry question is a square rig's.
-        ts.max_asymmetry_m.map(|a| format!(", largest asymmetry under the square's mirrors {a:.2e} m")).unwrap_or_default()
+        // The symmetry question is a symmetric rig's (the mirrors x → −x and
+        // y → −y, and x ↔ y on a square grid).
+        ts.max_asymmetry_m.map(|a| format!(", largest change under the rig's mirror symmetries {a:.2e} m")).unwrap_or_default()
     );
     for tr in &f.transversals {
         let cases: Vec<String> = tr.binding_cases.iter().map(|(c, n)| format!("{c} at {n}")).collect();

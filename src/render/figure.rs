@@ -64,6 +64,60 @@ impl Figure {
     }
 }
 
+/// The number of labels asked of plotters on a full axis, and on a small
+/// multiple's.
+const LABELS: usize = 11;
+const SMALL_LABELS: usize = 3;
+
+/// The step between the labelled ticks plotters puts on `range` when asked
+/// for at most `n` labels (its own key points, so the formatter and the
+/// ticks agree).
+fn tick_step(range: &Range<f64>, n: usize) -> f64 {
+    use plotters::coord::ranged1d::{BoldPoints, Ranged};
+    use plotters::coord::types::RangedCoordf64;
+    let coord: RangedCoordf64 = range.clone().into();
+    let points = coord.key_points(BoldPoints(n));
+    match points.as_slice() {
+        [a, b, ..] => (b - a).abs(),
+        _ => (range.end - range.start).abs(),
+    }
+}
+
+/// A tick label: the shortest decimal at the precision of the tick step
+/// (1000 for 1000.0, 0.25 for a 0.05 step, 0.001 for a 1e-3 step), and 0
+/// for −0 (or for anything that rounds to zero at that precision).
+pub fn tick_label(value: f64, step: f64) -> String {
+    if !value.is_finite() {
+        return format!("{value}");
+    }
+    // Decimals of the step: the fewest for which it is a whole number of
+    // units (to a part in 10⁶ of the step, for 0.1 + 0.2 and the like).
+    let step = step.abs();
+    let decimals = if step > 0.0 && step.is_finite() {
+        (0..=15).find(|&d| {
+            let scaled = step * 10f64.powi(d);
+            (scaled - scaled.round()).abs() <= 1e-6 * scaled.max(1.0)
+        })
+        .unwrap_or(15)
+    } else {
+        6
+    } as usize;
+    let mut s = format!("{value:.decimals$}");
+    if s.contains('.') {
+        s = s.trim_end_matches('0').trim_end_matches('.').to_string();
+    }
+    if s.trim_start_matches('-').chars().all(|c| c == '0') {
+        s = "0".into();
+    }
+    s
+}
+
+/// The labeller of an axis over `range` with at most `n` labels.
+fn tick_formatter(range: &Range<f64>, n: usize) -> impl Fn(&f64) -> String + use<> {
+    let step = tick_step(range, n);
+    move |v: &f64| tick_label(*v, step)
+}
+
 fn text(size: u32) -> TextStyle<'static> {
     (FAMILY, size).into_font().color(&BLACK)
 }
@@ -134,10 +188,15 @@ pub fn map_figure_with_axes(
                 .y_label_area_size(LEFT)
                 .build_cartesian_2d(x.clone(), y.clone()),
         )?;
+        let (fx, fy) = (tick_formatter(&x, LABELS), tick_formatter(&y, LABELS));
         drawing(
             chart
                 .configure_mesh()
                 .disable_mesh()
+                .x_labels(LABELS)
+                .y_labels(LABELS)
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy)
                 .x_desc(x_desc)
                 .y_desc(y_desc)
                 .label_style(text(13))
@@ -147,7 +206,7 @@ pub fn map_figure_with_axes(
         let (px, py) = chart.plotting_area().get_pixel_range();
         plot_origin = (px.start, py.start);
         if let Some(bar) = &bar {
-            draw_color_bar(&side, bar, raster.height)?;
+            draw_color_bar(&side, bar)?;
         }
         draw_legend(&legend_area, legend, LEFT as i32)?;
         drawing(root.present())?;
@@ -156,7 +215,10 @@ pub fn map_figure_with_axes(
     Ok(fig)
 }
 
-fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, height: u32) -> Result<()> {
+/// Labels asked of plotters on a colour bar.
+const BAR_LABELS: usize = 8;
+
+fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar) -> Result<()> {
     let (lo, hi) = bar.range;
     let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
     let mut chart = drawing(
@@ -182,28 +244,28 @@ fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, heig
         let y0 = lo + i as f64 * step;
         Rectangle::new([(0.0, y0), (1.0, y0 + step * 1.5)], RGBColor(c[0], c[1], c[2]).filled())
     })))?;
+    let fy = tick_formatter(&(lo..hi), BAR_LABELS);
     drawing(
         chart
             .configure_secondary_axes()
             .y_desc(bar.label)
             .label_style(text(12))
             .axis_desc_style(text(13))
-            .y_labels(8)
+            .y_labels(BAR_LABELS)
+            .y_label_formatter(&fy)
             .draw(),
     )?;
-    let _ = height;
     Ok(())
 }
 
 
 /// Where each legend entry goes: (x, row), wrapping to a new row before
 /// `width` pixels.
-fn legend_layout(legend: Legend, x0: i32, width: i32) -> Vec<(i32, i32)> {
+fn legend_layout<'s>(labels: impl Iterator<Item = &'s str>, x0: i32, width: i32) -> Vec<(i32, i32)> {
     let mut x = x0;
     let mut row = 0;
-    legend
-        .iter()
-        .map(|(_, label)| {
+    labels
+        .map(|label| {
             let w = 30 + 8 * label.chars().count() as i32;
             if x > x0 && x + w > width {
                 x = x0;
@@ -218,12 +280,12 @@ fn legend_layout(legend: Legend, x0: i32, width: i32) -> Vec<(i32, i32)> {
 
 /// Rows a legend takes within `width` pixels.
 fn legend_rows(legend: Legend, x0: i32, width: u32) -> u32 {
-    legend_layout(legend, x0, width as i32).last().map_or(0, |(_, r)| *r as u32 + 1)
+    legend_layout(legend.iter().map(|e| e.1), x0, width as i32).last().map_or(0, |(_, r)| *r as u32 + 1)
 }
 
 fn draw_legend(area: &DrawingArea<BitMapBackend, Shift>, legend: Legend, x0: i32) -> Result<()> {
     let width = area.dim_in_pixel().0 as i32;
-    for ((color, label), (x, row)) in legend.iter().zip(legend_layout(legend, x0, width)) {
+    for ((color, label), (x, row)) in legend.iter().zip(legend_layout(legend.iter().map(|e| e.1), x0, width)) {
         let y = 4 + row * LEGEND_ROW as i32;
         drawing(area.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], RGBColor(color[0], color[1], color[2]).filled())))?;
         drawing(area.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], BLACK.stroke_width(1))))?;
@@ -249,21 +311,57 @@ pub fn stack_vertically(figures: &[Figure]) -> Figure {
     out
 }
 
-/// A raster with a title and a legend, no axes (the 3-D view).
-pub fn picture_figure(raster: &Raster, legend: Legend, title: &str) -> Result<Figure> {
+/// A point in a raster's pixels (x right, y down).
+pub type PixelPoint = (f64, f64);
+
+/// A straight line over a raster: from, to, colour, width (px).
+pub type OverlayLine = (PixelPoint, PixelPoint, [u8; 4], u32);
+
+/// Lines and labels drawn over a raster, in its pixels (x right, y down,
+/// pixel (i, j) covering [i, i + 1) × [j, j + 1)).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overlay {
+    pub lines: Vec<OverlayLine>,
+    /// Text centred on a point.
+    pub labels: Vec<(PixelPoint, String)>,
+}
+
+/// A raster with a title, an optional colour bar right of it, an overlay
+/// (guides drawn over it) and a legend, no axes (the 3-D view).
+pub fn picture_figure(raster: &Raster, bar: Option<ColorBar>, overlay: &Overlay, legend: Legend, title: &str) -> Result<Figure> {
     register_font();
     let legend_h = if legend.is_empty() { 0 } else { LEGEND_ROW + 6 };
-    let (w, h) = (raster.width, TOP + raster.height + legend_h);
+    let bar_w = if bar.is_some() { BAR } else { 0 };
+    let (w, h) = (raster.width + bar_w, TOP + raster.height + legend_h);
     let mut fig = Figure::blank(w, h);
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
         drawing(root.fill(&WHITE))?;
         draw_title(&root, title)?;
-        let (_, legend_area) = root.split_vertically(TOP + raster.height);
+        let (main, side) = root.split_horizontally(raster.width);
+        let (_, legend_area) = main.split_vertically(TOP + raster.height);
         draw_legend(&legend_area, legend, 12)?;
+        if let Some(bar) = &bar {
+            // The bar beside the raster: the side column down to the raster's
+            // foot (the bar leaves BOTTOM under itself for its ticks).
+            let (column, _) = side.split_vertically((TOP + raster.height + BOTTOM).min(h));
+            draw_color_bar(&column, bar)?;
+        }
         drawing(root.present())?;
     }
     fig.blit(raster, 0, TOP as i32);
+    {
+        let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
+        let picture = root.clone().shrink((0, TOP), (raster.width, raster.height));
+        let at = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+        for (a, b, c, width) in &overlay.lines {
+            drawing(picture.draw(&PathElement::new([at(*a), at(*b)], RGBColor(c[0], c[1], c[2]).stroke_width(*width))))?;
+        }
+        for (p, label) in &overlay.labels {
+            drawing(picture.draw_text(label, &text(13).pos(Pos::new(HPos::Center, VPos::Center)), at(*p)))?;
+        }
+        drawing(root.present())?;
+    }
     Ok(fig)
 }
 
@@ -296,55 +394,75 @@ fn range_of(values: impl Iterator<Item = f64>) -> Range<f64> {
     lo - pad..hi + pad
 }
 
-/// The plot corner with the fewest data points near it, for the legend.
-fn emptiest_corner(panel: &Panel, x: &Range<f64>, y: &Range<f64>) -> SeriesLabelPosition {
-    let (w, h) = (x.end - x.start, y.end - y.start);
-    let corners = [
-        (SeriesLabelPosition::UpperRight, true, true),
-        (SeriesLabelPosition::UpperLeft, false, true),
-        (SeriesLabelPosition::LowerRight, true, false),
-        (SeriesLabelPosition::LowerLeft, false, false),
-    ];
-    let crowding = |right: bool, upper: bool| {
-        panel
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|(px, py)| {
-                let in_x = if right { *px > x.end - 0.45 * w } else { *px < x.start + 0.45 * w };
-                let in_y = if upper { *py > y.end - 0.4 * h } else { *py < y.start + 0.4 * h };
-                in_x && in_y
-            })
-            .count()
-    };
-    corners.into_iter().min_by_key(|(_, r, u)| crowding(*r, *u)).map_or(SeriesLabelPosition::UpperRight, |c| c.0)
+/// Room under a line plot for its legend: rows of entries, px (0 without one).
+fn line_legend_height(entries: &[&Series], width: u32) -> u32 {
+    match legend_layout(entries.iter().map(|s| s.label.as_str()), LINE_LEFT, width as i32).last() {
+        None => 0,
+        Some((_, row)) => (*row as u32 + 1) * LEGEND_ROW + 8,
+    }
 }
 
-/// Stacked line-plot panels sharing a title, each with axes and a legend.
+/// The plotting area's left edge in a line plot's panel: its margin and the
+/// room for the y labels.
+const LINE_MARGIN: u32 = 12;
+const LINE_Y_LABELS: u32 = 70;
+const LINE_LEFT: i32 = (LINE_MARGIN + LINE_Y_LABELS) as i32;
+
+/// Stacked line-plot panels sharing a title, each with axes and, in rows
+/// under its axes, its legend (never over the curves).
 pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32) -> Result<Figure> {
+    line_figure_with_plot_areas(panels, title, width, panel_height).map(|(fig, _)| fig)
+}
+
+/// The order a panel's curves are drawn in: data first, wider under
+/// narrower (a stable sort, so equal widths keep their order), so that
+/// curves that coincide (cables in symmetric pairs) each stay visible as a
+/// band around the narrower ones; the dashed limit lines last, on top of
+/// the data they bound.
+fn draw_order(series: &[Series]) -> Vec<&Series> {
+    let mut order: Vec<&Series> = series.iter().collect();
+    order.sort_by_key(|s| (s.dashed, std::cmp::Reverse(s.width)));
+    order
+}
+
+/// A plotting area in figure pixels: its x and y ranges.
+type PlotArea = (Range<i32>, Range<i32>);
+
+/// [`line_figure`], with each panel's plotting area.
+fn line_figure_with_plot_areas(panels: &[Panel], title: &str, width: u32, panel_height: u32) -> Result<(Figure, Vec<PlotArea>)> {
     register_font();
-    let h = TOP + panel_height * panels.len() as u32;
+    let entries: Vec<Vec<&Series>> = panels.iter().map(|p| p.series.iter().filter(|s| !s.label.is_empty()).collect()).collect();
+    let heights: Vec<u32> = entries.iter().map(|e| panel_height + line_legend_height(e, width)).collect();
+    let h = TOP + heights.iter().sum::<u32>();
     let mut fig = Figure::blank(width, h);
+    let mut areas = Vec::new();
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (width, h)).into_drawing_area();
         drawing(root.fill(&WHITE))?;
         draw_title(&root, title)?;
-        let (_, body) = root.split_vertically(TOP);
-        for (panel, area) in panels.iter().zip(body.split_evenly((panels.len(), 1))) {
+        let mut y0 = TOP;
+        for ((panel, entries), panel_h) in panels.iter().zip(&entries).zip(&heights) {
+            let area = root.clone().shrink((0, y0), (width, *panel_h));
+            y0 += panel_h;
+            let (chart_area, legend_area) = area.split_vertically(panel_height);
             let x = range_of(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
             let y = range_of(panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-            let legend_at = emptiest_corner(panel, &x, &y);
+            let (fx, fy) = (tick_formatter(&x, LABELS), tick_formatter(&y, LABELS));
             let mut chart = drawing(
-                ChartBuilder::on(&area)
-                    .margin(12)
+                ChartBuilder::on(&chart_area)
+                    .margin(LINE_MARGIN)
                     .margin_right(24)
                     .x_label_area_size(46)
-                    .y_label_area_size(70)
+                    .y_label_area_size(LINE_Y_LABELS)
                     .build_cartesian_2d(x, y),
             )?;
             drawing(
                 chart
                     .configure_mesh()
+                    .x_labels(LABELS)
+                    .y_labels(LABELS)
+                    .x_label_formatter(&fx)
+                    .y_label_formatter(&fy)
                     .x_desc(panel.x_label.as_str())
                     .y_desc(panel.y_label.as_str())
                     .label_style(text(12))
@@ -352,35 +470,44 @@ pub fn line_figure(panels: &[Panel], title: &str, width: u32, panel_height: u32)
                     .light_line_style(RGBColor(235, 235, 235))
                     .draw(),
             )?;
-            for s in &panel.series {
+            for s in draw_order(&panel.series) {
                 let color = s.color;
                 let style = color.stroke_width(s.width);
-                // A series without a label (a continuation of another) stays out of the legend.
-                let drawn = if s.points.len() == 1 {
+                if s.points.len() == 1 {
                     // A lone sample has no line to draw: mark it.
-                    drawing(chart.draw_series(s.points.iter().map(|p| Circle::new(*p, 3 + s.width, color.filled()))))?
+                    drawing(chart.draw_series(s.points.iter().map(|p| Circle::new(*p, 3 + s.width, color.filled()))))?;
                 } else if s.dashed {
-                    drawing(chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style)))?
+                    drawing(chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style)))?;
                 } else {
-                    drawing(chart.draw_series(LineSeries::new(s.points.iter().copied(), style)))?
-                };
-                if !s.label.is_empty() {
-                    drawn.label(s.label.as_str()).legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
+                    drawing(chart.draw_series(LineSeries::new(s.points.iter().copied(), style)))?;
                 }
             }
-            drawing(
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(RGBColor(160, 160, 160))
-                    .label_font(text(12))
-                    .position(legend_at)
-                    .draw(),
-            )?;
+            // In figure pixels.
+            areas.push(chart.plotting_area().get_pixel_range());
+            // A series without a label (a continuation of another) stays out of the legend.
+            draw_line_legend(&legend_area, entries)?;
         }
         drawing(root.present())?;
     }
-    Ok(fig)
+    Ok((fig, areas))
+}
+
+/// A line plot's legend: for each labelled series a short stretch of its
+/// line (its colour, width and dashes) and its label, in rows.
+fn draw_line_legend(area: &DrawingArea<BitMapBackend, Shift>, entries: &[&Series]) -> Result<()> {
+    let width = area.dim_in_pixel().0 as i32;
+    for (s, (x, row)) in entries.iter().zip(legend_layout(entries.iter().map(|s| s.label.as_str()), LINE_LEFT, width)) {
+        let y = 4 + row * LEGEND_ROW as i32 + 8;
+        let style = s.color.stroke_width(s.width.min(10));
+        if s.dashed {
+            drawing(area.draw(&PathElement::new([(x, y), (x + 7, y)], style)))?;
+            drawing(area.draw(&PathElement::new([(x + 11, y), (x + 18, y)], style)))?;
+        } else {
+            drawing(area.draw(&PathElement::new([(x, y), (x + 18, y)], style)))?;
+        }
+        drawing(area.draw_text(&s.label, &text(13).pos(Pos::new(HPos::Left, VPos::Center)), (x + 24, y)))?;
+    }
+    Ok(())
 }
 
 /// Space of a small multiple around its raster, px: caption above, tick
@@ -430,7 +557,18 @@ pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y
                     .y_label_area_size(CELL_LEFT)
                     .build_cartesian_2d(x.clone(), y.clone()),
             )?;
-            drawing(chart.configure_mesh().disable_mesh().x_labels(3).y_labels(3).label_style(text(10)).draw())?;
+            let (fx, fy) = (tick_formatter(&x, SMALL_LABELS), tick_formatter(&y, SMALL_LABELS));
+            drawing(
+                chart
+                    .configure_mesh()
+                    .disable_mesh()
+                    .x_labels(SMALL_LABELS)
+                    .y_labels(SMALL_LABELS)
+                    .x_label_formatter(&fx)
+                    .y_label_formatter(&fy)
+                    .label_style(text(10))
+                    .draw(),
+            )?;
             let (px, py) = chart.plotting_area().get_pixel_range();
             let size = ((px.end - px.start) as u32, (py.end - py.start) as u32);
             if size != (rw, rh) {
@@ -463,6 +601,140 @@ mod tests {
         // The raster is black: every colormap colour in the figure is the bar's.
         let shown = map.colors.iter().filter(|c| fig.rgb.chunks(3).any(|p| p == &c[..3])).count();
         assert!(shown >= 60, "colour bar shows {shown} of the map's colours");
+    }
+
+    /// One tick formatter: the shortest decimal at the step's precision,
+    /// never "1000.0" or "-0.0".
+    #[test]
+    fn tick_labels_are_the_shortest_decimals_at_the_steps_precision() {
+        let cases = [
+            (1000.0, 100.0, "1000"),
+            (-0.0, 0.5, "0"),
+            (-0.0, 1.0, "0"),
+            (-1e-17, 0.1, "0"),
+            (0.5, 0.5, "0.5"),
+            (1.0, 0.5, "1"),
+            (-1.5, 0.5, "-1.5"),
+            (12.25, 0.25, "12.25"),
+            (0.30000000000000004, 0.1, "0.3"),
+            (0.003, 1e-3, "0.003"),
+            (0.0, 1e-3, "0"),
+            (2500.0, 500.0, "2500"),
+            (11.2, 0.2, "11.2"),
+        ];
+        for (v, step, want) in cases {
+            assert_eq!(tick_label(v, step), want, "{v} at a step of {step}");
+        }
+        // Over plotters' own ticks, on axes and colour bars alike.
+        for (range, n) in [(-0.3..0.3, LABELS), (0.0..1000.0, LABELS), (11.07..12.23, LABELS), (0.0..0.004, BAR_LABELS), (-25.25..25.25, SMALL_LABELS), (0.0..14.9, BAR_LABELS)] {
+            use plotters::coord::ranged1d::{BoldPoints, Ranged};
+            let coord: plotters::coord::types::RangedCoordf64 = range.clone().into();
+            let f = tick_formatter(&range, n);
+            let labels: Vec<String> = coord.key_points(BoldPoints(n)).iter().map(&f).collect();
+            assert!(labels.len() >= 2, "{range:?}: {labels:?}");
+            for l in &labels {
+                assert!(!l.starts_with("-0") || l.starts_with("-0."), "{range:?}: {labels:?}");
+                assert!(!(l.contains('.') && l.ends_with('0')), "{range:?}: {labels:?}");
+            }
+            let unique: std::collections::BTreeSet<&String> = labels.iter().collect();
+            assert_eq!(unique.len(), labels.len(), "{range:?}: ticks read alike: {labels:?}");
+        }
+    }
+
+    fn has(fig: &Figure, xs: &Range<i32>, ys: &Range<i32>, color: RGBColor) -> usize {
+        ys.clone()
+            .flat_map(|y| xs.clone().map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let o = ((y as u32 * fig.width + x as u32) * 3) as usize;
+                fig.rgb[o..o + 3] == [color.0, color.1, color.2]
+            })
+            .count()
+    }
+
+    fn line(label: &str, points: Vec<(f64, f64)>, color: RGBColor, width: u32, dashed: bool) -> Series {
+        Series { label: label.into(), points, color, dashed, width }
+    }
+
+    /// Legends stay out of the data: with curves over the whole data range
+    /// (every corner crowded), the plotting area is the same pixel for
+    /// pixel with the legend and without it, and the legend is drawn.
+    #[test]
+    fn line_legends_are_drawn_outside_the_plotting_area() {
+        let panel = |labelled: bool| {
+            let series = (0..=20)
+                .map(|k| {
+                    let y = k as f64 / 20.0;
+                    let label = if labelled { format!("a long legend label for curve number {k}") } else { String::new() };
+                    line(&label, vec![(0.0, y), (1.0, 1.0 - y)], RGBColor(30, 30 + 10 * k as u8, 200), 2, false)
+                })
+                .collect();
+            Panel { x_label: "x".into(), y_label: "y".into(), series }
+        };
+        let (with, areas) = line_figure_with_plot_areas(&[panel(true), panel(true)], "t", 700, 260).unwrap();
+        let (without, _) = line_figure_with_plot_areas(&[panel(false), panel(false)], "t", 700, 260).unwrap();
+        // Same panels, the legend rows moved the second one down.
+        assert!(with.height > without.height);
+        let (_, areas_without) = line_figure_with_plot_areas(&[panel(false), panel(false)], "t", 700, 260).unwrap();
+        for ((xs, ys), (xs0, ys0)) in areas.iter().zip(&areas_without) {
+            assert_eq!(xs.end - xs.start, xs0.end - xs0.start);
+            for (y, y0) in ys.clone().zip(ys0.clone()) {
+                let row = |f: &Figure, y: i32, xs: &Range<i32>| {
+                    let o = ((y as u32 * f.width + xs.start as u32) * 3) as usize;
+                    f.rgb[o..o + 3 * (xs.end - xs.start) as usize].to_vec()
+                };
+                assert!(row(&with, y, xs) == row(&without, y0, xs0), "a legend pixel in the plotting area, row {y}");
+            }
+        }
+        // The legend is drawn (its labels' text), below the panels' plots.
+        let text_pixels = |f: &Figure, below: i32| f.rgb.chunks(3).enumerate().filter(|(i, p)| (*i as u32 / f.width) as i32 > below && p.iter().all(|&c| c < 60)).count();
+        assert!(text_pixels(&with, areas[1].1.end + 46) > 500, "no legend under the last panel");
+    }
+
+    /// Coinciding curves all stay visible, whatever order they come in
+    /// (wider drawn first), and a limit line lies over the data it bounds.
+    #[test]
+    fn coinciding_curves_and_limit_lines_all_show() {
+        let points: Vec<(f64, f64)> = (0..50).map(|i| (i as f64, (i as f64 / 7.0).sin())).collect();
+        let colors = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
+        let (wide, narrow, limit) = (RGBColor(10, 200, 10), RGBColor(200, 10, 10), RGBColor(118, 42, 160));
+        for order in [[0usize, 1], [1, 0]] {
+            let two = [line("wide", points.clone(), wide, 6, false), line("narrow", points.clone(), narrow, 2, false)];
+            let mut series: Vec<Series> = order.iter().map(|&i| line(&two[i].label, two[i].points.clone(), two[i].color, two[i].width, false)).collect();
+            // A limit at a value the curve holds for a stretch, given first.
+            series.insert(0, line("limit", vec![(0.0, 0.0), (49.0, 0.0)], limit, 2, true));
+            series.push(line("flat", vec![(0.0, 0.0), (49.0, 0.0)], RGBColor(90, 90, 90), 8, false));
+            let (fig, areas) = line_figure_with_plot_areas(&[Panel { x_label: "x".into(), y_label: "y".into(), series }], "t", 600, 300).unwrap();
+            let (xs, ys) = &areas[0];
+            for c in [wide, narrow, limit] {
+                assert!(has(&fig, xs, ys, c) > 60, "{c:?} hidden (order {order:?})");
+            }
+        }
+        // The four cables, equal in pairs: each shows.
+        let cables: Vec<Series> = (0..4).map(|c| line("c", if c == 0 || c == 3 { points.clone() } else { points.iter().map(|p| (p.0, -p.1)).collect() }, colors[c], [10, 7, 4, 2][c], false)).collect();
+        let (fig, areas) = line_figure_with_plot_areas(&[Panel { x_label: "x".into(), y_label: "y".into(), series: cables }], "t", 600, 300).unwrap();
+        for c in colors {
+            assert!(has(&fig, &areas[0].0, &areas[0].1, c) > 60, "cable colour {c:?} hidden");
+        }
+    }
+
+    /// The 3-D view's figure carries a colour bar and its overlay.
+    #[test]
+    fn pictures_draw_their_colour_bar_and_overlay() {
+        let mut raster = Raster::new(300, 200);
+        raster.pixels.iter_mut().for_each(|p| *p = [246, 246, 246, 255]);
+        let map = Colormap::viridis();
+        let bar = ColorBar { colormap: &map, range: (0.0, 15.0), label: "z (m)" };
+        let overlay = Overlay { lines: vec![((10.0, 10.0), (100.0, 10.0), [250, 0, 250, 255], 2)], labels: vec![((150.0, 100.0), "10".into())] };
+        let fig = picture_figure(&raster, Some(bar), &overlay, &[], "t").unwrap();
+        let shown = map.colors.iter().filter(|c| fig.rgb.chunks(3).any(|p| p == &c[..3])).count();
+        assert!(shown >= 60, "colour bar shows {shown} of the map's colours");
+        // The line over the raster, in the raster's pixels: along row 10 from x = 10 to 100.
+        let magenta = |x: i32, y: i32| has(&fig, &(x..x + 1), &(TOP as i32 + y - 1..TOP as i32 + y + 2), RGBColor(250, 0, 250)) > 0;
+        let found = [magenta(11, 10), magenta(55, 10), magenta(99, 10), !magenta(55, 20), !magenta(120, 10)];
+        assert!(found.iter().all(|&f| f), "{found:?}");
+        // The label: dark pixels of its text on the light raster around (150, 100).
+        let lit = (TOP as i32 + 90..TOP as i32 + 110).flat_map(|y| (140..160).map(move |x| (x, y))).filter(|&(x, y)| fig.rgb[((y as u32 * fig.width + x as u32) * 3) as usize] < 100).count();
+        assert!(lit > 10, "the label is not drawn");
     }
 
     /// Centres of the runs of dark pixels along a line of the figure.

@@ -8,6 +8,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{DVec3, Vec3};
 
 use super::colorize::pack;
+use super::figure::Overlay;
 use super::{BACKGROUND, Colormap, Raster};
 use crate::config::Scenario;
 use crate::load::DYNAMIC_MASK;
@@ -95,6 +96,141 @@ impl ViewParams {
             _pad: [0; 2],
         }
     }
+}
+
+fn d3(a: [f32; 4]) -> DVec3 {
+    DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64)
+}
+
+impl ViewParams {
+    /// Where the view puts a point: image coordinates in px, pixel (i, j)
+    /// covering [i, i + 1) × [j, j + 1), the inverse of the ray [`pixel`]
+    /// casts through a pixel; `None` behind the camera.
+    pub fn project(&self, p: DVec3) -> Option<(f64, f64)> {
+        let rel = p - d3(self.eye);
+        let depth = rel.dot(d3(self.forward));
+        if !(depth > 0.0) {
+            return None;
+        }
+        let (tan, aspect) = (self.eye[3] as f64, self.forward[3] as f64);
+        let (sx, sy) = (rel.dot(d3(self.right)) / depth, rel.dot(d3(self.up)) / depth);
+        Some(((sx / (tan * aspect) + 1.0) / 2.0 * self.width as f64, (1.0 - sy / tan) / 2.0 * self.height as f64))
+    }
+
+    /// Pixels per metre of a length across the line of sight at `p` (a
+    /// perspective view has no single scale: it holds at `p`'s depth only).
+    pub fn px_per_metre(&self, p: DVec3) -> f64 {
+        let depth = (p - d3(self.eye)).dot(d3(self.forward));
+        self.height as f64 / (2.0 * self.eye[3] as f64 * depth)
+    }
+
+    /// The ground rectangle [`ground`] draws: x and y ranges, m.
+    pub fn ground_extent(&self) -> ([f64; 2], [f64; 2]) {
+        let (mut x, mut y) = ([f32::INFINITY, f32::NEG_INFINITY], [f32::INFINITY, f32::NEG_INFINITY]);
+        for b in &self.pulleys {
+            (x[0], x[1]) = (x[0].min(b[0]), x[1].max(b[0]));
+            (y[0], y[1]) = (y[0].min(b[1]), y[1].max(b[1]));
+        }
+        let m = self.ground_margin;
+        ([(x[0] - m) as f64, (x[1] + m) as f64], [(y[0] - m) as f64, (y[1] + m) as f64])
+    }
+
+    /// The centre of the ground rectangle (z = 0).
+    fn ground_centre(&self) -> DVec3 {
+        let (x, y) = self.ground_extent();
+        DVec3::new((x[0] + x[1]) / 2.0, (y[0] + y[1]) / 2.0, 0.0)
+    }
+}
+
+/// The metres of a view, drawn over it: the ground grid's lines labelled
+/// along the two ground edges nearest the camera (x and y in m, at their
+/// true place in the projection), and the directions of x, y and z at the
+/// rig's centre as arrows in a corner.
+pub fn view_guides(p: &ViewParams) -> Overlay {
+    let mut o = Overlay::default();
+    let (gx, gy) = p.ground_extent();
+    let eye = d3(p.eye);
+    let c = p.ground_centre();
+    let size = (gx[1] - gx[0]).max(gy[1] - gy[0]);
+    let tick = size * 0.012;
+    let ink = [40, 40, 40, 255];
+    let seg = |o: &mut Overlay, a: DVec3, b: DVec3, width: u32| {
+        if let (Some(a), Some(b)) = (p.project(a), p.project(b)) {
+            o.lines.push((a, b, ink, width));
+        }
+    };
+    // The edges nearest the camera: along x at the y side of the eye, along
+    // y at the x side of the eye; "outward" away from the ground's centre.
+    let y_edge = if eye.y < c.y { gy[0] } else { gy[1] };
+    let x_edge = if eye.x < c.x { gx[0] } else { gx[1] };
+    let out_y = DVec3::Y * (y_edge - c.y).signum();
+    let out_x = DVec3::X * (x_edge - c.x).signum();
+    let step = ground_tick_step(size);
+    for (axis, range, base, out) in [(DVec3::X, gx, DVec3::Y * y_edge, out_y), (DVec3::Y, gy, DVec3::X * x_edge, out_x)] {
+        let (a, b) = (base + axis * range[0], base + axis * range[1]);
+        seg(&mut o, a, b, 1);
+        let first = (range[0] / step).ceil() as i64;
+        let last = (range[1] / step).floor() as i64;
+        for k in first..=last {
+            let v = k as f64 * step;
+            let at = base + axis * v;
+            seg(&mut o, at, at + out * tick, 2);
+            if let Some(q) = p.project(at + out * tick * 3.5) {
+                o.labels.push((q, super::figure::tick_label(v, step)));
+            }
+        }
+        let name = if axis == DVec3::X { "x (m)" } else { "y (m)" };
+        // The axis name beyond the middle of its edge, between two labels.
+        let mid = ((first + last) as f64 / 2.0).floor() * step + step / 2.0;
+        if let Some(q) = p.project(base + axis * mid + out * tick * 8.0) {
+            o.labels.push((q, name.into()));
+        }
+    }
+    // Axis directions at the rig's centre, drawn as a gizmo in the lower
+    // left corner: each arrow is the projection of a length along its axis
+    // (foreshortened as the view foreshortens it), the longest 46 px.
+    let centre = DVec3::new(c.x, c.y, p.z_color_max as f64 * 0.3);
+    let arrows: Vec<(&str, (f64, f64))> = [("x", DVec3::X), ("y", DVec3::Y), ("z", DVec3::Z)]
+        .into_iter()
+        .filter_map(|(name, e)| {
+            let (a, b) = (p.project(centre)?, p.project(centre + e)?);
+            Some((name, (b.0 - a.0, b.1 - a.1)))
+        })
+        .collect();
+    let longest = arrows.iter().map(|(_, d)| d.0.hypot(d.1)).fold(0.0, f64::max);
+    if longest > 0.0 {
+        let origin = (70.0, p.height as f64 - 60.0);
+        for (name, d) in arrows {
+            let k = 46.0 / longest;
+            let tip = (origin.0 + d.0 * k, origin.1 + d.1 * k);
+            o.lines.push((origin, tip, ink, 2));
+            // The arrow head: two strokes back from the tip at ±25°.
+            let (len, ang) = ((d.0 * k).hypot(d.1 * k), (d.1).atan2(d.0));
+            if len > 8.0 {
+                for turn in [-0.45f64, 0.45] {
+                    let a = ang + std::f64::consts::PI + turn;
+                    o.lines.push((tip, (tip.0 + 8.0 * a.cos(), tip.1 + 8.0 * a.sin()), ink, 2));
+                }
+            }
+            let u = if len > 0.0 { (d.0 * k / len, d.1 * k / len) } else { (0.0, -1.0) };
+            o.labels.push(((tip.0 + 10.0 * u.0, tip.1 + 10.0 * u.1), name.into()));
+        }
+    }
+    o
+}
+
+/// The spacing of the labelled ground lines: a multiple of the grid's
+/// [`GROUND_GRID_M`] (1, 2, 4, 10, 20 … of them) with at most 7 labels on
+/// an edge `size` long.
+fn ground_tick_step(size: f64) -> f64 {
+    let mut step = GROUND_GRID_M as f64;
+    for k in (0..12).flat_map(|e| [1.0, 2.0, 4.0].map(|m| m * 10f64.powi(e))) {
+        step = GROUND_GRID_M as f64 * k;
+        if size / step <= 7.0 {
+            break;
+        }
+    }
+    step
 }
 
 /// The volume as the shader reads it: four voxels' masks per word.
@@ -283,4 +419,81 @@ pub fn view_cpu(p: &ViewParams, volume: &[u32], colormap: &Colormap) -> Raster {
         }
     }
     raster
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{Source, load};
+
+    fn table1_view() -> ViewParams {
+        let s = load(Source::Default, &[]).unwrap();
+        ViewParams::new(&s, 960, 640, 256)
+    }
+
+    /// The pixel `project` puts a point in, as the CPU twin renders it
+    /// (nothing but masts, pulleys and the ground: an empty volume).
+    fn rendered(p: &ViewParams, at: (f64, f64)) -> [u8; 4] {
+        let volume = vec![0u32; (p.nx * p.ny * p.nz).div_ceil(4) as usize];
+        let lut = vec![0u32; 256];
+        pixel(p, &volume, &lut, at.0.floor() as u32, at.1.floor() as u32)
+    }
+
+    /// `project` is the inverse of the rays the view casts: each pulley
+    /// lands on its own red sphere, the ground's near edges where the
+    /// rendered ground ends, and each labelled ground line on a grid line
+    /// of the raster (and not halfway between two), so the metres drawn
+    /// over the view are the view's own.
+    #[test]
+    fn the_guides_are_true_to_the_projection() {
+        let p = table1_view();
+        for b in p.pulleys {
+            let at = p.project(d3(b)).unwrap();
+            let c = rendered(&p, at);
+            assert!(c[0] > 2 * c[1] && c[1] == c[2], "pulley at {at:?} renders {c:?}");
+        }
+        let (gx, gy) = p.ground_extent();
+        let ground = |c: [u8; 4]| c == GROUND || c == GROUND_LINE;
+        let is_line = |at: (f64, f64)| {
+            (-1..=1).any(|dx| (-1..=1).any(|dy| rendered(&p, (at.0 + dx as f64, at.1 + dy as f64)) == GROUND_LINE))
+        };
+        // The near edges (the eye is at +x, −y): the ground ends there.
+        for x in [-20.0, 0.0, 20.0] {
+            assert!(ground(rendered(&p, p.project(DVec3::new(x, gy[0] + 0.5, 0.0)).unwrap())));
+            assert!(!ground(rendered(&p, p.project(DVec3::new(x, gy[0] - 0.5, 0.0)).unwrap())));
+        }
+        for y in [-20.0, 0.0, 20.0] {
+            assert!(ground(rendered(&p, p.project(DVec3::new(gx[1] - 0.5, y, 0.0)).unwrap())));
+            assert!(!ground(rendered(&p, p.project(DVec3::new(gx[1] + 0.5, y, 0.0)).unwrap())));
+        }
+        let guides = view_guides(&p);
+        let labelled: Vec<f64> = guides.labels.iter().filter_map(|(_, l)| l.parse().ok()).collect();
+        assert_eq!(labelled, [-20.0, -10.0, 0.0, 10.0, 20.0, -20.0, -10.0, 0.0, 10.0, 20.0], "{:?}", guides.labels);
+        for v in [-20.0, -10.0, 0.0, 10.0, 20.0] {
+            for inward in [1.0, 2.0, 3.0] {
+                assert!(is_line(p.project(DVec3::new(v, gy[0] + inward, 0.0)).unwrap()), "x = {v} m");
+                assert!(!is_line(p.project(DVec3::new(v + 2.5, gy[0] + inward, 0.0)).unwrap()), "x = {v} + 2.5 m");
+                assert!(is_line(p.project(DVec3::new(gx[1] - inward, v, 0.0)).unwrap()), "y = {v} m");
+                assert!(!is_line(p.project(DVec3::new(gx[1] - inward, v + 2.5, 0.0)).unwrap()), "y = {v} + 2.5 m");
+            }
+        }
+        // Each label is drawn beside its own line's end on the edge.
+        for ((at, label), (v, on_x)) in guides.labels.iter().filter(|(_, l)| l.parse::<f64>().is_ok()).zip([-20.0, -10.0, 0.0, 10.0, 20.0].map(|v| (v, true)).into_iter().chain([-20.0, -10.0, 0.0, 10.0, 20.0].map(|v| (v, false)))) {
+            let end = p.project(if on_x { DVec3::new(v, gy[0], 0.0) } else { DVec3::new(gx[1], v, 0.0) }).unwrap();
+            assert!((at.0 - end.0).hypot(at.1 - end.1) < 40.0, "label {label} at {at:?}, its line ends at {end:?}");
+        }
+        // The scale at a point: a metre across the line of sight.
+        let c = p.ground_centre();
+        let (a, b) = (p.project(c).unwrap(), p.project(c + d3(p.right)).unwrap());
+        assert!(((b.0 - a.0) - p.px_per_metre(c)).abs() < 1e-3 && (b.1 - a.1).abs() < 1e-3);
+        // z points up the image.
+        assert!(p.project(c + DVec3::Z).unwrap().1 < a.1);
+    }
+
+    #[test]
+    fn ground_labels_are_few_and_on_grid_lines() {
+        for (size, step) in [(58.0, 10.0), (30.0, 5.0), (120.0, 20.0), (250.0, 50.0), (1000.0, 200.0)] {
+            assert_eq!(ground_tick_step(size), step, "size {size}");
+        }
+    }
 }

@@ -91,12 +91,14 @@ fn footprint_findings(rows: Vec<FootprintRow>) -> FootprintFindings {
 }
 
 fn footprint_figure(rows: &[FootprintRow], title: &str) -> Result<Figure> {
+    // The dynamic curve is the wider, drawn under the static one: where
+    // they coincide (a fill of 1 for both), both stay visible.
     let series = |f: &dyn Fn(&FootprintRow) -> Option<f64>, label: &str, color: RGBColor| Series {
         label: label.into(),
         points: rows.iter().filter_map(|r| f(r).map(|v| (r.h_m, v))).collect(),
         color,
         dashed: false,
-        width: 2,
+        width: if label == "dynamic" { 5 } else { 2 },
     };
     let (blue, grey, red) = (RGBColor(48, 104, 176), RGBColor(140, 140, 140), RGBColor(200, 60, 40));
     let area = Panel {

@@ -99,3 +99,51 @@ pub(crate) fn extent(s: &Scenario) -> (std::ops::Range<f64>, std::ops::Range<f64
 }
 
 pub(crate) const CABLE_COLORS: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
+
+/// Line widths of the cables, px. Cables come in symmetric pairs (on the
+/// median transversal 1 with 4 and 2 with 3; at the centre all four): their
+/// curves coincide, and a line drawn over an equal one hides it. Each cable
+/// is narrower than the one before and [`figure::line_figure`] draws wider
+/// lines first, so coinciding cables nest: each shows as a band of 1 to
+/// 1.5 px on either side of the narrower ones, cable 4 as the 2 px core.
+///
+/// [`figure::line_figure`]: crate::render::figure::line_figure
+pub(crate) const CABLE_WIDTHS: [u32; 4] = [10, 7, 4, 2];
+
+/// The tension limits' dashed lines, drawn over the cables, in colours no
+/// cable has (and t_min's not t_max's).
+pub(crate) const T_MIN_COLOR: RGBColor = RGBColor(140, 86, 75);
+pub(crate) const T_MAX_COLOR: RGBColor = RGBColor(118, 42, 160);
+/// Width of a limit line, px.
+pub(crate) const LIMIT_WIDTH: u32 = 2;
+
+/// Cable `c`'s curve (0-based).
+pub(crate) fn cable_series(c: usize, points: Vec<(f64, f64)>) -> crate::render::figure::Series {
+    crate::render::figure::Series { label: format!("cable {}", c + 1), points, color: CABLE_COLORS[c], dashed: false, width: CABLE_WIDTHS[c] }
+}
+
+/// A horizontal dashed limit line over `x0..x1`.
+pub(crate) fn limit_series(label: String, value: f64, (x0, x1): (f64, f64), color: RGBColor) -> crate::render::figure::Series {
+    crate::render::figure::Series { label, points: vec![(x0, value), (x1, value)], color, dashed: true, width: LIMIT_WIDTH }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every cable and every limit line has a colour of its own, far
+    /// enough from the others to tell apart (the t_max line was once the
+    /// grey of the curves it lay under).
+    #[test]
+    fn cables_and_limits_have_distinct_colours() {
+        let colors: Vec<RGBColor> = CABLE_COLORS.iter().copied().chain([T_MIN_COLOR, T_MAX_COLOR]).collect();
+        for (i, a) in colors.iter().enumerate() {
+            for b in &colors[i + 1..] {
+                let d = (a.0 as i32 - b.0 as i32).abs() + (a.1 as i32 - b.1 as i32).abs() + (a.2 as i32 - b.2 as i32).abs();
+                assert!(d >= 90, "{a:?} and {b:?} are too alike ({d})");
+            }
+        }
+        // Coinciding cables nest: each narrower, leaving a band of at least 1 px a side.
+        assert!(CABLE_WIDTHS.windows(2).all(|w| w[0] >= w[1] + 2));
+    }
+}

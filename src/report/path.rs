@@ -2,14 +2,20 @@
 
 use plotters::style::RGBColor;
 
-use super::{CABLE_COLORS, write_png};
+use super::{CABLE_COLORS, CABLE_WIDTHS, LIMIT_WIDTH, T_MAX_COLOR, T_MIN_COLOR, limit_series, write_png};
 use crate::error::Result;
 use crate::output::OutputDir;
 use crate::render::figure::{self, Panel, Series};
 use crate::trajectory::PathReport;
 
 const GREY: RGBColor = RGBColor(60, 60, 60);
-const RED: RGBColor = RGBColor(200, 40, 40);
+/// The first infeasible sample: a colour no cable, limit or curve here has.
+const MARKER: RGBColor = RGBColor(220, 0, 170);
+/// |Ẍ| and its components, in colours apart from the cables' (the axes are
+/// not cables). The components nest like the cables (see [`CABLE_WIDTHS`]):
+/// a_x and a_y are both 0 on a vertical move, and |Ẍ| is |a_z| there.
+const ACCEL: [(&str, RGBColor, u32); 4] =
+    [("|Ẍ|", RGBColor(90, 90, 90), 8), ("a_x", RGBColor(23, 190, 207), 6), ("a_y", RGBColor(188, 189, 34), 3), ("a_z", RGBColor(31, 60, 140), 2)];
 
 /// Runs of consecutive samples where `value` exists, as (t, value) lines.
 fn runs(report: &PathReport, value: impl Fn(usize) -> Option<f64>) -> Vec<Vec<(f64, f64)>> {
@@ -43,28 +49,29 @@ fn series(label: &str, runs: Vec<Vec<(f64, f64)>>, color: RGBColor, width: u32) 
 /// `path_check.png`: cable tensions with t_min and t_max, and the margin, over time.
 pub fn write_path_figure(report: &PathReport, subtitle: &str, out: &OutputDir) -> Result<()> {
     let (t0, t1) = (report.checks.first().map_or(0.0, |c| c.t_s), report.checks.last().map_or(1.0, |c| c.t_s));
-    let limit = |label: String, v: f64, color: RGBColor| Series { label, points: vec![(t0, v), (t1, v)], color, dashed: true, width: 1 };
+    let limit = |label: String, v: f64, color: RGBColor| limit_series(label, v, (t0, t1), color);
     let marker = |lo: f64, hi: f64| {
         report.first_infeasible.map(|i| {
             let t = report.checks[i].t_s;
-            Series { label: format!("first infeasible sample ({i}, t = {t} s)"), points: vec![(t, lo), (t, hi)], color: RED, dashed: true, width: 2 }
+            Series { label: format!("first infeasible sample ({i}, t = {t} s)"), points: vec![(t, lo), (t, hi)], color: MARKER, dashed: true, width: LIMIT_WIDTH }
         })
     };
     let mut tensions = Vec::new();
     for cable in 0..4 {
         let r = runs(report, |i| report.checks[i].tensions_n.map(|t| t[cable]));
-        tensions.extend(series(&format!("cable {}", cable + 1), r, CABLE_COLORS[cable], 2));
+        tensions.extend(series(&format!("cable {}", cable + 1), r, CABLE_COLORS[cable], CABLE_WIDTHS[cable]));
     }
-    tensions.push(limit(format!("t_min = {} N", report.tension_min_n), report.tension_min_n, RGBColor(40, 80, 200)));
-    tensions.push(limit(format!("t_max = {} N", report.tension_max_n), report.tension_max_n, RGBColor(150, 30, 30)));
+    tensions.push(limit(format!("t_min = {} N", report.tension_min_n), report.tension_min_n, T_MIN_COLOR));
+    tensions.push(limit(format!("t_max = {} N", report.tension_max_n), report.tension_max_n, T_MAX_COLOR));
     tensions.extend(marker(report.tension_min_n, report.tension_max_n));
     let mut margin = series("capacity margin", runs(report, |i| report.checks[i].margin_n), RGBColor(48, 104, 176), 2);
     margin.push(limit("0 (feasibility limit)".into(), 0.0, GREY));
     let (lo, hi) = report.checks.iter().filter_map(|c| c.margin_n).fold((0.0f64, 0.0f64), |(a, b), m| (a.min(m), b.max(m)));
     margin.extend(marker(lo, hi));
-    let mut accel = series("|Ẍ|", runs(report, |i| Some(glam::DVec3::from_array(report.checks[i].acceleration_m_s2).length())), RGBColor(90, 90, 90), 3);
-    for (axis, (name, color)) in [("a_x", RGBColor(31, 119, 180)), ("a_y", RGBColor(44, 160, 44)), ("a_z", RGBColor(214, 39, 40))].into_iter().enumerate() {
-        accel.extend(series(name, runs(report, |i| Some(report.checks[i].acceleration_m_s2[axis])), color, 1));
+    let (name, color, width) = ACCEL[0];
+    let mut accel = series(name, runs(report, |i| Some(glam::DVec3::from_array(report.checks[i].acceleration_m_s2).length())), color, width);
+    for (axis, (name, color, width)) in ACCEL[1..].iter().copied().enumerate() {
+        accel.extend(series(name, runs(report, |i| Some(report.checks[i].acceleration_m_s2[axis])), color, width));
     }
     let panels = [
         Panel { x_label: "t (s)".into(), y_label: "min 2-norm tension (N)".into(), series: tensions },

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::footprint::{FootprintFindings, write_footprint_sweep};
 use super::titles::robot_title;
-use super::{CABLE_COLORS, Rasterizer, extent, finite_range, write_png};
+use super::{Rasterizer, T_MAX_COLOR, cable_series, extent, finite_range, limit_series, write_png};
 use crate::backend::Engine;
 use crate::config::Scenario;
 use crate::error::Result;
@@ -110,7 +110,10 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     let params = ViewParams::new(scenario, 960, 640, viridis.colors.len());
     let r = raster.view(&params, &view::pack_volume(volume), &viridis)?;
     let legend = [([60, 150, 140, 255], "dynamic workspace (coloured by height)"), (view::MAST, "masts"), (view::PULLEY, "pulleys")];
-    let fig = figure::picture_figure(&r, &legend, &format!("Dynamic workspace{}, one cube per grid node\n{title_robot}", scenario.paper("Fig. 3a")))?;
+    // The colours are the height of each voxel's centre, 0 to z_color_max,
+    // through the colour map (view.wgsl's lookup).
+    let bar = ColorBar { colormap: &viridis, range: (0.0, params.z_color_max as f64), label: "height z of the node (m)" };
+    let fig = figure::picture_figure(&r, Some(bar), &view::view_guides(&params), &legend, &format!("Dynamic workspace{}, one cube per grid node\n{title_robot}", scenario.paper("Fig. 3a")))?;
     write_png(out, "view3d.png", &fig)?;
     progress.inc(1);
 
@@ -201,18 +204,14 @@ fn transversal_figure(t: &Transversal, title_robot: &str, paper_transversal: &st
         y_label: "top height z (m)".into(),
         series: vec![Series { label: "top of the dynamic workspace".into(), points: along(&|p| p.top_m), color: RGBColor(40, 40, 40), dashed: false, width: 2 }],
     };
-    let mut tensions: Vec<Series> = (0..4)
-        .map(|c| Series { label: format!("cable {}", c + 1), points: along(&|p| p.tensions_n[c]), color: CABLE_COLORS[c], dashed: false, width: 7 - c as u32 * 2 })
-        .collect();
+    let mut tensions: Vec<Series> = (0..4).map(|c| cable_series(c, along(&|p| p.tensions_n[c]))).collect();
     let (s0, s1) = (s.first().copied().unwrap_or(0.0), s.last().copied().unwrap_or(1.0));
-    tensions.push(Series { label: format!("t_max = {} N", t.tension_max_n), points: vec![(s0, t.tension_max_n), (s1, t.tension_max_n)], color: RGBColor(60, 60, 60), dashed: true, width: 1 });
+    tensions.push(limit_series(format!("t_max = {} N", t.tension_max_n), t.tension_max_n, (s0, s1), T_MAX_COLOR));
     let tension_panel = Panel { x_label: x_label.clone(), y_label: "min 2-norm tension (N), binding case".into(), series: tensions };
     let lengths = Panel {
         x_label,
         y_label: "cable length (m)".into(),
-        series: (0..4)
-            .map(|c| Series { label: format!("cable {}", c + 1), points: along(&|p| p.lengths_m[c]), color: CABLE_COLORS[c], dashed: false, width: 7 - c as u32 * 2 })
-            .collect(),
+        series: (0..4).map(|c| cable_series(c, along(&|p| p.lengths_m[c]))).collect(),
     };
     let f = t.finding;
     let title = format!(

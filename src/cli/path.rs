@@ -9,7 +9,9 @@ use clap::Args;
 
 use super::common::{ScenarioArgs, finish};
 use anyhow::Result;
+use cablespace::config::{Override, Scenario};
 use cablespace::output::OutputDir;
+use cablespace::report::PathPlan;
 use cablespace::trajectory::{self, Trajectory};
 
 #[derive(Debug, Args)]
@@ -19,7 +21,7 @@ pub struct CheckPathArgs {
     /// The move: CSV with a header and columns t,x,y,z (s, m), optionally ax,ay,az (m/s²; else finite differences).
     #[arg(value_name = "PATH.csv")]
     pub path: PathBuf,
-    /// Output directory for path_check.csv, path_check.json and path_check.png (created if missing).
+    /// Output directory for path_check.csv, path_check.json, path_check.png and path_plan.png (created if missing).
     #[arg(long, short, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
 }
@@ -32,6 +34,7 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
     let report = trajectory::check(&robot, &move_);
+    let plan_base = plan_scenario(&args.scenario);
     let result = (|| -> Result<String> {
         out.write("path_check.csv", report.to_csv().as_bytes())?;
         let subtitle = format!(
@@ -42,15 +45,43 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
             report.accelerations
         );
         cablespace::report::write_path_figure(&report, &subtitle, &out)?;
+        let plan = match &plan_base {
+            Ok(base) => {
+                let subtitle = format!("{}, g = {} m/s²; {} samples", super::format::describe_rig(&rig, &robot), robot.gravity, report.samples);
+                Ok(cablespace::report::write_path_plan(base, &report, &subtitle, &out)?)
+            }
+            Err(why) => Err(why.as_str()),
+        };
         out.write("path_check.json", (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
-        Ok(summary(&report, &args.path, &out))
+        Ok(summary(&report, &args.path, &out, plan))
     })();
     let feasible = report.first_infeasible.is_none();
     finish(out, result, "path_check.json", quiet)?;
     Ok(if feasible { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 
-fn summary(r: &trajectory::PathReport, path: &std::path::Path, out: &OutputDir) -> String {
+/// The scenario whose rig, robot and motion the plan view's section is
+/// taken of (its grid gives only the spacing). The move is checked with the
+/// rig and robot alone, so a grid the configuration cannot resolve (too many
+/// nodes, pulleys below the default grid) must not stop the check: then the
+/// section is taken at the default spacing, or, failing that, skipped (the
+/// reason is printed).
+fn plan_scenario(args: &ScenarioArgs) -> std::result::Result<Scenario, String> {
+    let first = match args.load() {
+        Ok(s) => return Ok(s),
+        Err(e) => format!("{e:#}"),
+    };
+    for extra in [&["grid.z=[0, 0]"][..], &["grid.z=[0, 0]", "grid.spacing=0.1"]] {
+        let mut retry = args.clone();
+        retry.set.extend(extra.iter().filter_map(|o| o.parse::<Override>().ok()));
+        if let Ok(s) = retry.load() {
+            return Ok(s);
+        }
+    }
+    Err(first)
+}
+
+fn summary(r: &trajectory::PathReport, path: &std::path::Path, out: &OutputDir, plan: std::result::Result<PathPlan, &str>) -> String {
     let mut t = String::new();
     let _ = writeln!(t, "path {}: {} samples, accelerations {}, |Ẍ| up to {:.3} m/s²", path.display(), r.samples, r.accelerations, r.max_acceleration_m_s2);
     if let (Some(gain), Some(dt)) = (r.noise_m_s2_per_mm, r.min_step_s) {
@@ -96,6 +127,15 @@ fn summary(r: &trajectory::PathReport, path: &std::path::Path, out: &OutputDir) 
     if let (Some(v), Some(c), Some(i)) = (r.max_tension_n, r.max_tension_cable, r.max_tension_index) {
         let _ = writeln!(t, "largest tension {v:.1} N (cable {c}) at sample {i} (t = {} s); limits [{}, {}] N", r.checks[i].t_s, r.tension_min_n, r.tension_max_n);
     }
-    let _ = writeln!(t, "wrote path_check.csv, path_check.json, path_check.png to {}", out.path().display());
+    match plan {
+        Ok(plan) => {
+            let _ = writeln!(t, "plan view: {}", plan.describe());
+            let _ = writeln!(t, "wrote path_check.csv, path_check.json, path_check.png, path_plan.png to {}", out.path().display());
+        }
+        Err(why) => {
+            let _ = writeln!(t, "note: no plan view (path_plan.png): {why}");
+            let _ = writeln!(t, "wrote path_check.csv, path_check.json, path_check.png to {}", out.path().display());
+        }
+    }
     t
 }

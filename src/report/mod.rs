@@ -30,6 +30,7 @@ mod footprint;
 mod isotropic;
 mod maps;
 mod path;
+mod path_plan;
 mod sections;
 mod titles;
 mod winch;
@@ -39,6 +40,7 @@ pub use footprint::{FootprintFindings, write_footprint_sweep};
 pub use isotropic::BoundaryInset;
 pub use maps::{AccelerationFindings, write_acceleration_maps};
 pub use path::write_path_figure;
+pub use path_plan::{PathPlan, PlanAxes, write_path_plan};
 pub use sections::{Findings, SectionOptions, TopSurfaceFindings, TransversalFindings, write_sections};
 
 /// Makes rasters on the engine's GPU, or with the CPU twins.

@@ -414,6 +414,9 @@ fn sections_writes_every_figure_and_data_file_as_valid_png_and_csv() {
     let mut names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     names.sort();
     let expected = [
+        "coverage.csv",
+        "coverage.json",
+        "coverage.png",
         "footprint_sweep.csv",
         "footprint_sweep.json",
         "footprint_vs_height.png",

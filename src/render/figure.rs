@@ -34,11 +34,19 @@ pub struct Figure {
     pub width: u32,
     pub height: u32,
     pub rgb: Vec<u8>,
+    /// The title drawn on it (lines), also written into the PNG's metadata
+    /// (`Title`: the first line; `Description`: the rest), so that what a
+    /// figure says can be read and checked without reading its pixels.
+    pub title: String,
 }
 
 impl Figure {
     fn blank(width: u32, height: u32) -> Self {
-        Figure { width, height, rgb: vec![255; (width * height * 3) as usize] }
+        Figure { width, height, rgb: vec![255; (width * height * 3) as usize], title: String::new() }
+    }
+
+    fn titled(width: u32, height: u32, title: &str) -> Self {
+        Figure { title: title.to_string(), ..Figure::blank(width, height) }
     }
 
     /// Copy a raster into the figure with its top-left corner at (x0, y0).
@@ -56,11 +64,24 @@ impl Figure {
         }
     }
 
+    /// The PNG, with the title as UTF-8 text chunks (the pixels encoded as
+    /// the `image` crate's default PNG encoder does: balanced compression,
+    /// adaptive filter).
     pub fn write_png(&self, w: &mut impl Write) -> std::io::Result<()> {
-        use image::ImageEncoder;
-        image::codecs::png::PngEncoder::new(w)
-            .write_image(&self.rgb, self.width, self.height, image::ExtendedColorType::Rgb8)
-            .map_err(std::io::Error::other)
+        let mut encoder = png::Encoder::new(w, self.width, self.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Balanced);
+        encoder.set_filter(png::Filter::Adaptive);
+        let (first, rest) = self.title.split_once('\n').unwrap_or((self.title.as_str(), ""));
+        for (key, text) in [("Title", first), ("Description", rest), ("Software", "cablespace")] {
+            if !text.is_empty() {
+                encoder.add_itxt_chunk(key.to_string(), text.to_string()).map_err(std::io::Error::other)?;
+            }
+        }
+        let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
+        writer.write_image_data(&self.rgb).map_err(std::io::Error::other)?;
+        writer.finish().map_err(std::io::Error::other)
     }
 }
 
@@ -172,7 +193,7 @@ pub fn map_figure_with_axes(
         rows => rows * LEGEND_ROW + 6,
     };
     let h = TOP + raster.height + BOTTOM + legend_h;
-    let mut fig = Figure::blank(w, h);
+    let mut fig = Figure::titled(w, h, title);
     let plot_origin;
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
@@ -299,6 +320,7 @@ pub fn stack_vertically(figures: &[Figure]) -> Figure {
     let w = figures.iter().map(|f| f.width).max().unwrap_or(1);
     let h = figures.iter().map(|f| f.height).sum::<u32>().max(1);
     let mut out = Figure::blank(w, h);
+    out.title = figures.iter().map(|f| f.title.as_str()).filter(|t| !t.is_empty()).collect::<Vec<_>>().join("\n");
     let mut y0 = 0;
     for f in figures {
         for y in 0..f.height {
@@ -333,7 +355,7 @@ pub fn picture_figure(raster: &Raster, bar: Option<ColorBar>, overlay: &Overlay,
     let legend_h = if legend.is_empty() { 0 } else { LEGEND_ROW + 6 };
     let bar_w = if bar.is_some() { BAR } else { 0 };
     let (w, h) = (raster.width + bar_w, TOP + raster.height + legend_h);
-    let mut fig = Figure::blank(w, h);
+    let mut fig = Figure::titled(w, h, title);
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
         drawing(root.fill(&WHITE))?;
@@ -434,7 +456,7 @@ fn line_figure_with_plot_areas(panels: &[Panel], title: &str, width: u32, panel_
     let entries: Vec<Vec<&Series>> = panels.iter().map(|p| p.series.iter().filter(|s| !s.label.is_empty()).collect()).collect();
     let heights: Vec<u32> = entries.iter().map(|e| panel_height + line_legend_height(e, width)).collect();
     let h = TOP + heights.iter().sum::<u32>();
-    let mut fig = Figure::blank(width, h);
+    let mut fig = Figure::titled(width, h, title);
     let mut areas = Vec::new();
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (width, h)).into_drawing_area();
@@ -531,7 +553,7 @@ pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y
     let rows = panels.len().div_ceil(columns);
     let (cell_w, cell_h) = (CELL_LEFT + rw + CELL_RIGHT, CELL_CAPTION + rh + CELL_BOTTOM + 14);
     let (w, h) = (cell_w * columns as u32 + 20, TOP + cell_h * rows as u32 + LEGEND_ROW + 12);
-    let mut fig = Figure::blank(w, h);
+    let mut fig = Figure::titled(w, h, title);
     let mut origins = Vec::new();
     // plotters puts a range's ends on the first and last pixel's centre, a
     // raster's edges on its outer pixel edges: the chart's range is the

@@ -6,7 +6,7 @@ use plotters::style::RGBColor;
 use serde::Serialize;
 
 use super::titles::title_without_height;
-use super::{Rasterizer, extent, write_png};
+use super::{Rasterizer, extent, legend_with_site, with_site, write_png};
 use crate::backend::Engine;
 use crate::config::Scenario;
 use crate::error::Result;
@@ -51,8 +51,9 @@ pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, eng
             .collect();
         let (w, hh) = FieldImage::size_for(s.grid.nx, s.grid.ny, 170);
         let image = FieldImage { field: &field, nx: s.grid.nx, ny: s.grid.ny, width: w, height: hh, range: (0.0, 2.0), colormap: &colors, categorical: true };
-        panels.push((raster.colorize(&image)?, format!("H = {h} m")));
-        extent_xy.get_or_insert_with(|| extent(&s));
+        let (xr, yr) = extent(&s);
+        panels.push((with_site(raster.colorize(&image)?, base, &xr, &yr), format!("H = {h} m")));
+        extent_xy.get_or_insert((xr, yr));
         progress.inc(1);
     }
     let mut csv = String::from(FootprintRow::csv_header());
@@ -60,7 +61,7 @@ pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, eng
     out.write("footprint_sweep.csv", csv.as_bytes())?;
     out.write_json("footprint_sweep.json", &rows)?;
     if let Some((xr, yr)) = extent_xy {
-        let legend = [(BLUE, "dynamic workspace"), (GREY, "static only")];
+        let legend = legend_with_site(&[(BLUE, "dynamic workspace"), (GREY, "static only")], base);
         let title = format!("Ground footprint (z = 0) versus mast height{}, grid {spacing} m\n{}", base.paper("Fig. 6"), title_without_height(base));
         let fig = figure::grid_figure(&panels, 6, xr, yr, &legend, &title)?;
         write_png(out, "footprints.png", &fig)?;

@@ -174,6 +174,8 @@ pub(super) struct SectionLayout<'a> {
     pub robot: String,
     /// a, m/s².
     pub acceleration: f64,
+    /// Drawn on the horizontal plane.
+    pub site: crate::site::Site,
 }
 
 impl<'a> SectionLayout<'a> {
@@ -193,6 +195,7 @@ impl<'a> SectionLayout<'a> {
             plane_z_m: round(g.node(0, 0, planes.k).z),
             robot: robot_title(scenario),
             acceleration: scenario.motion.acceleration,
+            site: scenario.site.clone(),
         }
     }
 
@@ -216,10 +219,16 @@ impl<'a> SectionLayout<'a> {
         for (n, (values, ny, range, axis, label)) in sections.into_iter().enumerate() {
             let (w, h) = FieldImage::size_for(g.nx, ny, 600);
             let image = FieldImage { field: &values, nx: g.nx, ny, width: w, height: h, range: style.range, colormap: style.colormap, categorical: style.categorical };
-            let r = self.raster.colorize(&image)?;
+            let mut r = self.raster.colorize(&image)?;
+            let mut legend = style.legend.to_vec();
+            if n == 1 {
+                // The plan view carries the site.
+                crate::render::overlay::draw(&mut r, &self.x, &self.y, &crate::render::overlay::site_outlines(&self.site));
+                legend.extend(crate::render::overlay::site_legend(&self.site));
+            }
             let bar = (!style.categorical).then_some(ColorBar { colormap: style.colormap, range: (style.range.0 as f64, style.range.1 as f64), label: style.bar_label });
             let title = if n == 0 { format!("{}\n{}\n{label}", style.title, self.robot) } else { label };
-            figs.push(figure::map_figure_with_axes(&r, (self.x.clone(), "x (m)"), (range, axis), bar, style.legend, &title)?);
+            figs.push(figure::map_figure_with_axes(&r, (self.x.clone(), "x (m)"), (range, axis), bar, &legend, &title)?);
         }
         Ok(figure::stack_vertically(&figs))
     }

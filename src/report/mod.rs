@@ -100,6 +100,20 @@ pub(crate) fn extent(s: &Scenario) -> (std::ops::Range<f64>, std::ops::Range<f64
     (g.origin.x - half..hi.x + half, g.origin.y - half..hi.y + half)
 }
 
+/// A plan view's raster over x × y with the site's pitch and stands drawn on
+/// it; the legend entries to add for them.
+pub(crate) fn with_site(mut raster: crate::render::Raster, s: &Scenario, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) -> crate::render::Raster {
+    crate::render::overlay::draw(&mut raster, x, y, &crate::render::overlay::site_outlines(&s.site));
+    raster
+}
+
+/// `legend` followed by the entries of the site's outlines.
+pub(crate) fn legend_with_site<'a>(legend: &[([u8; 4], &'a str)], s: &Scenario) -> Vec<([u8; 4], &'a str)> {
+    let mut all = legend.to_vec();
+    all.extend(crate::render::overlay::site_legend(&s.site));
+    all
+}
+
 pub(crate) const CABLE_COLORS: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
 
 /// Line widths of the cables, px. Cables come in symmetric pairs (on the

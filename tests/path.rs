@@ -274,20 +274,20 @@ fn check_path_plan_view_draws_the_move_where_it_is() {
     // An open "U" (not symmetric in x or y, so a flipped axis shows) at z = 6 m leaving Table 1's 50 m rig on the +x side
     // (pulleys at x = 25 m, the move out to x = 32 m) and coming back,
     // hovering accelerations (0) so that only the position decides.
-    let mut corners = vec![(-15.0, -14.0), (32.0, -14.0), (32.0, 9.0), (-5.0, 9.0)];
+    let mut corners: Vec<(f64, f64)> = vec![(-15.0, -14.0), (32.0, -14.0), (32.0, 9.0), (-5.0, 9.0)];
     let mut text = String::from("t,x,y,z,ax,ay,az\n");
-    let mut t = 0.0;
+    let mut t = 0;
     for w in corners.windows(2) {
         let ((x0, y0), (x1, y1)) = (w[0], w[1]);
-        let n = (((x1 - x0) as f64).hypot(y1 - y0) / 0.2).round() as usize;
+        let n = ((x1 - x0).hypot(y1 - y0) / 0.2).round() as usize;
         for k in 0..n {
             let s = k as f64 / n as f64;
-            text += &format!("{t},{},{},6,0,0,0\n", x0 + s * (x1 - x0), y0 + s * (y1 - y0));
-            t += 0.1;
+            text += &format!("{},{},{},6,0,0,0\n", t as f64 / 10.0, x0 + s * (x1 - x0), y0 + s * (y1 - y0));
+            t += 1;
         }
     }
     let (xe, ye) = corners.pop().unwrap();
-    text += &format!("{t},{xe},{ye},6,0,0,0\n");
+    text += &format!("{},{xe},{ye},6,0,0,0\n", t as f64 / 10.0);
     let (report, plan, png, area, stdout) = plan_of(dir.path(), "out_and_back", &text, 1);
     assert!(stdout.contains("path_plan.png"), "{stdout}");
     assert!(plan.section.is_some() && plan.clipped_samples == 0, "{}", plan.describe());

@@ -293,7 +293,8 @@ impl PathPlan {
             (None, why) => format!("no workspace section: {}", why.as_deref().unwrap_or("none")),
         };
         if self.clipped_samples > 0 {
-            t.push_str(&format!("; {} samples beyond the plot", self.clipped_samples));
+            let n = self.clipped_samples;
+            t.push_str(&format!("; {n} sample{} beyond the plot", if n == 1 { "" } else { "s" }));
         }
         t
     }

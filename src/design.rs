@@ -1,7 +1,8 @@
 //! Design answers: the question the paper's section 3 answers by eye,
 //! computed. [`min_mast_height`] finds the lowest mast height whose dynamic
 //! ground footprint reaches a required side, and every range of heights that
-//! does.
+//! does; [`design`] (in `design/target.rs`) the lowest mast height, smallest
+//! t_max or largest payload whose dynamic workspace holds a target box.
 
 use serde::Serialize;
 
@@ -210,3 +211,6 @@ impl SideFunction<'_> {
         Ok((long.0, short.1))
     }
 }
+
+mod target;
+pub use target::{BoxNodes, Binding, DesignAnswer, DesignSearch, MAX_BOX_NODES, Margin, Parameter, TargetBox, design};

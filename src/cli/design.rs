@@ -1,5 +1,7 @@
 //! `cablespace min-mast-height`: the lowest mast height whose dynamic
-//! ground footprint reaches a required side.
+//! ground footprint reaches a required side; `cablespace design`: the
+//! lowest mast height, smallest t_max or largest payload whose dynamic
+//! workspace holds a target box.
 
 use std::fmt::Write as _;
 use std::process::ExitCode;
@@ -8,7 +10,7 @@ use anyhow::Result;
 use clap::Args;
 
 use super::common::{usage, ScenarioArgs, emit};
-use cablespace::design::{MastSearch, min_mast_height};
+use cablespace::design::{DesignAnswer, DesignSearch, MastSearch, Parameter, TargetBox, design, min_mast_height};
 
 #[derive(Debug, Args)]
 pub struct MinMastHeightArgs {
@@ -97,4 +99,111 @@ pub fn min_mast_height_cmd(args: &MinMastHeightArgs) -> Result<ExitCode> {
         emit(&t)?;
     }
     Ok(if found { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// What rig covers a box: the lowest mast height, smallest t_max or largest payload with the box in the dynamic workspace (sampled).
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// The box to cover, m: X0:X1,Y0:Y1,Z0:Z1 (e.g. -20:20,-15:15,0:5; LO = HI is a flat box).
+    #[arg(long, value_name = "X0:X1,Y0:Y1,Z0:Z1", allow_hyphen_values = true)]
+    pub target: String,
+    /// The parameter to vary: the lowest robot.mast_height, the smallest robot.tension_max or the largest robot.mass.
+    #[arg(long, value_name = "KEY", value_parser = clap::builder::PossibleValuesParser::new(Parameter::ALL.map(|p| p.key())))]
+    pub vary: String,
+    /// The values searched, LO:HI (default: mast height from the box's top to twice the rig's width; t_max above t_min up to the
+    /// configuration's cap, 10⁷× the load's force scale; mass up to what four vertical cables at t_max lift).
+    #[arg(long, value_name = "LO:HI", allow_hyphen_values = true)]
+    pub range: Option<String>,
+    /// Node spacing of the sampled check, m: every node of the box at this spacing (or just below, both ends included) must be inside.
+    #[arg(long, value_name = "M", default_value_t = 0.5, allow_hyphen_values = true)]
+    pub spacing: f64,
+    /// Resolution of the answer (default: 0.01 m, 1 N, 0.1 kg); the answer is a multiple of it and one step cheaper fails.
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub tolerance: Option<f64>,
+    /// Scan step of the mast-height and mass scans (default: ten tolerances; a window narrower than the step can be missed).
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub step: Option<f64>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Exit status 0 with an answer, 1 when no value in the range covers the box.
+pub fn design_cmd(args: &DesignArgs) -> Result<ExitCode> {
+    let scenario = args.scenario.load()?;
+    let parameter: Parameter = args.vary.parse().map_err(usage)?;
+    let target: TargetBox = args.target.parse()?;
+    let range = match &args.range {
+        None => None,
+        Some(r) => Some(
+            r.split_once(':')
+                .and_then(|(a, b)| Some([a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?]))
+                .ok_or_else(|| usage(format!("--range `{r}` is not LO:HI in {}, e.g. 3:40", parameter.unit())))?,
+        ),
+    };
+    let search = DesignSearch {
+        target,
+        parameter,
+        spacing_m: args.spacing,
+        tolerance: args.tolerance.unwrap_or(parameter.default_tolerance()),
+        step: args.step,
+        range,
+    };
+    let answer = design(&scenario, &search)?;
+    if args.json {
+        emit(&(serde_json::to_string_pretty(&answer)? + "\n"))?;
+    } else {
+        emit(&design_text(&answer))?;
+    }
+    Ok(if answer.value.is_some() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+fn design_text(a: &DesignAnswer) -> String {
+    let mut t = String::new();
+    let u = a.unit;
+    let node = |n: [f64; 3]| format!("({:.2}, {:.2}, {:.2})", n[0], n[1], n[2]);
+    let [nx, ny, nz] = a.nodes_per_axis;
+    let _ = writeln!(
+        t,
+        "{} {} covering the box {} in the dynamic workspace at a = {} m/s² (a sampled check: {nx} × {ny} × {nz} = {} nodes at {:.3} m spacing, ends included)",
+        a.sought, a.parameter, a.target.describe(), a.acceleration_m_s2, a.nodes, a.spacing_m
+    );
+    match a.value {
+        Some(v) => {
+            let _ = writeln!(t, "{} = {v} {u} (tolerance {} {u}; configured: {} {u})", a.parameter, a.tolerance, a.configured);
+            match &a.binding {
+                Some(b) => {
+                    let _ = writeln!(
+                        t,
+                        "binding at {} {u}: {} of {} nodes outside; the worst is {}, load case {}: {}{}",
+                        b.value,
+                        b.nodes_outside,
+                        a.nodes,
+                        node(b.node),
+                        b.load_case,
+                        b.limit,
+                        b.margin_n.map(|m| format!(" (margin {m:.2} N)")).unwrap_or_default()
+                    );
+                }
+                None => {
+                    let end = if a.sought == "largest" { "top" } else { "bottom" };
+                    let _ = writeln!(t, "binding: none in the range: its {end}, {v} {u}, already covers the box (--range widens it)");
+                }
+            }
+            if let Some(m) = &a.margin {
+                let _ = writeln!(t, "smallest capacity margin at {v} {u}: {:.2} N at {}, load case {}", m.margin_n, node(m.node), m.load_case);
+            }
+        }
+        None => {
+            let _ = writeln!(t, "{}", a.failure.as_deref().unwrap_or("no value in the range covers the box"));
+        }
+    }
+    let how = match a.step {
+        Some(s) => format!("scan in {s} {u} steps over {}:{} {u}, then bisection", a.range[0], a.range[1]),
+        None => format!("bracket in {}:{} {u}, then bisection", a.range[0], a.range[1]),
+    };
+    let _ = writeln!(t, "({} values evaluated: {how} to {} {u})", a.evaluations, a.tolerance);
+    t
 }

@@ -72,6 +72,7 @@ pub enum Command {
     CheckPath(path::CheckPathArgs),
     /// The lowest mast height whose dynamic ground footprint reaches a required side (bisection over H).
     MinMastHeight(design::MinMastHeightArgs),
+    Design(design::DesignArgs),
 }
 
 /// Run the command; every handler returns its exit code.
@@ -98,6 +99,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Import(args) => ok(import::run(&args, quiet)),
         Command::CheckPath(args) => path::check_path(&args, quiet),
         Command::MinMastHeight(args) => design::min_mast_height_cmd(&args),
+        Command::Design(args) => design::design_cmd(&args),
     }
 }
 

@@ -9,6 +9,8 @@ use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_cablespace");
 const RIGS: [&str; 2] = ["assets/rigs/rectangle-60x40.toml", "assets/rigs/stadium-130x90.toml"];
+/// How each rig's figures name it.
+const NAMES: [&[&str]; 2] = [&["60 × 40 m"], &["Example Stadium"]];
 
 fn run(args: &[&str], ok_codes: &[i32]) -> String {
     let o = Command::new(BIN).current_dir(env!("CARGO_MANIFEST_DIR")).args(args).env("NODEVICE_SELECT", "1").output().unwrap();
@@ -23,15 +25,39 @@ fn assert_own(what: &str, text: &str) {
     }
 }
 
-fn check_dir(dir: &Path) {
+/// The title a figure carries in its PNG metadata (`Title` and
+/// `Description`, the lines drawn at its top).
+fn png_title(path: &Path) -> String {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    let chunks = &reader.info().utf8_text;
+    let get = |key: &str| chunks.iter().find(|c| c.keyword == key).map(|c| c.get_text().unwrap()).unwrap_or_default();
+    format!("{}\n{}", get("Title"), get("Description"))
+}
+
+/// Every data file and every figure's title of `dir` speaks of the rig:
+/// no NaN, n/a or paper; each title names the rig by one of `names`.
+fn check_dir(dir: &Path, names: &[&str]) {
+    let mut figures = 0;
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
-        if matches!(p.extension().and_then(|e| e.to_str()), Some("json" | "csv")) {
-            let text = std::fs::read_to_string(&p).unwrap();
-            // JSON null stands for "none" (e.g. no footprint side), never NaN.
-            assert_own(&p.display().to_string(), &text);
+        match p.extension().and_then(|e| e.to_str()) {
+            Some("json" | "csv") => {
+                let text = std::fs::read_to_string(&p).unwrap();
+                // JSON null stands for "none" (e.g. no footprint side), never NaN.
+                assert_own(&p.display().to_string(), &text);
+            }
+            Some("png") => {
+                let title = png_title(&p);
+                assert!(title.trim().len() > 10, "{}: no title", p.display());
+                assert_own(&p.display().to_string(), &title);
+                assert!(names.iter().any(|n| title.contains(n)), "{}: the title does not name the rig ({names:?}):\n{title}", p.display());
+                figures += 1;
+            }
+            _ => {}
         }
     }
+    assert!(figures > 0 || !dir.join("summary.json").exists(), "{}: no figures", dir.display());
 }
 
 #[test]
@@ -59,7 +85,7 @@ fn the_shipped_rigs_speak_of_themselves_in_every_output() {
         let d = dir("run");
         let out = run(&["run", "-c", rig, "--set", "grid.spacing=2", "--footprint-spacing", "1", "--out", d.to_str().unwrap()], &[0]);
         assert_own(&format!("{rig}: run"), &out);
-        check_dir(&d);
+        check_dir(&d, NAMES[n]);
         let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
         assert!(summary["counts"]["dynamic"].as_u64().unwrap() > 0, "{rig}: no dynamic workspace");
         let sweep: Vec<String> = std::fs::read_to_string(d.join("footprint_sweep.csv")).unwrap().lines().map(String::from).collect();
@@ -74,10 +100,10 @@ fn the_shipped_rigs_speak_of_themselves_in_every_output() {
         assert_eq!(scenario.site.pitch.is_some(), coverage["rows"][0]["dynamic"]["pitch_covered_percent"].is_number(), "{rig}: the pitch's share when there is a pitch");
         let d = dir("coverage");
         assert_own(&format!("{rig}: coverage"), &run(&["coverage", "-c", rig, "--spacing", "1", "--out", d.to_str().unwrap()], &[0]));
-        check_dir(&d);
+        check_dir(&d, NAMES[n]);
         let d = dir("sweep");
         assert_own(&format!("{rig}: footprint-sweep"), &run(&["footprint-sweep", "-c", rig, "--spacing", "1", "--out", d.to_str().unwrap()], &[0]));
-        check_dir(&d);
+        check_dir(&d, NAMES[n]);
         assert_own(&format!("{rig}: min-mast-height"), &run(&["min-mast-height", "-c", rig, "--footprint-side", "30", "--heights", "5:40", "--step", "0.5"], &[0, 1]));
         // A dolly move across the rig at 10 m.
         let path = tmp.path().join(format!("{n}-move.csv"));
@@ -90,5 +116,6 @@ fn the_shipped_rigs_speak_of_themselves_in_every_output() {
         std::fs::write(&path, csv).unwrap();
         let d = dir("path");
         assert_own(&format!("{rig}: check-path"), &run(&["check-path", path.to_str().unwrap(), "-c", rig, "--out", d.to_str().unwrap()], &[0, 1]));
+        check_dir(&d, NAMES[n]);
     }
 }

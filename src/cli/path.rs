@@ -35,10 +35,12 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
     out.remove_stale_temporaries();
     let report = trajectory::check(&robot, &move_);
     let plan_base = plan_scenario(&args.scenario);
+    // The venue's name, when the configuration names one, before the rig.
+    let venue = plan_base.as_ref().ok().and_then(|s| s.site.name.as_ref()).map_or(String::new(), |n| format!("{n}: "));
     let result = (|| -> Result<String> {
         out.write("path_check.csv", report.to_csv().as_bytes())?;
         let subtitle = format!(
-            "{}, g = {} m/s²; {} samples, accelerations {}",
+            "{venue}{}, g = {} m/s²; {} samples, accelerations {}",
             super::format::describe_rig(&rig, &robot),
             robot.gravity,
             report.samples,
@@ -47,7 +49,7 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
         cablespace::report::write_path_figure(&report, &subtitle, &out)?;
         let plan = match &plan_base {
             Ok(base) => {
-                let subtitle = format!("{}, g = {} m/s²; {} samples", super::format::describe_rig(&rig, &robot), robot.gravity, report.samples);
+                let subtitle = format!("{venue}{}, g = {} m/s²; {} samples", super::format::describe_rig(&rig, &robot), robot.gravity, report.samples);
                 Ok(cablespace::report::write_path_plan(base, &report, &subtitle, &out)?)
             }
             Err(why) => Err(why.as_str()),

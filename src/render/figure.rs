@@ -163,6 +163,7 @@ pub struct ColorBar<'a> {
 pub type Legend<'a> = &'a [([u8; 4], &'a str)];
 
 const LEFT: u32 = 78;
+const PAD: u32 = 12;
 const BOTTOM: u32 = 58;
 /// Room for a title and two subtitle lines.
 const TOP: u32 = 76;
@@ -187,8 +188,10 @@ pub fn map_figure_with_axes(
 ) -> Result<Figure> {
     register_font();
     let bar_w = if bar.is_some() { BAR } else { 0 };
-    let w = LEFT + raster.width + RIGHT + bar_w;
-    let legend_h = match legend_rows(legend, LEFT as i32, LEFT + raster.width + RIGHT) {
+    // PAD: room left of the y axis's rotated label, which plotters draws
+    // at the label area's very edge (it was cut off there).
+    let w = PAD + LEFT + raster.width + RIGHT + bar_w;
+    let legend_h = match legend_rows(legend, (PAD + LEFT) as i32, PAD + LEFT + raster.width + RIGHT) {
         0 => 0,
         rows => rows * LEGEND_ROW + 6,
     };
@@ -199,11 +202,12 @@ pub fn map_figure_with_axes(
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
         drawing(root.fill(&WHITE))?;
         draw_title(&root, title)?;
-        let (main, side) = root.split_horizontally(LEFT + raster.width + RIGHT);
+        let (main, side) = root.split_horizontally(PAD + LEFT + raster.width + RIGHT);
         let (chart_area, legend_area) = main.split_vertically(TOP + raster.height + BOTTOM);
         let mut chart = drawing(
             ChartBuilder::on(&chart_area)
                 .margin_top(TOP)
+                .margin_left(PAD)
                 .margin_right(RIGHT)
                 .x_label_area_size(BOTTOM)
                 .y_label_area_size(LEFT)
@@ -229,7 +233,7 @@ pub fn map_figure_with_axes(
         if let Some(bar) = &bar {
             draw_color_bar(&side, bar)?;
         }
-        draw_legend(&legend_area, legend, LEFT as i32)?;
+        draw_legend(&legend_area, legend, (PAD + LEFT) as i32)?;
         drawing(root.present())?;
     }
     fig.blit(raster, plot_origin.0, plot_origin.1);

@@ -274,6 +274,9 @@ impl PathPlan {
             }
             None => Raster { width: a.width, height: a.height, pixels: vec![BACKGROUND; (a.width * a.height) as usize] },
         };
+        if let Some(s) = &self.section {
+            crate::render::overlay::draw(&mut r, &a.x, &a.y, &crate::render::overlay::site_outlines(&s.site));
+        }
         draw_path(&mut r, a, report);
         r
     }
@@ -311,6 +314,9 @@ impl PathPlan {
         let mut legend = vec![];
         if self.section.is_some() {
             legend.extend([(DYNAMIC, "dynamic workspace"), (STATIC_ONLY, "static only"), (BACKGROUND, "neither")]);
+        }
+        if let Some(s) = &self.section {
+            legend.extend(crate::render::overlay::site_legend(&s.site));
         }
         legend.extend([(FEASIBLE, "move: feasible samples"), (INFEASIBLE, "infeasible windows"), (START, "start (ring)"), (END, "end (square)")]);
         let title = format!("Camera move, plan view: {verdict}\n{subtitle}\n{}", self.describe());

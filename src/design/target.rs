@@ -239,7 +239,8 @@ impl BoxNodes {
     /// Node `i` (x fastest).
     pub fn node(&self, i: usize) -> DVec3 {
         let [nx, ny, _] = self.shape();
-        DVec3::new(self.axes[0][i % nx], self.axes[1][(i / nx) % ny], self.axes[2][i / (nx * ny)])
+        // + 0.0: no -0 in the outputs.
+        DVec3::new(self.axes[0][i % nx], self.axes[1][(i / nx) % ny], self.axes[2][i / (nx * ny)]) + DVec3::ZERO
     }
 
     /// Whether node `i` is on the box's surface (an end of some axis).
@@ -575,6 +576,9 @@ pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
     }
     let nodes = BoxNodes::new(&search.target, search.spacing_m)?;
     check_target(base, search, range)?;
+    if range[1] / tol > 1e15 {
+        return Err(Error::Range(format!("the tolerance {tol} {} is too fine for the range up to {} {}: at most 10¹⁵ steps", p.unit(), range[1], p.unit())));
+    }
     let step = search.step.unwrap_or(10.0 * tol);
     if !(step.is_finite() && step >= tol) {
         return Err(Error::Range(format!("the scan step {step} {} must be at least the tolerance {tol}", p.unit())));

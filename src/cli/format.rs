@@ -172,7 +172,7 @@ pub(super) fn coverage_text(f: &cablespace::report::CoverageFindings) -> String 
             (Some(x), Some(y), Some(rect)) => {
                 let _ = write!(
                     t,
-                    ", x {:.1} … {:.1} m, y {:.1} … {:.1} m; largest rectangle {:.1} × {:.1} m at x {:.1} … {:.1}, y {:.1} … {:.1}",
+                    ", x {:.2} … {:.2} m, y {:.2} … {:.2} m; largest rectangle {:.2} × {:.2} m at x {:.2} … {:.2}, y {:.2} … {:.2}",
                     x[0], x[1], y[0], y[1], rect.width(), rect.depth(), rect.x_m[0], rect.x_m[1], rect.y_m[0], rect.y_m[1]
                 );
             }

@@ -31,8 +31,8 @@ pub use common::{hint, is_user_error, parse_failure};
     long_about = "Computes the static and dynamic workspaces of a four-cable point-mass camera robot \
                   (Yu, Qiu & Su 2013) on a grid, as a bitmask volume plus a summary. With no --config \
                   every command uses the paper's Table 1 robot.",
-    after_help = "Exit codes: 0 success; 1 a check that found a problem (check-path: an infeasible sample; min-mast-height: no height \
-                  reaches the side) or a device failure; 2 invalid input (config, flags, grid too large, unwritable output); 130 interrupted."
+    after_help = "Exit codes: 0 success; 1 a check that found a problem (check-path: an infeasible sample; min-mast-height, design: no value \
+                  in the range does) or a device failure; 2 invalid input (config, flags, grid too large, unwritable output); 130 interrupted."
 )]
 pub struct Cli {
     #[command(subcommand)]

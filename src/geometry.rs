@@ -24,6 +24,12 @@ pub struct Robot {
     pub tension_max: f64,
     /// External force W_e on the platform, N.
     pub external_force: DVec3,
+    /// The safety factor on the winches: `tension_max` is their rating
+    /// divided by it (1: the rating itself).
+    pub safety_factor: f64,
+    /// The winches' rated tension, N, as configured (`tension_max` ×
+    /// `safety_factor` up to rounding).
+    pub winch_rating: f64,
 }
 
 impl Robot {
@@ -64,6 +70,8 @@ impl Robot {
             tension_min: 10.0,
             tension_max: 980.0,
             external_force: DVec3::ZERO,
+            safety_factor: 1.0,
+            winch_rating: 980.0,
         }
     }
 
@@ -73,6 +81,13 @@ impl Robot {
     /// load in the arithmetic (see [`crate::config::MAX_TENSION_RATIO`]).
     pub fn force_scale(&self, acceleration: f64) -> f64 {
         (self.mass * self.gravity + self.external_force.length()).max(self.mass * acceleration).max(self.tension_min)
+    }
+
+    /// "t = [10, 980] N", or with a safety factor "t = [10, 490] N (980 N
+    /// winches / safety factor 2)".
+    pub fn describe_tensions(&self) -> String {
+        let t = format!("t = [{}, {}] N", self.tension_min, self.tension_max);
+        if self.safety_factor == 1.0 { t } else { format!("{t} ({} N winches / safety factor {})", self.winch_rating, self.safety_factor) }
     }
 
     /// Gravity wrench W_g = m·(0, 0, −g), N (eq. 4).

@@ -423,6 +423,7 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
             gravity: 9.8,
             tension_min,
             tension_max,
+            safety_factor: None,
             external_force: [0.0; 3],
         },
         motion: MotionSection { acceleration, acceleration_box: None, acceleration_list: Vec::new() },

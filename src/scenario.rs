@@ -118,7 +118,8 @@ impl Scenario {
                 mass: r.mass,
                 gravity: r.gravity,
                 tension_min: r.tension_min,
-                tension_max: r.tension_max,
+                tension_max: r.winch_rating,
+                safety_factor: (r.safety_factor != 1.0).then_some(r.safety_factor),
                 external_force: r.external_force.to_array(),
             },
             motion: MotionSection {

@@ -27,7 +27,7 @@ pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
             format!("pulleys {}", p.join(" "))
         }
     };
-    format!("{rig}, m = {} kg, t = [{}, {}] N", robot.mass, robot.tension_min, robot.tension_max)
+    format!("{rig}, m = {} kg, {}", robot.mass, robot.describe_tensions())
 }
 
 /// Whether the scenario's rig, motion and grid bounds are the paper's Table 1
@@ -123,6 +123,15 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
             w.load_cases,
             w.nodes
         );
+        if s.robot.safety_factor != 1.0 {
+            let _ = writeln!(
+                t,
+                "  with safety factor {}: winches rated {:.1} N at least ({} N configured)",
+                s.robot.safety_factor,
+                w.max_tension_n * s.robot.safety_factor,
+                s.robot.winch_rating
+            );
+        }
     }
     let _ = writeln!(
         t,

@@ -72,7 +72,12 @@ pub struct RobotSection {
     #[serde(default = "default_gravity")]
     pub gravity: f64,
     pub tension_min: f64,
+    /// The winches' rated tension, N: with `safety_factor`, cables are
+    /// held to tension_max / safety_factor.
     pub tension_max: f64,
+    /// Safety factor on the winches (≥ 1; default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_factor: Option<f64>,
     #[serde(default)]
     pub external_force: [f64; 3],
 }

@@ -105,11 +105,28 @@ impl Config {
         non_negative("robot.gravity", r.gravity)?;
         non_negative("robot.tension_min", r.tension_min)?;
         positive("robot.tension_max", r.tension_max)?;
-        if r.tension_min >= r.tension_max {
+        let safety_factor = r.safety_factor.unwrap_or(1.0);
+        finite("robot.safety_factor", safety_factor)?;
+        if safety_factor < 1.0 {
             return Err(Invalid(format!(
-                "robot.tension_min ({}) must be less than robot.tension_max ({})",
-                r.tension_min, r.tension_max
+                "robot.safety_factor = {} must be at least 1 (the cables are held to tension_max / safety_factor)",
+                num(safety_factor)
             )));
+        }
+        // The working limit; exactly tension_max without a factor.
+        let working_max = if safety_factor == 1.0 { r.tension_max } else { r.tension_max / safety_factor };
+        if r.tension_min >= working_max {
+            return Err(Invalid(if safety_factor == 1.0 {
+                format!("robot.tension_min ({}) must be less than robot.tension_max ({})", r.tension_min, r.tension_max)
+            } else {
+                format!(
+                    "robot.tension_min ({}) must be less than the working limit robot.tension_max / robot.safety_factor = {} / {} = {} N",
+                    r.tension_min,
+                    r.tension_max,
+                    safety_factor,
+                    num(working_max)
+                )
+            }));
         }
         for (c, v) in r.external_force.iter().enumerate() {
             finite(&format!("robot.external_force[{c}]"), *v)?;
@@ -122,8 +139,10 @@ impl Config {
             mass: r.mass,
             gravity: r.gravity,
             tension_min: r.tension_min,
-            tension_max: r.tension_max,
+            tension_max: working_max,
             external_force: DVec3::from_array(r.external_force),
+            safety_factor,
+            winch_rating: r.tension_max,
         };
         let load = robot.gravity_force() + robot.external_force;
         if !(load.is_finite() && (robot.mass * self.motion.acceleration).is_finite()) {

@@ -11,10 +11,14 @@ fn venue(s: &Scenario) -> String {
 /// The rig, mass, tension limits, acceleration and grid spacing.
 pub(crate) fn robot_title(s: &Scenario) -> String {
     let rig = format!("{}{}", venue(s), s.rig.short_description());
-    format!(
-        "{rig}, m = {} kg, t ∈ [{}, {}] N, a = {} m/s², grid {} m",
-        s.robot.mass, s.robot.tension_min, s.robot.tension_max, s.motion.acceleration, s.grid.spacing
-    )
+    format!("{rig}, m = {} kg, {}, a = {} m/s², grid {} m", s.robot.mass, tensions(s), s.motion.acceleration, s.grid.spacing)
+}
+
+/// "t ∈ [10, 980] N", with the winches' rating when a safety factor applies.
+fn tensions(s: &Scenario) -> String {
+    let r = &s.robot;
+    let t = format!("t ∈ [{}, {}] N", r.tension_min, r.tension_max);
+    if r.safety_factor == 1.0 { t } else { format!("{t} ({} N winches / safety factor {})", r.winch_rating, r.safety_factor) }
 }
 
 /// As [`robot_title`] without the mast height (which a sweep varies) and
@@ -29,11 +33,5 @@ pub(crate) fn title_without_height(s: &Scenario) -> String {
             format!("{}pulleys over {}, {how}", venue(s), crate::scenario::pulley_span(&p))
         }
     };
-    format!(
-        "{rig}, m = {} kg, t ∈ [{}, {}] N, a = {} m/s²",
-        s.robot.mass,
-        s.robot.tension_min,
-        s.robot.tension_max,
-        s.motion.acceleration
-    )
+    format!("{rig}, m = {} kg, {}, a = {} m/s²", s.robot.mass, tensions(s), s.motion.acceleration)
 }

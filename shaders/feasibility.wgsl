@@ -54,7 +54,8 @@ struct Params {
     groups_x: u32,
     // Offset forces m·Ẍ_j of the acceleration set (WRITE_SET), >= 1.
     set_count: u32,
-    _pad1: u32,
+    // Wind force F_w, N, in any horizontal direction; 0: no wind.
+    wind_force: f32,
     _pad2: u32,
 }
 
@@ -118,6 +119,12 @@ fn facet_slab(q: vec3<f32>, minor_k: f32, minor_l: f32, t_mid: f32, t_half: f32)
     s.half_width = select(inf, (abs(minor_k) + abs(minor_l)) * t_half, defined);
     s.inv_norm = 1.0 / sqrt(norm_sq);
     s.projections = vec2<f32>(minor_k, minor_l);
+    // `FacetSlab::eroded` (`PoseEvaluator::zonotope` with wind): the wind's
+    // disc takes F_w·‖(q_x, q_y)‖ off the half-width. Skipped without wind,
+    // as the twin skips it.
+    if (params.wind_force != 0.0) {
+        s.half_width = s.half_width - params.wind_force * sqrt(q.x * q.x + q.y * q.y);
+    }
     return s;
 }
 

@@ -104,12 +104,14 @@ pub struct Motion {
     pub acceleration: f64,
     /// Box and listed accelerations (empty unless configured).
     pub set: crate::load::AccelerationSet,
+    /// The wind load acting with every case (`None`: no wind).
+    pub wind: Option<crate::wind::Wind>,
 }
 
 impl Motion {
     /// The six axis cases at `acceleration`, no acceleration set.
     pub fn new(acceleration: f64) -> Self {
-        Motion { acceleration, set: Default::default() }
+        Motion { acceleration, set: Default::default(), wind: None }
     }
 }
 

@@ -429,6 +429,7 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
         motion: MotionSection { acceleration, acceleration_box: None, acceleration_list: Vec::new() },
         grid: GridSection { spacing, ..GridSection::default() },
         site: Default::default(),
+        wind: None,
     };
     config.validate().map_err(|message| bad(path, message))?;
     Ok(Imported { config, notes })

@@ -42,5 +42,6 @@ pub mod report;
 pub mod scenario;
 pub mod site;
 pub mod volume;
+pub mod wind;
 
 pub use error::{Error, Result};

@@ -43,6 +43,24 @@ impl ScenarioArgs {
     }
 }
 
+/// A command whose answer depends on the wind's direction, and that does
+/// not hold the wind yet, refuses a configuration with a wind (exit 2)
+/// rather than answer as if there were none.
+pub fn refuse_wind(motion: &Motion, command: &str, what: &str) -> Result<()> {
+    match motion.wind {
+        Some(w) => Err(anyhow::Error::from(cablespace::error::Error::ConfigInvalid {
+            origin: format!("[wind] with {command}"),
+            message: format!(
+                "{command} does not take the wind into account yet ({what} depend on the wind's direction); \
+                 the wind ({:.1} N) is held by run, volume, sections, coverage, footprint-sweep, design and min-mast-height, \
+                 or remove [wind] (or set wind.speed = 0) to check without it",
+                w.force_n
+            ),
+        })),
+        None => Ok(()),
+    }
+}
+
 /// Which backend evaluates the grids: shared by every command that computes volumes.
 #[derive(Debug, Clone, Args)]
 pub struct EngineArgs {

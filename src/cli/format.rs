@@ -9,7 +9,8 @@ use cablespace::volume::Summary;
 
 /// One line describing the robot.
 pub fn describe_robot(rig: &Rig, robot: &Robot, motion: &Motion) -> String {
-    format!("{}, a = {} m/s², g = {} m/s²", describe_rig(rig, robot), motion.acceleration, robot.gravity)
+    let wind = motion.wind.map_or(String::new(), |w| format!("; {}", w.describe()));
+    format!("{}, a = {} m/s², g = {} m/s²{wind}", describe_rig(rig, robot), motion.acceleration, robot.gravity)
 }
 
 /// The rig, mass and tension limits (no motion requirement).

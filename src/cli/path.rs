@@ -29,7 +29,8 @@ pub struct CheckPathArgs {
 /// Exit status 0 when every sample is feasible, 1 when some is not (the
 /// outputs are written either way), 2 for bad input.
 pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
-    let (rig, robot, _) = args.scenario.load_rig()?;
+    let (rig, robot, motion) = args.scenario.load_rig()?;
+    super::common::refuse_wind(&motion, "check-path", "its per-sample tensions")?;
     let move_ = Trajectory::read_csv(&args.path)?;
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();

@@ -26,6 +26,7 @@ pub struct TensionsArgs {
 pub fn run(args: &TensionsArgs) -> Result<()> {
     // A single pose needs no grid: validate only the rig and the motion.
     let (rig, robot, motion) = args.scenario.load_rig()?;
+    super::common::refuse_wind(&motion, "tensions", "its tensions, λ intervals and margins")?;
     let x = args.at;
     let report = cablespace::inspect::inspect_pose(&robot, &motion, x)?;
     let lengths = report.cable_lengths_m;

@@ -49,6 +49,9 @@ pub struct Config {
     /// What stands around the rig: the pitch, the stands, the working heights.
     #[serde(default, skip_serializing_if = "SiteSection::is_empty")]
     pub site: SiteSection,
+    /// A wind load on the platform (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<crate::wind::WindSection>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -166,7 +166,11 @@ impl Config {
         if let Some(line) = holds_no_pose(&robot) {
             return Err(Invalid(line));
         }
-        Ok((rig, robot, Motion { acceleration: self.motion.acceleration, set }))
+        let wind = match &self.wind {
+            Some(w) => w.resolve(MAX_TENSION_RATIO * scale)?,
+            None => None,
+        };
+        Ok((rig, robot, Motion { acceleration: self.motion.acceleration, set, wind }))
     }
 }
 

@@ -22,6 +22,10 @@ pub struct PoseEvaluator {
     pub forces: [V3<f64>; 7],
     /// m·a: how far the inertial cases' forces are from the static one, N.
     pub inertial: f64,
+    /// The wind force F_w, N, in any horizontal direction with every case
+    /// ([`crate::wind`]); 0 without wind, and then every method runs the
+    /// windless code.
+    pub wind: f64,
 }
 
 impl PoseEvaluator {
@@ -32,6 +36,7 @@ impl PoseEvaluator {
             tension_max: robot.tension_max,
             forces: LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)).into()),
             inertial: robot.mass * motion.acceleration,
+            wind: crate::wind::force_of(motion.wind),
         }
     }
 
@@ -39,8 +44,16 @@ impl PoseEvaluator {
     /// (eqs. 5–6), false where J is degenerate. Calls exactly the functions
     /// [`super::tensions::solve`] calls, so each lane's result is
     /// bit-identical to it.
+    ///
+    /// With wind the required force of a case is a disc of forces, which one
+    /// λ interval cannot hold: the cases are then decided by the
+    /// hyperplane-shifting test on the zonotope eroded by the disc
+    /// ([`Self::feasibility_by_facets`]), which is exact.
     #[inline(always)]
     pub fn feasibility<T: Real>(&self, x: V3<T>) -> [T::Mask; 7] {
+        if self.wind != 0.0 {
+            return self.feasibility_by_facets(x);
+        }
         let pulleys = map4!(self.pulleys, |b| V3::splat_from(b));
         let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
         let n = j.null_vector();
@@ -132,7 +145,16 @@ impl PoseEvaluator {
     /// needs over the static case, the six axis cases (when `axis`) and the
     /// forces `f_0 + set_offsets[j]`, N, and that cable (0-based); `None`
     /// where any of them is infeasible or J is degenerate.
+    ///
+    /// With wind, `None` where a case fails the exact disc test, and
+    /// otherwise the largest tension over the wind in each of the
+    /// [`crate::wind::WINCH_WIND_DIRECTIONS`] directions of
+    /// [`crate::wind::winch_directions`] (a sampled worst: the tensions are
+    /// not convex in the wind's direction).
     pub fn winch(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
+        if self.wind != 0.0 {
+            return self.winch_in_wind(x, axis, set_offsets);
+        }
         let j = StructureMatrix::at(&self.pulleys.map(DVec3::from), x)?;
         let n = j.null_vector();
         if !is_full_rank(&n) {
@@ -159,12 +181,79 @@ impl PoseEvaluator {
         Some(worst)
     }
 
+    /// The wind (N, added to the required force of load case `case`, bit
+    /// order) that brings it nearest to a facet of Z: F_w along the
+    /// horizontal part of the binding facet's outward normal, where the disc
+    /// touches the eroded zonotope's nearest facet. Zero without wind, at
+    /// degenerate poses and where that normal is vertical. The tensions a
+    /// pose needs at the edge of a windy workspace are those under this wind.
+    pub fn binding_wind(&self, x: DVec3, case: usize) -> DVec3 {
+        if self.wind == 0.0 {
+            return DVec3::ZERO;
+        }
+        let (z, defined) = self.zonotope::<f64>(x.into());
+        let Some((_, slab, upper)) = z.binding_slab(self.forces[case]).filter(|_| defined && z.full_rank) else {
+            return DVec3::ZERO;
+        };
+        let q = DVec3::from(slab.normal);
+        let horizontal = (q.x * q.x + q.y * q.y).sqrt();
+        if horizontal == 0.0 {
+            return DVec3::ZERO;
+        }
+        let sign = if upper { 1.0 } else { -1.0 };
+        DVec3::new(q.x, q.y, 0.0) * (sign * self.wind / horizontal)
+    }
+
+    /// [`Self::winch`] with wind.
+    fn winch_in_wind(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
+        let ok = self.feasibility_by_facets::<f64>(x.into());
+        let (z, defined) = self.zonotope::<f64>(x.into());
+        let f0 = self.forces[0];
+        if !ok[0] || (axis && !ok.iter().all(|b| *b)) || !defined || (!set_offsets.is_empty() && !z.contains_all(f0, set_offsets)) {
+            return None;
+        }
+        let j = StructureMatrix::at(&self.pulleys.map(DVec3::from), x)?;
+        let n = j.null_vector();
+        if !is_full_rank(&n) {
+            return None;
+        }
+        let pinv = j.pseudo_inverse(&n);
+        let cases = if axis { &self.forces[..] } else { &self.forces[..1] };
+        let forces = cases.iter().copied().chain(set_offsets.iter().map(|o| f0 + *o));
+        let directions = wind_directions();
+        let mut worst = (f64::NEG_INFINITY, 0);
+        for force in forces {
+            for d in directions {
+                let t_d = particular_tensions(&pinv, force + V3::new(self.wind * d[0], self.wind * d[1], 0.0));
+                let interval = lambda_interval(&t_d, &n, self.tension_min, self.tension_max);
+                if !interval.is_feasible() {
+                    return None;
+                }
+                let t = general_tensions(&t_d, &n, interval.min_norm_lambda());
+                for (cable, &ti) in t.iter().enumerate() {
+                    if ti > worst.0 {
+                        worst = (ti, cable);
+                    }
+                }
+            }
+        }
+        Some(worst)
+    }
+
+    /// The facet slabs at `x`, eroded by the wind's disc when there is wind.
     #[inline(always)]
     fn zonotope<T: Real>(&self, x: V3<T>) -> (Zonotope<T>, T::Mask) {
         let pulleys = map4!(self.pulleys, |b| V3::splat_from(b));
         let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
-        (Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max)), defined)
+        let z = Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max));
+        (if self.wind != 0.0 { z.eroded(T::splat(self.wind)) } else { z }, defined)
     }
+}
+
+/// [`crate::wind::winch_directions`], computed once.
+fn wind_directions() -> &'static [[f64; 2]] {
+    static DIRECTIONS: std::sync::OnceLock<Vec<[f64; 2]>> = std::sync::OnceLock::new();
+    DIRECTIONS.get_or_init(crate::wind::winch_directions)
 }
 
 /// [`PoseEvaluator::beyond`]'s result.

@@ -71,6 +71,18 @@ impl<T: Real> FacetSlab<T> {
         }
     }
 
+    /// The slab shrunk by a horizontal disc of radius `wind` (N): the
+    /// half-width less wind·‖(q_x, q_y)‖, the disc's support function along
+    /// q. f + disc lies in the slab iff f lies in the shrunk one, exactly;
+    /// a slab narrower than the disc becomes empty (negative half-width),
+    /// and one that bounds nothing (+∞) stays so. See [`crate::wind`].
+    #[inline(always)]
+    pub fn eroded(&self, wind: T) -> Self {
+        let q = self.normal;
+        let horizontal = (q.x * q.x + q.y * q.y).sqrt();
+        FacetSlab { half_width: self.half_width - wind * horizontal, ..*self }
+    }
+
     /// Signed distance inside the slab of a projection s = qᵀf, N.
     #[inline(always)]
     pub fn margin_at(&self, s: T) -> T {
@@ -146,6 +158,16 @@ impl<T: Real> Zonotope<T> {
             FacetSlab::new(c23, d1, d0, t_mid, t_half),
         ];
         Zonotope { slabs, full_rank }
+    }
+
+    /// The zonotope eroded by the horizontal disc of radius `wind` (N),
+    /// Z ⊖ D = {f : f + D ⊂ Z}: every slab shrunk by the disc
+    /// ([`FacetSlab::eroded`]; erosion distributes over the slabs'
+    /// intersection). Every test and margin below then holds the wind in any
+    /// horizontal direction together with the load, exactly.
+    #[inline(always)]
+    pub fn eroded(&self, wind: T) -> Self {
+        Zonotope { slabs: self.slabs.map(|s| s.eroded(wind)), full_rank: self.full_rank }
     }
 
     /// Capacity margin of required force f, N: the smallest signed distance

@@ -116,7 +116,11 @@ pub fn compute(scenario: &Scenario, line: Line) -> Transversal {
 fn profile_point(s: &Scenario, eval: &PoseEvaluator, x: DVec3, s_m: f64) -> Option<ProfilePoint> {
     let margins = eval.margins::<f64>(V3::from(x));
     let binding = LoadCase::DYNAMIC.into_iter().min_by(|a, b| margins[*a as usize].total_cmp(&margins[*b as usize]))?;
-    let sol = physics::solve(&s.robot, x, binding.acceleration(s.motion.acceleration)).ok()?;
+    // With wind: the tensions under the wind that binds (the required force
+    // grows by it, i.e. the external force loses it).
+    let wind = eval.binding_wind(x, binding as usize);
+    let robot = if wind == DVec3::ZERO { s.robot.clone() } else { crate::geometry::Robot { external_force: s.robot.external_force - wind, ..s.robot.clone() } };
+    let sol = physics::solve(&robot, x, binding.acceleration(s.motion.acceleration)).ok()?;
     let tensions = sol.min_norm_tensions()?;
     let lengths = sol.structure.lengths;
     let argmin = |v: &[f64; 4]| (0..4).min_by(|a, b| v[*a].total_cmp(&v[*b])).unwrap_or(0);

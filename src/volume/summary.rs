@@ -48,6 +48,10 @@ pub struct Summary {
     /// Which device computed each output, and why ([`EvaluationPlan::reasons`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plan: Option<Vec<String>>,
+    /// The wind load every case was held against (absent: no wind): its
+    /// speed, drag area, air density and force F_w.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<crate::wind::Wind>,
 }
 
 /// The capability map over the static workspace.
@@ -137,6 +141,7 @@ impl Summary {
             capability: None,
             winch: None,
             plan: None,
+            wind: scenario.motion.wind,
         }
     }
 
@@ -219,10 +224,19 @@ pub fn limit_shares(codes: impl IntoIterator<Item = u8>) -> Vec<LimitShare> {
 fn winch_load_cases(scenario: &Scenario, cases: WinchCases) -> String {
     let a = scenario.motion.acceleration;
     let with_set = cases.set() && !scenario.motion.set.is_empty();
-    match (cases.axis(), with_set) {
+    let cases = match (cases.axis(), with_set) {
         (true, true) => format!("static, the six axis cases at a = {a} m/s² and the acceleration set"),
         (true, false) => format!("static and the six axis cases at a = {a} m/s²"),
         (false, _) => "static and the acceleration set".to_string(),
+    };
+    match scenario.motion.wind {
+        Some(w) => format!(
+            "{cases}, each with the {:.1} N wind from {} directions {}° apart (the largest of them: a sampled worst)",
+            w.force_n,
+            crate::wind::WINCH_WIND_DIRECTIONS,
+            360 / crate::wind::WINCH_WIND_DIRECTIONS
+        ),
+        None => cases,
     }
 }
 

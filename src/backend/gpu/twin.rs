@@ -58,7 +58,10 @@ pub struct FeasibilityParams {
     pub groups_x: u32,
     /// Offset forces of the acceleration set (at least 1 when it is used).
     pub set_count: u32,
-    pub _pad: [u32; 2],
+    /// The wind force F_w, N, in any horizontal direction (0: no wind, and
+    /// the shader skips the erosion of its slabs).
+    pub wind_force: f32,
+    pub _pad: u32,
 }
 
 // WGSL rounds a uniform struct up to 16 bytes; the Rust side must match.
@@ -108,7 +111,8 @@ impl FeasibilityParams {
             points: 0,
             groups_x: 0,
             set_count: set_points.max(1) as u32,
-            _pad: [0; 2],
+            wind_force: eval.wind as f32,
+            _pad: 0,
         }
     }
 
@@ -309,6 +313,7 @@ impl<'a> Kernel<'a> {
             tension_max: params.tension_max as f64,
             forces,
             inertial,
+            wind: params.wind_force as f64,
         };
         let count = params.set_count.max(1) as usize;
         let offsets = if overrides.set { set_offsets[..count].iter().map(|o| V3::new(o[0], o[1], o[2])).collect() } else { Vec::new() };

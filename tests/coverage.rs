@@ -73,6 +73,8 @@ fn the_largest_rectangle_is_inside_and_cannot_grow() {
         assert_eq!(row.dynamic.nodes, inside, "z = {z}");
         let share = 100.0 * pitch_in as f64 / on_pitch as f64;
         assert!((row.dynamic.pitch_covered_percent.unwrap() - share).abs() < 1e-9, "z = {z}: {share} %");
+        let outside = (1.0 - share / 100.0) * pitch.area();
+        assert!((row.dynamic.pitch_uncovered_m2.unwrap() - outside).abs() < 1e-9, "z = {z}: {outside} m² outside");
     }
 }
 

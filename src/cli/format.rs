@@ -152,9 +152,15 @@ pub(super) fn footprint_text(f: &cablespace::report::FootprintFindings, table1: 
     let o = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "n/a".into());
     if !table1 {
         // The paper's questions (sides at H = 4 and 15 m) are about its rig.
-        return match f.rectangular_from_m {
-            Some(h) => format!("ground footprint, dynamic: area/bounding box ≥ 0.99 from H = {h:.2} m up\n"),
-            None => "ground footprint, dynamic: no height of the sweep has area/bounding box ≥ 0.99\n".to_string(),
+        let full: Vec<f64> = f.rows.iter().filter(|r| r.dynamic.bbox_fill.is_some_and(|v| v >= 0.99)).map(|r| r.h_m).collect();
+        let n = f.rows.len();
+        return match (f.rectangular_from_m, full.first(), full.last()) {
+            (Some(h), _, _) => format!("ground footprint, dynamic: area/bounding box ≥ 0.99 from H = {h:.2} m up ({} of {n} heights)\n", full.len()),
+            (None, Some(lo), Some(hi)) => format!(
+                "ground footprint, dynamic: area/bounding box ≥ 0.99 at {} of {n} heights, between H = {lo:.2} and {hi:.2} m, but not at the top of the sweep\n",
+                full.len()
+            ),
+            _ => format!("ground footprint, dynamic: area/bounding box below 0.99 at all {n} heights of the sweep\n"),
         };
     }
     let paper = |s: &str| format!(" (paper: {s})");
@@ -189,7 +195,8 @@ pub(super) fn coverage_text(f: &cablespace::report::CoverageFindings) -> String 
             _ => t.push_str(", no dynamic workspace at this height"),
         }
         if let (Some(p), Some(missing)) = (d.pitch_covered_percent, d.pitch_uncovered_m2) {
-            let _ = write!(t, "; pitch {p:.1} % covered ({missing:.1} m² outside)");
+            // Rounded down, so that a gap never reads as 100 %.
+            let _ = write!(t, "; pitch {} % covered ({missing:.1} m² outside)", (p * 100.0).floor() / 100.0);
         }
         t.push('\n');
     }

@@ -64,6 +64,35 @@ pub fn site_legend(site: &Site) -> Vec<([u8; 4], &'static str)> {
     legend
 }
 
+/// Pixels to add (left, right, top, bottom) so that a raster over `x` × `y`
+/// also covers every outline's points, with a margin of 8 px where it grows.
+pub fn padding_for(raster: &Raster, x: &Range<f64>, y: &Range<f64>, outlines: &[Outline]) -> [u32; 4] {
+    let mut pad = [0u32; 4];
+    for p in outlines.iter().flat_map(|o| o.points.iter()) {
+        let q = to_pixel(raster, x, y, *p);
+        let need = |v: f64| if v > 0.0 { v.ceil() as u32 + 8 } else { 0 };
+        pad[0] = pad[0].max(need(-q.x));
+        pad[1] = pad[1].max(need(q.x - raster.width as f64));
+        pad[2] = pad[2].max(need(-q.y));
+        pad[3] = pad[3].max(need(q.y - raster.height as f64));
+    }
+    pad
+}
+
+/// The raster with `[left, right, top, bottom]` pixels of `fill` around it,
+/// and the ranges it then covers (at the same metres per pixel).
+pub fn pad(raster: &Raster, x: &Range<f64>, y: &Range<f64>, [l, r, t, b]: [u32; 4], fill: [u8; 4]) -> (Raster, Range<f64>, Range<f64>) {
+    let (dx, dy) = ((x.end - x.start) / raster.width as f64, (y.end - y.start) / raster.height as f64);
+    let (w, h) = (raster.width + l + r, raster.height + t + b);
+    let mut out = Raster { width: w, height: h, pixels: vec![fill; (w * h) as usize] };
+    for row in 0..raster.height {
+        let src = &raster.pixels[(row * raster.width) as usize..((row + 1) * raster.width) as usize];
+        let o = ((row + t) * w + l) as usize;
+        out.pixels[o..o + src.len()].copy_from_slice(src);
+    }
+    (out, x.start - l as f64 * dx..x.end + r as f64 * dx, y.start - b as f64 * dy..y.end + t as f64 * dy)
+}
+
 /// Where (x, y) falls on the raster, in pixel coordinates.
 pub fn to_pixel(raster: &Raster, x: &Range<f64>, y: &Range<f64>, p: DVec2) -> DVec2 {
     DVec2::new((p.x - x.start) / (x.end - x.start) * raster.width as f64, (y.end - p.y) / (y.end - y.start) * raster.height as f64)
@@ -134,6 +163,16 @@ mod tests {
         assert_eq!(at(50, 12), PITCH.color);
         assert_eq!(at(50, 13), PITCH.color);
         assert_eq!(at(50, 25), [0, 0, 0, 255], "the inside is untouched");
+        // A raster padded to cover an outline beyond it keeps its metres per
+        // pixel, and the outline lands inside.
+        let far = [Outline { points: vec![DVec2::new(-14.0, 0.0), DVec2::new(11.9, 7.0)], closed: false, style: PITCH }];
+        let p = padding_for(&r, &(-10.0..10.0), &(-5.0..5.0), &far);
+        assert_eq!(p, [20 + 8, 10 + 8, 10 + 8, 0]);
+        let (wide, xr, yr) = pad(&r, &(-10.0..10.0), &(-5.0..5.0), p, [9, 9, 9, 255]);
+        assert_eq!((wide.width, wide.height), (100 + 46, 50 + 18));
+        assert!(((xr.end - xr.start) / wide.width as f64 - 0.2).abs() < 1e-12 && ((yr.end - yr.start) / wide.height as f64 - 0.2).abs() < 1e-12);
+        assert_eq!(wide.pixels[((25 + 18) * wide.width + 28 + 74) as usize], PITCH.color, "the old raster sits at its offset");
+        assert_eq!(padding_for(&wide, &xr, &yr, &far), [0; 4]);
         // Dashed lines leave gaps.
         let mut d = Raster::new(100, 50);
         draw(&mut d, &(-10.0..10.0), &(-5.0..5.0), &[Outline { points: vec![DVec2::new(-9.0, 0.0), DVec2::new(9.0, 0.0)], closed: false, style: STAND }]);

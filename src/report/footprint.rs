@@ -52,7 +52,8 @@ pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, eng
         let (w, hh) = FieldImage::size_for(s.grid.nx, s.grid.ny, 170);
         let image = FieldImage { field: &field, nx: s.grid.nx, ny: s.grid.ny, width: w, height: hh, range: (0.0, 2.0), colormap: &colors, categorical: true };
         let (xr, yr) = extent(&s);
-        panels.push((with_site(raster.colorize(&image)?, base, &xr, &yr), format!("H = {h} m")));
+        let (r, xr, yr) = with_site(raster.colorize(&image)?, base, &xr, &yr);
+        panels.push((r, format!("H = {h} m")));
         extent_xy.get_or_insert((xr, yr));
         progress.inc(1);
     }

@@ -179,13 +179,12 @@ pub(super) fn column_loss_figure(layout: &SectionLayout, c: &Comparison) -> Resu
         .collect();
     let (w, h) = FieldImage::size_for(g.nx, g.ny, 600);
     let image = FieldImage { field: &loss, nx: g.nx, ny: g.ny, width: w, height: h, range: (0.0, 3.0), colormap: &lost, categorical: true };
-    let mut r = layout.raster.colorize(&image)?;
-    crate::render::overlay::draw(&mut r, &layout.x, &layout.y, &crate::render::overlay::site_outlines(&layout.site));
+    let (r, x, y) = layout.with_site(layout.raster.colorize(&image)?);
     let (one, two) = (format!("1 node ({} m)", g.spacing), format!("2 nodes ({} m)", 2.0 * g.spacing));
     let mut legend = vec![(LIGHT_BLUE, "none"), (LOSS_1, one.as_str()), (LOSS_2, two.as_str()), (LOSS_3, "3 or more"), (BACKGROUND, "no six-axis workspace")];
     legend.extend(crate::render::overlay::site_legend(&layout.site));
     let title = format!("Six-axis nodes of each column outside the isotropic workspace (a = {} m/s²)\n{}\nseen from above", layout.acceleration, layout.robot);
-    figure::map_figure(&r, layout.x.clone(), layout.y.clone(), None, &legend, &title)
+    figure::map_figure(&r, x, y, None, &legend, &title)
 }
 
 /// The isotropic volume against a, with the six-axis volume at the

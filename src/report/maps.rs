@@ -60,7 +60,8 @@ pub struct AccelerationFindings {
 pub fn write_acceleration_maps(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMaps, engine: &Engine, out: &OutputDir) -> Result<AccelerationFindings> {
     let raster = Rasterizer::new(engine)?;
     let comparison = Comparison::of(volume);
-    let layout = SectionLayout::new(scenario, Planes::of(&scenario.grid, &comparison), &raster);
+    let (lo, hi) = scenario.robot.pulley_bounds();
+    let layout = SectionLayout::new(scenario, Planes::of(&scenario.grid, &comparison, (lo.y + hi.y) / 2.0), &raster);
     let by_acceleration = maps.capability.as_deref().map_or_else(Vec::new, |cap| isotropic::volume_by_acceleration(cap, &scenario.grid));
     let findings = AccelerationFindings::new(scenario, &comparison, &layout, by_acceleration);
 
@@ -118,11 +119,12 @@ pub(super) struct Planes {
 }
 
 impl Planes {
-    /// The median plane at the row nearest y = 0; the horizontal plane at
-    /// the layer with the most six-axis-only nodes (the lowest of equals; a
-    /// third of the way up when there are none).
-    fn of(g: &Grid, c: &Comparison) -> Self {
-        let j = (((0.0 - g.origin.y) / g.spacing).round().max(0.0) as usize).min(g.ny.saturating_sub(1));
+    /// The median plane at the row nearest `centre_y` (below the centre of
+    /// the pulleys); the horizontal plane at the layer with the most
+    /// six-axis-only nodes (the lowest of equals; a third of the way up when
+    /// there are none).
+    fn of(g: &Grid, c: &Comparison, centre_y: f64) -> Self {
+        let j = (((centre_y - g.origin.y) / g.spacing).round().max(0.0) as usize).min(g.ny.saturating_sub(1));
         let k = match c.six_axis_only_by_layer.iter().enumerate().max_by_key(|(k, n)| (**n, std::cmp::Reverse(*k))) {
             Some((k, n)) if *n > 0 => k,
             _ => g.nz / 3,
@@ -199,6 +201,18 @@ impl<'a> SectionLayout<'a> {
         }
     }
 
+    /// A plan view's raster with the site drawn on it, widened to it
+    /// ([`super::with_site`]), and the ranges it covers.
+    pub fn with_site(&self, raster: crate::render::Raster) -> (crate::render::Raster, Range<f64>, Range<f64>) {
+        super::draw_site(raster, &self.site, &self.x, &self.y)
+    }
+
+    /// The padding [`Self::with_site`] gives a plan view of `width` × `height` px.
+    fn site_padding(&self, width: u32, height: u32) -> [u32; 4] {
+        let probe = crate::render::Raster { width, height, pixels: Vec::new() };
+        crate::render::overlay::padding_for(&probe, &self.x, &self.y, &crate::render::overlay::site_outlines(&self.site))
+    }
+
     /// The range of `field`'s finite values on the two planes.
     pub fn range(&self, field: &dyn Fn(usize) -> f32) -> (f32, f32) {
         let values: Vec<f32> = self.planes.nodes(&self.grid).map(field).collect();
@@ -219,16 +233,21 @@ impl<'a> SectionLayout<'a> {
         for (n, (values, ny, range, axis, label)) in sections.into_iter().enumerate() {
             let (w, h) = FieldImage::size_for(g.nx, ny, 600);
             let image = FieldImage { field: &values, nx: g.nx, ny, width: w, height: h, range: style.range, colormap: style.colormap, categorical: style.categorical };
-            let mut r = self.raster.colorize(&image)?;
+            let r = self.raster.colorize(&image)?;
             let mut legend = style.legend.to_vec();
-            if n == 1 {
-                // The plan view carries the site.
-                crate::render::overlay::draw(&mut r, &self.x, &self.y, &crate::render::overlay::site_outlines(&self.site));
+            // The plan view carries the site, widened where the site reaches
+            // beyond the grid; the vertical plane above is widened alike in
+            // x, so that the two keep one x axis.
+            let (r, x, range) = if n == 1 {
                 legend.extend(crate::render::overlay::site_legend(&self.site));
-            }
+                self.with_site(r)
+            } else {
+                let [l, rt, _, _] = self.site_padding(r.width, r.height);
+                crate::render::overlay::pad(&r, &self.x, &range, [l, rt, 0, 0], crate::render::BACKGROUND)
+            };
             let bar = (!style.categorical).then_some(ColorBar { colormap: style.colormap, range: (style.range.0 as f64, style.range.1 as f64), label: style.bar_label });
             let title = if n == 0 { format!("{}\n{}\n{label}", style.title, self.robot) } else { label };
-            figs.push(figure::map_figure_with_axes(&r, (self.x.clone(), "x (m)"), (range, axis), bar, &legend, &title)?);
+            figs.push(figure::map_figure_with_axes(&r, (x, "x (m)"), (range, axis), bar, &legend, &title)?);
         }
         Ok(figure::stack_vertically(&figs))
     }

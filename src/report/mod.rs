@@ -101,10 +101,20 @@ pub(crate) fn extent(s: &Scenario) -> (std::ops::Range<f64>, std::ops::Range<f64
 }
 
 /// A plan view's raster over x × y with the site's pitch and stands drawn on
-/// it; the legend entries to add for them.
-pub(crate) fn with_site(mut raster: crate::render::Raster, s: &Scenario, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) -> crate::render::Raster {
-    crate::render::overlay::draw(&mut raster, x, y, &crate::render::overlay::site_outlines(&s.site));
-    raster
+/// it, widened (with the background) where the site reaches beyond it; the
+/// ranges it then covers.
+pub(crate) fn with_site(raster: crate::render::Raster, s: &Scenario, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) -> (crate::render::Raster, std::ops::Range<f64>, std::ops::Range<f64>) {
+    draw_site(raster, &s.site, x, y)
+}
+
+/// [`with_site`] for a site on its own.
+pub(crate) fn draw_site(raster: crate::render::Raster, site: &crate::site::Site, x: &std::ops::Range<f64>, y: &std::ops::Range<f64>) -> (crate::render::Raster, std::ops::Range<f64>, std::ops::Range<f64>) {
+    use crate::render::overlay;
+    let outlines = overlay::site_outlines(site);
+    let padding = overlay::padding_for(&raster, x, y, &outlines);
+    let (mut raster, x, y) = overlay::pad(&raster, x, y, padding, crate::render::BACKGROUND);
+    overlay::draw(&mut raster, &x, &y, &outlines);
+    (raster, x, y)
 }
 
 /// `legend` followed by the entries of the site's outlines.

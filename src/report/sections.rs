@@ -88,22 +88,22 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     for ws in Workspace::BOTH {
         let heights = top.heights(ws);
         let image = FieldImage { field: &heights, nx: g.nx, ny: g.ny, width: w, height: h, range: (lo, hi), colormap: &viridis, categorical: false };
-        let r = with_site(raster.colorize(&image)?, scenario, &xr, &yr);
+        let (r, px, py) = with_site(raster.colorize(&image)?, scenario, &xr, &yr);
         let bar = ColorBar { colormap: &viridis, range: (lo as f64, hi as f64), label: "top height z (m)" };
         let legend = legend_with_site(&[(BACKGROUND, "no workspace in the column")], scenario);
         let title = format!("Top surface of the {} workspace{}, bisection to 1 µm\n{title_robot}", ws.label(), scenario.paper("Fig. 3b"));
-        let fig = figure::map_figure(&r, xr.clone(), yr.clone(), Some(bar), &legend, &title)?;
+        let fig = figure::map_figure(&r, px, py, Some(bar), &legend, &title)?;
         write_png(out, &format!("top_surface_{}.png", ws.label()), &fig)?;
     }
     let diff = top.difference();
     let diff_max = diff.iter().copied().filter(|v| v.is_finite()).fold(0f32, f32::max).max(1e-3);
     let magma = Colormap::magma();
     let image = FieldImage { field: &diff, nx: g.nx, ny: g.ny, width: w, height: h, range: (0.0, diff_max), colormap: &magma, categorical: false };
-    let r = with_site(raster.colorize(&image)?, scenario, &xr, &yr);
+    let (r, px, py) = with_site(raster.colorize(&image)?, scenario, &xr, &yr);
     let bar = ColorBar { colormap: &magma, range: (0.0, diff_max as f64), label: "static − dynamic top (m)" };
     let title = format!("How much lower the dynamic top is than the static one (a = {} m/s²)\n{title_robot}", scenario.motion.acceleration);
     let legend = legend_with_site(&[(BACKGROUND, "outside either workspace")], scenario);
-    let fig = figure::map_figure(&r, xr.clone(), yr.clone(), Some(bar), &legend, &title)?;
+    let fig = figure::map_figure(&r, px, py, Some(bar), &legend, &title)?;
     write_png(out, "top_surface_difference.png", &fig)?;
     progress.inc(1);
 

@@ -44,7 +44,8 @@ pub struct PlaneCoverage {
     /// The pitch's nodes (those on or inside its outline) in the workspace,
     /// % of them; `None` without a pitch or when no node falls on it.
     pub pitch_covered_percent: Option<f64>,
-    /// The pitch's nodes outside the workspace × s², m².
+    /// The pitch's area outside the workspace, m²: the share of its nodes
+    /// outside × its area.
     pub pitch_uncovered_m2: Option<f64>,
 }
 
@@ -150,7 +151,9 @@ pub fn measure(plane: &Scenario, masks: &[u8], ws: Workspace) -> PlaneCoverage {
                     }
                 }
             }
-            if on == 0 { (None, None) } else { (Some(100.0 * covered as f64 / on as f64), Some((on - covered) as f64 * s * s)) }
+            // The share of the pitch's nodes, applied to the pitch's own
+            // area (its nodes, edges included, cover a little more).
+            if on == 0 { (None, None) } else { (Some(100.0 * covered as f64 / on as f64), Some((on - covered) as f64 / on as f64 * pitch.area())) }
         }
         None => (None, None),
     };

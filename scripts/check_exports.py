@@ -66,6 +66,23 @@ def main(out: Path):
             if (static, dynamic) != (counts["static"], counts["dynamic"]):
                 fail(f"counts {static}, {dynamic} != summary {counts['static']}, {counts['dynamic']}")
             print(f"ok: counts match summary.json (static {static}, dynamic {dynamic})")
+            # What ParaView's Threshold (workspace 127 to 255, "All Scalars"
+            # on, its default) keeps: the voxel cells whose eight corner
+            # nodes are all in the dynamic workspace (VTK's own filter,
+            # against numpy's count of such cells).
+            threshold = vtk.vtkThreshold()
+            threshold.SetInputConnection(reader.GetOutputPort())
+            threshold.SetInputArrayToProcess(0, 0, 0, vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, "workspace")
+            threshold.SetLowerThreshold(127)
+            threshold.SetUpperThreshold(255)
+            threshold.SetThresholdFunction(vtk.vtkThreshold.THRESHOLD_BETWEEN)
+            threshold.Update()
+            cells = threshold.GetOutput().GetNumberOfCells()
+            d = (ref & 0x7E) == 0x7E
+            corners = d[:-1, :-1, :-1] & d[1:, :-1, :-1] & d[:-1, 1:, :-1] & d[:-1, :-1, 1:] & d[1:, 1:, :-1] & d[1:, :-1, 1:] & d[:-1, 1:, 1:] & d[1:, 1:, 1:]
+            if cells != int(corners.sum()):
+                fail(f"VTK's threshold 127-255 keeps {cells} cells, numpy counts {int(corners.sum())} cells with all corners dynamic")
+            print(f"ok: threshold 127-255 keeps the {cells} voxel cells whose corners are all dynamic")
             if "isotropic" in counts:
                 iso = (ref & 0x80) != 0
                 if int(iso.sum()) != counts["isotropic"] or np.any(iso & ((ref & 0x7E) != 0x7E)):

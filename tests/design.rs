@@ -89,6 +89,13 @@ fn check(config: Option<&str>, target: [[f64; 2]; 3], key: &str) -> Value {
     assert!(["+x", "-x", "+y", "-y", "+z", "-z"].contains(&b["load_case"].as_str().unwrap()), "{b}");
     assert!(b["limit"].as_str().unwrap().contains("at t_m"), "{b}");
     assert!(j["margin"]["margin_n"].as_f64().unwrap() >= 0.0);
+    // The configured value, checked on its own by facets.
+    let configured = j["configured"].as_f64().unwrap();
+    let at_configured = outside(&scenario(config, key, configured), &nodes);
+    assert_eq!(j["configured_covers"].as_bool().unwrap(), at_configured.is_empty(), "{key} = {configured}");
+    if !at_configured.is_empty() {
+        assert_eq!(j["configured_binding"]["nodes_outside"].as_u64().unwrap() as usize, at_configured.len());
+    }
     println!("{} {key}: {value} {} (binding {b})", config.unwrap_or("Table 1"), j["unit"]);
     j
 }

@@ -200,6 +200,28 @@ fn design_text(a: &DesignAnswer) -> String {
             let _ = writeln!(t, "{}", a.failure.as_deref().unwrap_or("no value in the range covers the box"));
         }
     }
+    match (a.configured_covers, &a.configured_binding) {
+        (Some(true), _) => {
+            let _ = writeln!(t, "the configured {} = {} {u} covers the box", a.parameter, a.configured);
+        }
+        (Some(false), Some(b)) => {
+            let _ = writeln!(
+                t,
+                "the configured {} = {} {u} does NOT cover the box: {} of {} nodes outside, the worst {}, load case {}: {}",
+                a.parameter,
+                a.configured,
+                b.nodes_outside,
+                a.nodes,
+                node(b.node),
+                b.load_case,
+                b.limit
+            );
+        }
+        (Some(false), None) => {
+            let _ = writeln!(t, "the configured {} = {} {u} does NOT cover the box", a.parameter, a.configured);
+        }
+        (None, _) => {}
+    }
     let how = match a.step {
         Some(s) => format!("scan in {s} {u} steps over {}:{} {u}, then bisection", a.range[0], a.range[1]),
         None => format!("bracket in {}:{} {u}, then bisection", a.range[0], a.range[1]),

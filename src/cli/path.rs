@@ -41,8 +41,10 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
     let result = (|| -> Result<String> {
         out.write("path_check.csv", report.to_csv().as_bytes())?;
         let subtitle = format!(
-            "{venue}{}, g = {} m/s²; {} samples, accelerations {}",
-            super::format::describe_rig(&rig, &robot),
+            "{venue}{}, m = {} kg, {}, g = {} m/s²; {} samples, accelerations {}",
+            rig.short_description(),
+            robot.mass,
+            robot.describe_tensions(),
             robot.gravity,
             report.samples,
             report.accelerations
@@ -50,7 +52,7 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
         cablespace::report::write_path_figure(&report, &subtitle, &out)?;
         let plan = match &plan_base {
             Ok(base) => {
-                let subtitle = format!("{venue}{}, g = {} m/s²; {} samples", super::format::describe_rig(&rig, &robot), robot.gravity, report.samples);
+                let subtitle = format!("{venue}{}, m = {} kg, {}, g = {} m/s²; {} samples", rig.short_description(), robot.mass, robot.describe_tensions(), robot.gravity, report.samples);
                 Ok(cablespace::report::write_path_plan(base, &report, &subtitle, &out)?)
             }
             Err(why) => Err(why.as_str()),

@@ -319,6 +319,12 @@ pub struct DesignAnswer {
     pub step: Option<f64>,
     /// The parameter's value in the configuration.
     pub configured: f64,
+    /// Whether the configured value itself covers the box, and where it
+    /// fails when not (coverage need not be monotone: a mast height above
+    /// the lowest one can fail again, so the value one builds is checked on
+    /// its own).
+    pub configured_covers: Option<bool>,
+    pub configured_binding: Option<Binding>,
     /// Where the box leaves the workspace one tolerance step from the
     /// answer (or, with no answer, at the best value: the one with the
     /// fewest nodes outside); `None` when the answer is the range's end.
@@ -730,6 +736,8 @@ pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
         range: shown,
         step: matches!(p, Parameter::MastHeight | Parameter::Mass).then(|| f.value(step_k)),
         configured,
+        configured_covers: None,
+        configured_binding: None,
         binding: None,
         margin: None,
         failure: None,
@@ -787,6 +795,15 @@ pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
                 base.motion.acceleration
             ));
             answer.binding = binding;
+        }
+    }
+    // The configured value on its own (when the configuration accepts it).
+    if let Ok(at) = p.scenario_at(base, configured) {
+        let e = Check::evaluator(&at);
+        let covers = f.check.inside(&e);
+        answer.configured_covers = Some(covers);
+        if !covers {
+            answer.configured_binding = f.check.binding(&at, configured)?;
         }
     }
     answer.evaluations = f.evaluations.load(Ordering::Relaxed);

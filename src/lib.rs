@@ -23,6 +23,7 @@ pub mod batch;
 pub mod bench;
 pub mod config;
 pub mod design;
+pub mod duty;
 pub mod error;
 pub mod export;
 pub mod geometry;

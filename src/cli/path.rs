@@ -57,8 +57,12 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
             }
             Err(why) => Err(why.as_str()),
         };
+        // The winches' duty: reel speeds, power, the rating the move needs.
+        let duty = cablespace::duty::duty(&robot, &move_, &report);
+        out.write("path_winch.csv", duty.to_csv().as_bytes())?;
+        out.write_json("path_winch.json", &duty)?;
         out.write("path_check.json", (serde_json::to_string_pretty(&report)? + "\n").as_bytes())?;
-        Ok(summary(&report, &args.path, &out, plan))
+        Ok(summary(&report, &duty, &args.path, &out, plan))
     })();
     let feasible = report.first_infeasible.is_none();
     finish(out, result, "path_check.json", quiet)?;
@@ -86,7 +90,30 @@ fn plan_scenario(args: &ScenarioArgs) -> std::result::Result<Scenario, String> {
     Err(first)
 }
 
-fn summary(r: &trajectory::PathReport, path: &std::path::Path, out: &OutputDir, plan: std::result::Result<PathPlan, &str>) -> String {
+/// The winches' peaks over the move, one line each, and the rating needed.
+fn duty_text(d: &cablespace::duty::WinchDuty) -> String {
+    let mut t = format!("winches along the move (platform speed up to {:.2} m/s; velocities by first differences of the positions):\n", d.max_speed_m_s);
+    for w in &d.winches {
+        let watts = |p: Option<f64>| p.map_or_else(|| "-".to_string(), |p| format!("{p:.0} W"));
+        let _ = writeln!(
+            t,
+            "  cable {}: reel-in up to {:.2} m/s, pay-out up to {:.2} m/s; tension up to {}; power up to {} (braking up to {})",
+            w.cable,
+            w.max_reel_in_m_s,
+            w.max_pay_out_m_s,
+            w.max_tension_n.map_or_else(|| "-".to_string(), |v| format!("{v:.1} N")),
+            watts(w.max_power_w),
+            watts(w.max_braking_w)
+        );
+    }
+    if let Some(r) = d.rating_needed_n {
+        let sf = if d.safety_factor == 1.0 { String::new() } else { format!(" (the largest tension × safety factor {})", d.safety_factor) };
+        let _ = writeln!(t, "  winch rating the move needs: {r:.1} N{sf}, over its feasible samples");
+    }
+    t
+}
+
+fn summary(r: &trajectory::PathReport, duty: &cablespace::duty::WinchDuty, path: &std::path::Path, out: &OutputDir, plan: std::result::Result<PathPlan, &str>) -> String {
     let mut t = String::new();
     let _ = writeln!(t, "path {}: {} samples, accelerations {}, |Ẍ| up to {:.3} m/s²", path.display(), r.samples, r.accelerations, r.max_acceleration_m_s2);
     if let (Some(gain), Some(dt)) = (r.noise_m_s2_per_mm, r.min_step_s) {
@@ -132,14 +159,15 @@ fn summary(r: &trajectory::PathReport, path: &std::path::Path, out: &OutputDir, 
     if let (Some(v), Some(c), Some(i)) = (r.max_tension_n, r.max_tension_cable, r.max_tension_index) {
         let _ = writeln!(t, "largest tension {v:.1} N (cable {c}) at sample {i} (t = {} s); limits [{}, {}] N", r.checks[i].t_s, r.tension_min_n, r.tension_max_n);
     }
+    t.push_str(&duty_text(duty));
     match plan {
         Ok(plan) => {
             let _ = writeln!(t, "plan view: {}", plan.describe());
-            let _ = writeln!(t, "wrote path_check.csv, path_check.json, path_check.png, path_plan.png to {}", out.path().display());
+            let _ = writeln!(t, "wrote path_check.csv, path_check.json, path_check.png, path_plan.png, path_winch.csv, path_winch.json to {}", out.path().display());
         }
         Err(why) => {
             let _ = writeln!(t, "note: no plan view (path_plan.png): {why}");
-            let _ = writeln!(t, "wrote path_check.csv, path_check.json, path_check.png to {}", out.path().display());
+            let _ = writeln!(t, "wrote path_check.csv, path_check.json, path_check.png, path_winch.csv, path_winch.json to {}", out.path().display());
         }
     }
     t

@@ -20,8 +20,20 @@ pub struct VolumeRequest<'a> {
     /// Volume formats to write (the bitmask and every map computed); empty:
     /// the summary only (a batch variant without the `volume` output).
     pub formats: &'a [Format],
-    /// Winch drum radius, m: the summary then gives the torque too.
-    pub drum_radius: Option<f64>,
+    /// The winches' drum and the platform's speed: the summary then gives
+    /// the torque, the drum speed and the power too.
+    pub drive: WinchDrive,
+}
+
+/// What turns the winch map's tensions into a drive's figures.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WinchDrive {
+    /// Drum radius, m: torque = tension × radius.
+    pub drum_radius_m: Option<f64>,
+    /// Platform speed, m/s, in any direction: a cable reels at most that
+    /// fast (when the platform moves along it), so a winch needs at most
+    /// tension × speed of power.
+    pub platform_speed_m_s: Option<f64>,
 }
 
 /// A staged volume job.
@@ -39,7 +51,7 @@ pub fn stage_volume(scenario: &Scenario, engine: &Engine, request: VolumeRequest
     let evaluation = engine.evaluate(scenario, request.options, progress)?;
     let volume = &evaluation.volume;
     let summary = Summary::new(scenario, volume, &evaluation.backend(), evaluation.elapsed_s)
-        .with_maps(volume, &evaluation.maps, request.options.isotropic, scenario, request.options.winch_cases, request.drum_radius)
+        .with_maps(volume, &evaluation.maps, request.options.isotropic, scenario, request.options.winch_cases, request.drive)
         .with_plan(&evaluation.plan);
     let mut files = Vec::new();
     if !request.formats.is_empty() {

@@ -75,3 +75,26 @@ fn the_winches_do_the_work_that_lifts_the_platform() {
         assert_eq!(w["max_power_w"].as_f64().unwrap(), top);
     }
 }
+
+/// Over the workspace at a platform speed v: a cable reels at most v, so
+/// the drive needs the largest tension × v and, on a drum of radius r,
+/// v / (2πr) turns per second; refused without the winch map.
+#[test]
+fn the_drive_at_a_platform_speed_follows_from_the_winch_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let run = |args: &[&str]| Command::new(BIN).env("NODEVICE_SELECT", "1").args(args).output().unwrap();
+    let o = run(&["volume", "-q", "--set", "grid.spacing=1", "--winch", "--platform-speed", "3.5", "--drum-radius", "0.2", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let w = &s["winch"];
+    let t = w["max_tension_n"].as_f64().unwrap();
+    assert_eq!(w["max_cable_speed_m_s"].as_f64().unwrap(), 3.5);
+    assert!((w["max_power_w"].as_f64().unwrap() - t * 3.5).abs() < 1e-9);
+    assert!((w["max_drum_speed_rpm"].as_f64().unwrap() - 3.5 / (2.0 * std::f64::consts::PI * 0.2) * 60.0).abs() < 1e-9);
+    for bad in [vec!["volume", "--platform-speed", "3"], vec!["volume", "--winch", "--platform-speed", "-1"]] {
+        let o = run(&[bad.as_slice(), &["--out", dir.path().join("bad").to_str().unwrap()]].concat());
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--platform-speed"), "{bad:?}");
+    }
+}

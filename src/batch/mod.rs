@@ -193,7 +193,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
     let result = (|| -> Result<ResultRow> {
         let hidden = crate::progress::Silent;
         let formats: &[export::Format] = if study.outputs.contains(&Output::Volume) { &study.formats } else { &[] };
-        let request = job::VolumeRequest { options: eval_options(study), formats, drum_radius: None };
+        let request = job::VolumeRequest { options: eval_options(study), formats, drive: Default::default() };
         let job::VolumeJob { evaluation: ev, summary, .. } = job::stage_volume(&v.scenario, engine, request, &vout, &hidden)?;
         if study.outputs.contains(&Output::Sections) {
             let options = SectionOptions { heights: Vec::new(), footprint_spacing: study.footprint_spacing };

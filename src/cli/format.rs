@@ -124,6 +124,13 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
             w.load_cases,
             w.nodes
         );
+        if let (Some(v), Some(p)) = (w.platform_speed_m_s, w.max_power_w) {
+            let drum = w.max_drum_speed_rpm.map(|r| format!(", the drum turning at up to {r:.0} rpm")).unwrap_or_default();
+            let _ = writeln!(
+                t,
+                "  at a platform speed of {v} m/s: cables reel at up to {v} m/s (moving along a cable), a winch needs up to {p:.0} W at the largest tension{drum}"
+            );
+        }
         if s.robot.safety_factor != 1.0 {
             let _ = writeln!(
                 t,

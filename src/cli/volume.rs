@@ -62,6 +62,9 @@ pub struct MapSettings {
     /// Winch drum radius, m: summary.json then gives the winch torque too.
     #[arg(long, value_name = "M")]
     pub drum_radius: Option<f64>,
+    /// Platform speed, m/s: summary.json then gives the cable speed, winch power (and, with --drum-radius, drum speed) it needs.
+    #[arg(long, value_name = "M/S", allow_hyphen_values = true)]
+    pub platform_speed: Option<f64>,
     /// Load cases the winch sizing covers besides the static one: all (the six axis cases and the acceleration set), axis, set.
     #[arg(long, default_value = "all", value_parser = winch_cases_parser())]
     pub winch_cases: cablespace::backend::WinchCases,
@@ -101,6 +104,14 @@ impl MapArgs {
                 return Err(usage("--drum-radius sizes the winch: add --winch"));
             }
         }
+        if let Some(v) = self.settings.platform_speed {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(usage(format!("--platform-speed {v} must be a positive speed in m/s")));
+            }
+            if !self.winch && !main_job {
+                return Err(usage("--platform-speed sizes the winch: add --winch"));
+            }
+        }
         if self.settings.winch_cases != cablespace::backend::WinchCases::All && !self.winch && !main_job {
             return Err(usage("--winch-cases chooses what the winch sizing covers: add --winch"));
         }
@@ -114,7 +125,7 @@ pub(super) struct VolumePlan {
     pub scenario: Scenario,
     pub options: EvalOptions,
     pub formats: Vec<cablespace::export::Format>,
-    pub drum_radius: Option<f64>,
+    pub drive: cablespace::job::WinchDrive,
 }
 
 impl VolumeArgs {
@@ -132,7 +143,7 @@ impl VolumeArgs {
             winch_cases: maps.settings.winch_cases,
             ..Default::default()
         };
-        Ok(VolumePlan { scenario, options, formats: self.files.format.0.clone(), drum_radius: maps.settings.drum_radius })
+        Ok(VolumePlan { scenario, options, formats: self.files.format.0.clone(), drive: cablespace::job::WinchDrive { drum_radius_m: maps.settings.drum_radius, platform_speed_m_s: maps.settings.platform_speed } })
     }
 }
 
@@ -149,7 +160,7 @@ pub fn run(args: &VolumeArgs, quiet: bool) -> Result<()> {
 /// summary and the job (its volume and maps).
 pub(super) fn stage(plan: &VolumePlan, engine: &Engine, out: &OutputDir, quiet: bool) -> Result<(String, cablespace::job::VolumeJob)> {
     let bar = progress_bar(quiet, "workspace");
-    let request = cablespace::job::VolumeRequest { options: plan.options, formats: &plan.formats, drum_radius: plan.drum_radius };
+    let request = cablespace::job::VolumeRequest { options: plan.options, formats: &plan.formats, drive: plan.drive };
     let job = cablespace::job::stage_volume(&plan.scenario, engine, request, out, &bar)?;
     bar.finish_and_clear();
     let mut text = summary_text(&plan.scenario, &job.summary);

@@ -95,6 +95,18 @@ pub struct WinchSummary {
     pub drum_radius_m: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_torque_nm: Option<f64>,
+    /// With a platform speed v (m/s, any direction): the largest cable
+    /// speed, v (moving along a cable), the power a winch needs at the
+    /// largest tension, max_tension × v, W, and with a drum the drum's
+    /// speed, rpm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub platform_speed_m_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_cable_speed_m_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_power_w: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_drum_speed_rpm: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -147,7 +159,8 @@ impl Summary {
 
     /// Add what the maps and bit 7 say: the isotropic count (when
     /// `isotropic`), the acceleration-set count, the capability and winch
-    /// figures. `drum_radius_m` turns the winch force into a torque.
+    /// figures. `drive` turns the winch force into a torque, a power and a
+    /// drum speed.
     pub fn with_maps(
         mut self,
         volume: &WorkspaceVolume,
@@ -155,7 +168,7 @@ impl Summary {
         isotropic: bool,
         scenario: &Scenario,
         winch_cases: WinchCases,
-        drum_radius_m: Option<f64>,
+        drive: crate::job::WinchDrive,
     ) -> Self {
         let cell = volume.grid.cell_volume();
         if isotropic {
@@ -172,7 +185,7 @@ impl Summary {
             self.capability = Some(CapabilitySummary::of(volume, capability, limit));
         }
         if let Some(winch) = &maps.winch {
-            self.winch = WinchSummary::of(&volume.grid, winch, winch_load_cases(scenario, winch_cases), drum_radius_m);
+            self.winch = WinchSummary::of(&volume.grid, winch, winch_load_cases(scenario, winch_cases), drive);
         }
         self
     }
@@ -243,7 +256,8 @@ fn winch_load_cases(scenario: &Scenario, cases: WinchCases) -> String {
 impl WinchSummary {
     /// The sizing figures of a winch map on `grid` (NaN where a case is
     /// infeasible); `None` when no node is covered.
-    pub fn of(grid: &Grid, winch: &[f32], load_cases: String, drum_radius_m: Option<f64>) -> Option<Self> {
+    pub fn of(grid: &Grid, winch: &[f32], load_cases: String, drive: crate::job::WinchDrive) -> Option<Self> {
+        let crate::job::WinchDrive { drum_radius_m, platform_speed_m_s } = drive;
         let covered = winch.iter().filter(|v| v.is_finite()).count() as u64;
         if covered == 0 {
             return None;
@@ -263,6 +277,10 @@ impl WinchSummary {
             p95_tension_n: quantile(0.95),
             drum_radius_m,
             max_torque_nm: drum_radius_m.map(|r| best as f64 * r),
+            platform_speed_m_s,
+            max_cable_speed_m_s: platform_speed_m_s,
+            max_power_w: platform_speed_m_s.map(|v| best as f64 * v),
+            max_drum_speed_rpm: platform_speed_m_s.zip(drum_radius_m).map(|(v, r)| v / (2.0 * std::f64::consts::PI * r) * 60.0),
         })
     }
 }

@@ -8,7 +8,7 @@ trap 'rm -rf "$tmp"' EXIT
 ./target/release/cablespace run --quiet --out "$tmp"
 mkdir -p docs/figures
 for f in view3d top_surface_dynamic top_surface_static top_surface_difference transversal_median transversal_diagonal footprints footprint_vs_height \
-  isotropic_difference isotropic_difference_top isotropic_volume_vs_a capability limits winch; do
+  isotropic_difference isotropic_difference_top isotropic_volume_vs_a capability limits winch coverage; do
   cp "$tmp/$f.png" "docs/figures/$f.png"
 done
 cp "$tmp/sections.json" docs/figures/sections.json
@@ -16,4 +16,10 @@ cp "$tmp/beyond.json" docs/figures/beyond.json
 # The camera-move check of the shipped example (exit 1: it is infeasible).
 ./target/release/cablespace check-path assets/paths/crane_up.csv --quiet --out "$tmp/path" || test $? -eq 1
 cp "$tmp/path/path_check.png" docs/figures/path_check.png
+cp "$tmp/path/path_plan.png" docs/figures/path_plan.png
+# The shipped stadium rig: coverage of its pitch, its top surface and footprints.
+./target/release/cablespace run --config assets/rigs/stadium-130x90.toml --quiet --out "$tmp/stadium"
+for f in coverage top_surface_dynamic footprints capability; do
+  cp "$tmp/stadium/$f.png" "docs/figures/stadium_$f.png"
+done
 echo "wrote docs/figures/"

@@ -98,6 +98,9 @@ fn the_shipped_rigs_speak_of_themselves_in_every_output() {
         let zs: Vec<f64> = coverage["rows"].as_array().unwrap().iter().map(|r| r["z_m"].as_f64().unwrap()).collect();
         assert_eq!(zs, cablespace::sections::coverage::heights_for(&scenario, None).unwrap(), "{rig}");
         assert_eq!(scenario.site.pitch.is_some(), coverage["rows"][0]["dynamic"]["pitch_covered_percent"].is_number(), "{rig}: the pitch's share when there is a pitch");
+        let d = dir("sections");
+        assert_own(&format!("{rig}: sections"), &run(&["sections", "-c", rig, "--set", "grid.spacing=2", "--footprint-spacing", "1", "--out", d.to_str().unwrap()], &[0]));
+        check_dir(&d, NAMES[n]);
         let d = dir("coverage");
         assert_own(&format!("{rig}: coverage"), &run(&["coverage", "-c", rig, "--spacing", "1", "--out", d.to_str().unwrap()], &[0]));
         check_dir(&d, NAMES[n]);

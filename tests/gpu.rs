@@ -613,3 +613,52 @@ fn the_largest_acceleration_set_the_gpu_takes_writes_the_twins_words_bit_for_bit
     assert!(in_set > 0);
     println!("{count}-point set, Table 1 at 2 m: {in_set} nodes sustain it; GPU vs its CPU twin: {t}");
 }
+
+/// Wind (docs/model.md, "Wind"): the shader erodes every slab by the disc of
+/// radius `wind_force` from the parameter block. On Table 1 with the
+/// example wind (15 m/s on 0.5 m², F_w = 68.9 N) and on ten random robots
+/// with random winds, the GPU's bits match the f64 reference outside the
+/// band, and every word of every pipeline (bits, margins, capability, limit
+/// codes, set) equals the twin's.
+#[test]
+fn wind_loads_match_the_cpu_reference_outside_the_band_and_the_twin_bit_for_bit() {
+    use rand::RngExt;
+    let g = gpu();
+    let all = GpuOptions { margin: true, isotropic: true, capability: true, ..Default::default() };
+    let mut cases = vec![("Table 1 with wind".to_string(), table1(&["wind.speed=15", "wind.drag_area=0.5", "motion.acceleration_box=[1.0, 1.0, 0.5]"]))];
+    let mut rng = rng(1402);
+    for r in 0..10 {
+        let (robot, mut motion) = random_robot(&mut rng);
+        let force = robot.mass * robot.gravity * rng.random_range(0.02..0.5);
+        motion.wind = Some(cablespace::wind::Wind { speed_m_s: 10.0, drag_area_m2: force / 61.25, air_density_kg_m3: 1.225, force_n: force });
+        motion.set.half_box = Some(DVec3::new(1.0, 0.5, 1.5));
+        cases.push((format!("random robot {r} with F_w = {force:.2} N"), scenario(robot, motion, 37, 29, 23)));
+    }
+    let (mut voxels, mut in_band, mut mismatched, mut lost) = (0, 0, 0, 0);
+    let mut twin_total = TwinComparison::default();
+    for (what, s) in &cases {
+        let (out, raw) = g.run_raw(s, GpuOptions::default(), &ProgressBar::hidden()).unwrap();
+        assert!(raw.slabs.iter().all(|(d, _)| d.params.wind_force == s.motion.wind.unwrap().force_n as f32), "{what}: wind_force");
+        twin_total.add(assert_twin_matches(&g, &raw, what));
+        let reference = cpu::evaluate(s, &ProgressBar::hidden()).unwrap();
+        let c = compare(s, &out.volume.data, &reference.data);
+        voxels += c.voxels;
+        in_band += c.in_band;
+        mismatched += c.mismatched;
+        let calm = cpu::evaluate(&Scenario { motion: Motion { wind: None, ..s.motion.clone() }, ..s.clone() }, &ProgressBar::hidden()).unwrap();
+        lost += calm.data.iter().zip(&reference.data).filter(|(a, b)| **a & 1 != 0 && **b & 1 == 0).count();
+        let (out, raw) = g.run_raw(s, all, &ProgressBar::hidden()).unwrap();
+        assert!(raw.overrides.set && raw.overrides.margin && raw.overrides.capability);
+        twin_total.add(assert_twin_matches(&g, &raw, &format!("{what}, every output")));
+        // The f32 static margin against the f64 one.
+        let (_, maps) = cpu_maps(s, EvalOptions { capability: true, ..Default::default() });
+        let (a, b) = (maps.capability.unwrap(), out.maps.capability.unwrap());
+        let diff = a.iter().zip(&b).filter(|(x, _)| x.is_finite()).map(|(x, y)| (*x as f64 - *y as f64).abs()).fold(0.0, f64::max);
+        assert!(diff < BAND * s.robot.tension_max / s.robot.mass, "{what}: a_max differs by {diff} m/s²");
+    }
+    println!(
+        "wind, Table 1 and 10 random robots: {voxels} voxels, {in_band} within the band, {mismatched} GPU/CPU mismatches, all within it; \
+         {lost} statically feasible nodes lost to the wind; GPU vs its CPU twin: {twin_total}"
+    );
+    assert!(lost > 0);
+}

@@ -400,7 +400,11 @@ impl Check<'_> {
             );
         let Some((_, i)) = worst else { return Ok(None) };
         let x = self.nodes.node(i);
-        let report = inspect_pose(&s.robot, &s.motion, x)?;
+        // With wind: the pose under the wind that binds its weakest case
+        // (zero without wind), where the tensions miss their limits.
+        let wind = e.binding_wind(x, Self::weakest(&e, x).1);
+        let robot = if wind == DVec3::ZERO { s.robot.clone() } else { crate::geometry::Robot { external_force: s.robot.external_force - wind, ..s.robot.clone() } };
+        let report = inspect_pose(&robot, &s.motion, x)?;
         let failing = report.cases.iter().filter(|c| c.case != LoadCase::Static.label() && !c.feasible);
         let case = failing.min_by(|a, b| a.margin_n.unwrap_or(f64::NEG_INFINITY).total_cmp(&b.margin_n.unwrap_or(f64::NEG_INFINITY)));
         let (load_case, limit, margin) = match case {

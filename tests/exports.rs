@@ -30,8 +30,10 @@ fn export_and_check(dir: &Path, args: &[&str]) {
     let text = String::from_utf8_lossy(&check.stdout).to_string() + &String::from_utf8_lossy(&check.stderr);
     println!("{text}");
     assert!(check.status.success(), "independent readers disagree:\n{text}");
-    // Six volumes, each read three ways and checked against its meaning, plus bit 7.
-    assert_eq!(text.matches("ok:").count(), 13, "{text}");
+    // Six volumes, each read three ways and checked against its meaning,
+    // plus bit 7 and VTK's own threshold of the dynamic workspace.
+    assert_eq!(text.matches("ok:").count(), 14, "{text}");
+    assert!(text.contains("ok: threshold 127-255 keeps the"), "{text}");
 }
 
 #[test]

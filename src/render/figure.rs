@@ -269,7 +269,9 @@ fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar) -> R
         let y0 = lo + i as f64 * step;
         Rectangle::new([(0.0, y0), (1.0, y0 + step * 1.5)], RGBColor(c[0], c[1], c[2]).filled())
     })))?;
-    let fy = tick_formatter(&(lo..hi), BAR_LABELS);
+    let ticks = tick_formatter(&(lo..hi), BAR_LABELS);
+    // A space between the tick mark and its label (they touched: "8" read as ".8").
+    let fy = |v: &f64| format!(" {}", ticks(v));
     drawing(
         chart
             .configure_secondary_axes()

@@ -190,3 +190,22 @@ fn no_value_in_the_range_exits_1() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("no robot.mast_height in 5:6 m") && text.contains("the worst node is") && text.contains("at t_max"), "{text}");
 }
+
+/// With a safety factor the answer is the winches' rating: twice the
+/// working limit at a factor of 2, to the tolerance; the configured value
+/// compared is the rating too.
+#[test]
+fn the_tension_answer_is_a_rating_under_a_safety_factor() {
+    let plain = check(None, T1_BOX, "robot.tension_max");
+    let out = cablespace()
+        .args(["design", "--target", &target_arg(T1_BOX), "--vary", "robot.tension_max", "--spacing", "1", "--json", "--set", "robot.safety_factor=2"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let j: Value = serde_json::from_slice(&out).unwrap();
+    let (a, b) = (plain["value"].as_f64().unwrap(), j["value"].as_f64().unwrap());
+    assert!((b - 2.0 * a).abs() <= 2.0, "rating {b} N at factor 2, working limit {a} N at factor 1");
+    assert_eq!(j["configured"].as_f64().unwrap(), 980.0);
+}

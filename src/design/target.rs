@@ -116,7 +116,8 @@ impl Parameter {
     pub fn value_in(self, s: &Scenario) -> f64 {
         match self {
             Parameter::MastHeight => s.rig.mast_height(),
-            Parameter::TensionMax => s.robot.tension_max,
+            // The rating, as configured (the working limit is it / safety factor).
+            Parameter::TensionMax => s.robot.winch_rating,
             Parameter::Mass => s.robot.mass,
         }
     }
@@ -607,7 +608,7 @@ pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
     let valid = |k: i64| -> bool {
         let v = f.value(k);
         match p {
-            Parameter::TensionMax => v > base.robot.tension_min,
+            Parameter::TensionMax => v > base.robot.tension_min * base.robot.safety_factor,
             _ => v > 0.0,
         }
     };

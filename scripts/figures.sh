@@ -22,4 +22,8 @@ cp "$tmp/path/path_plan.png" docs/figures/path_plan.png
 for f in coverage top_surface_dynamic footprints capability; do
   cp "$tmp/stadium/$f.png" "docs/figures/stadium_$f.png"
 done
+# The stadium rig sized for its pitch in a 15 m/s wind (docs/capability.md).
+./target/release/cablespace coverage --config assets/rigs/stadium-130x90.toml --set robot.mass=124 --set robot.tension_max=10000 \
+  --set robot.safety_factor=2 --set wind.speed=15 --set wind.drag_area=0.6 --quiet --out "$tmp/sized"
+cp "$tmp/sized/coverage.png" docs/figures/stadium_sized_coverage.png
 echo "wrote docs/figures/"

@@ -33,5 +33,5 @@ pub(crate) fn title_without_height(s: &Scenario) -> String {
             format!("{}pulleys over {}, {how}", venue(s), crate::scenario::pulley_span(&p))
         }
     };
-    format!("{rig}, m = {} kg, {}, a = {} m/s²", s.robot.mass, tensions(s), s.motion.acceleration)
+    format!("{rig}, m = {} kg, {}, a = {} m/s²{}", s.robot.mass, tensions(s), s.motion.acceleration, wind(s))
 }

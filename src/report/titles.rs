@@ -11,7 +11,12 @@ fn venue(s: &Scenario) -> String {
 /// The rig, mass, tension limits, acceleration and grid spacing.
 pub(crate) fn robot_title(s: &Scenario) -> String {
     let rig = format!("{}{}", venue(s), s.rig.short_description());
-    format!("{rig}, m = {} kg, {}, a = {} m/s², grid {} m", s.robot.mass, tensions(s), s.motion.acceleration, s.grid.spacing)
+    format!("{rig}, m = {} kg, {}, a = {} m/s²{}, grid {} m", s.robot.mass, tensions(s), s.motion.acceleration, wind(s), s.grid.spacing)
+}
+
+/// ", wind 15 m/s (F_w = 82.7 N)" when a wind blows, else nothing.
+fn wind(s: &Scenario) -> String {
+    s.motion.wind.map_or(String::new(), |w| format!(", wind {} m/s (F_w = {:.1} N)", w.speed_m_s, w.force_n))
 }
 
 /// "t ∈ [10, 980] N", with the winches' rating when a safety factor applies.

@@ -58,7 +58,8 @@ pub fn run(args: &CoverageArgs, quiet: bool) -> Result<()> {
         let bar = progress_bar(quiet, "coverage");
         let f = cablespace::report::write_coverage(&scenario, &heights, spacing, &engine, &out, &bar)?;
         bar.finish_and_clear();
-        let mut text = coverage_text(&f);
+        let mut text = format!("robot: {}\n", super::format::describe_robot(&scenario.rig, &scenario.robot, &scenario.motion));
+        text.push_str(&coverage_text(&f));
         text.push_str(&format!("wrote coverage.csv, coverage.json, coverage.png to {}\n", out.path().display()));
         Ok(text)
     })();

@@ -152,12 +152,75 @@ pub fn design_cmd(args: &DesignArgs) -> Result<ExitCode> {
         range,
     };
     let answer = design(&scenario, &search)?;
+    // What the answer holds besides the box: the loads and, for explicit
+    // pulleys scaled to a mast height, the pulleys it means.
+    let loads = DesignLoads::of(&scenario, &answer, parameter)?;
     if args.json {
-        emit(&(serde_json::to_string_pretty(&answer)? + "\n"))?;
+        let mut j = serde_json::to_value(&answer)?;
+        j["loads"] = serde_json::to_value(&loads)?;
+        emit(&(serde_json::to_string_pretty(&j)? + "\n"))?;
     } else {
-        emit(&design_text(&answer))?;
+        emit(&(loads.text() + &design_text(&answer)))?;
     }
     Ok(if answer.value.is_some() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// The loads and rig behind a design answer, said with it.
+#[derive(Debug, serde::Serialize)]
+struct DesignLoads {
+    /// The robot in words (mass, limits, safety factor).
+    robot: String,
+    /// The wind force, N, when one blows.
+    wind_n: Option<f64>,
+    wind: Option<String>,
+    safety_factor: f64,
+    /// With explicit pulleys and a mast-height answer: the pulleys at it
+    /// (every mast scaled so that the highest stands at the answer), m.
+    pulleys_at_answer_m: Option<[[f64; 3]; 4]>,
+    /// A t_max answer is the winches' rating (the cables are held to it /
+    /// safety factor); a mass answer is the top of an interval.
+    note: Option<String>,
+}
+
+impl DesignLoads {
+    fn of(s: &cablespace::config::Scenario, a: &DesignAnswer, p: Parameter) -> Result<Self> {
+        let pulleys_at_answer_m = match (s.rig, p, a.value) {
+            (cablespace::config::Rig::Pulleys(_), Parameter::MastHeight, Some(v)) => Some(p.scenario_at(s, v)?.robot.pulleys.map(|b| b.to_array())),
+            _ => None,
+        };
+        let note = match p {
+            Parameter::TensionMax if s.robot.safety_factor != 1.0 => Some(format!(
+                "the answer is the winches' rating: the cables are held to it / safety factor {}",
+                s.robot.safety_factor
+            )),
+            Parameter::Mass => Some("the masses that cover the box form an interval; this is its top (a lighter platform need not cover it: near the edges the far cables can go slack)".to_string()),
+            _ => None,
+        };
+        Ok(DesignLoads {
+            robot: super::format::describe_rig(&s.rig, &s.robot),
+            wind_n: s.motion.wind.map(|w| w.force_n),
+            wind: s.motion.wind.map(|w| w.describe()),
+            safety_factor: s.robot.safety_factor,
+            pulleys_at_answer_m,
+            note,
+        })
+    }
+
+    fn text(&self) -> String {
+        let mut t = format!("robot: {}", self.robot);
+        if let Some(w) = &self.wind {
+            let _ = write!(t, "; {w}");
+        }
+        t.push('\n');
+        if let Some(p) = self.pulleys_at_answer_m {
+            let list: Vec<String> = p.iter().map(|b| format!("({}, {}, {})", b[0], b[1], (b[2] * 1e4).round() / 1e4)).collect();
+            let _ = writeln!(t, "note: the masts are scaled together, the highest to the answer: pulleys {}", list.join(" "));
+        }
+        if let Some(n) = &self.note {
+            let _ = writeln!(t, "note: {n}");
+        }
+        t
+    }
 }
 
 fn design_text(a: &DesignAnswer) -> String {
@@ -226,6 +289,6 @@ fn design_text(a: &DesignAnswer) -> String {
         Some(s) => format!("scan in {s} {u} steps over {}:{} {u}, then bisection", a.range[0], a.range[1]),
         None => format!("bracket in {}:{} {u}, then bisection", a.range[0], a.range[1]),
     };
-    let _ = writeln!(t, "({} values evaluated: {how} to {} {u})", a.evaluations, a.tolerance);
+    let _ = writeln!(t, "({} value{} evaluated: {how} to {} {u})", a.evaluations, if a.evaluations == 1 { "" } else { "s" }, a.tolerance);
     t
 }

@@ -152,6 +152,36 @@ fn draw_title(area: &DrawingArea<BitMapBackend, Shift>, title: &str) -> Result<(
     Ok(())
 }
 
+/// The title with each subtitle line longer than `width` pixels broken
+/// after a comma (DejaVu Sans at 13 px is at most about 7 px a character),
+/// so that no line runs off the figure.
+fn wrap_title(title: &str, width: u32) -> String {
+    let fits = ((width.saturating_sub(24)) / 7).max(20) as usize;
+    let mut out: Vec<String> = Vec::new();
+    for (n, line) in title.lines().enumerate() {
+        if n == 0 || line.chars().count() <= fits {
+            out.push(line.to_string());
+            continue;
+        }
+        let mut current = String::new();
+        for part in line.split_inclusive(", ") {
+            if !current.is_empty() && current.chars().count() + part.chars().count() > fits {
+                out.push(current.trim_end().to_string());
+                current = String::new();
+            }
+            current.push_str(part);
+        }
+        out.push(current.trim_end().to_string());
+    }
+    out.join("\n")
+}
+
+/// Room above the plot for a title of this many lines: [`TOP`] for a title
+/// and two subtitles, 18 px for each line more.
+fn top_of(title: &str) -> u32 {
+    TOP.max(22 + 18 * title.lines().count() as u32)
+}
+
 /// A colour bar: the map, the values at its ends, and what they measure.
 pub struct ColorBar<'a> {
     pub colormap: &'a Colormap,
@@ -191,11 +221,13 @@ pub fn map_figure_with_axes(
     // PAD: room left of the y axis's rotated label, which plotters draws
     // at the label area's very edge (it was cut off there).
     let w = PAD + LEFT + raster.width + RIGHT + bar_w;
+    let title = &wrap_title(title, w);
+    let top = top_of(title);
     let legend_h = match legend_rows(legend, (PAD + LEFT) as i32, PAD + LEFT + raster.width + RIGHT) {
         0 => 0,
         rows => rows * LEGEND_ROW + 6,
     };
-    let h = TOP + raster.height + BOTTOM + legend_h;
+    let h = top + raster.height + BOTTOM + legend_h;
     let mut fig = Figure::titled(w, h, title);
     let plot_origin;
     {
@@ -203,10 +235,10 @@ pub fn map_figure_with_axes(
         drawing(root.fill(&WHITE))?;
         draw_title(&root, title)?;
         let (main, side) = root.split_horizontally(PAD + LEFT + raster.width + RIGHT);
-        let (chart_area, legend_area) = main.split_vertically(TOP + raster.height + BOTTOM);
+        let (chart_area, legend_area) = main.split_vertically(top + raster.height + BOTTOM);
         let mut chart = drawing(
             ChartBuilder::on(&chart_area)
-                .margin_top(TOP)
+                .margin_top(top)
                 .margin_left(PAD)
                 .margin_right(RIGHT)
                 .x_label_area_size(BOTTOM)
@@ -231,7 +263,7 @@ pub fn map_figure_with_axes(
         let (px, py) = chart.plotting_area().get_pixel_range();
         plot_origin = (px.start, py.start);
         if let Some(bar) = &bar {
-            draw_color_bar(&side, bar)?;
+            draw_color_bar(&side, bar, top)?;
         }
         draw_legend(&legend_area, legend, (PAD + LEFT) as i32)?;
         drawing(root.present())?;
@@ -243,12 +275,12 @@ pub fn map_figure_with_axes(
 /// Labels asked of plotters on a colour bar.
 const BAR_LABELS: usize = 8;
 
-fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar) -> Result<()> {
+fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, top: u32) -> Result<()> {
     let (lo, hi) = bar.range;
     let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
     let mut chart = drawing(
         ChartBuilder::on(area)
-            .margin_top(TOP)
+            .margin_top(top)
             .margin_bottom(BOTTOM)
             // BAR = 10 + 24 (the bar) + 70 (ticks and the rotated label) + 16.
             .margin_left(10)
@@ -360,27 +392,29 @@ pub fn picture_figure(raster: &Raster, bar: Option<ColorBar>, overlay: &Overlay,
     register_font();
     let legend_h = if legend.is_empty() { 0 } else { LEGEND_ROW + 6 };
     let bar_w = if bar.is_some() { BAR } else { 0 };
-    let (w, h) = (raster.width + bar_w, TOP + raster.height + legend_h);
+    let title = &wrap_title(title, raster.width + bar_w);
+    let top = top_of(title);
+    let (w, h) = (raster.width + bar_w, top + raster.height + legend_h);
     let mut fig = Figure::titled(w, h, title);
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
         drawing(root.fill(&WHITE))?;
         draw_title(&root, title)?;
         let (main, side) = root.split_horizontally(raster.width);
-        let (_, legend_area) = main.split_vertically(TOP + raster.height);
+        let (_, legend_area) = main.split_vertically(top + raster.height);
         draw_legend(&legend_area, legend, 12)?;
         if let Some(bar) = &bar {
             // The bar beside the raster: the side column down to the raster's
             // foot (the bar leaves BOTTOM under itself for its ticks).
-            let (column, _) = side.split_vertically((TOP + raster.height + BOTTOM).min(h));
-            draw_color_bar(&column, bar)?;
+            let (column, _) = side.split_vertically((top + raster.height + BOTTOM).min(h));
+            draw_color_bar(&column, bar, top)?;
         }
         drawing(root.present())?;
     }
-    fig.blit(raster, 0, TOP as i32);
+    fig.blit(raster, 0, top as i32);
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
-        let picture = root.clone().shrink((0, TOP), (raster.width, raster.height));
+        let picture = root.clone().shrink((0, top), (raster.width, raster.height));
         let at = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
         for (a, b, c, width) in &overlay.lines {
             drawing(picture.draw(&PathElement::new([at(*a), at(*b)], RGBColor(c[0], c[1], c[2]).stroke_width(*width))))?;
@@ -459,16 +493,18 @@ type PlotArea = (Range<i32>, Range<i32>);
 /// [`line_figure`], with each panel's plotting area.
 fn line_figure_with_plot_areas(panels: &[Panel], title: &str, width: u32, panel_height: u32) -> Result<(Figure, Vec<PlotArea>)> {
     register_font();
+    let title = &wrap_title(title, width);
+    let top = top_of(title);
     let entries: Vec<Vec<&Series>> = panels.iter().map(|p| p.series.iter().filter(|s| !s.label.is_empty()).collect()).collect();
     let heights: Vec<u32> = entries.iter().map(|e| panel_height + line_legend_height(e, width)).collect();
-    let h = TOP + heights.iter().sum::<u32>();
+    let h = top + heights.iter().sum::<u32>();
     let mut fig = Figure::titled(width, h, title);
     let mut areas = Vec::new();
     {
         let root = BitMapBackend::with_buffer(&mut fig.rgb, (width, h)).into_drawing_area();
         drawing(root.fill(&WHITE))?;
         draw_title(&root, title)?;
-        let mut y0 = TOP;
+        let mut y0 = top;
         for ((panel, entries), panel_h) in panels.iter().zip(&entries).zip(&heights) {
             let area = root.clone().shrink((0, y0), (width, *panel_h));
             y0 += panel_h;
@@ -558,7 +594,10 @@ pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y
     let columns = columns.clamp(1, panels.len());
     let rows = panels.len().div_ceil(columns);
     let (cell_w, cell_h) = (CELL_LEFT + rw + CELL_RIGHT, CELL_CAPTION + rh + CELL_BOTTOM + 14);
-    let (w, h) = (cell_w * columns as u32 + 20, TOP + cell_h * rows as u32 + LEGEND_ROW + 12);
+    let w = cell_w * columns as u32 + 20;
+    let title = &wrap_title(title, w);
+    let top = top_of(title);
+    let h = top + cell_h * rows as u32 + LEGEND_ROW + 12;
     let mut fig = Figure::titled(w, h, title);
     let mut origins = Vec::new();
     // plotters puts a range's ends on the first and last pixel's centre, a
@@ -575,7 +614,7 @@ pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y
         draw_title(&root, title)?;
         for (n, (_, caption)) in panels.iter().enumerate() {
             let (col, row) = ((n % columns) as u32, (n / columns) as u32);
-            let area = root.clone().shrink((col * cell_w, TOP + row * cell_h), (cell_w, CELL_CAPTION + rh + CELL_BOTTOM));
+            let area = root.clone().shrink((col * cell_w, top + row * cell_h), (cell_w, CELL_CAPTION + rh + CELL_BOTTOM));
             drawing(area.draw_text(caption, &text(13).pos(Pos::new(HPos::Center, VPos::Top)), ((CELL_LEFT + rw / 2) as i32, 2)))?;
             let mut chart = drawing(
                 ChartBuilder::on(&area)
@@ -617,6 +656,22 @@ pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Long subtitles break after commas to fit the figure, keep every
+    /// word, and make room above the plot; short ones stay as they are.
+    #[test]
+    fn long_subtitles_wrap_to_the_figure() {
+        let sub = "Example Stadium: 130 × 90 m, masts 28–31 m, m = 124 kg, t ∈ [40, 5000] N (10000 N winches / safety factor 2), a = 2.5 m/s², wind 15 m/s (F_w = 82.7 N), grid 0.1 m";
+        let title = format!("Top surface\n{sub}");
+        let wrapped = wrap_title(&title, 500);
+        let lines: Vec<&str> = wrapped.lines().collect();
+        assert!(lines.len() >= 4, "{wrapped}");
+        assert!(lines.iter().skip(1).all(|l| l.chars().count() <= (500 - 24) / 7), "{wrapped}");
+        assert_eq!(lines[1..].join(" "), sub);
+        assert!(top_of(&wrapped) > TOP);
+        assert_eq!(wrap_title("a\nshort", 500), "a\nshort");
+        assert_eq!(top_of("a\nb\nc"), TOP);
+    }
 
     /// The colour bar is drawn: its column carries the colormap's first and
     /// last colours (it once had zero width).

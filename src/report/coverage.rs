@@ -23,6 +23,9 @@ const BLUE: [u8; 4] = [48, 104, 176, 255];
 /// What `coverage.json` holds.
 #[derive(Debug, Clone, Serialize)]
 pub struct CoverageFindings {
+    /// The effective configuration the sections were taken of (rig, loads,
+    /// wind, safety factor, site), to reproduce them.
+    pub config: crate::config::Config,
     /// The pitch, when the site has one.
     pub pitch: Option<crate::site::Rect>,
     pub rows: Vec<CoverageRow>,
@@ -62,7 +65,7 @@ pub fn write_coverage(base: &Scenario, heights: &[f64], spacing: f64, engine: &E
     let mut csv = csv_header();
     rows.iter().for_each(|r| csv.push_str(&csv_line(r)));
     out.write("coverage.csv", csv.as_bytes())?;
-    let findings = CoverageFindings { pitch: base.site.pitch, rows };
+    let findings = CoverageFindings { config: base.config(), pitch: base.site.pitch, rows };
     out.write_json("coverage.json", &findings)?;
     if let Some((xr, yr)) = extent_xy {
         let mut legend = vec![(BLUE, "dynamic workspace"), (GREY, "static only"), (overlay::RECTANGLE.color, "largest dynamic rectangle")];

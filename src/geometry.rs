@@ -18,9 +18,11 @@ pub struct Robot {
     pub mass: f64,
     /// Gravitational acceleration g, m/s², acting along −z.
     pub gravity: f64,
-    /// Lower cable tension limit t_min, N.
+    /// Lower cable tension limit t_min, N (with per-cable limits, the
+    /// smallest of them).
     pub tension_min: f64,
-    /// Upper cable tension limit t_max, N.
+    /// Upper cable tension limit t_max, N (with per-cable limits, the
+    /// largest of them).
     pub tension_max: f64,
     /// External force W_e on the platform, N.
     pub external_force: DVec3,
@@ -28,8 +30,22 @@ pub struct Robot {
     /// divided by it (1: the rating itself).
     pub safety_factor: f64,
     /// The winches' rated tension, N, as configured (`tension_max` ×
-    /// `safety_factor` up to rounding).
+    /// `safety_factor` up to rounding; with per-cable limits, the largest).
     pub winch_rating: f64,
+    /// Per-cable limits (`robot.tension_min` / `tension_max` given as arrays
+    /// of 4), `None` when one range holds for all cables. The scalar fields
+    /// above are then their envelope; the physics takes these.
+    pub cable_limits: Option<CableLimits>,
+}
+
+/// Each cable's own tension range (cable i runs to pulley i), N: the
+/// working limits (`max` = `rating` / safety factor) and the winch ratings
+/// as configured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableLimits {
+    pub min: [f64; 4],
+    pub max: [f64; 4],
+    pub rating: [f64; 4],
 }
 
 impl Robot {
@@ -72,7 +88,32 @@ impl Robot {
             external_force: DVec3::ZERO,
             safety_factor: 1.0,
             winch_rating: 980.0,
+            cable_limits: None,
         }
+    }
+
+    /// Cable i's lower limit t_min,i, N.
+    pub fn cable_min(&self) -> [f64; 4] {
+        self.cable_limits.map_or([self.tension_min; 4], |c| c.min)
+    }
+
+    /// Cable i's upper (working) limit t_max,i, N.
+    pub fn cable_max(&self) -> [f64; 4] {
+        self.cable_limits.map_or([self.tension_max; 4], |c| c.max)
+    }
+
+    /// Cable i's winch rating, N.
+    pub fn cable_rating(&self) -> [f64; 4] {
+        self.cable_limits.map_or([self.winch_rating; 4], |c| c.rating)
+    }
+
+    /// The per-cable limits when they differ between cables; `None` when
+    /// one range holds for all (an array of four equal numbers included),
+    /// and the physics then runs the scalar code, bit for bit.
+    pub fn distinct_limits(&self) -> Option<([f64; 4], [f64; 4])> {
+        let c = self.cable_limits?;
+        let same = |v: [f64; 4]| v.iter().all(|x| *x == v[0]);
+        (!(same(c.min) && same(c.max))).then_some((c.min, c.max))
     }
 
     /// The force scale of the loads the cables hold, N: the static load
@@ -80,20 +121,33 @@ impl Robot {
     /// resolved against it: a t_max many orders above it would swamp the
     /// load in the arithmetic (see [`crate::config::MAX_TENSION_RATIO`]).
     pub fn force_scale(&self, acceleration: f64) -> f64 {
-        (self.mass * self.gravity + self.external_force.length()).max(self.mass * acceleration).max(self.tension_min)
+        let t_min = self.cable_min().into_iter().fold(self.tension_min, f64::max);
+        (self.mass * self.gravity + self.external_force.length()).max(self.mass * acceleration).max(t_min)
     }
 
     /// "t = [10, 980] N", or with a safety factor "t = [10, 490] N (980 N
     /// winches / safety factor 2)".
+    /// With per-cable limits that differ, each side that differs lists the
+    /// four cables' values: "t = [40, 5000/5000/3000/3000] N".
     pub fn describe_tensions(&self) -> String {
-        let t = format!("t = [{}, {}] N", self.tension_min, self.tension_max);
-        if self.safety_factor == 1.0 { t } else { format!("{t} ({} N winches / safety factor {})", self.winch_rating, self.safety_factor) }
+        self.describe_tensions_with("t =")
+    }
+
+    /// [`Self::describe_tensions`] with its lead ("t =", "t ∈").
+    pub fn describe_tensions_with(&self, lead: &str) -> String {
+        let t = format!("{lead} [{}, {}] N", per_cable(&self.cable_min()), per_cable(&self.cable_max()));
+        if self.safety_factor == 1.0 { t } else { format!("{t} ({} N winches / safety factor {})", per_cable(&self.cable_rating()), self.safety_factor) }
     }
 
     /// Gravity wrench W_g = m·(0, 0, −g), N (eq. 4).
     pub fn gravity_force(&self) -> DVec3 {
         DVec3::new(0.0, 0.0, -self.mass * self.gravity)
     }
+}
+
+/// One number when all four are equal, else "a/b/c/d".
+pub fn per_cable(v: &[f64; 4]) -> String {
+    if v.iter().all(|x| *x == v[0]) { format!("{}", v[0]) } else { v.map(|x| x.to_string()).join("/") }
 }
 
 /// Motion requirements: the acceleration magnitude of the six inertial cases

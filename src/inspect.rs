@@ -43,9 +43,9 @@ pub struct LimitMiss {
 /// The λ of the tension family t_d + λ·n that makes the largest limit miss
 /// smallest: the miss is convex and piecewise linear in λ, so a ternary
 /// search over a bracket of its breakpoints finds it.
-fn least_miss_lambda(t_d: &[f64; 4], n: &[f64; 4], t_min: f64, t_max: f64) -> f64 {
-    let miss = |l: f64| (0..4).map(|i| (t_min - (t_d[i] + l * n[i])).max(t_d[i] + l * n[i] - t_max).max(0.0)).fold(0.0, f64::max);
-    let breaks: Vec<f64> = (0..4).filter(|&i| n[i].abs() > 1e-300).flat_map(|i| [(t_min - t_d[i]) / n[i], (t_max - t_d[i]) / n[i]]).collect();
+fn least_miss_lambda(t_d: &[f64; 4], n: &[f64; 4], t_min: [f64; 4], t_max: [f64; 4]) -> f64 {
+    let miss = |l: f64| (0..4).map(|i| (t_min[i] - (t_d[i] + l * n[i])).max(t_d[i] + l * n[i] - t_max[i]).max(0.0)).fold(0.0, f64::max);
+    let breaks: Vec<f64> = (0..4).filter(|&i| n[i].abs() > 1e-300).flat_map(|i| [(t_min[i] - t_d[i]) / n[i], (t_max[i] - t_d[i]) / n[i]]).collect();
     let (mut lo, mut hi) = breaks.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
     if !(lo.is_finite() && hi.is_finite()) {
         return 0.0;
@@ -89,7 +89,8 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
         )));
     }
     let structure = crate::physics::StructureMatrix::at(&robot.pulleys, x);
-    let zonotope = structure.map(|j| Zonotope::new(&j, robot.tension_min, robot.tension_max));
+    let zonotope = structure.map(|j| Zonotope::of_robot(&j, robot));
+    let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
     let mut degenerate = None;
     let cases = LoadCase::ALL
         .iter()
@@ -102,13 +103,13 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
             let (feasible, interval, t) = match crate::physics::solve(robot, x, acc) {
                 Ok(sol) => {
                     if !sol.is_feasible() {
-                        let l = least_miss_lambda(&sol.particular, &sol.null_vector, robot.tension_min, robot.tension_max);
+                        let l = least_miss_lambda(&sol.particular, &sol.null_vector, t_min, t_max);
                         let t: [f64; 4] = std::array::from_fn(|i| sol.particular[i] + l * sol.null_vector[i]);
                         for (i, &ti) in t.iter().enumerate() {
-                            if ti < robot.tension_min {
-                                misses.push(LimitMiss { cable: i + 1, limit: "t_min", by_n: robot.tension_min - ti });
-                            } else if ti > robot.tension_max {
-                                misses.push(LimitMiss { cable: i + 1, limit: "t_max", by_n: ti - robot.tension_max });
+                            if ti < t_min[i] {
+                                misses.push(LimitMiss { cable: i + 1, limit: "t_min", by_n: t_min[i] - ti });
+                            } else if ti > t_max[i] {
+                                misses.push(LimitMiss { cable: i + 1, limit: "t_max", by_n: ti - t_max[i] });
                             }
                         }
                         closest = Some(t);

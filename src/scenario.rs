@@ -99,6 +99,16 @@ pub struct Scenario {
     pub site_spec: SiteSection,
 }
 
+/// A tension limit as the configuration gives it: one number, or the four
+/// cables' values where they differ.
+fn echo_limit(scalar: f64, cables: Option<[f64; 4]>) -> crate::config::TensionLimit {
+    match cables {
+        Some(v) if v.iter().any(|x| *x != v[0]) => crate::config::TensionLimit::PerCable(v),
+        Some(v) => crate::config::TensionLimit::All(v[0]),
+        None => crate::config::TensionLimit::All(scalar),
+    }
+}
+
 impl Scenario {
     /// The effective configuration this scenario was validated from (file
     /// plus overrides plus any change made through the methods here), for
@@ -117,8 +127,8 @@ impl Scenario {
                 pulleys,
                 mass: r.mass,
                 gravity: r.gravity,
-                tension_min: r.tension_min,
-                tension_max: r.winch_rating,
+                tension_min: echo_limit(r.tension_min, r.cable_limits.map(|c| c.min)),
+                tension_max: echo_limit(r.winch_rating, r.cable_limits.map(|c| c.rating)),
                 safety_factor: (r.safety_factor != 1.0).then_some(r.safety_factor),
                 external_force: r.external_force.to_array(),
             },

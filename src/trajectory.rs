@@ -293,8 +293,13 @@ pub struct PathReport {
     pub noise_m_s2_per_mm: Option<f64>,
     /// Samples below the ground plane z = 0.
     pub below_ground_samples: usize,
+    /// The tension limits (with per-cable limits, the smallest t_min and
+    /// the largest t_max; each cable's are in `cable_limits_n`).
     pub tension_min_n: f64,
     pub tension_max_n: f64,
+    /// Each cable's [t_min, t_max], N, where they differ between cables.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cable_limits_n: Option<[[f64; 2]; 4]>,
     pub checks: Vec<SampleCheck>,
 }
 
@@ -336,7 +341,7 @@ pub fn check_sample(robot: &Robot, index: usize, s: &Sample) -> SampleCheck {
     };
     let (margin, limit) = match StructureMatrix::at(&robot.pulleys, s.position) {
         Some(j) => {
-            let z = Zonotope::new(&j, robot.tension_min, robot.tension_max);
+            let z = Zonotope::of_robot(&j, robot);
             let c = z.capability(V3::from(required_force(robot, s.acceleration)));
             if c.margin.is_finite() { (Some(c.margin), Some(LimitCode(c.code as u8).describe())) } else { (None, None) }
         }
@@ -362,10 +367,11 @@ fn infeasibility_reason(robot: &Robot, sol: &crate::physics::TensionSolution) ->
     let lambda = 0.5 * (sol.interval.lower + sol.interval.upper);
     let t = crate::physics::tensions::general_tensions(&sol.particular, &sol.null_vector, lambda);
     let mut parts = Vec::new();
+    let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
     for (i, ti) in t.iter().enumerate() {
-        if *ti > robot.tension_max * (1.0 + 1e-12) {
+        if *ti > t_max[i] * (1.0 + 1e-12) {
             parts.push(format!("cable {} needs {:.1} N > t_max", i + 1, ti));
-        } else if *ti < robot.tension_min * (1.0 - 1e-12) - 1e-12 {
+        } else if *ti < t_min[i] * (1.0 - 1e-12) - 1e-12 {
             parts.push(format!("cable {} needs {:.1} N < t_min", i + 1, ti));
         }
     }
@@ -400,6 +406,7 @@ pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
         below_ground_samples: trajectory.samples.iter().filter(|s| s.position.z < 0.0).count(),
         tension_min_n: robot.tension_min,
         tension_max_n: robot.tension_max,
+        cable_limits_n: robot.distinct_limits().map(|(lo, hi)| std::array::from_fn(|i| [lo[i], hi[i]])),
         checks,
     }
 }

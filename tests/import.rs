@@ -69,11 +69,11 @@ fn what_cablespace_cannot_represent_is_refused_with_what_the_file_has() {
     let p = caspr_file(dir.path(), &mixed);
     expect(&p, &ImportOptions::default(), "one tension range for all four cables");
     // ... which one range on the command line resolves.
-    assert_eq!(import(&p, &limits()).unwrap().config.robot.tension_max, 980.0);
+    assert_eq!(import(&p, &limits()).unwrap().config.robot.tension_max, 980.0.into());
     // A valid file imports with the bodies file's mass.
     let good: Vec<String> = (0..4).map(|i| cable(i, "0 0 0", 500.0)).collect();
     let imported = import(&caspr_file(dir.path(), &good), &ImportOptions::default()).unwrap();
-    assert_eq!((imported.config.robot.mass, imported.config.robot.tension_min), (12.0, 5.0));
+    assert_eq!((imported.config.robot.mass, imported.config.robot.tension_min), (12.0, 5.0.into()));
     // Two moving links.
     std::fs::write(dir.path().join("rig_bodies.xml"), "<links><link_rigid num=\"1\"><physical><mass>1</mass></physical></link_rigid><link_rigid num=\"2\"><physical><mass>1</mass></physical></link_rigid></links>").unwrap();
     expect(&dir.path().join("rig_cables.xml"), &ImportOptions::default(), "2 moving links");

@@ -114,7 +114,7 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
             "winch sizing: {:.1} N at most{torque}, {}; median {:.1} N, 95th percentile {:.1} N ({}; {} nodes)",
             w.max_tension_n,
             if w.nodes_at_max > 1 {
-                let limit = if (w.max_tension_n - s.robot.tension_max).abs() < 1e-3 { " (t_max, which bounds the workspace there)" } else { "" };
+                let limit = if s.robot.cable_max().iter().any(|t_max| (w.max_tension_n - t_max).abs() < 1e-3) { " (t_max, which bounds the workspace there)" } else { "" };
                 format!("needed at {} nodes{limit}", w.nodes_at_max)
             } else {
                 format!("at ({:.2}, {:.2}, {:.2})", w.max_at_m[0], w.max_at_m[1], w.max_at_m[2])
@@ -137,7 +137,7 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
                 "  with safety factor {}: winches rated {:.1} N at least ({} N configured)",
                 s.robot.safety_factor,
                 w.max_tension_n * s.robot.safety_factor,
-                s.robot.winch_rating
+                cablespace::geometry::per_cable(&s.robot.cable_rating())
             );
         }
     }

@@ -74,15 +74,81 @@ pub struct RobotSection {
     pub mass: f64,
     #[serde(default = "default_gravity")]
     pub gravity: f64,
-    pub tension_min: f64,
+    /// N: one number for all cables, or `[t1, t2, t3, t4]` (cable i's).
+    pub tension_min: TensionLimit,
     /// The winches' rated tension, N: with `safety_factor`, cables are
-    /// held to tension_max / safety_factor.
-    pub tension_max: f64,
+    /// held to tension_max / safety_factor. One number or one per cable.
+    pub tension_max: TensionLimit,
     /// Safety factor on the winches (≥ 1; default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety_factor: Option<f64>,
     #[serde(default)]
     pub external_force: [f64; 3],
+}
+
+/// A tension limit: one number for all four cables, or `[t1, t2, t3, t4]`,
+/// cable i's (cables numbered by pulley).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum TensionLimit {
+    All(f64),
+    PerCable([f64; 4]),
+}
+
+impl From<f64> for TensionLimit {
+    fn from(v: f64) -> Self {
+        TensionLimit::All(v)
+    }
+}
+
+impl TensionLimit {
+    /// Cable i's value.
+    pub fn cables(self) -> [f64; 4] {
+        match self {
+            TensionLimit::All(v) => [v; 4],
+            TensionLimit::PerCable(v) => v,
+        }
+    }
+
+    /// The one value for all cables, if it is one number.
+    pub fn scalar(self) -> Option<f64> {
+        match self {
+            TensionLimit::All(v) => Some(v),
+            TensionLimit::PerCable(_) => None,
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for TensionLimit {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Limit;
+        impl<'de> serde::de::Visitor<'de> for Limit {
+            type Value = TensionLimit;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("one number (all cables) or an array of 4 numbers (cable 1 to 4), N")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<TensionLimit, E> {
+                Ok(TensionLimit::All(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<TensionLimit, E> {
+                Ok(TensionLimit::All(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<TensionLimit, E> {
+                Ok(TensionLimit::All(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<TensionLimit, A::Error> {
+                let mut values = Vec::new();
+                while let Some(v) = seq.next_element::<f64>()? {
+                    values.push(v);
+                }
+                match values[..] {
+                    [a, b, c, d] => Ok(TensionLimit::PerCable([a, b, c, d])),
+                    _ => Err(serde::de::Error::invalid_length(values.len(), &self)),
+                }
+            }
+        }
+        d.deserialize_any(Limit)
+    }
 }
 
 /// The distance between the masts: one number B for the paper's square rig

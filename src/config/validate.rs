@@ -5,7 +5,7 @@
 use glam::DVec3;
 
 use super::*;
-use crate::geometry::{Grid, Motion, Robot};
+use crate::geometry::{CableLimits, Grid, Motion, Robot};
 use crate::load::AccelerationSet;
 
 impl Config {
@@ -103,9 +103,19 @@ impl Config {
         }
         positive("robot.mass", r.mass)?;
         non_negative("robot.gravity", r.gravity)?;
-        non_negative("robot.tension_min", r.tension_min)?;
-        positive("robot.tension_max", r.tension_max)?;
         let safety_factor = r.safety_factor.unwrap_or(1.0);
+        let per_cable = r.tension_min.scalar().zip(r.tension_max.scalar()).is_none();
+        let (t_min, rating) = (r.tension_min.cables(), r.tension_max.cables());
+        // The key of cable i's value: `robot.tension_max` for one number,
+        // `robot.tension_max[2] (cable 3)` for an array.
+        let key = |name: &str, limit: TensionLimit, i: usize| match limit {
+            TensionLimit::All(_) => format!("robot.{name}"),
+            TensionLimit::PerCable(_) => format!("robot.{name}[{i}] (cable {})", i + 1),
+        };
+        for i in 0..4 {
+            non_negative(&key("tension_min", r.tension_min, i), t_min[i])?;
+            positive(&key("tension_max", r.tension_max, i), rating[i])?;
+        }
         finite("robot.safety_factor", safety_factor)?;
         if safety_factor < 1.0 {
             return Err(Invalid(format!(
@@ -114,19 +124,22 @@ impl Config {
             )));
         }
         // The working limit; exactly tension_max without a factor.
-        let working_max = if safety_factor == 1.0 { r.tension_max } else { r.tension_max / safety_factor };
-        if r.tension_min >= working_max {
-            return Err(Invalid(if safety_factor == 1.0 {
-                format!("robot.tension_min ({}) must be less than robot.tension_max ({})", r.tension_min, r.tension_max)
-            } else {
-                format!(
-                    "robot.tension_min ({}) must be less than the working limit robot.tension_max / robot.safety_factor = {} / {} = {} N",
-                    r.tension_min,
-                    r.tension_max,
-                    safety_factor,
-                    num(working_max)
-                )
-            }));
+        let working = rating.map(|t| if safety_factor == 1.0 { t } else { t / safety_factor });
+        for i in 0..4 {
+            if t_min[i] >= working[i] {
+                let (kmin, kmax) = (key("tension_min", r.tension_min, i), key("tension_max", r.tension_max, i));
+                return Err(Invalid(if safety_factor == 1.0 {
+                    format!("{kmin} ({}) must be less than {kmax} ({})", t_min[i], rating[i])
+                } else {
+                    format!(
+                        "{kmin} ({}) must be less than the working limit {kmax} / robot.safety_factor = {} / {} = {} N",
+                        t_min[i],
+                        rating[i],
+                        safety_factor,
+                        num(working[i])
+                    )
+                }));
+            }
         }
         for (c, v) in r.external_force.iter().enumerate() {
             finite(&format!("robot.external_force[{c}]"), *v)?;
@@ -138,11 +151,12 @@ impl Config {
             pulleys,
             mass: r.mass,
             gravity: r.gravity,
-            tension_min: r.tension_min,
-            tension_max: working_max,
+            tension_min: t_min.into_iter().fold(f64::INFINITY, f64::min),
+            tension_max: working.into_iter().fold(f64::NEG_INFINITY, f64::max),
             external_force: DVec3::from_array(r.external_force),
             safety_factor,
-            winch_rating: r.tension_max,
+            winch_rating: rating.into_iter().fold(f64::NEG_INFINITY, f64::max),
+            cable_limits: per_cable.then_some(CableLimits { min: t_min, max: working, rating }),
         };
         let load = robot.gravity_force() + robot.external_force;
         if !(load.is_finite() && (robot.mass * self.motion.acceleration).is_finite()) {
@@ -154,14 +168,17 @@ impl Config {
             )));
         }
         let scale = robot.force_scale(self.motion.acceleration);
-        if r.tension_max > MAX_TENSION_RATIO * scale {
-            return Err(Invalid(format!(
-                "robot.tension_max = {} N is more than 10⁷× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
-                 the margins and a_max would lose their precision against it; for a winch without a practical limit use tension_max = {} N, \
-                 which gives the same workspace",
-                num(r.tension_max),
-                num((MAX_TENSION_RATIO * scale).floor())
-            )));
+        for (i, &rating_i) in rating.iter().enumerate() {
+            if rating_i > MAX_TENSION_RATIO * scale {
+                return Err(Invalid(format!(
+                    "{} = {} N is more than 10⁷× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
+                     the margins and a_max would lose their precision against it; for a winch without a practical limit use tension_max = {} N, \
+                     which gives the same workspace",
+                    key("tension_max", r.tension_max, i),
+                    num(rating_i),
+                    num((MAX_TENSION_RATIO * scale).floor())
+                )));
+            }
         }
         if let Some(line) = holds_no_pose(&robot) {
             return Err(Invalid(line));

@@ -130,7 +130,12 @@ impl Parameter {
             Parameter::TensionMax | Parameter::Mass => {
                 let mut c = base.config();
                 match self {
-                    Parameter::TensionMax => c.robot.tension_max = v,
+                    Parameter::TensionMax if base.robot.cable_limits.is_some() => {
+                        return Err(invalid(
+                            "robot.tension_max is one number for all cables here, and this rig has per-cable limits: vary a rig with one range".into(),
+                        ));
+                    }
+                    Parameter::TensionMax => c.robot.tension_max = v.into(),
                     _ => c.robot.mass = v,
                 }
                 c.validate().map_err(|e| invalid(e.0))

@@ -7,7 +7,7 @@ use super::capability::{Capability, is_isotropic};
 use super::dynamics::required_force;
 use super::real::{LaneVector, Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
-use super::tensions::{general_tensions, lambda_interval, particular_tensions};
+use super::tensions::{LambdaInterval, general_tensions, lambda_interval, lambda_interval_per_cable, particular_tensions};
 use super::zonotope::Zonotope;
 use crate::geometry::{Motion, Robot};
 use crate::load::LoadCase;
@@ -18,6 +18,10 @@ pub struct PoseEvaluator {
     pub pulleys: [V3<f64>; 4],
     pub tension_min: f64,
     pub tension_max: f64,
+    /// Each cable's (t_min,i, t_max,i) where they differ between cables
+    /// ([`Robot::distinct_limits`]); `None`: the one range above, and every
+    /// method runs the scalar code, bit for bit.
+    pub cable_limits: Option<([f64; 4], [f64; 4])>,
     /// Required cable force f (eq. 4) of each load case, in bit order.
     pub forces: [V3<f64>; 7],
     /// m·a: how far the inertial cases' forces are from the static one, N.
@@ -34,6 +38,7 @@ impl PoseEvaluator {
             pulleys: robot.pulleys.map(V3::from),
             tension_min: robot.tension_min,
             tension_max: robot.tension_max,
+            cable_limits: robot.distinct_limits(),
             forces: LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)).into()),
             inertial: robot.mass * motion.acceleration,
             wind: crate::wind::force_of(motion.wind),
@@ -59,13 +64,22 @@ impl PoseEvaluator {
         let n = j.null_vector();
         let pinv = j.pseudo_inverse(&n);
         let valid = defined & is_full_rank(&n);
-        let (t_min, t_max) = (T::splat(self.tension_min), T::splat(self.tension_max));
         let mut feasible = [valid; 7];
         for (case, out) in feasible.iter_mut().enumerate() {
             let t_d = particular_tensions(&pinv, V3::splat_from(self.forces[case]));
-            *out = valid & lambda_interval(&t_d, &n, t_min, t_max).is_feasible();
+            *out = valid & self.interval(&t_d, &n).is_feasible();
         }
         feasible
+    }
+
+    /// Eq. (6) with this robot's limits: one range for all cables, or each
+    /// cable's own.
+    #[inline(always)]
+    fn interval<T: Real>(&self, t_d: &[T; 4], n: &[T; 4]) -> LambdaInterval<T> {
+        match &self.cable_limits {
+            None => lambda_interval(t_d, n, T::splat(self.tension_min), T::splat(self.tension_max)),
+            Some((lo, hi)) => lambda_interval_per_cable(t_d, n, &lo.map(T::splat), &hi.map(T::splat)),
+        }
     }
 
     /// Feasibility bitmask of pose `x` (bit layout of [`LoadCase`]).
@@ -167,7 +181,7 @@ impl PoseEvaluator {
         let mut worst = (f64::NEG_INFINITY, 0);
         for force in forces {
             let t_d = particular_tensions(&pinv, force);
-            let interval = lambda_interval(&t_d, &n, self.tension_min, self.tension_max);
+            let interval = self.interval(&t_d, &n);
             if !interval.is_feasible() {
                 return None;
             }
@@ -225,7 +239,7 @@ impl PoseEvaluator {
         for force in forces {
             for d in directions {
                 let t_d = particular_tensions(&pinv, force + V3::new(self.wind * d[0], self.wind * d[1], 0.0));
-                let interval = lambda_interval(&t_d, &n, self.tension_min, self.tension_max);
+                let interval = self.interval(&t_d, &n);
                 if !interval.is_feasible() {
                     return None;
                 }
@@ -245,7 +259,10 @@ impl PoseEvaluator {
     fn zonotope<T: Real>(&self, x: V3<T>) -> (Zonotope<T>, T::Mask) {
         let pulleys = map4!(self.pulleys, |b| V3::splat_from(b));
         let (j, defined) = StructureMatrix::at_unchecked(&pulleys, x);
-        let z = Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max));
+        let z = match &self.cable_limits {
+            None => Zonotope::new(&j, T::splat(self.tension_min), T::splat(self.tension_max)),
+            Some((lo, hi)) => Zonotope::new_per_cable(&j, &lo.map(T::splat), &hi.map(T::splat)),
+        };
         (if self.wind != 0.0 { z.eroded(T::splat(self.wind)) } else { z }, defined)
     }
 }

@@ -88,6 +88,37 @@ pub fn lambda_interval<T: Real>(t_d: &[T; 4], n: &[T; 4], t_min: T, t_max: T) ->
     LambdaInterval { lower, upper, slack: scale * T::splat(LIMIT_SLACK) }
 }
 
+/// Eq. (6) with each cable's own limits: t_min,i ≤ t_d,i + λ n_i ≤ t_max,i.
+/// The same ratios and IEEE handling of n_i = 0 as [`lambda_interval`], whose
+/// scalar limits it takes as four equal ones (the slack's scale is then
+/// max_i |t_min,i| + …). Robots with one range for all cables call
+/// [`lambda_interval`] itself, so their numbers are today's bit for bit.
+#[inline(always)]
+pub fn lambda_interval_per_cable<T: Real>(t_d: &[T; 4], n: &[T; 4], t_min: &[T; 4], t_max: &[T; 4]) -> LambdaInterval<T> {
+    let mut lower = T::splat(f64::NEG_INFINITY);
+    let mut upper = T::splat(f64::INFINITY);
+    for i in 0..4 {
+        let inv = T::splat(1.0) / n[i];
+        let r_min = (t_min[i] - t_d[i]) * inv;
+        let r_max = (t_max[i] - t_d[i]) * inv;
+        let positive = inv.greater(T::zero());
+        lower = lower.max_of(T::select(positive, r_min, r_max));
+        upper = upper.min_of(T::select(positive, r_max, r_min));
+    }
+    let t_scale = t_min.iter().fold(T::zero(), |m, t| m.max_of(t.abs()));
+    let scale = t_d.iter().fold(t_scale, |m, t| m.max_of(t.abs()));
+    LambdaInterval { lower, upper, slack: scale * T::splat(LIMIT_SLACK) }
+}
+
+/// Eq. (6) for `robot`'s limits: [`lambda_interval`] with its one range, or
+/// [`lambda_interval_per_cable`] where its cables' limits differ.
+pub fn robot_lambda_interval(robot: &Robot, t_d: &[f64; 4], n: &[f64; 4]) -> LambdaInterval<f64> {
+    match robot.distinct_limits() {
+        Some((lo, hi)) => lambda_interval_per_cable(t_d, n, &lo, &hi),
+        None => lambda_interval(t_d, n, robot.tension_min, robot.tension_max),
+    }
+}
+
 /// Everything the tension solver knows about one pose under one load.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TensionSolution {
@@ -141,7 +172,7 @@ pub fn solve(robot: &Robot, x: DVec3, acceleration: DVec3) -> Result<TensionSolu
     }
     let force = required_force(robot, acceleration);
     let particular = particular_tensions(&structure.pseudo_inverse(&null_vector), force.into());
-    let interval = lambda_interval(&particular, &null_vector, robot.tension_min, robot.tension_max);
+    let interval = robot_lambda_interval(robot, &particular, &null_vector);
     Ok(TensionSolution { structure, force, particular, null_vector, interval })
 }
 

@@ -71,6 +71,25 @@ impl<T: Real> FacetSlab<T> {
         }
     }
 
+    /// [`Self::new`] with the two other cables' own limits: each contributes
+    /// [p·t_min, p·t_max], so center = p_k·mid_k + p_l·mid_l and half-width
+    /// = |p_k|·half_k + |p_l|·half_l (mid = (t_min + t_max)/2, half =
+    /// (t_max − t_min)/2 of that cable).
+    #[inline(always)]
+    fn new_per_cable(q: V3<T>, minor_k: T, minor_l: T, (mid_k, half_k): (T, T), (mid_l, half_l): (T, T)) -> Self {
+        let norm_sq = q.dot(q);
+        let defined = norm_sq.greater(T::splat(PAIR_EPS_SQ));
+        let center = minor_k * mid_k + minor_l * mid_l;
+        let half_width = minor_k.abs() * half_k + minor_l.abs() * half_l;
+        FacetSlab {
+            normal: q,
+            center: T::select(defined, center, T::zero()),
+            half_width: T::select(defined, half_width, T::splat(f64::INFINITY)),
+            inv_norm: T::splat(1.0) / norm_sq.sqrt(),
+            projections: [minor_k, minor_l],
+        }
+    }
+
     /// The slab shrunk by a horizontal disc of radius `wind` (N): the
     /// half-width less wind·‖(q_x, q_y)‖, the disc's support function along
     /// q. f + disc lies in the slab iff f lies in the shrunk one, exactly;
@@ -160,6 +179,32 @@ impl<T: Real> Zonotope<T> {
         Zonotope { slabs, full_rank }
     }
 
+    /// [`Self::new`] with each cable's own limits: Z = {J t : t_min,i ≤ t_i ≤
+    /// t_max,i} = c + Σ g_i [−1, 1] with c = Σ u_i (t_min,i + t_max,i)/2 and
+    /// g_i = u_i (t_max,i − t_min,i)/2; along q the other two cables k, l
+    /// give the slab center p_k·mid_k + p_l·mid_l ± (|p_k|·half_k +
+    /// |p_l|·half_l). Robots with one range use [`Self::new`], whose
+    /// numbers are today's bit for bit.
+    #[inline(always)]
+    pub fn new_per_cable(j: &StructureMatrix<T>, t_min: &[T; 4], t_max: &[T; 4]) -> Self {
+        let half = T::splat(0.5);
+        let c: [(T, T); 4] = std::array::from_fn(|i| ((t_min[i] + t_max[i]) * half, (t_max[i] - t_min[i]) * half));
+        let [u0, u1, u2, u3] = j.u;
+        let Minors { d: [d0, d1, d2, d3], c01, c23 } = j.minors();
+        let eps = T::splat(RANK_EPS);
+        let full_rank = d0.abs().greater(eps) | d1.abs().greater(eps) | d2.abs().greater(eps) | d3.abs().greater(eps);
+        // As in `new`: pair (a, b) = PAIRS[s].0, its other cables (k, l) = PAIRS[s].1.
+        let slabs = [
+            FacetSlab::new_per_cable(c01, d3, d2, c[2], c[3]),
+            FacetSlab::new_per_cable(u0.cross(u2), -d3, d1, c[1], c[3]),
+            FacetSlab::new_per_cable(u0.cross(u3), -d2, -d1, c[1], c[2]),
+            FacetSlab::new_per_cable(u1.cross(u2), d3, d0, c[0], c[3]),
+            FacetSlab::new_per_cable(u1.cross(u3), d2, -d0, c[0], c[2]),
+            FacetSlab::new_per_cable(c23, d1, d0, c[0], c[1]),
+        ];
+        Zonotope { slabs, full_rank }
+    }
+
     /// The zonotope eroded by the horizontal disc of radius `wind` (N),
     /// Z ⊖ D = {f : f + D ⊂ Z}: every slab shrunk by the disc
     /// ([`FacetSlab::eroded`]; erosion distributes over the slabs'
@@ -225,6 +270,15 @@ impl<T: Real> Zonotope<T> {
 }
 
 impl Zonotope<f64> {
+    /// The facet slabs of `robot`'s limits at J: [`Self::new`] with its one
+    /// range, or [`Self::new_per_cable`] where its cables' limits differ.
+    pub fn of_robot(j: &StructureMatrix<f64>, robot: &crate::geometry::Robot) -> Self {
+        match robot.distinct_limits() {
+            Some((lo, hi)) => Zonotope::new_per_cable(j, &lo, &hi),
+            None => Zonotope::new(j, robot.tension_min, robot.tension_max),
+        }
+    }
+
     /// The facet pair that binds (smallest margin), with the index of its
     /// cable pair in [`PAIRS`], and whether f is nearer its upper facet
     /// (cables toward t_max) than its lower one.

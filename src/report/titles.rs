@@ -19,11 +19,10 @@ fn wind(s: &Scenario) -> String {
     s.motion.wind.map_or(String::new(), |w| format!(", wind {} m/s (F_w = {:.1} N)", w.speed_m_s, w.force_n))
 }
 
-/// "t ∈ [10, 980] N", with the winches' rating when a safety factor applies.
+/// "t ∈ [10, 980] N", with the winches' rating when a safety factor
+/// applies; per-cable limits that differ as "t ∈ [40, 5000/5000/3000/3000] N".
 fn tensions(s: &Scenario) -> String {
-    let r = &s.robot;
-    let t = format!("t ∈ [{}, {}] N", r.tension_min, r.tension_max);
-    if r.safety_factor == 1.0 { t } else { format!("{t} ({} N winches / safety factor {})", r.winch_rating, r.safety_factor) }
+    s.robot.describe_tensions_with("t ∈")
 }
 
 /// As [`robot_title`] without the mast height (which a sweep varies) and

@@ -94,6 +94,8 @@ pub fn compute(scenario: &Scenario, line: Line) -> Transversal {
     let length = start.distance(end);
     let samples = (length / grid.spacing).round().max(1.0) as usize + 1;
     let t_max = scenario.robot.tension_max;
+    // Each cable against its own limit (all t_max with one range).
+    let cable_max = scenario.robot.cable_max();
     let points: Vec<ProfilePoint> = (0..samples)
         .filter_map(|n| {
             let p = start.lerp(end, n as f64 / (samples - 1) as f64);
@@ -103,7 +105,7 @@ pub fn compute(scenario: &Scenario, line: Line) -> Transversal {
         })
         .collect();
     let at_t_max: Vec<&ProfilePoint> =
-        points.iter().filter(|p| p.tensions_n[p.most_loaded_cable] >= t_max * (1.0 - 1e-3)).collect();
+        points.iter().filter(|p| (0..4).any(|c| p.tensions_n[c] >= cable_max[c] * (1.0 - 1e-3))).collect();
     let finding = Finding {
         points: points.len(),
         at_t_max: at_t_max.len(),

@@ -28,6 +28,15 @@ pub const F32_MAX_TENSION_RATIO: f64 = 100.0;
 /// Why the f32 GPU backend cannot be trusted with `scenario`, if it can't.
 pub fn f32_range_problem(scenario: &Scenario) -> Option<String> {
     let r = &scenario.robot;
+    if r.distinct_limits().is_some() {
+        // The shader and its twin take one tension range (one t_min and one
+        // t_max in the parameter block); per-cable limits are evaluated on
+        // the f64 CPU backend.
+        return Some(format!(
+            "per-cable tension limits ({}): the f32 shader takes one tension range for all cables",
+            r.describe_tensions_with("t ∈")
+        ));
+    }
     let scale = r.force_scale(scenario.motion.acceleration);
     let limit = F32_MAX_TENSION_RATIO * scale;
     (r.tension_max > limit).then(|| {

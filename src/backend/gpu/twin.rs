@@ -311,6 +311,7 @@ impl<'a> Kernel<'a> {
             pulleys: params.pulleys.map(v3),
             tension_min: params.tension_min as f64,
             tension_max: params.tension_max as f64,
+            cable_limits: None,
             forces,
             inertial,
             wind: params.wind_force as f64,

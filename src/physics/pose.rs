@@ -180,17 +180,7 @@ impl PoseEvaluator {
         let forces = cases.iter().copied().chain(set_offsets.iter().map(|o| f0 + *o));
         let mut worst = (f64::NEG_INFINITY, 0);
         for force in forces {
-            let t_d = particular_tensions(&pinv, force);
-            let interval = self.interval(&t_d, &n);
-            if !interval.is_feasible() {
-                return None;
-            }
-            let t = general_tensions(&t_d, &n, interval.min_norm_lambda());
-            for (cable, &ti) in t.iter().enumerate() {
-                if ti > worst.0 {
-                    worst = (ti, cable);
-                }
-            }
+            self.raise_to_tensions(&pinv, &n, force, &mut worst)?;
         }
         Some(worst)
     }
@@ -218,6 +208,23 @@ impl PoseEvaluator {
         DVec3::new(q.x, q.y, 0.0) * (sign * self.wind / horizontal)
     }
 
+    /// Raise `worst` (tension, cable) to the largest minimum 2-norm tension
+    /// `force` needs; `None` when no tensions within the limits hold it.
+    fn raise_to_tensions(&self, pinv: &[V3<f64>; 4], n: &[f64; 4], force: V3<f64>, worst: &mut (f64, usize)) -> Option<()> {
+        let t_d = particular_tensions(pinv, force);
+        let interval = self.interval(&t_d, n);
+        if !interval.is_feasible() {
+            return None;
+        }
+        let t = general_tensions(&t_d, n, interval.min_norm_lambda());
+        for (cable, &ti) in t.iter().enumerate() {
+            if ti > worst.0 {
+                *worst = (ti, cable);
+            }
+        }
+        Some(())
+    }
+
     /// [`Self::winch`] with wind.
     fn winch_in_wind(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
         let ok = self.feasibility_by_facets::<f64>(x.into());
@@ -238,17 +245,7 @@ impl PoseEvaluator {
         let mut worst = (f64::NEG_INFINITY, 0);
         for force in forces {
             for d in directions {
-                let t_d = particular_tensions(&pinv, force + V3::new(self.wind * d[0], self.wind * d[1], 0.0));
-                let interval = self.interval(&t_d, &n);
-                if !interval.is_feasible() {
-                    return None;
-                }
-                let t = general_tensions(&t_d, &n, interval.min_norm_lambda());
-                for (cable, &ti) in t.iter().enumerate() {
-                    if ti > worst.0 {
-                        worst = (ti, cable);
-                    }
-                }
+                self.raise_to_tensions(&pinv, &n, force + V3::new(self.wind * d[0], self.wind * d[1], 0.0), &mut worst)?;
             }
         }
         Some(worst)

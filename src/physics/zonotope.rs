@@ -58,17 +58,7 @@ impl<T: Real> FacetSlab<T> {
     /// q·u_k, q·u_l (3×3 minors of J).
     #[inline(always)]
     fn new(q: V3<T>, minor_k: T, minor_l: T, t_mid: T, t_half: T) -> Self {
-        let norm_sq = q.dot(q);
-        let defined = norm_sq.greater(T::splat(PAIR_EPS_SQ));
-        let center = (minor_k + minor_l) * t_mid;
-        let half_width = (minor_k.abs() + minor_l.abs()) * t_half;
-        FacetSlab {
-            normal: q,
-            center: T::select(defined, center, T::zero()),
-            half_width: T::select(defined, half_width, T::splat(f64::INFINITY)),
-            inv_norm: T::splat(1.0) / norm_sq.sqrt(),
-            projections: [minor_k, minor_l],
-        }
+        Self::with_extent(q, [minor_k, minor_l], (minor_k + minor_l) * t_mid, (minor_k.abs() + minor_l.abs()) * t_half)
     }
 
     /// [`Self::new`] with the two other cables' own limits: each contributes
@@ -77,16 +67,21 @@ impl<T: Real> FacetSlab<T> {
     /// (t_max − t_min)/2 of that cable).
     #[inline(always)]
     fn new_per_cable(q: V3<T>, minor_k: T, minor_l: T, (mid_k, half_k): (T, T), (mid_l, half_l): (T, T)) -> Self {
+        Self::with_extent(q, [minor_k, minor_l], minor_k * mid_k + minor_l * mid_l, minor_k.abs() * half_k + minor_l.abs() * half_l)
+    }
+
+    /// The slab of normal `q` with the centre and half-width the cables'
+    /// limits give; undefined (bounding nothing) where u_a ∥ u_b.
+    #[inline(always)]
+    fn with_extent(q: V3<T>, projections: [T; 2], center: T, half_width: T) -> Self {
         let norm_sq = q.dot(q);
         let defined = norm_sq.greater(T::splat(PAIR_EPS_SQ));
-        let center = minor_k * mid_k + minor_l * mid_l;
-        let half_width = minor_k.abs() * half_k + minor_l.abs() * half_l;
         FacetSlab {
             normal: q,
             center: T::select(defined, center, T::zero()),
             half_width: T::select(defined, half_width, T::splat(f64::INFINITY)),
             inv_norm: T::splat(1.0) / norm_sq.sqrt(),
-            projections: [minor_k, minor_l],
+            projections,
         }
     }
 

@@ -300,6 +300,11 @@ pub struct PathReport {
     /// Each cable's [t_min, t_max], N, where they differ between cables.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cable_limits_n: Option<[[f64; 2]; 4]>,
+    /// The wind force F_w, N, from any horizontal direction, when one blows
+    /// (each sample then holds for every direction, and its tensions are
+    /// each cable's largest over [`crate::wind::WINCH_WIND_DIRECTIONS`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wind_n: Option<f64>,
     pub checks: Vec<SampleCheck>,
 }
 
@@ -378,9 +383,62 @@ fn infeasibility_reason(robot: &Robot, sol: &crate::physics::TensionSolution) ->
     if parts.is_empty() { "no tension distribution within [t_min, t_max]".into() } else { format!("no tensions within limits (e.g. {})", parts.join(", ")) }
 }
 
+/// Check one sample in a wind of F_w = `wind` N from any horizontal
+/// direction: it holds when the required force plus the wind's disc lies in
+/// the available-force zonotope (the zonotope eroded by the disc, exactly,
+/// as the workspace decides it); its tensions are each cable's largest
+/// minimum 2-norm tension over the wind from each of
+/// [`crate::wind::WINCH_WIND_DIRECTIONS`] directions (a sampled worst, as
+/// winch sizing takes it).
+pub fn check_sample_in_wind(robot: &Robot, wind: f64, index: usize, s: &Sample) -> SampleCheck {
+    let calm = check_sample(robot, index, s);
+    let Some(j) = StructureMatrix::at(&robot.pulleys, s.position) else { return calm };
+    let z = Zonotope::of_robot(&j, robot).eroded(wind);
+    let c = z.capability(V3::from(required_force(robot, s.acceleration)));
+    if !c.margin.is_finite() {
+        return calm;
+    }
+    let feasible = c.margin >= 0.0;
+    let mut tensions: Option<[f64; 4]> = None;
+    if feasible {
+        for d in crate::wind::winch_directions() {
+            let blown = Robot { external_force: robot.external_force + DVec3::new(wind * d[0], wind * d[1], 0.0), ..robot.clone() };
+            // Within the margin band a direction may fail the λ test the
+            // disc test passes: it then adds no tensions.
+            if let Some(t) = solve(&blown, s.position, s.acceleration).ok().and_then(|sol| sol.min_norm_tensions()) {
+                let e = tensions.get_or_insert(t);
+                (0..4).for_each(|i| e[i] = e[i].max(t[i]));
+            }
+        }
+    }
+    let limit = LimitCode(c.code as u8).describe();
+    SampleCheck {
+        feasible,
+        reason: (!feasible).then(|| format!("the wind ({wind:.1} N) from some direction puts the required force {:.2} N outside the cables' reach ({limit})", -c.margin)),
+        tensions_n: tensions,
+        margin_n: Some(c.margin),
+        margin_m_s2: Some(c.margin / robot.mass),
+        limit: Some(limit),
+        ..calm
+    }
+}
+
 /// Check every sample of a move.
 pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
-    let checks: Vec<SampleCheck> = trajectory.samples.iter().enumerate().map(|(i, s)| check_sample(robot, i, s)).collect();
+    check_in_wind(robot, None, trajectory)
+}
+
+/// [`check`] in a wind, when one blows.
+pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory: &Trajectory) -> PathReport {
+    let checks: Vec<SampleCheck> = trajectory
+        .samples
+        .iter()
+        .enumerate()
+        .map(|(i, s)| match wind {
+            Some(w) => check_sample_in_wind(robot, w.force_n, i, s),
+            None => check_sample(robot, i, s),
+        })
+        .collect();
     let first_infeasible = checks.iter().position(|c| !c.feasible);
     let min_step = trajectory.samples.windows(2).map(|w| w[1].t - w[0].t).min_by(f64::total_cmp);
     let min_margin = checks.iter().filter_map(|c| c.margin_n.map(|m| (m, c.index))).min_by(|a, b| a.0.total_cmp(&b.0));
@@ -407,6 +465,7 @@ pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
         tension_min_n: robot.tension_min,
         tension_max_n: robot.tension_max,
         cable_limits_n: robot.distinct_limits().map(|(lo, hi)| std::array::from_fn(|i| [lo[i], hi[i]])),
+        wind_n: wind.map(|w| w.force_n),
         checks,
     }
 }

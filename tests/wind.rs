@@ -239,3 +239,63 @@ fn winch_sizing_with_wind_samples_72_directions() {
     assert!(sized > 100);
     assert!(worst_gap < 0.01 * windy.robot.tension_max, "{worst_gap}");
 }
+
+/// check-path in a wind: a sample holds exactly when the move's force holds
+/// the wind from every direction — checked against 720 directions solved
+/// one by one with the λ-interval solver (the wind as an external force),
+/// outside the margin band — and its tensions are at least every sampled
+/// direction's.
+#[test]
+fn check_path_holds_a_move_against_the_wind_from_every_direction() {
+    use cablespace::trajectory::{Sample, Trajectory, check_in_wind};
+    let overrides: Vec<cablespace::config::Override> = ["wind.speed=14", "wind.drag_area=0.6"].iter().map(|s| s.parse().unwrap()).collect();
+    let s = cablespace::config::load(cablespace::config::Source::Default, &overrides).unwrap();
+    let wind = s.motion.wind.expect("a wind");
+    // A pass low across the rig and up a corner, with its accelerations.
+    let samples: Vec<Sample> = (0..=240)
+        .map(|i| {
+            let t = i as f64 * 0.05;
+            let position = glam::DVec3::new(-22.0 + 3.6 * t, -20.0 + 3.2 * t, 1.0 + 0.9 * t);
+            let acceleration = glam::DVec3::new(2.0 * (0.7 * t).sin(), -1.5 * (0.5 * t).cos(), 0.8 * (0.9 * t).sin());
+            Sample { t, position, acceleration }
+        })
+        .collect();
+    let trajectory = Trajectory { samples: samples.clone(), accelerations_given: true };
+    let report = check_in_wind(&s.robot, Some(wind), &trajectory);
+    assert_eq!(report.wind_n, Some(wind.force_n));
+    let band = 1e-5 * wind.force_n + 1e-6 * s.robot.tension_max;
+    let (mut held, mut failed, mut in_band) = (0, 0, 0);
+    for (c, sample) in report.checks.iter().zip(&samples) {
+        let blown = |theta: f64| cablespace::geometry::Robot {
+            external_force: s.robot.external_force + glam::DVec3::new(wind.force_n * theta.cos(), wind.force_n * theta.sin(), 0.0),
+            ..s.robot.clone()
+        };
+        let solved: Vec<Option<[f64; 4]>> = (0..720)
+            .map(|k| {
+                let theta = std::f64::consts::TAU * k as f64 / 720.0;
+                cablespace::physics::solve(&blown(theta), sample.position, sample.acceleration).ok().and_then(|sol| sol.min_norm_tensions())
+            })
+            .collect();
+        let every = solved.iter().all(|t| t.is_some());
+        if c.margin_n.is_some_and(|m| m.abs() < band) {
+            in_band += 1;
+            continue;
+        }
+        assert_eq!(c.feasible, every, "sample {} at {}: check-path says {}, 720 directions say {every}", c.index, sample.position, c.feasible);
+        if c.feasible {
+            held += 1;
+            let t = c.tensions_n.unwrap();
+            for d in solved.iter().step_by(10).flatten() {
+                for i in 0..4 {
+                    assert!(t[i] >= d[i] - 1e-9 * d[i].abs(), "sample {}: cable {} at {} N below a direction's {} N", c.index, i + 1, t[i], d[i]);
+                }
+            }
+        } else {
+            failed += 1;
+        }
+    }
+    assert!(held > 20 && failed > 5, "the move must both hold and fail in the wind: {held} held, {failed} failed ({in_band} in the band)");
+    // Without the wind more of it holds.
+    let calm = cablespace::trajectory::check(&s.robot, &trajectory);
+    assert!(calm.feasible_samples > report.feasible_samples, "{} calm vs {} in the wind", calm.feasible_samples, report.feasible_samples);
+}

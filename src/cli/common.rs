@@ -52,7 +52,7 @@ pub fn refuse_wind(motion: &Motion, command: &str, what: &str) -> Result<()> {
             origin: format!("[wind] with {command}"),
             message: format!(
                 "{command} does not take the wind into account yet ({what} depend on the wind's direction); \
-                 the wind ({:.1} N) is held by run, volume, sections, coverage, footprint-sweep, design and min-mast-height, \
+                 the wind ({:.1} N) is held by run, volume, sections, coverage, footprint-sweep, design, min-mast-height and check-path, \
                  or remove [wind] (or set wind.speed = 0) to check without it",
                 w.force_n
             ),

@@ -30,18 +30,18 @@ pub struct CheckPathArgs {
 /// outputs are written either way), 2 for bad input.
 pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
     let (rig, robot, motion) = args.scenario.load_rig()?;
-    super::common::refuse_wind(&motion, "check-path", "its per-sample tensions")?;
     let move_ = Trajectory::read_csv(&args.path)?;
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
-    let report = trajectory::check(&robot, &move_);
+    let report = trajectory::check_in_wind(&robot, motion.wind, &move_);
     let plan_base = plan_scenario(&args.scenario);
     // The venue's name, when the configuration names one, before the rig.
     let venue = plan_base.as_ref().ok().and_then(|s| s.site.name.as_ref()).map_or(String::new(), |n| format!("{n}: "));
+    let wind = motion.wind.map_or(String::new(), |w| format!(", wind {} m/s (F_w = {:.1} N)", w.speed_m_s, w.force_n));
     let result = (|| -> Result<String> {
         out.write("path_check.csv", report.to_csv().as_bytes())?;
         let subtitle = format!(
-            "{venue}{}, m = {} kg, {}, g = {} m/s²; {} samples, accelerations {}",
+            "{venue}{}, m = {} kg, {}{wind}, g = {} m/s²; {} samples, accelerations {}",
             rig.short_description(),
             robot.mass,
             robot.describe_tensions(),
@@ -52,7 +52,7 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
         cablespace::report::write_path_figure(&report, &subtitle, &out)?;
         let plan = match &plan_base {
             Ok(base) => {
-                let subtitle = format!("{venue}{}, m = {} kg, {}, g = {} m/s²; {} samples", rig.short_description(), robot.mass, robot.describe_tensions(), robot.gravity, report.samples);
+                let subtitle = format!("{venue}{}, m = {} kg, {}{wind}, g = {} m/s²; {} samples", rig.short_description(), robot.mass, robot.describe_tensions(), robot.gravity, report.samples);
                 Ok(cablespace::report::write_path_plan(base, &report, &subtitle, &out)?)
             }
             Err(why) => Err(why.as_str()),
@@ -121,6 +121,13 @@ fn summary(r: &trajectory::PathReport, duty: &cablespace::duty::WinchDuty, path:
             t,
             "note: second differences turn 1 mm of position noise into up to {gain:.3} m/s² at the shortest step ({} s); give ax,ay,az when the planner has them",
             (dt * 1e9).round() / 1e9
+        );
+    }
+    if let Some(w) = r.wind_n {
+        let _ = writeln!(
+            t,
+            "wind: {w:.1} N from any horizontal direction; a sample holds when it holds the wind from every direction, and its tensions are each cable's largest over {} directions",
+            cablespace::wind::WINCH_WIND_DIRECTIONS
         );
     }
     if r.below_ground_samples > 0 {

@@ -89,6 +89,15 @@ fn check(config: Option<&str>, target: [[f64; 2]; 3], key: &str) -> Value {
     assert!(["+x", "-x", "+y", "-y", "+z", "-z"].contains(&b["load_case"].as_str().unwrap()), "{b}");
     assert!(b["limit"].as_str().unwrap().contains("at t_m"), "{b}");
     assert!(j["margin"]["margin_n"].as_f64().unwrap() >= 0.0);
+    // The payload's interval: its bottom covers the box, 0.1 kg less does not.
+    if key == "robot.mass" {
+        let low = j["lowest_value"].as_f64().expect("the interval's bottom");
+        assert!(low <= value);
+        assert!(outside(&scenario(config, key, low), &nodes).is_empty(), "{low} kg, the interval's bottom, leaves nodes outside");
+        if low - tol > 0.0 {
+            assert!(!outside(&scenario(config, key, low - tol), &nodes).is_empty(), "{} kg still covers the box", low - tol);
+        }
+    }
     // The configured value, checked on its own by facets.
     let configured = j["configured"].as_f64().unwrap();
     let at_configured = outside(&scenario(config, key, configured), &nodes);

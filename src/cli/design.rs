@@ -193,7 +193,12 @@ impl DesignLoads {
                 "the answer is the winches' rating: the cables are held to it / safety factor {}",
                 s.robot.safety_factor
             )),
-            Parameter::Mass => Some("the masses that cover the box form an interval; this is its top (a lighter platform need not cover it: near the edges the far cables can go slack)".to_string()),
+            Parameter::Mass => Some(match a.lowest_value {
+                Some(low) => format!(
+                    "the masses that cover the box form an interval: from {low} kg (lighter, near the edges the far cables go slack) to the answer"
+                ),
+                None => "the masses that cover the box form an interval; this is its top".to_string(),
+            }),
             _ => None,
         };
         Ok(DesignLoads {

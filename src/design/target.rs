@@ -341,6 +341,9 @@ pub struct DesignAnswer {
     pub failure: Option<String>,
     /// Number of parameter values evaluated.
     pub evaluations: usize,
+    /// For the payload: the lightest mass that covers the box (the bottom
+    /// of the interval whose top is `value`).
+    pub lowest_value: Option<f64>,
 }
 
 /// The box against one scenario.
@@ -752,6 +755,7 @@ pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
         margin: None,
         failure: None,
         evaluations: 0,
+        lowest_value: None,
     };
     match found {
         Some((good, bad)) => {
@@ -760,6 +764,13 @@ pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
             answer.margin = Some(f.check.margin(&at));
             if let Some(b) = bad {
                 answer.binding = f.check.binding(&f.scenario(b)?, f.value(b))?;
+            }
+            if p == Parameter::Mass {
+                // The masses that cover the box are an interval (one per
+                // node, intersected): its bottom by bisection down to the
+                // range's first valid mass — the least ballast that works.
+                let low = if f.inside(k_first)? { k_first } else { f.bisect(good, k_first)?.0 };
+                answer.lowest_value = Some(f.value(low));
             }
         }
         None => {

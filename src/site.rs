@@ -59,10 +59,3 @@ pub struct Site {
     /// Heights at which `run` measures the coverage, m, when given.
     pub working_heights: Option<Vec<f64>>,
 }
-
-impl Site {
-    /// Whether there is anything to draw on a plan view.
-    pub fn has_outlines(&self) -> bool {
-        self.pitch.is_some() || !self.stands.is_empty()
-    }
-}

@@ -34,7 +34,8 @@ struct Params {
 @group(0) @binding(2) var<storage, read> lut: array<u32>;
 @group(0) @binding(3) var image: texture_storage_2d<rgba8uint, write>;
 
-const DYNAMIC_MASK: u32 = 0x7eu;
+// Bits 0–6: the static case and the six inertial ones (load.rs).
+const DYNAMIC_WORKSPACE: u32 = 0x7fu;
 const BACKGROUND: vec4<u32> = vec4<u32>(246u, 246u, 246u, 255u);
 const MAST: vec4<u32> = vec4<u32>(120u, 120u, 130u, 255u);
 const PULLEY: vec4<u32> = vec4<u32>(205u, 40u, 40u, 255u);
@@ -119,7 +120,7 @@ fn march(eye: vec3<f32>, dir: vec3<f32>) -> Hit {
     for (var k = 0u; k < steps; k++) {
         let index = u32((cell.z * n.y + cell.y) * n.x + cell.x);
         let mask = (volume[index / 4u] >> (8u * (index % 4u))) & 0xffu;
-        if ((mask & DYNAMIC_MASK) == DYNAMIC_MASK) {
+        if ((mask & DYNAMIC_WORKSPACE) == DYNAMIC_WORKSPACE) {
             var normal = vec3<f32>(0.0);
             normal[axis] = -f32(step[axis]);
             let z = params.origin.z + f32(cell.z) * s;

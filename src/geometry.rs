@@ -36,6 +36,8 @@ pub struct Robot {
     /// of 4), `None` when one range holds for all cables. The scalar fields
     /// above are then their envelope; the physics takes these.
     pub cable_limits: Option<CableLimits>,
+    /// The cables: straight and massless, or heavy and sagging.
+    pub cable: crate::cables::CableModel,
 }
 
 /// Each cable's own tension range (cable i runs to pulley i), N: the
@@ -89,6 +91,7 @@ impl Robot {
             safety_factor: 1.0,
             winch_rating: 980.0,
             cable_limits: None,
+            cable: crate::cables::CableModel::STRAIGHT,
         }
     }
 

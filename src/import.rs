@@ -430,6 +430,7 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
         grid: GridSection { spacing, ..GridSection::default() },
         site: Default::default(),
         wind: None,
+        cables: None,
     };
     config.validate().map_err(|message| bad(path, message))?;
     Ok(Imported { config, notes })

@@ -21,6 +21,7 @@
 pub mod backend;
 pub mod batch;
 pub mod bench;
+pub mod cables;
 pub mod config;
 pub mod design;
 pub mod duty;

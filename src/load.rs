@@ -21,8 +21,19 @@ pub enum LoadCase {
 
 /// Bit 0: the static workspace.
 pub const STATIC_BIT: u8 = 1 << LoadCase::Static as u8;
-/// Bits 1–6: the six inertial cases; the dynamic workspace has all of them set.
+/// Bits 1–6: the six inertial cases.
 pub const DYNAMIC_MASK: u8 = 0b0111_1110;
+/// Bits 0–6: the dynamic workspace is the static one and the six inertial
+/// cases. With straight cables the six imply the static case (the static
+/// force is their mean and the force set is convex); with heavy cables the
+/// force set is not convex and the static case is required explicitly.
+pub const DYNAMIC_WORKSPACE: u8 = STATIC_BIT | DYNAMIC_MASK;
+
+/// Whether a voxel's bitmask is in the dynamic workspace.
+#[inline(always)]
+pub const fn in_dynamic(mask: u8) -> bool {
+    mask & DYNAMIC_WORKSPACE == DYNAMIC_WORKSPACE
+}
 /// Bit 7 (when asked for): the isotropic dynamic workspace, poses that
 /// sustain an acceleration of magnitude a in every direction.
 pub const ISOTROPIC_BIT: u8 = 1 << 7;

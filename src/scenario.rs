@@ -140,6 +140,7 @@ impl Scenario {
             grid: self.grid_spec.clone(),
             site: self.site_spec.clone(),
             wind: self.motion.wind.map(|w| w.section()),
+            cables: r.cable.section(),
         }
     }
 

@@ -142,6 +142,7 @@ fn no_pose_of_a_vertical_plane_rig_holds_the_static_load() {
         safety_factor: 1.0,
         winch_rating: 1e5,
         cable_limits: None,
+        cable: cablespace::cables::CableModel::STRAIGHT,
     };
     let (mut solved, mut in_plane) = (0, 0);
     for i in -10..=10 {

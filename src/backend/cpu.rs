@@ -194,6 +194,13 @@ pub fn describe() -> String {
 }
 
 fn fill_row(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
+    if let Some(sag) = &eval.sag {
+        // Heavy cables: one pose at a time (a branch and bound per case).
+        for (i, m) in out.iter_mut().enumerate() {
+            *m = sag.mask(grid.node(i, j, k));
+        }
+        return;
+    }
     #[cfg(target_arch = "x86_64")]
     {
         match simd_level() {

@@ -95,6 +95,19 @@ impl Engine {
                 "winch sizing over the acceleration set needs one: set motion.acceleration_box or motion.acceleration_list, or add a camera move's accelerations".into(),
             ));
         }
+        if scenario.robot.cable.sags() {
+            let unsupported: Vec<&str> = [(options.margin, "the capacity margin"), (options.isotropic, "the isotropic workspace"), (options.capability, "the capability map")]
+                .iter()
+                .filter_map(|(on, what)| on.then_some(*what))
+                .collect();
+            if !unsupported.is_empty() {
+                return Err(Error::Request(format!(
+                    "{} cannot be computed with sagging cables (cables.linear_density > 0): they rest on the available forces being a zonotope, \
+                     and heavy cables make that set curved and non-convex (docs/model.md, \"Sagging cables\"); the static, axis-case and dynamic workspaces and winch sizing are computed",
+                    unsupported.join(", ")
+                )));
+            }
+        }
         let nodes = scenario.grid.len();
         crate::volume::check_memory(nodes, nodes as u64 * options.bytes_per_node(scenario))?;
         let set_offsets = crate::physics::pose::set_offsets(&scenario.robot, &scenario.motion);

@@ -52,6 +52,9 @@ pub struct Config {
     /// A wind load on the platform (absent: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<crate::wind::WindSection>,
+    /// The cable model (absent: straight massless cables).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cables: Option<crate::cables::CablesSection>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

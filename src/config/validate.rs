@@ -29,6 +29,9 @@ impl Config {
     pub fn validate(&self) -> Result<Scenario, Invalid> {
         let (rig, robot, motion) = self.validate_rig()?;
         let grid = self.grid.resolve(&robot)?;
+        if let Some(line) = cables_too_heavy(&robot, &grid) {
+            return Err(Invalid(line));
+        }
         let site = self.site.resolve(&robot)?;
         Ok(Scenario { rig, robot, motion, grid, grid_spec: self.grid.clone(), site, site_spec: self.site.clone() })
     }
@@ -157,6 +160,10 @@ impl Config {
             safety_factor,
             winch_rating: rating.into_iter().fold(f64::NEG_INFINITY, f64::max),
             cable_limits: per_cable.then_some(CableLimits { min: t_min, max: working, rating }),
+            cable: match &self.cables {
+                Some(c) => c.resolve()?,
+                None => crate::cables::CableModel::STRAIGHT,
+            },
         };
         let load = robot.gravity_force() + robot.external_force;
         if !(load.is_finite() && (robot.mass * self.motion.acceleration).is_finite()) {
@@ -187,8 +194,59 @@ impl Config {
             Some(w) => w.resolve(MAX_TENSION_RATIO * scale)?,
             None => None,
         };
+        if robot.cable.sags() {
+            if wind.is_some() {
+                return Err(Invalid(
+                    "[wind] with sagging cables (cables.linear_density > 0) is not modelled: the wind's disc of forces is certified by eroding a convex force set, \
+                     and heavy cables make the set of forces they can hold non-convex; drop one of the two"
+                        .into(),
+                ));
+            }
+            if !set.is_empty() {
+                return Err(Invalid(
+                    "motion.acceleration_box / acceleration_list with sagging cables (cables.linear_density > 0) is not modelled: a set is certified at its \
+                     hull's vertices only when the set of forces the cables can hold is convex, which heavy cables break; use the six axis cases"
+                        .into(),
+                ));
+            }
+        }
         Ok((rig, robot, Motion { acceleration: self.motion.acceleration, set, wind }))
     }
+}
+
+/// Why no pose of the grid can be held with heavy cables, when one cable
+/// cannot even hang there: a cable of weight w per metre, rise h ≥ 0 and
+/// chord ℓ has a pulley-end tension of at least (w/2)·(h + ℓ) (its vertical
+/// part alone: docs/model.md), which grows with h and ℓ; so at the grid's
+/// top and at its nearest point to the pulley that bound is the least over
+/// the grid, and above t_max no node can be feasible.
+fn cables_too_heavy(robot: &Robot, grid: &crate::geometry::Grid) -> Option<String> {
+    if !robot.cable.sags() || grid.is_empty() {
+        return None;
+    }
+    let w = robot.cable.weight(robot.gravity);
+    let (lo, hi) = (grid.origin, grid.node(grid.nx - 1, grid.ny - 1, grid.nz - 1));
+    let t_max = robot.cable_max();
+    for (i, b) in robot.pulleys.iter().enumerate() {
+        let rise = b.z - hi.z;
+        if rise < 0.0 {
+            continue;
+        }
+        let near = glam::DVec2::new(b.x.clamp(lo.x, hi.x), b.y.clamp(lo.y, hi.y));
+        let span = near.distance(b.truncate());
+        let least = 0.5 * w * (rise + span.hypot(rise));
+        if least > t_max[i] {
+            return Some(format!(
+                "cables.linear_density = {} kg/m is too heavy for cable {}: hanging from its pulley to the nearest and highest point of the grid it would \
+                 pull at least {} N at the pulley, more than its t_max of {} N, so no pose of the grid can be held (lighter cable, a higher grid, or stronger winches)",
+                num(robot.cable.linear_density),
+                i + 1,
+                num((least * 10.0).round() / 10.0),
+                num(t_max[i])
+            ));
+        }
+    }
+    None
 }
 
 /// Why no pose of `robot` can hold its static load, when that follows from

@@ -7,13 +7,17 @@
 //! - [`tensions`]: t = t_d + λn (eq. 5), the λ interval (eq. 6), minimum
 //!   2-norm tensions.
 //! - [`zonotope`]: the hyperplane-shifting test and capacity margin (section 2).
+//! - [`catenary`], [`sagging`]: heavy cables (the catenary, and the
+//!   seven load cases decided with it).
 //! - [`pose`]: all seven load cases at one pose (the CPU backend's kernel).
 //! - [`real`]: the number types (f64, f64 lanes, f32) all of it runs on.
 
 pub mod capability;
+pub mod catenary;
 pub mod dynamics;
 pub mod pose;
 pub mod real;
+pub mod sagging;
 pub(crate) mod simd;
 pub mod structure;
 pub mod tensions;

@@ -30,6 +30,9 @@ pub struct PoseEvaluator {
     /// ([`crate::wind`]); 0 without wind, and then every method runs the
     /// windless code.
     pub wind: f64,
+    /// Heavy cables ([`crate::cables`]): every decision goes to the
+    /// sagging-cable model; `None` for straight massless cables.
+    pub sag: Option<super::sagging::SagEvaluator>,
 }
 
 impl PoseEvaluator {
@@ -42,6 +45,7 @@ impl PoseEvaluator {
             forces: LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)).into()),
             inertial: robot.mass * motion.acceleration,
             wind: crate::wind::force_of(motion.wind),
+            sag: robot.cable.sags().then(|| super::sagging::SagEvaluator::new(robot, motion)),
         }
     }
 
@@ -85,6 +89,9 @@ impl PoseEvaluator {
     /// Feasibility bitmask of pose `x` (bit layout of [`LoadCase`]).
     #[inline(always)]
     pub fn mask(&self, x: DVec3) -> u8 {
+        if let Some(sag) = &self.sag {
+            return sag.mask(x);
+        }
         let f = self.feasibility::<f64>(x.into());
         (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
     }
@@ -166,6 +173,10 @@ impl PoseEvaluator {
     /// [`crate::wind::winch_directions`] (a sampled worst: the tensions are
     /// not convex in the wind's direction).
     pub fn winch(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
+        if let Some(sag) = &self.sag {
+            // Sets are refused with heavy cables (validation).
+            return sag.winch(x, axis);
+        }
         if self.wind != 0.0 {
             return self.winch_in_wind(x, axis, set_offsets);
         }

@@ -11,7 +11,7 @@ use super::colorize::pack;
 use super::figure::Overlay;
 use super::{BACKGROUND, Colormap, Raster};
 use crate::config::Scenario;
-use crate::load::DYNAMIC_MASK;
+use crate::load::DYNAMIC_WORKSPACE;
 use crate::volume::WorkspaceVolume;
 
 /// The WGSL `Params` of view.wgsl.
@@ -323,7 +323,7 @@ fn march(p: &ViewParams, volume: &[u32], lut: &[u32], eye: Vec3, dir: Vec3) -> O
     for _ in 0..(p.nx + p.ny + p.nz + 3) {
         let index = ((cell[2] * n[1] + cell[1]) * n[0] + cell[0]) as u32;
         let mask = (volume[(index / 4) as usize] >> (8 * (index % 4))) & 0xff;
-        if mask & DYNAMIC_MASK as u32 == DYNAMIC_MASK as u32 {
+        if mask & DYNAMIC_WORKSPACE as u32 == DYNAMIC_WORKSPACE as u32 {
             let mut normal = [0f32; 3];
             normal[axis] = -(step[axis] as f32);
             let z = p.origin[2] + cell[2] as f32 * s;

@@ -13,7 +13,7 @@ pub mod transversal;
 
 use glam::DVec3;
 
-use crate::load::{DYNAMIC_MASK, STATIC_BIT};
+use crate::load::{STATIC_BIT, in_dynamic};
 use crate::physics::PoseEvaluator;
 
 /// Which workspace a section is taken of.
@@ -21,7 +21,7 @@ use crate::physics::PoseEvaluator;
 pub enum Workspace {
     /// Bit 0: the platform can hover.
     Static,
-    /// Bits 1–6: it can also accelerate at a along ±x, ±y, ±z.
+    /// Bits 0–6: it can also accelerate at a along ±x, ±y, ±z.
     Dynamic,
 }
 
@@ -33,7 +33,7 @@ impl Workspace {
     pub fn contains(self, mask: u8) -> bool {
         match self {
             Workspace::Static => mask & STATIC_BIT != 0,
-            Workspace::Dynamic => mask & DYNAMIC_MASK == DYNAMIC_MASK,
+            Workspace::Dynamic => in_dynamic(mask),
         }
     }
 

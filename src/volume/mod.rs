@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
 use crate::geometry::Grid;
-use crate::load::{DYNAMIC_MASK, LoadCase};
+use crate::load::{LoadCase, in_dynamic};
 
 pub mod budget;
 pub mod summary;
@@ -43,7 +43,7 @@ impl WorkspaceVolume {
             for (b, c) in per_bit.iter_mut().enumerate() {
                 *c += ((m >> b) & 1) as u64;
             }
-            dynamic += (m & DYNAMIC_MASK == DYNAMIC_MASK) as u64;
+            dynamic += in_dynamic(m) as u64;
         }
         Counts::from_bits(&per_bit, dynamic)
     }

@@ -28,6 +28,9 @@ pub const F32_MAX_TENSION_RATIO: f64 = 100.0;
 /// Why the f32 GPU backend cannot be trusted with `scenario`, if it can't.
 pub fn f32_range_problem(scenario: &Scenario) -> Option<String> {
     let r = &scenario.robot;
+    if r.cable.sags() {
+        return Some("sagging cables (cables.linear_density > 0): the GPU kernel for heavy cables is not there yet".into());
+    }
     if r.distinct_limits().is_some() {
         // The shader and its twin take one tension range (one t_min and one
         // t_max in the parameter block); per-cable limits are evaluated on

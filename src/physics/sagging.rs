@@ -1,0 +1,682 @@
+//! Feasibility of a pose with four heavy cables (docs/model.md, "Sagging
+//! cables"), in f64: the CPU reference the GPU kernel is checked against.
+//!
+//! Cable i pulls the platform with H_i·ĥ_i + V_i(H_i)·e_z ([`Catenary`]). A
+//! required force f is held iff some H in the box Π [lo_i, hi_i] (each
+//! cable's horizontal tensions within its limits) satisfies
+//!
+//! Σ H_i·ĥ_i = f_xy   (two linear equations: a polygon P of H)       (S3)
+//! Σ V_i(H_i) = f_z   (one smooth equation)                           (S4)
+//!
+//! P is convex and g = Σ V_i is continuous, so (S4) has a solution on P iff
+//! min_P g ≤ f_z ≤ max_P g. Each V_i is concave below its inflection and
+//! convex above, so on a box where every cable lies on one side, g is
+//! bounded above and below by linear functions (tangents on concave sides,
+//! chords on convex ones) whose extremes over the box ∩ (S3) are linear
+//! programs, solved exactly at their vertices. Branch and bound on those
+//! bounds decides each side: exact except where f_z is within
+//! [`tolerance`] of min_P g or max_P g.
+
+use glam::{DVec2, DVec3};
+
+use super::catenary::{CableState, Catenary};
+
+/// Decisions are exact outside this band around the extremes of Σ V_i,
+/// relative to the largest t_max (98 µN for Table 1).
+pub const TOLERANCE_REL: f64 = 1e-7;
+
+/// Below this horizontal span a cable is taken as vertical, m.
+pub const VERTICAL_SPAN: f64 = 1e-9;
+
+/// Boxes the branch and bound may visit for one decision.
+const MAX_BOXES: usize = 20_000;
+
+/// Why a cable can hold no tension at this pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CableLimit {
+    /// Its largest tension exceeds t_max whatever the horizontal tension:
+    /// it cannot hold its own weight here; the least it can have, N.
+    OwnWeight { least_tension: f64 },
+    /// It cannot keep its lowest tension at t_min within t_max.
+    Slack,
+    /// The platform is right below a pulley's level or above it with the
+    /// cable vertical: it cannot pull the platform up.
+    AbovePulley,
+}
+
+/// One cable at one pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SagCable {
+    /// ĥ: horizontal unit vector toward the pulley (zero for a vertical
+    /// cable).
+    pub dir: DVec2,
+    pub catenary: Catenary,
+    /// Horizontal tensions within the limits, N.
+    pub lo: f64,
+    pub hi: f64,
+    /// V(H)'s inflection in [lo, hi].
+    pub inflection: f64,
+    /// A vertical cable (the platform right below its pulley) pulls
+    /// straight up with any V in this range, N.
+    pub vertical: Option<(f64, f64)>,
+}
+
+impl SagCable {
+    /// Upper (`sign` = 1) or lower (`sign` = −1) linear bound s·H + c of
+    /// sign·V on [a, b], which lies on one side of the inflection.
+    fn bound(&self, a: f64, b: f64, sign: f64) -> (f64, f64) {
+        let c = &self.catenary;
+        if b - a <= 1e-15 * b {
+            return (0.0, sign * c.vertical(b));
+        }
+        let concave = b <= self.inflection;
+        // sign·V is concave where V is concave and sign = 1, or V convex and
+        // sign = −1: bounded above by a tangent; otherwise by the chord.
+        if concave == (sign > 0.0) {
+            let m = 0.5 * (a + b);
+            let s = sign * c.vertical_slope(m);
+            (s, sign * c.vertical(m) - s * m)
+        } else {
+            let (va, vb) = (c.vertical(a), c.vertical(b));
+            let s = sign * (vb - va) / (b - a);
+            (s, sign * va - s * a)
+        }
+    }
+
+    /// sign·V at H (a vertical cable: its extreme in that direction).
+    fn signed_value(&self, h: f64, sign: f64) -> f64 {
+        match self.vertical {
+            Some((lo, hi)) => {
+                if sign > 0.0 {
+                    hi
+                } else {
+                    -lo
+                }
+            }
+            None => sign * self.catenary.vertical(h),
+        }
+    }
+}
+
+/// The four cables at one pose, ready to decide any required force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SagPose {
+    pub cables: [SagCable; 4],
+    /// The first cable that can hold nothing here, and why.
+    pub limit: Option<(usize, CableLimit)>,
+    /// Absolute tolerance of the decisions, N.
+    pub tolerance: f64,
+}
+
+/// A box of horizontal tensions.
+type HBox = ([f64; 4], [f64; 4]);
+
+/// The six pairs (i, j) of cables held at bounds at a vertex of P, and the
+/// other two (k, l) solved from (S3).
+const PAIRS: [((usize, usize), (usize, usize)); 6] =
+    [((0, 1), (2, 3)), ((0, 2), (1, 3)), ((0, 3), (1, 2)), ((1, 2), (0, 3)), ((1, 3), (0, 2)), ((2, 3), (0, 1))];
+
+impl SagPose {
+    /// The cables of weight `weight` N/m from the platform at `x` to
+    /// `pulleys`, with each cable's limits.
+    pub fn new(pulleys: &[DVec3; 4], x: DVec3, weight: f64, t_min: [f64; 4], t_max: [f64; 4]) -> SagPose {
+        let mut limit = None;
+        let scale = t_max.iter().fold(0f64, |a, b| a.max(*b));
+        let cables = std::array::from_fn(|i| {
+            let to = pulleys[i] - x;
+            let span = to.truncate().length();
+            let rise = to.z;
+            let catenary = Catenary { span: span.max(VERTICAL_SPAN), rise, weight };
+            let mut cable = SagCable { dir: DVec2::ZERO, catenary, lo: 0.0, hi: 0.0, inflection: 0.0, vertical: None };
+            let mut fail = |why| {
+                if limit.is_none() {
+                    limit = Some((i, why));
+                }
+            };
+            if span < VERTICAL_SPAN {
+                // Tension t_p at the platform, t_p + w·h at the pulley.
+                if rise <= 0.0 {
+                    fail(CableLimit::AbovePulley);
+                } else if t_min[i].max(0.0) > t_max[i] - weight * rise {
+                    fail(CableLimit::OwnWeight { least_tension: weight * rise + t_min[i].max(0.0) });
+                } else {
+                    cable.vertical = Some((t_min[i].max(0.0), t_max[i] - weight * rise));
+                }
+                return cable;
+            }
+            cable.dir = to.truncate() / span;
+            match catenary.horizontal_interval(t_min[i], t_max[i]) {
+                Err(least) => fail(CableLimit::OwnWeight { least_tension: least }),
+                Ok(None) => fail(CableLimit::Slack),
+                Ok(Some((lo, hi))) => {
+                    cable.lo = lo;
+                    cable.hi = hi;
+                    cable.inflection = catenary.inflection(lo, hi);
+                }
+            }
+            cable
+        });
+        SagPose { cables, limit, tolerance: TOLERANCE_REL * scale }
+    }
+
+    fn full_box(&self) -> HBox {
+        (self.cables.map(|c| c.lo), self.cables.map(|c| c.hi))
+    }
+
+    /// sign·Σ V_i at H.
+    fn signed_sum(&self, h: &[f64; 4], sign: f64) -> f64 {
+        (0..4).map(|i| self.cables[i].signed_value(h[i], sign)).sum()
+    }
+
+    /// The vertices of P ∩ `b`: two cables at bounds, the other two from (S3).
+    fn vertices(&self, b: &HBox, fxy: DVec2) -> impl Iterator<Item = [f64; 4]> + '_ {
+        let (lo, hi) = *b;
+        let slack = 1e-12 * self.tolerance.max(1e-300) / TOLERANCE_REL;
+        PAIRS.iter().flat_map(move |&((i, j), (k, l))| {
+            (0..4).filter_map(move |corner| {
+                let hi_i = if corner & 1 == 0 { lo[i] } else { hi[i] };
+                let hi_j = if corner & 2 == 0 { lo[j] } else { hi[j] };
+                if corner & 1 == 1 && lo[i] == hi[i] || corner & 2 == 2 && lo[j] == hi[j] {
+                    return None;
+                }
+                let (dk, dl) = (self.cables[k].dir, self.cables[l].dir);
+                let det = dk.perp_dot(dl);
+                if det.abs() < 1e-12 {
+                    return None;
+                }
+                let r = fxy - hi_i * self.cables[i].dir - hi_j * self.cables[j].dir;
+                let hk = r.perp_dot(dl) / det;
+                let hl = dk.perp_dot(r) / det;
+                if hk < lo[k] - slack || hk > hi[k] + slack || hl < lo[l] - slack || hl > hi[l] + slack {
+                    return None;
+                }
+                let mut h = [0.0; 4];
+                h[i] = hi_i;
+                h[j] = hi_j;
+                h[k] = hk.clamp(lo[k], hi[k]);
+                h[l] = hl.clamp(lo[l], hi[l]);
+                Some(h)
+            })
+        })
+    }
+
+    /// The largest value of the linear upper bound of sign·g over the box
+    /// ∩ (S3), at which vertex; `None` when the box misses P.
+    fn bound_over(&self, b: &HBox, fxy: DVec2, sign: f64) -> Option<(f64, [f64; 4])> {
+        let lines: [(f64, f64); 4] = std::array::from_fn(|i| {
+            let c = &self.cables[i];
+            match c.vertical {
+                Some(_) => (0.0, c.signed_value(0.0, sign)),
+                None => c.bound(b.0[i], b.1[i], sign),
+            }
+        });
+        self.vertices(b, fxy)
+            .map(|h| ((0..4).map(|i| lines[i].0 * h[i] + lines[i].1).sum::<f64>(), h))
+            .fold(None, |best: Option<(f64, [f64; 4])>, (v, h)| match best {
+                Some((bv, _)) if bv >= v => best,
+                _ => Some((v, h)),
+            })
+    }
+
+    /// The cable of `b` straddling its inflection, if any.
+    fn straddling(&self, b: &HBox) -> Option<usize> {
+        (0..4).find(|&i| {
+            let c = &self.cables[i];
+            c.vertical.is_none() && b.0[i] < c.inflection && c.inflection < b.1[i]
+        })
+    }
+
+    /// Branch and bound over boxes for sign·g ≥ `target` on P: a point of P
+    /// that reaches it (within the tolerance), or `None` when every box is
+    /// bounded below it. With `target` = None, the largest sign·g found
+    /// (within the tolerance of the true one) and where.
+    fn search(&self, fxy: DVec2, sign: f64, target: Option<f64>) -> Option<(f64, [f64; 4])> {
+        let mut best: Option<(f64, [f64; 4])> = None;
+        let mut stack: Vec<HBox> = vec![self.full_box()];
+        let mut visited = 0;
+        while let Some(b) = stack.pop() {
+            visited += 1;
+            if let Some(i) = self.straddling(&b) {
+                let (mut left, mut right) = (b, b);
+                left.1[i] = self.cables[i].inflection;
+                right.0[i] = self.cables[i].inflection;
+                stack.push(right);
+                stack.push(left);
+                continue;
+            }
+            let Some((upper, h)) = self.bound_over(&b, fxy, sign) else { continue };
+            let value = self.signed_sum(&h, sign);
+            if best.is_none_or(|(v, _)| value > v) {
+                best = Some((value, h));
+            }
+            let floor = match target {
+                Some(t) => t,
+                None => best.map_or(f64::NEG_INFINITY, |(v, _)| v),
+            };
+            if let Some(t) = target
+                && value >= t
+            {
+                return Some((value, h));
+            }
+            if upper < floor + if target.is_some() { 0.0 } else { self.tolerance } {
+                continue;
+            }
+            if upper - value <= self.tolerance || visited >= MAX_BOXES {
+                // Within the tolerance of the target (or of the best).
+                if target.is_some() {
+                    return Some((value, h));
+                }
+                continue;
+            }
+            // Split the cable whose bound is loosest at the vertex.
+            let gap = |i: usize| {
+                let c = &self.cables[i];
+                if c.vertical.is_some() || b.1[i] - b.0[i] <= 1e-15 * b.1[i] {
+                    return f64::NEG_INFINITY;
+                }
+                let (s, k) = c.bound(b.0[i], b.1[i], sign);
+                s * h[i] + k - sign * c.catenary.vertical(h[i])
+            };
+            let i = (0..4).max_by(|a, c| gap(*a).total_cmp(&gap(*c))).unwrap_or(0);
+            let mid = 0.5 * (b.0[i] + b.1[i]);
+            let (mut left, mut right) = (b, b);
+            left.1[i] = mid;
+            right.0[i] = mid;
+            // The half holding the vertex first.
+            if h[i] <= mid {
+                stack.push(right);
+                stack.push(left);
+            } else {
+                stack.push(left);
+                stack.push(right);
+            }
+        }
+        if target.is_some() { None } else { best }
+    }
+
+    /// Is the required force `f` held (within [`Self::tolerance`])?
+    pub fn holds(&self, f: DVec3) -> bool {
+        self.witnesses(f).is_some()
+    }
+
+    /// Two points of P, one with Σ V ≥ f_z and one with Σ V ≤ f_z (the
+    /// proof that f is held), or `None` when it is not.
+    fn witnesses(&self, f: DVec3) -> Option<([f64; 4], [f64; 4])> {
+        if self.limit.is_some() {
+            return None;
+        }
+        let fxy = f.truncate();
+        let full = self.full_box();
+        let mut top: Option<(f64, [f64; 4])> = None;
+        let mut bottom: Option<(f64, [f64; 4])> = None;
+        for h in self.vertices(&full, fxy) {
+            let (up, down) = (self.signed_sum(&h, 1.0), -self.signed_sum(&h, -1.0));
+            if top.is_none_or(|(v, _)| up > v) {
+                top = Some((up, h));
+            }
+            if bottom.is_none_or(|(v, _)| down < v) {
+                bottom = Some((down, h));
+            }
+        }
+        let (top, bottom) = (top?, bottom?);
+        let top = if top.0 >= f.z { top.1 } else { self.search(fxy, 1.0, Some(f.z))?.1 };
+        let bottom = if bottom.0 <= f.z { bottom.1 } else { self.search(fxy, -1.0, Some(-f.z))?.1 };
+        Some((top, bottom))
+    }
+
+    /// [min_P Σ V, max_P Σ V] for the horizontal force `fxy` (each within
+    /// the tolerance), `None` where P is empty.
+    pub fn vertical_range(&self, fxy: DVec2) -> Option<(f64, f64)> {
+        if self.limit.is_some() {
+            return None;
+        }
+        let max = self.search(fxy, 1.0, None)?.0;
+        let min = -self.search(fxy, -1.0, None)?.0;
+        Some((min, max))
+    }
+
+    /// Signed distance of `fxy` to the edge of the horizontal forces the
+    /// cables can make, {Σ H_i·ĥ_i : H in the box}, N (a zonogon): ≥ 0 iff P
+    /// is not empty.
+    pub fn horizontal_margin(&self, fxy: DVec2) -> f64 {
+        if self.limit.is_some() {
+            return f64::NEG_INFINITY;
+        }
+        let centre: DVec2 = self.cables.iter().map(|c| 0.5 * (c.lo + c.hi) * c.dir).sum();
+        let mut margin = f64::INFINITY;
+        for e in &self.cables {
+            if e.vertical.is_some() {
+                continue;
+            }
+            let n = e.dir.perp();
+            let reach: f64 = self.cables.iter().map(|c| 0.5 * (c.hi - c.lo) * n.dot(c.dir).abs()).sum();
+            margin = margin.min(reach - n.dot(fxy - centre).abs());
+        }
+        margin
+    }
+
+    /// Signed margin of the required force `f`, N: the horizontal margin
+    /// where P is empty, else min(max_P ΣV − f_z, f_z − min_P ΣV).
+    pub fn margin(&self, f: DVec3) -> f64 {
+        let horizontal = self.horizontal_margin(f.truncate());
+        match self.vertical_range(f.truncate()) {
+            Some((lo, hi)) if horizontal >= 0.0 => (hi - f.z).min(f.z - lo),
+            _ => horizontal.min(-0.0),
+        }
+    }
+
+    /// A tension distribution that holds `f`: each cable's state. The one
+    /// nearest the straight-cable minimum-norm distribution (a local
+    /// minimum of Σ (H_i·ℓ_i/d_i)², found by Newton's method from it) where
+    /// that stays within the limits; otherwise the solution of (S3, S4) on
+    /// the segment between the two points that prove f is held.
+    pub fn distribution(&self, f: DVec3, straight: Option<[f64; 4]>) -> Option<[CableState; 4]> {
+        let (top, bottom) = self.witnesses(f)?;
+        let h = straight.and_then(|t| self.least_norm(f, t).or_else(|| self.least_norm_at_a_limit(f, t))).unwrap_or_else(|| self.on_segment(f, top, bottom));
+        Some(self.states(&h, f.z))
+    }
+
+    /// Each cable's state at H (a vertical cable takes the rest of f_z).
+    fn states(&self, h: &[f64; 4], fz: f64) -> [CableState; 4] {
+        let others: f64 = (0..4).filter(|i| self.cables[*i].vertical.is_none()).map(|i| self.cables[i].catenary.vertical(h[i])).sum();
+        let verticals = self.cables.iter().filter(|c| c.vertical.is_some()).count().max(1) as f64;
+        std::array::from_fn(|i| {
+            let c = &self.cables[i];
+            match c.vertical {
+                None => c.catenary.state(h[i]),
+                Some((lo, hi)) => {
+                    let v = ((fz - others) / verticals).clamp(lo, hi);
+                    let w = c.catenary.weight;
+                    let rise = c.catenary.rise;
+                    CableState { horizontal: 0.0, vertical: v, tension_platform: v, tension_pulley: v + w * rise, tension_lowest: v, length: rise }
+                }
+            }
+        })
+    }
+
+    /// Bisection for Σ V = f_z between `top` (≥) and `bottom` (≤).
+    fn on_segment(&self, f: DVec3, top: [f64; 4], bottom: [f64; 4]) -> [f64; 4] {
+        let at = |t: f64| -> [f64; 4] { std::array::from_fn(|i| bottom[i] + t * (top[i] - bottom[i])) };
+        let g = |t: f64| -> f64 {
+            let h = at(t);
+            (0..4)
+                .map(|i| match self.cables[i].vertical {
+                    Some((lo, hi)) => lo + t * (hi - lo),
+                    None => self.cables[i].catenary.vertical(h[i]),
+                })
+                .sum::<f64>()
+                - f.z
+        };
+        let (mut a, mut b) = (0.0, 1.0);
+        for _ in 0..100 {
+            let m = 0.5 * (a + b);
+            if g(m) <= 0.0 { a = m } else { b = m }
+        }
+        at(0.5 * (a + b))
+    }
+
+    /// Newton's method on the optimality conditions of min Σ c_i H_i²
+    /// (c_i = (ℓ_i/d_i)², so that H_i·ℓ_i/d_i is the straight cable's
+    /// tension) subject to (S3, S4), from the straight cable's minimum-norm
+    /// tensions `t`; `None` unless it converges inside the limits.
+    fn least_norm(&self, f: DVec3, t: [f64; 4]) -> Option<[f64; 4]> {
+        if self.cables.iter().any(|c| c.vertical.is_some()) {
+            return None;
+        }
+        let cat = |i: usize| &self.cables[i].catenary;
+        let ratio: [f64; 4] = std::array::from_fn(|i| cat(i).span.hypot(cat(i).rise) / cat(i).span);
+        let c: [f64; 4] = ratio.map(|r| r * r);
+        let mut h: [f64; 4] = std::array::from_fn(|i| t[i] / ratio[i]);
+        // A basis (e1, e2) of the H that leave Σ H_i ĥ_i unchanged.
+        let d = self.cables.map(|c| c.dir);
+        let e1 = null_direction(d[1], d[2], d[3], 1);
+        let e2 = null_direction(d[0], d[2], d[3], 0);
+        let (e1, e2) = (e1?, e2?);
+        let dot = |a: &[f64; 4], b: &[f64; 4]| (0..4).map(|i| a[i] * b[i]).sum::<f64>();
+        let slope = |h: &[f64; 4]| -> [f64; 4] { std::array::from_fn(|i| cat(i).vertical_slope(h[i])) };
+        let s0 = slope(&h);
+        let grad: [f64; 4] = std::array::from_fn(|i| 2.0 * c[i] * h[i]);
+        let g1 = [dot(&s0, &e1), dot(&s0, &e2)];
+        let mut nu = (dot(&grad, &e1) * g1[0] + dot(&grad, &e2) * g1[1]) / (g1[0] * g1[0] + g1[1] * g1[1]).max(1e-300);
+        for _ in 0..40 {
+            if h.iter().any(|v| *v <= 0.0) {
+                return None;
+            }
+            let s = slope(&h);
+            let curv: [f64; 4] = std::array::from_fn(|i| {
+                let e = 1e-6 * h[i];
+                (cat(i).vertical_slope(h[i] + e) - cat(i).vertical_slope(h[i] - e)) / (2.0 * e)
+            });
+            let phi = (0..4).map(|i| cat(i).vertical(h[i])).sum::<f64>() - f.z;
+            let r = [
+                (0..4).map(|i| (2.0 * c[i] * h[i] - nu * s[i]) * e1[i]).sum::<f64>(),
+                (0..4).map(|i| (2.0 * c[i] * h[i] - nu * s[i]) * e2[i]).sum::<f64>(),
+                phi,
+            ];
+            if r[0].abs().max(r[1].abs()) < 1e-12 * self.tolerance / TOLERANCE_REL && phi.abs() < 1e-9 * self.tolerance / TOLERANCE_REL {
+                let inside = (0..4).all(|i| h[i] >= self.cables[i].lo && h[i] <= self.cables[i].hi);
+                return inside.then_some(h);
+            }
+            let k: [f64; 4] = std::array::from_fn(|i| 2.0 * c[i] - nu * curv[i]);
+            let kk = |a: &[f64; 4], b: &[f64; 4]| (0..4).map(|i| k[i] * a[i] * b[i]).sum::<f64>();
+            let m = [
+                [kk(&e1, &e1), kk(&e1, &e2), -dot(&s, &e1)],
+                [kk(&e2, &e1), kk(&e2, &e2), -dot(&s, &e2)],
+                [dot(&s, &e1), dot(&s, &e2), 0.0],
+            ];
+            let step = solve3(m, [-r[0], -r[1], -r[2]])?;
+            for i in 0..4 {
+                h[i] += step[0] * e1[i] + step[1] * e2[i];
+            }
+            nu += step[2];
+        }
+        None
+    }
+}
+
+impl SagPose {
+    /// Where the least-norm solution leaves the limits, the straight
+    /// cable's minimum-norm tensions put one cable at a limit (λ clamped);
+    /// so here: each cable in turn at each of its limits, the other three
+    /// on the line (S3) leaves them, and Newton's method on (S4) along it
+    /// from the point nearest the straight solution. Of the solutions
+    /// inside the limits, the one of least Σ c_i H_i².
+    fn least_norm_at_a_limit(&self, f: DVec3, t: [f64; 4]) -> Option<[f64; 4]> {
+        let cat = |i: usize| &self.cables[i].catenary;
+        let ratio: [f64; 4] = std::array::from_fn(|i| cat(i).span.hypot(cat(i).rise) / cat(i).span);
+        let start: [f64; 4] = std::array::from_fn(|i| t[i] / ratio[i]);
+        let mut best: Option<(f64, [f64; 4])> = None;
+        for i in 0..4 {
+            let others: Vec<usize> = (0..4).filter(|j| *j != i).collect();
+            let d = |j: usize| self.cables[others[j]].dir;
+            let Some(k) = null_direction(d(0), d(1), d(2), i) else { continue };
+            for bound in [self.cables[i].lo, self.cables[i].hi] {
+                // A point of the line: cables others[0], others[1] from (S3), others[2] = 0.
+                let r = f.truncate() - bound * self.cables[i].dir;
+                let det = d(0).perp_dot(d(1));
+                if det.abs() < 1e-12 {
+                    continue;
+                }
+                let mut base = [0.0; 4];
+                base[i] = bound;
+                base[others[0]] = r.perp_dot(d(1)) / det;
+                base[others[1]] = d(0).perp_dot(r) / det;
+                let at = |s: f64| -> [f64; 4] { std::array::from_fn(|j| base[j] + s * k[j]) };
+                let kk: f64 = k.iter().map(|v| v * v).sum();
+                let mut s = (0..4).map(|j| (start[j] - base[j]) * k[j]).sum::<f64>() / kk;
+                let mut found = None;
+                for _ in 0..60 {
+                    let h = at(s);
+                    if others.iter().any(|&j| h[j] <= 0.0) {
+                        break;
+                    }
+                    let phi = (0..4).map(|j| cat(j).vertical(h[j])).sum::<f64>() - f.z;
+                    if phi.abs() <= 1e-9 * self.tolerance / TOLERANCE_REL {
+                        found = Some(h);
+                        break;
+                    }
+                    let slope: f64 = others.iter().map(|&j| cat(j).vertical_slope(h[j]) * k[j]).sum();
+                    if slope == 0.0 || !slope.is_finite() {
+                        break;
+                    }
+                    s -= phi / slope;
+                }
+                let Some(h) = found else { continue };
+                let slack = 1e-9 * self.tolerance / TOLERANCE_REL;
+                if (0..4).all(|j| h[j] >= self.cables[j].lo - slack && h[j] <= self.cables[j].hi + slack) {
+                    let cost: f64 = (0..4).map(|j| (h[j] * ratio[j]).powi(2)).sum();
+                    if best.is_none_or(|(c, _)| cost < c) {
+                        best = Some((cost, std::array::from_fn(|j| h[j].clamp(self.cables[j].lo, self.cables[j].hi))));
+                    }
+                }
+            }
+        }
+        best.map(|(_, h)| h)
+    }
+}
+
+/// A direction of H with Σ H_i ĥ_i = 0 using the three cables other than
+/// `skip` (the 2×3 system's null vector, by cross products).
+fn null_direction(a: DVec2, b: DVec2, c: DVec2, skip: usize) -> Option<[f64; 4]> {
+    let (ka, kb, kc) = (b.perp_dot(c), c.perp_dot(a), a.perp_dot(b));
+    let norm = (ka * ka + kb * kb + kc * kc).sqrt();
+    if norm < 1e-12 {
+        return None;
+    }
+    let mut e = [0.0; 4];
+    let others: Vec<usize> = (0..4).filter(|i| *i != skip).collect();
+    e[others[0]] = ka / norm;
+    e[others[1]] = kb / norm;
+    e[others[2]] = kc / norm;
+    Some(e)
+}
+
+/// Cramer's rule for a 3×3 system.
+fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
+    let det3 = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det3(m);
+    if d.abs() < 1e-300 || !d.is_finite() {
+        return None;
+    }
+    let col = |j: usize| {
+        let mut a = m;
+        for i in 0..3 {
+            a[i][j] = r[i];
+        }
+        det3(a) / d
+    };
+    Some([col(0), col(1), col(2)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Robot;
+
+    fn table1_pose(x: DVec3, density: f64) -> SagPose {
+        SagPose::new(&Robot::square_pulleys(15.0, 50.0), x, density * 9.8, [10.0; 4], [980.0; 4])
+    }
+
+    #[test]
+    fn the_centre_holds_the_platform() {
+        let p = table1_pose(DVec3::new(0.0, 0.0, 5.0), 0.05);
+        let f = DVec3::new(0.0, 0.0, 26.5 * 9.8);
+        assert!(p.holds(f));
+        let s = p.distribution(f, None).unwrap();
+        let sum: DVec3 = (0..4).map(|i| s[i].horizontal * p.cables[i].dir.extend(0.0) + DVec3::Z * s[i].vertical).sum();
+        assert!((sum - f).length() < 1e-9 * f.length(), "{sum} vs {f}");
+    }
+
+    #[test]
+    fn range_brackets_the_decision() {
+        for (x, y, z) in [(0.0, 0.0, 5.0), (20.0, 3.0, 1.0), (24.0, 24.0, 0.5), (10.0, -22.0, 13.0)] {
+            let p = table1_pose(DVec3::new(x, y, z), 0.05);
+            let Some((lo, hi)) = p.vertical_range(DVec2::ZERO) else { continue };
+            for fz in [lo - 1.0, lo + 1.0, 0.5 * (lo + hi), hi - 1.0, hi + 1.0] {
+                let inside = fz >= lo && fz <= hi;
+                assert_eq!(p.holds(DVec3::new(0.0, 0.0, fz)), inside, "({x},{y},{z}) fz {fz} in [{lo}, {hi}]");
+            }
+        }
+    }
+}
+
+/// Per-robot constants for deciding the seven load cases with heavy cables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SagEvaluator {
+    pub pulleys: [DVec3; 4],
+    /// Cable weight per metre, N/m.
+    pub weight: f64,
+    pub tension_min: [f64; 4],
+    pub tension_max: [f64; 4],
+    /// Required cable force f (eq. 4) of each load case, in bit order.
+    pub forces: [DVec3; 7],
+}
+
+impl SagEvaluator {
+    pub fn new(robot: &crate::geometry::Robot, motion: &crate::geometry::Motion) -> Self {
+        use crate::load::LoadCase;
+        SagEvaluator {
+            pulleys: robot.pulleys,
+            weight: robot.cable.weight(robot.gravity),
+            tension_min: robot.cable_min(),
+            tension_max: robot.cable_max(),
+            forces: LoadCase::ALL.map(|c| super::required_force(robot, c.acceleration(motion.acceleration))),
+        }
+    }
+
+    /// The cables at pose `x`.
+    pub fn pose(&self, x: DVec3) -> SagPose {
+        SagPose::new(&self.pulleys, x, self.weight, self.tension_min, self.tension_max)
+    }
+
+    /// Feasibility bitmask of pose `x` (bit layout of [`crate::load::LoadCase`]).
+    pub fn mask(&self, x: DVec3) -> u8 {
+        let pose = self.pose(x);
+        if pose.limit.is_some() {
+            return 0;
+        }
+        (0..7).fold(0u8, |m, b| m | ((pose.holds(self.forces[b]) as u8) << b))
+    }
+}
+
+impl SagEvaluator {
+    /// The straight cable's minimum-norm tensions for `f` at `x` (the start
+    /// of the least-norm search), where J has full rank.
+    pub fn straight_tensions(&self, x: DVec3, f: DVec3) -> Option<[f64; 4]> {
+        use super::structure::is_full_rank;
+        use super::tensions::particular_tensions;
+        let j = super::StructureMatrix::at(&self.pulleys, x)?;
+        let n = j.null_vector();
+        if !is_full_rank(&n) {
+            return None;
+        }
+        Some(particular_tensions(&j.pseudo_inverse(&n), f.into()))
+    }
+
+    /// The tension distribution of load case `case` (bit order) at `x`
+    /// ([`SagPose::distribution`]).
+    pub fn distribution(&self, pose: &SagPose, x: DVec3, case: usize) -> Option<[CableState; 4]> {
+        let f = self.forces[case];
+        pose.distribution(f, self.straight_tensions(x, f))
+    }
+
+    /// Winch sizing at `x`: the largest pulley-end tension of the
+    /// distributions of the static case and (with `axis`) the six axis
+    /// cases, and its cable; `None` where one of them is not held.
+    pub fn winch(&self, x: DVec3, axis: bool) -> Option<(f64, usize)> {
+        let pose = self.pose(x);
+        let cases = if axis { 7 } else { 1 };
+        let mut worst = (f64::NEG_INFINITY, 0);
+        for case in 0..cases {
+            let states = self.distribution(&pose, x, case)?;
+            for (i, s) in states.iter().enumerate() {
+                if s.tension_pulley > worst.0 {
+                    worst = (s.tension_pulley, i);
+                }
+            }
+        }
+        Some(worst)
+    }
+}

@@ -89,6 +89,11 @@ pub enum Error {
     #[error("{0}")]
     Request(String),
 
+    /// An output the straight-cable model defines and heavy cables do not
+    /// (the capacity margin, capability, isotropy: they need a zonotope).
+    #[error("{0}")]
+    NotWithSag(String),
+
     /// A pose the model cannot represent (too far from the rig).
     #[error("{0}")]
     Pose(String),

@@ -27,6 +27,58 @@ pub struct CaseReport {
     pub margin_n: Option<f64>,
     /// margin / m: the acceleration the pose can add in every direction.
     pub margin_acceleration_m_s2: Option<f64>,
+    /// Each cable's force on the platform and tensions along it, where the
+    /// case is held (straight cables: from the minimum-norm tensions;
+    /// heavy cables: the distribution of [`crate::physics::sagging`]).
+    pub cables: Option<[CableForce; 4]>,
+}
+
+/// One cable of a tension distribution.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct CableForce {
+    /// 1-based.
+    pub cable: usize,
+    /// The force on the platform in the cable's vertical plane: toward the
+    /// pulley, horizontally, N.
+    #[serde(rename = "horizontal_N")]
+    pub horizontal_n: f64,
+    /// Upward, N.
+    #[serde(rename = "vertical_N")]
+    pub vertical_n: f64,
+    #[serde(rename = "tension_platform_N")]
+    pub tension_platform_n: f64,
+    /// What the winch holds.
+    #[serde(rename = "tension_pulley_N")]
+    pub tension_pulley_n: f64,
+    #[serde(rename = "tension_min_along_N")]
+    pub tension_min_along_n: f64,
+    /// The cable's length between platform and pulley (what a controller
+    /// commands), m.
+    pub length_m: f64,
+    /// The largest sag below the chord, m.
+    pub sag_m: f64,
+}
+
+impl CableForce {
+    /// A straight cable of tension `t` along `to_pulley` (B_i − X).
+    fn straight(cable: usize, t: f64, to_pulley: DVec3) -> CableForce {
+        let length = to_pulley.length();
+        let (horizontal, vertical) = (t * to_pulley.truncate().length() / length, t * to_pulley.z / length);
+        CableForce { cable, horizontal_n: horizontal, vertical_n: vertical, tension_platform_n: t, tension_pulley_n: t, tension_min_along_n: t, length_m: length, sag_m: 0.0 }
+    }
+
+    fn sagging(cable: usize, s: &crate::physics::catenary::CableState, sag: f64) -> CableForce {
+        CableForce {
+            cable,
+            horizontal_n: s.horizontal,
+            vertical_n: s.vertical,
+            tension_platform_n: s.tension_platform,
+            tension_pulley_n: s.tension_pulley,
+            tension_min_along_n: s.tension_lowest,
+            length_m: s.length,
+            sag_m: sag,
+        }
+    }
 }
 
 /// A cable whose closest tension is outside its limits.
@@ -75,12 +127,18 @@ pub struct PoseReport {
     /// The pose is at or above the highest pulley: every cable pulls down
     /// (or sideways), so no tension holds the weight.
     pub above_pulleys: bool,
+    /// Heavy cables: a cable that can hold no tension at this pose, and why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cable_limit: Option<String>,
 }
 
 /// The pose report at `x`: cable lengths; per load case the λ interval,
 /// the minimum 2-norm tensions (eq. 6) and the capacity margin; the
 /// capability a_max with its direction and limiting cables.
 pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseReport> {
+    if robot.cable.sags() {
+        return inspect_sagging(robot, motion, x);
+    }
     let lengths = crate::physics::structure::cable_lengths(&crate::physics::structure::cable_vectors(&robot.pulleys.map(V3::from), x.into()));
     if lengths.iter().any(|l| !l.is_finite()) {
         return Err(Error::Pose(format!(
@@ -135,6 +193,7 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
                 min_norm_tensions_n: t,
                 margin_n: margin,
                 margin_acceleration_m_s2: margin.map(|m| m / robot.mass),
+                cables: t.filter(|_| feasible).map(|t| std::array::from_fn(|i| CableForce::straight(i + 1, t[i], robot.pulleys[i] - x))),
             }
         })
         .collect::<Vec<_>>();
@@ -155,5 +214,66 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
             let n = DVec3::from(slab.unit_normal()) * if upper { 1.0 } else { -1.0 };
             Some(n.to_array())
         }),
+        cable_limit: None,
+    })
+}
+
+/// The pose report with heavy cables: per case whether it is held, its
+/// margin ([`crate::physics::sagging::SagPose::margin`]) and each cable's
+/// forces and tensions; no λ interval, capability or isotropy (they need
+/// the straight cables' zonotope).
+fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseReport> {
+    use crate::physics::sagging::{CableLimit, SagEvaluator};
+    let chords = robot.pulleys.map(|b| b.distance(x));
+    if chords.iter().any(|l| !l.is_finite()) {
+        return Err(Error::Pose(format!("the pose ({}, {}, {}) is too far from the rig for its cable lengths to be represented", x.x, x.y, x.z)));
+    }
+    let eval = SagEvaluator::new(robot, motion);
+    let pose = eval.pose(x);
+    let cable_limit = pose.limit.map(|(i, why)| match why {
+        CableLimit::OwnWeight { least_tension } => format!(
+            "cable {} cannot hold its own weight here: the least largest tension it can have is {least_tension:.1} N, above its t_max of {} N",
+            i + 1,
+            robot.cable_max()[i]
+        ),
+        CableLimit::Slack => format!("cable {} cannot keep its lowest tension at t_min = {} N without exceeding t_max here", i + 1, robot.cable_min()[i]),
+        CableLimit::AbovePulley => format!("cable {} runs straight down from the platform to its pulley: it cannot hold the platform up", i + 1),
+    });
+    let cases = LoadCase::ALL
+        .iter()
+        .map(|&case| {
+            let acc = case.acceleration(motion.acceleration);
+            let force = eval.forces[case as usize];
+            let states = eval.distribution(&pose, x, case as usize);
+            let margin = Some(pose.margin(force)).filter(|m| m.is_finite());
+            CaseReport {
+                case: case.label(),
+                acceleration_m_s2: acc.to_array(),
+                required_force_n: force.to_array(),
+                feasible: states.is_some(),
+                lambda_interval: None,
+                min_norm_tensions_n: None,
+                closest_tensions_n: None,
+                limit_misses: Vec::new(),
+                margin_n: margin,
+                margin_acceleration_m_s2: None,
+                cables: states.map(|s| std::array::from_fn(|i| {
+                    let sag = if pose.cables[i].vertical.is_some() { 0.0 } else { pose.cables[i].catenary.sag(s[i].horizontal) };
+                    CableForce::sagging(i + 1, &s[i], sag)
+                })),
+            }
+        })
+        .collect::<Vec<_>>();
+    Ok(PoseReport {
+        position_m: x.to_array(),
+        above_pulleys: x.z >= robot.pulley_bounds().1.z,
+        cable_lengths_m: chords,
+        degenerate: None,
+        cases,
+        capability_m_s2: None,
+        limiting_cables: None,
+        isotropic: None,
+        weakest_direction: None,
+        cable_limit,
     })
 }

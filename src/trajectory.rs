@@ -264,6 +264,10 @@ pub struct SampleCheck {
     pub margin_m_s2: Option<f64>,
     /// The cables at a limit on the facet nearest the required force.
     pub limit: Option<String>,
+    /// Heavy cables: each cable's length along its catenary, m (what a
+    /// controller commands; longer than the chord).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cable_lengths_m: Option<[f64; 4]>,
 }
 
 /// The check of a whole move.
@@ -363,6 +367,42 @@ pub fn check_sample(robot: &Robot, index: usize, s: &Sample) -> SampleCheck {
         margin_n: margin,
         margin_m_s2: margin.map(|m| m / robot.mass),
         limit,
+        cable_lengths_m: None,
+    }
+}
+
+/// [`check_sample`] with heavy cables ([`crate::physics::sagging`]): the
+/// pulley-end tensions of the distribution that holds the sample, the
+/// cables' lengths along their catenaries, and the margin of the vertical
+/// force; no limit code (there are no facets).
+pub fn check_sample_sagging(eval: &crate::physics::sagging::SagEvaluator, robot: &Robot, index: usize, s: &Sample) -> SampleCheck {
+    let pose = eval.pose(s.position);
+    let f = required_force(robot, s.acceleration);
+    let straight = eval.straight_tensions(s.position, f);
+    let states = pose.distribution(f, straight);
+    let margin = Some(pose.margin(f)).filter(|m| m.is_finite());
+    let reason = match (&states, pose.limit) {
+        (Some(_), _) => None,
+        (None, Some((i, crate::physics::sagging::CableLimit::OwnWeight { least_tension }))) => {
+            Some(format!("cable {} cannot hold its own weight here (needs at least {least_tension:.1} N > t_max)", i + 1))
+        }
+        (None, Some((i, crate::physics::sagging::CableLimit::Slack))) => Some(format!("cable {} cannot stay above t_min within t_max", i + 1)),
+        (None, Some((i, crate::physics::sagging::CableLimit::AbovePulley))) => Some(format!("cable {} hangs straight down to its pulley", i + 1)),
+        (None, None) if pose.horizontal_margin(f.truncate()) < 0.0 => Some("the cables cannot give the horizontal force within their limits".into()),
+        (None, None) => Some("the cables cannot give the vertical force within their limits".into()),
+    };
+    SampleCheck {
+        index,
+        t_s: s.t,
+        position_m: s.position.to_array(),
+        acceleration_m_s2: s.acceleration.to_array(),
+        feasible: states.is_some(),
+        reason,
+        tensions_n: states.map(|c| c.map(|k| k.tension_pulley)),
+        margin_n: margin,
+        margin_m_s2: margin.map(|m| m / robot.mass),
+        limit: None,
+        cable_lengths_m: states.map(|c| c.map(|k| k.length)),
     }
 }
 
@@ -430,13 +470,15 @@ pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
 
 /// [`check`] in a wind, when one blows.
 pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory: &Trajectory) -> PathReport {
+    let sag = robot.cable.sags().then(|| crate::physics::sagging::SagEvaluator::new_with_acceleration(robot, 0.0));
     let checks: Vec<SampleCheck> = trajectory
         .samples
         .iter()
         .enumerate()
-        .map(|(i, s)| match wind {
-            Some(w) => check_sample_in_wind(robot, w.force_n, i, s),
-            None => check_sample(robot, i, s),
+        .map(|(i, s)| match (wind, &sag) {
+            (_, Some(e)) => check_sample_sagging(e, robot, i, s),
+            (Some(w), None) => check_sample_in_wind(robot, w.force_n, i, s),
+            (None, None) => check_sample(robot, i, s),
         })
         .collect();
     let first_infeasible = checks.iter().position(|c| !c.feasible);
@@ -473,12 +515,15 @@ pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory:
 impl PathReport {
     /// One row per sample.
     pub fn to_csv(&self) -> String {
-        let mut out = String::from("index,t_s,x_m,y_m,z_m,ax_m_s2,ay_m_s2,az_m_s2,feasible,t1_n,t2_n,t3_n,t4_n,margin_n,margin_m_s2,limit,reason\n");
+        let lengths = self.checks.iter().any(|c| c.cable_lengths_m.is_some());
+        let mut out = String::from("index,t_s,x_m,y_m,z_m,ax_m_s2,ay_m_s2,az_m_s2,feasible,t1_n,t2_n,t3_n,t4_n,margin_n,margin_m_s2,limit,reason");
+        // Heavy cables: the lengths to command, after the straight schema.
+        out.push_str(if lengths { ",L1_m,L2_m,L3_m,L4_m\n" } else { "\n" });
         let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
         for c in &self.checks {
             let t = c.tensions_n.map(|t| t.map(|v| v.to_string())).unwrap_or_default();
             out.push_str(&format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\",\"{}\"\n",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\",\"{}\"",
                 c.index,
                 c.t_s,
                 c.position_m[0],
@@ -497,6 +542,11 @@ impl PathReport {
                 c.limit.clone().unwrap_or_default(),
                 c.reason.clone().unwrap_or_default()
             ));
+            if lengths {
+                let l = c.cable_lengths_m.map(|l| l.map(|v| v.to_string())).unwrap_or_default();
+                out.push_str(&format!(",{},{},{},{}", l[0], l[1], l[2], l[3]));
+            }
+            out.push('\n');
         }
         out
     }

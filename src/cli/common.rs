@@ -229,6 +229,7 @@ pub fn hint(e: &anyhow::Error) -> Option<&'static str> {
         Error::NoGpuAdapter(_) => "--backend cpu needs no adapter",
         Error::AdapterNotFound { .. } => "--adapter takes a case-insensitive part of an adapter's name",
         Error::BeyondGpu(_) => "--backend cpu (f64) takes it, or --backend auto",
+        Error::NotWithSag(_) => "leave out --margin, --isotropic and --capability for heavy cables, or set cables.linear_density = 0 for straight ones",
         Error::Request(_) => "--path-accelerations PATH.csv adds a camera move's accelerations to the set",
         Error::OtherStudy { .. } => "--out DIR for another directory, or --replace",
         Error::ModelIncomplete { .. } => "--bodies FILE, --mass KG and --tension-min N --tension-max N give what a model file lacks",

@@ -28,7 +28,8 @@ pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
             format!("pulleys {}", p.join(" "))
         }
     };
-    format!("{rig}, m = {} kg, {}", robot.mass, robot.describe_tensions())
+    let cables = if robot.cable.sags() { format!(", {}", robot.cable.describe()) } else { String::new() };
+    format!("{rig}, m = {} kg, {}{cables}", robot.mass, robot.describe_tensions())
 }
 
 /// Whether the scenario's rig, motion and grid bounds are the paper's Table 1

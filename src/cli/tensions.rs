@@ -36,6 +36,10 @@ pub fn run(args: &TensionsArgs) -> Result<()> {
     let mut t = String::new();
     writeln!(t, "robot: {}", describe_robot(&rig, &robot, &motion))?;
     writeln!(t, "pose X = ({}, {}, {}) m", x.x, x.y, x.z)?;
+    if robot.cable.sags() {
+        sagging_text(&mut t, &report)?;
+        return emit(&t);
+    }
     let cables: Vec<String> = lengths.iter().enumerate().map(|(i, l)| format!("L{} = {l:.4} m", i + 1)).collect();
     writeln!(t, "cable lengths: {}", cables.join(", "))?;
     if let Some(d) = &report.degenerate {
@@ -113,4 +117,33 @@ pub fn run(args: &TensionsArgs) -> Result<()> {
 fn pulley(robot: &Robot, i: usize) -> String {
     let b = robot.pulleys[i];
     format!("{}, {}, {}", b.x, b.y, b.z)
+}
+
+/// The pose report of heavy cables: per case whether it is held and its
+/// margin, then each held case's cables.
+fn sagging_text(t: &mut String, report: &cablespace::inspect::PoseReport) -> Result<()> {
+    let chords: Vec<String> = report.cable_lengths_m.iter().enumerate().map(|(i, l)| format!("{} = {l:.4} m", i + 1)).collect();
+    writeln!(t, "chords (pulley to platform): {}", chords.join(", "))?;
+    if let Some(why) = &report.cable_limit {
+        writeln!(t, "{why}; infeasible for every load case")?;
+        return Ok(());
+    }
+    writeln!(t, "{:<7} {:<9} {:>10}   pulley-end tensions t1..t4 N", "case", "feasible", "margin N")?;
+    for c in &report.cases {
+        let tensions = c.cables.map_or("-".to_string(), |cs| cs.iter().map(|k| format!("{:.2}", k.tension_pulley_n)).collect::<Vec<_>>().join("  "));
+        writeln!(t, "{:<7} {:<9} {:>10.3}   {tensions}", c.case, if c.feasible { "yes" } else { "no" }, c.margin_n.unwrap_or(f64::NAN))?;
+    }
+    if let Some(c) = report.cases.iter().find(|c| c.cables.is_some()) {
+        writeln!(t, "{} case, cable by cable (forces on the platform; tensions along the cable):", c.case)?;
+        writeln!(t, "{:<6} {:>10} {:>10} {:>11} {:>11} {:>11} {:>10} {:>8}", "cable", "H N", "V N", "platform N", "pulley N", "lowest N", "length m", "sag m")?;
+        for k in c.cables.iter().flatten() {
+            writeln!(
+                t,
+                "{:<6} {:>10.3} {:>10.3} {:>11.3} {:>11.3} {:>11.3} {:>10.4} {:>8.4}",
+                k.cable, k.horizontal_n, k.vertical_n, k.tension_platform_n, k.tension_pulley_n, k.tension_min_along_n, k.length_m, k.sag_m
+            )?;
+        }
+    }
+    writeln!(t, "margin: how far the required vertical force is from the least or most the cables can give at this horizontal force (where that is possible at all), N")?;
+    Ok(())
 }

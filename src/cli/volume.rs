@@ -134,7 +134,13 @@ impl VolumeArgs {
         self.maps.validate(main_job)?;
         let mut scenario = self.scenario.load()?;
         self.maps.apply(&mut scenario)?;
-        let maps = if main_job { MapArgs::all(&self.maps) } else { self.maps.clone() };
+        let mut maps = if main_job { MapArgs::all(&self.maps) } else { self.maps.clone() };
+        if main_job && scenario.robot.cable.sags() {
+            // Not defined for heavy cables (summary.json's cables.not_computed
+            // says why); asking for them by flag is refused by the plan.
+            maps.isotropic = false;
+            maps.capability = false;
+        }
         let options = EvalOptions {
             margin: self.files.margin,
             isotropic: maps.isotropic,

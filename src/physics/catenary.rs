@@ -47,17 +47,42 @@ impl CableState {
     }
 }
 
+/// √(a² + b²) without libm's hypot (half the run time of this model went
+/// there); the values here stay far from overflow.
+#[inline(always)]
+pub fn hyp(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
+}
+
 /// x beyond this overflows sinh x (the cable would be kilometres long).
 const X_MAX: f64 = 700.0;
 
-/// sinh x / x, and its derivative, accurate down to x = 0.
-fn sinhc(x: f64) -> (f64, f64) {
-    if x < 1e-3 {
+/// sinh x, cosh x and tanh x (x ≥ 0) from one exponential: e = eˣ − 1
+/// (expm1, exact near 0) gives sinh = e(e+2) / (2(e+1)) and
+/// cosh = ((e+1)² + 1) / (2(e+1)); beyond x = 20, tanh = 1 in f64.
+#[inline(always)]
+fn hyperbolic(x: f64) -> (f64, f64, f64) {
+    if x > 20.0 {
+        let s = 0.5 * x.exp();
+        return (s, s, 1.0);
+    }
+    let e = x.exp_m1();
+    let (num, den) = (e * (e + 2.0), (e + 1.0) * (e + 1.0) + 1.0);
+    (num / (2.0 * (e + 1.0)), den / (2.0 * (e + 1.0)), num / den)
+}
+
+/// S = sinh x / x and S′, accurate down to x = 0 (series below 10⁻²),
+/// with sinh x and tanh x.
+#[inline(always)]
+fn sinhc(x: f64) -> (f64, f64, f64, f64) {
+    let (sh, ch, th) = hyperbolic(x);
+    if x < 1e-2 {
         let x2 = x * x;
-        (1.0 + x2 / 6.0 + x2 * x2 / 120.0, x / 3.0 + x * x2 / 30.0)
+        let s = 1.0 + x2 / 6.0 * (1.0 + x2 / 20.0 * (1.0 + x2 / 42.0));
+        let ds = x / 3.0 * (1.0 + x2 / 10.0 * (1.0 + x2 / 28.0));
+        (s, ds, sh, th)
     } else {
-        let s = x.sinh();
-        (s / x, (x * x.cosh() - s) / (x * x))
+        (sh / x, (x * ch - sh) / (x * x), sh, th)
     }
 }
 
@@ -71,13 +96,13 @@ impl Catenary {
     /// The cable at horizontal tension `h` > 0 (eqs. S1, S2).
     pub fn state(&self, h: f64) -> CableState {
         let x = self.x(h);
-        let (s, _) = sinhc(x);
-        let length = self.rise.hypot(self.span * s);
-        let a = self.rise / x.tanh();
+        let (s, _, _, th) = sinhc(x);
+        let length = hyp(self.rise, self.span * s);
+        let a = self.rise / th;
         let vertical = 0.5 * self.weight * (a - length);
         let top = 0.5 * self.weight * (a + length);
-        let tension_platform = h.hypot(vertical);
-        let tension_pulley = h.hypot(top);
+        let tension_platform = hyp(h, vertical);
+        let tension_pulley = hyp(h, top);
         let tension_lowest = if vertical <= 0.0 && top >= 0.0 { h } else { tension_platform.min(tension_pulley) };
         CableState { horizontal: h, vertical, tension_platform, tension_pulley, tension_lowest, length }
     }
@@ -92,9 +117,8 @@ impl Catenary {
     /// dV/dH = (x/H)·(w/2)·(h / sinh²x + d²·S·S′ / L), S = sinh x / x.
     pub fn vertical_slope(&self, h: f64) -> f64 {
         let x = self.x(h);
-        let (s, ds) = sinhc(x);
-        let length = self.rise.hypot(self.span * s);
-        let sh = x.sinh();
+        let (s, ds, sh, _) = sinhc(x);
+        let length = hyp(self.rise, self.span * s);
         (x / h) * 0.5 * self.weight * (self.rise / (sh * sh) + self.span * self.span * s * ds / length)
     }
 
@@ -128,6 +152,10 @@ impl Catenary {
         let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
         let (mut fc, mut fd) = (highest(c.exp()), highest(d.exp()));
         for _ in 0..80 {
+            // Any H within t_max separates the two roots.
+            if fc.min(fd) <= t_max {
+                break;
+            }
             if fc < fd {
                 b = d;
                 d = c;
@@ -147,15 +175,17 @@ impl Catenary {
             return Err(t_best);
         }
         // The two roots of largest tension = t_max on either side.
-        let lo_t = bisect(floor, h_best, |h| highest(h) <= t_max);
-        let hi_t = bisect_down(h_best, t_max, |h| highest(h) <= t_max);
+        let over = |h: f64| highest(h) - t_max;
+        let lo_t = root(floor, h_best, over, false);
+        let hi_t = root(h_best, t_max, over, true);
         // The lowest tension is increasing in H: one root.
-        let lo = if self.state(lo_t).tension_lowest >= t_min {
+        let under = |h: f64| t_min - self.state(h).tension_lowest;
+        let lo = if under(lo_t) <= 0.0 {
             lo_t
-        } else if self.state(hi_t).tension_lowest < t_min {
+        } else if under(hi_t) > 0.0 {
             return Ok(None);
         } else {
-            bisect(lo_t, hi_t, |h| self.state(h).tension_lowest >= t_min)
+            root(lo_t, hi_t, under, false)
         };
         Ok(Some((lo, hi_t)))
     }
@@ -186,7 +216,8 @@ impl Catenary {
                 d = a + r * (b - a);
                 fd = self.vertical_slope(d);
             }
-            if b - a <= 1e-14 * b {
+            // The bounds are valid to second order in the error here.
+            if b - a <= 1e-10 * b {
                 break;
             }
         }
@@ -196,36 +227,52 @@ impl Catenary {
     }
 }
 
-/// The boundary of `ok` in [a, b] where `ok(a)` is false and `ok(b)` true
-/// (or `ok` holds at `a`): the smallest value found true, to f64 precision.
-fn bisect(mut a: f64, mut b: f64, ok: impl Fn(f64) -> bool) -> f64 {
-    if ok(a) {
+/// The end of {g ≤ 0} in [a, b] where g changes sign once: the smallest H
+/// with g(H) ≤ 0 when `g` falls through 0 (`rising` = false), the largest
+/// when it rises through 0; found by the Illinois variant of regula falsi
+/// (superlinear, and it keeps the bracket), to 10⁻¹⁵ of H. An end where
+/// g ≤ 0 already is returned as it is.
+fn root(mut a: f64, mut b: f64, g: impl Fn(f64) -> f64, rising: bool) -> f64 {
+    // Orient so that g(a) > 0 ≥ g(b) becomes the falling case.
+    let (mut ga, mut gb) = (g(a), g(b));
+    if rising {
+        std::mem::swap(&mut a, &mut b);
+        std::mem::swap(&mut ga, &mut gb);
+    }
+    if ga <= 0.0 {
         return a;
     }
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if m <= a || m >= b {
-            break;
-        }
-        if ok(m) { b = m } else { a = m }
-    }
-    b
-}
-
-/// The largest value found true in [a, b] where `ok(a)` holds and `ok(b)`
-/// may not.
-fn bisect_down(mut a: f64, mut b: f64, ok: impl Fn(f64) -> bool) -> f64 {
-    if ok(b) {
+    if gb > 0.0 {
+        // No sign change: the bracket is wrong; keep the end that was given as inside.
         return b;
     }
+    let mut side = 0;
     for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if m <= a || m >= b {
+        if (b - a).abs() <= 1e-15 * a.abs().max(b.abs()) {
             break;
         }
-        if ok(m) { a = m } else { b = m }
+        let mut m = b - gb * (b - a) / (gb - ga);
+        if !(m > a.min(b) && m < a.max(b)) {
+            m = 0.5 * (a + b);
+        }
+        let gm = g(m);
+        if gm > 0.0 {
+            a = m;
+            ga = gm;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = m;
+            gb = gm;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        }
     }
-    a
+    b
 }
 
 #[cfg(test)]

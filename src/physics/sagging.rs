@@ -19,7 +19,7 @@
 
 use glam::{DVec2, DVec3};
 
-use super::catenary::{CableState, Catenary};
+use super::catenary::{CableState, Catenary, hyp};
 
 /// Decisions are exact outside this band around the extremes of Σ V_i,
 /// relative to the largest t_max (98 µN for Table 1).
@@ -54,7 +54,7 @@ pub struct SagCable {
     /// Horizontal tensions within the limits, N.
     pub lo: f64,
     pub hi: f64,
-    /// V(H)'s inflection in [lo, hi].
+    /// V(H)'s inflection in [lo, hi] (NaN until a branch and bound needs it).
     pub inflection: f64,
     /// A vertical cable (the platform right below its pulley) pulls
     /// straight up with any V in this range, N.
@@ -151,7 +151,8 @@ impl SagPose {
                 Ok(Some((lo, hi))) => {
                     cable.lo = lo;
                     cable.hi = hi;
-                    cable.inflection = catenary.inflection(lo, hi);
+                    // Found when a branch and bound needs it.
+                    cable.inflection = f64::NAN;
                 }
             }
             cable
@@ -231,6 +232,14 @@ impl SagPose {
     /// bounded below it. With `target` = None, the largest sign·g found
     /// (within the tolerance of the true one) and where.
     fn search(&self, fxy: DVec2, sign: f64, target: Option<f64>) -> Option<(f64, [f64; 4])> {
+        let mut pose = *self;
+        for c in pose.cables.iter_mut().filter(|c| c.vertical.is_none()) {
+            c.inflection = c.catenary.inflection(c.lo, c.hi);
+        }
+        pose.search_with_inflections(fxy, sign, target)
+    }
+
+    fn search_with_inflections(&self, fxy: DVec2, sign: f64, target: Option<f64>) -> Option<(f64, [f64; 4])> {
         let mut best: Option<(f64, [f64; 4])> = None;
         let mut stack: Vec<HBox> = vec![self.full_box()];
         let mut visited = 0;
@@ -424,7 +433,7 @@ impl SagPose {
             return None;
         }
         let cat = |i: usize| &self.cables[i].catenary;
-        let ratio: [f64; 4] = std::array::from_fn(|i| cat(i).span.hypot(cat(i).rise) / cat(i).span);
+        let ratio: [f64; 4] = std::array::from_fn(|i| hyp(cat(i).span, cat(i).rise) / cat(i).span);
         let c: [f64; 4] = ratio.map(|r| r * r);
         let mut h: [f64; 4] = std::array::from_fn(|i| t[i] / ratio[i]);
         // A basis (e1, e2) of the H that leave Σ H_i ĥ_i unchanged.
@@ -483,7 +492,7 @@ impl SagPose {
     /// inside the limits, the one of least Σ c_i H_i².
     fn least_norm_at_a_limit(&self, f: DVec3, t: [f64; 4]) -> Option<[f64; 4]> {
         let cat = |i: usize| &self.cables[i].catenary;
-        let ratio: [f64; 4] = std::array::from_fn(|i| cat(i).span.hypot(cat(i).rise) / cat(i).span);
+        let ratio: [f64; 4] = std::array::from_fn(|i| hyp(cat(i).span, cat(i).rise) / cat(i).span);
         let start: [f64; 4] = std::array::from_fn(|i| t[i] / ratio[i]);
         let mut best: Option<(f64, [f64; 4])> = None;
         for i in 0..4 {
@@ -616,13 +625,18 @@ pub struct SagEvaluator {
 
 impl SagEvaluator {
     pub fn new(robot: &crate::geometry::Robot, motion: &crate::geometry::Motion) -> Self {
+        Self::new_with_acceleration(robot, motion.acceleration)
+    }
+
+    /// The load cases at acceleration `a`, m/s².
+    pub fn new_with_acceleration(robot: &crate::geometry::Robot, a: f64) -> Self {
         use crate::load::LoadCase;
         SagEvaluator {
             pulleys: robot.pulleys,
             weight: robot.cable.weight(robot.gravity),
             tension_min: robot.cable_min(),
             tension_max: robot.cable_max(),
-            forces: LoadCase::ALL.map(|c| super::required_force(robot, c.acceleration(motion.acceleration))),
+            forces: LoadCase::ALL.map(|c| super::required_force(robot, c.acceleration(a))),
         }
     }
 

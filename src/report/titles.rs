@@ -11,7 +11,12 @@ fn venue(s: &Scenario) -> String {
 /// The rig, mass, tension limits, acceleration and grid spacing.
 pub(crate) fn robot_title(s: &Scenario) -> String {
     let rig = format!("{}{}", venue(s), s.rig.short_description());
-    format!("{rig}, m = {} kg, {}, a = {} m/s²{}, grid {} m", s.robot.mass, tensions(s), s.motion.acceleration, wind(s), s.grid.spacing)
+    format!("{rig}, m = {} kg, {}{}, a = {} m/s²{}, grid {} m", s.robot.mass, tensions(s), cables(s), s.motion.acceleration, wind(s), s.grid.spacing)
+}
+
+/// ", cables 0.05 kg/m (sagging)" for heavy cables, else nothing.
+fn cables(s: &Scenario) -> String {
+    if s.robot.cable.sags() { format!(", {}", s.robot.cable.describe()) } else { String::new() }
 }
 
 /// ", wind 15 m/s (F_w = 82.7 N)" when a wind blows, else nothing.
@@ -37,5 +42,5 @@ pub(crate) fn title_without_height(s: &Scenario) -> String {
             format!("{}pulleys over {}, {how}", venue(s), crate::scenario::pulley_span(&p))
         }
     };
-    format!("{rig}, m = {} kg, {}, a = {} m/s²{}", s.robot.mass, tensions(s), s.motion.acceleration, wind(s))
+    format!("{rig}, m = {} kg, {}{}, a = {} m/s²{}", s.robot.mass, tensions(s), cables(s), s.motion.acceleration, wind(s))
 }

@@ -116,6 +116,16 @@ pub fn compute(scenario: &Scenario, line: Line) -> Transversal {
 }
 
 fn profile_point(s: &Scenario, eval: &PoseEvaluator, x: DVec3, s_m: f64) -> Option<ProfilePoint> {
+    if let Some(sag) = &eval.sag {
+        // Heavy cables: the case of smallest margin (static included, which
+        // the six no longer imply), its distribution's pulley-end tensions
+        // and the cables' lengths along their catenaries.
+        let pose = sag.pose(x);
+        let cases = LoadCase::ALL.map(|c| (c, pose.margin(sag.forces[c as usize])));
+        let (binding, _) = cases.into_iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let states = sag.distribution(&pose, x, binding as usize)?;
+        return Some(point(s_m, x, states.map(|c| c.length), binding, states.map(|c| c.tension_pulley)));
+    }
     let margins = eval.margins::<f64>(V3::from(x));
     let binding = LoadCase::DYNAMIC.into_iter().min_by(|a, b| margins[*a as usize].total_cmp(&margins[*b as usize]))?;
     // With wind: the tensions under the wind that binds (the required force
@@ -124,12 +134,15 @@ fn profile_point(s: &Scenario, eval: &PoseEvaluator, x: DVec3, s_m: f64) -> Opti
     let robot = if wind == DVec3::ZERO { s.robot.clone() } else { crate::geometry::Robot { external_force: s.robot.external_force - wind, ..s.robot.clone() } };
     let sol = physics::solve(&robot, x, binding.acceleration(s.motion.acceleration)).ok()?;
     let tensions = sol.min_norm_tensions()?;
-    let lengths = sol.structure.lengths;
+    Some(point(s_m, x, sol.structure.lengths, binding, tensions))
+}
+
+fn point(s_m: f64, x: DVec3, lengths: [f64; 4], binding: LoadCase, tensions: [f64; 4]) -> ProfilePoint {
     let argmin = |v: &[f64; 4]| (0..4).min_by(|a, b| v[*a].total_cmp(&v[*b])).unwrap_or(0);
     // First of the largest (max_by would take the last of equals).
     let argmax = |v: &[f64; 4]| (0..4).rev().max_by(|a, b| v[*a].total_cmp(&v[*b])).unwrap_or(0);
     let (shortest, most_loaded) = (argmin(&lengths), argmax(&tensions));
-    Some(ProfilePoint {
+    ProfilePoint {
         s_m,
         x_m: x.x,
         y_m: x.y,
@@ -140,7 +153,7 @@ fn profile_point(s: &Scenario, eval: &PoseEvaluator, x: DVec3, s_m: f64) -> Opti
         shortest_cable: shortest,
         most_loaded_cable: most_loaded,
         most_loaded_is_shortest: lengths[most_loaded] <= lengths[shortest] + 1e-9,
-    })
+    }
 }
 
 impl Transversal {

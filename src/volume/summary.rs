@@ -52,6 +52,23 @@ pub struct Summary {
     /// speed, drag area, air density and force F_w.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<crate::wind::Wind>,
+    /// The cable model, for heavy cables (absent: straight massless ones).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cables: Option<CablesSummary>,
+}
+
+/// How heavy cables were modelled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CablesSummary {
+    pub model: String,
+    pub linear_density_kg_m: f64,
+    /// w = ρ·g, N/m.
+    pub weight_n_m: f64,
+    /// Decisions are exact except where the required vertical force is
+    /// within this of the extremes the cables can give, N.
+    pub tolerance_n: f64,
+    /// What is not computed with heavy cables, and why.
+    pub not_computed: String,
 }
 
 /// The capability map over the static workspace.
@@ -154,6 +171,16 @@ impl Summary {
             winch: None,
             plan: None,
             wind: scenario.motion.wind,
+            cables: scenario.robot.cable.sags().then(|| {
+                let r = &scenario.robot;
+                CablesSummary {
+                    model: "inextensible catenary in each cable's vertical plane; t_max on the largest tension along the cable, t_min on the lowest".into(),
+                    linear_density_kg_m: r.cable.linear_density,
+                    weight_n_m: r.cable.weight(r.gravity),
+                    tolerance_n: crate::physics::sagging::TOLERANCE_REL * r.tension_max,
+                    not_computed: "capacity margin, capability map, isotropic workspace, acceleration sets and wind: they need the available forces to be a zonotope (convex), which heavy cables break".into(),
+                }
+            }),
         }
     }
 

@@ -19,9 +19,9 @@ pub struct CoverageArgs {
     /// Heights of the sections, m: start:stop:step or a comma-separated list (default: site.working_heights, else the ground, H/3 and 2H/3).
     #[arg(long, value_name = "Z", allow_hyphen_values = true)]
     pub heights: Option<ValueList>,
-    /// Grid spacing of the sections, m.
-    #[arg(long, value_name = "M", default_value_t = 0.1)]
-    pub spacing: f64,
+    /// Grid spacing of the sections, m [default: 0.1; 0.5 with sagging cables].
+    #[arg(long, value_name = "M")]
+    pub spacing: Option<f64>,
     #[command(flatten)]
     pub engine: EngineArgs,
     /// Output directory for coverage.csv, coverage.json and coverage.png (created if missing).
@@ -33,6 +33,13 @@ pub struct CoverageArgs {
 pub(super) struct CoveragePlan {
     pub heights: Vec<f64>,
     pub spacing: f64,
+}
+
+/// The spacing of horizontal sections and footprints: as given, else 0.1 m,
+/// or 0.5 m with heavy cables (each pose a branch and bound: at 0.1 m a
+/// footprint sweep takes minutes).
+pub(super) fn plane_spacing(scenario: &cablespace::config::Scenario, given: Option<f64>) -> f64 {
+    given.unwrap_or(if scenario.robot.cable.sags() { 0.5 } else { 0.1 })
 }
 
 /// The heights and spacing of a coverage run on `scenario`, each plane's
@@ -50,7 +57,7 @@ pub(super) fn plan(scenario: &cablespace::config::Scenario, heights: Option<&Val
 
 pub fn run(args: &CoverageArgs, quiet: bool) -> Result<()> {
     let scenario = args.scenario.load()?;
-    let CoveragePlan { heights, spacing } = plan(&scenario, args.heights.as_ref(), args.spacing, "--spacing")?;
+    let CoveragePlan { heights, spacing } = plan(&scenario, args.heights.as_ref(), plane_spacing(&scenario, args.spacing), "--spacing")?;
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
     let result = (|| -> Result<String> {

@@ -18,9 +18,9 @@ pub struct SweepArgs {
     /// Mast heights, m: start:stop:step or a comma-separated list (default: 29 heights from H/15 to the rig's mast height H; for Table 1 the paper's 1:15:0.5).
     #[arg(long, value_name = "RANGE", allow_hyphen_values = true)]
     pub heights: Option<ValueList>,
-    /// Ground grid spacing, m.
-    #[arg(long, value_name = "M", default_value_t = 0.1)]
-    pub spacing: f64,
+    /// Ground grid spacing, m [default: 0.1; 0.5 with sagging cables].
+    #[arg(long, value_name = "M")]
+    pub spacing: Option<f64>,
     #[command(flatten)]
     pub engine: EngineArgs,
     /// Output directory (created if missing).
@@ -39,15 +39,16 @@ struct SweepPlan {
 impl SweepArgs {
     fn plan(&self) -> Result<SweepPlan> {
         let scenario = self.scenario.load()?;
-        if !(self.spacing.is_finite() && self.spacing > 0.0) {
-            return Err(usage(format!("--spacing {} must be a positive number of metres", self.spacing)));
+        let spacing = super::coverage::plane_spacing(&scenario, self.spacing);
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(usage(format!("--spacing {spacing} must be a positive number of metres")));
         }
         let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(&scenario), |h| h.0.clone());
         cablespace::sections::footprint::check_sweep_heights(&heights)?;
         for h in &heights {
-            cablespace::sections::footprint::ground_scenario(&scenario, *h, self.spacing)?;
+            cablespace::sections::footprint::ground_scenario(&scenario, *h, spacing)?;
         }
-        Ok(SweepPlan { scenario, heights, spacing: self.spacing })
+        Ok(SweepPlan { scenario, heights, spacing })
     }
 }
 

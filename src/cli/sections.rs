@@ -23,9 +23,9 @@ pub struct SweepFlags {
     /// Mast heights of the footprint sweep, m: start:stop:step or a comma-separated list (default: 29 heights from H/15 to the rig's mast height H; for Table 1 the paper's 1:15:0.5).
     #[arg(long, value_name = "RANGE", allow_hyphen_values = true)]
     pub heights: Option<ValueList>,
-    /// Grid spacing of the footprint sweep and of the coverage sections, m.
-    #[arg(long, value_name = "M", default_value_t = 0.1)]
-    pub footprint_spacing: f64,
+    /// Grid spacing of the footprint sweep and of the coverage sections, m [default: 0.1; 0.5 with sagging cables, whose poses cost ~300× more].
+    #[arg(long, value_name = "M")]
+    pub footprint_spacing: Option<f64>,
     /// Heights of the coverage sections, m: start:stop:step or a list (default: site.working_heights, else the ground, H/3 and 2H/3).
     #[arg(long, value_name = "Z", allow_hyphen_values = true)]
     pub working_heights: Option<ValueList>,
@@ -96,15 +96,16 @@ impl SweepFlags {
         if let Some(h) = &self.heights {
             cablespace::sections::footprint::check_sweep_heights(&h.0)?;
         }
-        if !(self.footprint_spacing.is_finite() && self.footprint_spacing > 0.0) {
-            return Err(usage(format!("--footprint-spacing {} must be a positive number of metres", self.footprint_spacing)));
+        let footprint_spacing = super::coverage::plane_spacing(scenario, self.footprint_spacing);
+        if !(footprint_spacing.is_finite() && footprint_spacing > 0.0) {
+            return Err(usage(format!("--footprint-spacing {footprint_spacing} must be a positive number of metres")));
         }
         let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(scenario), |h| h.0.clone());
-        Ok(SectionOptions { heights, footprint_spacing: self.footprint_spacing })
+        Ok(SectionOptions { heights, footprint_spacing })
     }
 
     fn coverage(&self, scenario: &cablespace::config::Scenario) -> Result<CoveragePlan> {
-        super::coverage::plan(scenario, self.working_heights.as_ref(), self.footprint_spacing, "--footprint-spacing")
+        super::coverage::plan(scenario, self.working_heights.as_ref(), super::coverage::plane_spacing(scenario, self.footprint_spacing), "--footprint-spacing")
     }
 }
 
@@ -153,7 +154,12 @@ fn execute(plan: SectionsPlan, engine: &EngineArgs, out_dir: &std::path::Path, q
         let covered = cablespace::report::write_coverage(&scenario, &coverage.heights, coverage.spacing, &engine, &out, &bar)?;
         bar.finish_and_clear();
         text.push_str(&coverage_text(&covered));
-        if let Some(maps) = &acceleration_maps {
+        if let Some(maps) = acceleration_maps.as_ref().filter(|_| scenario.robot.cable.sags()) {
+            // Heavy cables: no isotropic or capability maps (not defined).
+            if let Some(name) = cablespace::report::write_winch_map(&scenario, &volume, maps, &engine, &out)? {
+                writeln!(text, "wrote {name} (heavy cables: no isotropic or capability maps, docs/model.md)")?;
+            }
+        } else if let Some(maps) = &acceleration_maps {
             let findings = cablespace::report::write_acceleration_maps(&scenario, &volume, maps, &engine, &out)?;
             text.push_str(&acceleration_maps_text(&findings));
         }

@@ -326,4 +326,45 @@ mod tests {
         let least = heavy.horizontal_interval(10.0, 980.0).unwrap_err();
         assert!(least > 980.0 && least >= 70.0 * 15.0);
     }
+
+    /// The branch and bound's bounds rest on V(H) being concave below one
+    /// inflection and convex above it. Measured here by central second
+    /// differences of V (not the code's V′) over a wide log-spaced range of
+    /// H for 4,000 random cables (spans 0.1–200 m, rises −30…60 m, weights
+    /// 0.001–3 N/m): V″ changes sign at most once, from − to +, and the
+    /// inflection the code finds lies where the sign changes.
+    #[test]
+    fn v_is_concave_then_convex() {
+        let mut seed = 0x9e3779b97f4a7c15u64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..4000 {
+            let span = 10f64.powf(-1.0 + 3.3 * uniform());
+            let rise = -30.0 + 90.0 * uniform();
+            let weight = 10f64.powf(-3.0 + 3.5 * uniform());
+            let c = Catenary { span, rise, weight };
+            // x = w·d/(2H) from 10⁻³ to 60.
+            let hs: Vec<f64> = (0..=600).map(|k| weight * span / (2.0 * 60.0 * 10f64.powf(-(k as f64) / 600.0 * 4.78))).collect();
+            let mut signs = Vec::new();
+            for h in &hs {
+                let e = 1e-3 * h;
+                let d2 = (c.vertical(h + e) - 2.0 * c.vertical(*h) + c.vertical(h - e)) / (e * e);
+                let scale = (c.vertical(h + e).abs() + c.vertical(*h).abs()) / (h * h);
+                if d2.abs() > 1e-4 * scale {
+                    signs.push((d2 > 0.0, *h));
+                }
+            }
+            let changes: Vec<usize> = (1..signs.len()).filter(|&k| signs[k].0 != signs[k - 1].0).collect();
+            assert!(changes.len() <= 1, "span {span} rise {rise} w {weight}: V'' changes sign {} times", changes.len());
+            if let Some(&k) = changes.first() {
+                assert!(!signs[k - 1].0 && signs[k].0, "span {span} rise {rise} w {weight}: convex then concave");
+                let found = c.inflection(hs[0], *hs.last().unwrap());
+                assert!(found >= signs[k - 1].1 * 0.98 && found <= signs[k].1 * 1.02, "inflection {found} not in [{}, {}]", signs[k - 1].1, signs[k].1);
+            }
+        }
+    }
 }

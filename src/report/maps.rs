@@ -57,6 +57,18 @@ pub struct AccelerationFindings {
 /// Write `isotropic_difference.png`, `isotropic_difference_top.png`, and
 /// where their maps were computed `isotropic_volume_vs_a.png`,
 /// `capability.png`, `limits.png` and `winch.png`; then `beyond.json`.
+/// The winch map alone (`winch.png`), for heavy cables, where the
+/// isotropic and capability maps are not defined; the file written.
+pub fn write_winch_map(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMaps, engine: &Engine, out: &OutputDir) -> Result<Option<&'static str>> {
+    let Some(w) = &maps.winch else { return Ok(None) };
+    let raster = Rasterizer::new(engine)?;
+    let comparison = Comparison::of(volume);
+    let (lo, hi) = scenario.robot.pulley_bounds();
+    let layout = SectionLayout::new(scenario, Planes::of(&scenario.grid, &comparison, (lo.y + hi.y) / 2.0), &raster);
+    write_png(out, "winch.png", &winch::winch_figure(&layout, w)?)?;
+    Ok(Some("winch.png"))
+}
+
 pub fn write_acceleration_maps(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMaps, engine: &Engine, out: &OutputDir) -> Result<AccelerationFindings> {
     let raster = Rasterizer::new(engine)?;
     let comparison = Comparison::of(volume);

@@ -38,7 +38,7 @@ mod winch;
 pub use coverage::{CoverageFindings, write_coverage};
 pub use footprint::{FootprintFindings, write_footprint_sweep};
 pub use isotropic::BoundaryInset;
-pub use maps::{AccelerationFindings, write_acceleration_maps};
+pub use maps::{AccelerationFindings, write_acceleration_maps, write_winch_map};
 pub use path::write_path_figure;
 pub use path_plan::{PathPlan, PlanAxes, write_path_plan};
 pub use sections::{Findings, SectionOptions, TopSurfaceFindings, TransversalFindings, write_sections};

@@ -152,6 +152,13 @@ impl Scenario {
         config.validate().map_err(|message| Error::ConfigInvalid { origin: what.to_string(), message: message.0 })
     }
 
+    /// Cables of linear density `rho`, kg/m (0: straight massless cables).
+    pub fn with_cable_density(&self, rho: f64) -> Result<Scenario> {
+        self.changed(&format!("the rig with cables of {rho} kg/m"), |c| {
+            c.cables = (rho != 0.0).then(|| crate::cables::CablesSection { linear_density: rho, axial_stiffness: None });
+        })
+    }
+
     /// Masts of height `h` ([`Rig::with_mast_height`]); the grid bounds
     /// follow the new pulleys where they were not given.
     pub fn with_mast_height(&self, h: f64) -> Result<Scenario> {

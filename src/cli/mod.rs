@@ -17,6 +17,7 @@ mod format;
 mod import;
 mod info;
 mod path;
+mod sag;
 mod sections;
 mod tensions;
 mod volume;
@@ -52,6 +53,8 @@ pub enum Command {
     Sections(sections::SectionsArgs),
     /// Coverage at working heights: horizontal sections of the workspace, their area, extent in x and y, largest rectangle and pitch coverage.
     Coverage(coverage::CoverageArgs),
+    /// What sagging cables do to the workspace: heavy against straight cables side by side, and the volumes over a range of cable densities.
+    Sag(sag::SagArgs),
     /// Ground footprint (z = 0) of the static and dynamic workspaces for a range of mast heights.
     FootprintSweep(footprint_sweep::SweepArgs),
     /// Cable lengths, λ interval, minimum 2-norm tensions and margin at one pose, for each load case.
@@ -89,6 +92,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Sections(args) => ok(sections::run(&args, quiet)),
         Command::Volume(args) => ok(volume::run(&args, quiet)),
         Command::Coverage(args) => ok(coverage::run(&args, quiet)),
+        Command::Sag(args) => ok(sag::run(&args, quiet)),
         Command::FootprintSweep(args) => ok(footprint_sweep::run(&args, quiet)),
         Command::Tensions(args) => ok(tensions::run(&args)),
         Command::Config(args) => ok(common::emit(&args.load()?.config().to_toml())),

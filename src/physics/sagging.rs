@@ -438,8 +438,8 @@ impl SagPose {
         let mut h: [f64; 4] = std::array::from_fn(|i| t[i] / ratio[i]);
         // A basis (e1, e2) of the H that leave Σ H_i ĥ_i unchanged.
         let d = self.cables.map(|c| c.dir);
-        let e1 = null_direction(d[1], d[2], d[3], 1);
-        let e2 = null_direction(d[0], d[2], d[3], 0);
+        let e1 = null_direction(d[1], d[2], d[3], 0);
+        let e2 = null_direction(d[0], d[2], d[3], 1);
         let (e1, e2) = (e1?, e2?);
         let dot = |a: &[f64; 4], b: &[f64; 4]| (0..4).map(|i| a[i] * b[i]).sum::<f64>();
         let slope = |h: &[f64; 4]| -> [f64; 4] { std::array::from_fn(|i| cat(i).vertical_slope(h[i])) };
@@ -596,6 +596,31 @@ mod tests {
         let s = p.distribution(f, None).unwrap();
         let sum: DVec3 = (0..4).map(|i| s[i].horizontal * p.cables[i].dir.extend(0.0) + DVec3::Z * s[i].vertical).sum();
         assert!((sum - f).length() < 1e-9 * f.length(), "{sum} vs {f}");
+    }
+
+    /// The distribution balances the required force at off-centre poses
+    /// and every case (the centre's symmetry would hide a wrong basis).
+    #[test]
+    fn distributions_balance_the_force() {
+        let pulleys = Robot::square_pulleys(15.0, 50.0);
+        let robot = Robot { cable: crate::cables::CableModel { linear_density: 0.05 }, ..Robot::table1() };
+        let eval = SagEvaluator::new_with_acceleration(&robot, 2.0);
+        let mut held = 0;
+        for (x, y, z) in [(21.2, 0.0, 0.0), (-13.0, 7.0, 3.0), (5.0, -20.0, 11.0), (18.0, 18.0, 9.0), (-2.0, 23.0, 1.0)] {
+            let x = DVec3::new(x, y, z);
+            let pose = eval.pose(x);
+            for case in 0..7 {
+                let Some(s) = eval.distribution(&pose, x, case) else { continue };
+                held += 1;
+                let f = eval.forces[case];
+                let sum: DVec3 = (0..4).map(|i| s[i].horizontal * (pulleys[i] - x).truncate().normalize().extend(0.0) + DVec3::Z * s[i].vertical).sum();
+                assert!((sum - f).length() <= 1e-9 * f.length(), "{x} case {case}: {sum} vs {f}");
+                for (i, c) in s.iter().enumerate() {
+                    assert!(c.tension_lowest >= 10.0 - 1e-9 && c.tension_highest() <= 980.0 + 1e-9, "{x} case {case} cable {i}: {c:?}");
+                }
+            }
+        }
+        assert!(held >= 30, "{held}");
     }
 
     #[test]

@@ -62,6 +62,16 @@ impl Colormap {
         Self::gradient("magma", colorous::MAGMA)
     }
 
+    /// Blue through white to red: signed differences around 0.
+    pub fn diverging() -> Self {
+        Self::gradient("red-blue", colorous::RED_BLUE).reversed()
+    }
+
+    fn reversed(mut self) -> Self {
+        self.colors.reverse();
+        self
+    }
+
     /// A few named colours, indexed by integer field values.
     pub fn categorical(name: &'static str, colors: &[[u8; 4]]) -> Self {
         Colormap { name, colors: colors.to_vec() }

@@ -204,7 +204,7 @@ pub fn write_sag_effect(heavy: &Scenario, densities: &[f64], footprint_spacing: 
     let (r, px, py) = with_site(raster.colorize(&image)?, heavy, &gx, &gy);
     let legend = legend_with_site(&[(BOTH, "dynamic with both"), (LOST, "straight cables only"), (GAINED, "heavy cables only"), (BACKGROUND, "neither")], heavy);
     let title = format!(
-        "Ground footprint (z = {}) of the dynamic workspace: straight vs heavy cables ({rho} kg/m), grid {footprint_spacing} m\n{title_robot}",
+        "Dynamic ground footprint (z = {}): straight vs {rho} kg/m cables\ngrid {footprint_spacing} m; {title_robot}",
         gg.origin.z
     );
     write_png(out, "sag_footprint.png", &figure::map_figure(&r, px, py, None, &legend, &title)?)?;

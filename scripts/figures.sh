@@ -26,4 +26,10 @@ done
 ./target/release/cablespace coverage --config assets/rigs/stadium-130x90.toml --set robot.mass=124 --set robot.tension_max=10000 \
   --set robot.safety_factor=2 --set wind.speed=15 --set wind.drag_area=0.6 --quiet --out "$tmp/sized"
 cp "$tmp/sized/coverage.png" docs/figures/stadium_sized_coverage.png
+# What sagging cables (0 to 0.1 kg/m) do to Table 1 (docs/sag.md).
+./target/release/cablespace sag --quiet --out "$tmp/sag"
+for f in sag_top_surface sag_footprint sag_volume; do
+  cp "$tmp/sag/$f.png" "docs/figures/$f.png"
+done
+cp "$tmp/sag/sag.json" docs/figures/sag.json
 echo "wrote docs/figures/"

@@ -237,6 +237,7 @@ fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepor
             robot.cable_max()[i]
         ),
         CableLimit::Slack => format!("cable {} cannot keep its lowest tension at t_min = {} N without exceeding t_max here", i + 1, robot.cable_min()[i]),
+        CableLimit::Ground => format!("cable {} would hang below the ground (z = 0) at every tension within its limits here", i + 1),
         CableLimit::AbovePulley => format!("cable {} runs straight down from the platform to its pulley: it cannot hold the platform up", i + 1),
     });
     let cases = LoadCase::ALL

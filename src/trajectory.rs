@@ -387,6 +387,7 @@ pub fn check_sample_sagging(eval: &crate::physics::sagging::SagEvaluator, robot:
             Some(format!("cable {} cannot hold its own weight here (needs at least {least_tension:.1} N > t_max)", i + 1))
         }
         (None, Some((i, crate::physics::sagging::CableLimit::Slack))) => Some(format!("cable {} cannot stay above t_min within t_max", i + 1)),
+        (None, Some((i, crate::physics::sagging::CableLimit::Ground))) => Some(format!("cable {} would hang below the ground at every tension within its limits", i + 1)),
         (None, Some((i, crate::physics::sagging::CableLimit::AbovePulley))) => Some(format!("cable {} hangs straight down to its pulley", i + 1)),
         (None, None) if pose.horizontal_margin(f.truncate()) < 0.0 => Some("the cables cannot give the horizontal force within their limits".into()),
         (None, None) => Some("the cables cannot give the vertical force within their limits".into()),

@@ -122,6 +122,27 @@ impl Catenary {
         (x / h) * 0.5 * self.weight * (self.rise / (sh * sh) + self.span * self.span * s * ds / length)
     }
 
+    /// How far the cable's lowest point lies below the platform, m: (T_p − H)/w
+    /// where the lowest point is inside the span (c·(cosh u₀ − 1), with
+    /// c = H/w and c·cosh u₀ = T_p/w), else 0 (the platform end is the
+    /// lowest, or the pulley is, which is below the platform only when the
+    /// rise is negative). Decreasing in H.
+    pub fn drop_below_platform(&self, h: f64) -> f64 {
+        let s = self.state(h);
+        if s.vertical <= 0.0 && s.vertical + self.weight * s.length >= 0.0 { (s.tension_platform - h) / self.weight } else { 0.0 }
+    }
+
+    /// The least H in [lo, hi] at which the cable's lowest point is at most
+    /// `room` below the platform (it stays off the ground), `None` when not
+    /// even at `hi`.
+    pub fn clearance_floor(&self, room: f64, lo: f64, hi: f64) -> Option<f64> {
+        let over = |h: f64| self.drop_below_platform(h) - room;
+        if over(hi) > 0.0 {
+            return None;
+        }
+        Some(root(lo, hi, over, false))
+    }
+
     /// The largest sag of the cable below its chord, m.
     pub fn sag(&self, h: f64) -> f64 {
         let c = h / self.weight;

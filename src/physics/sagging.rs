@@ -39,6 +39,9 @@ pub enum CableLimit {
     OwnWeight { least_tension: f64 },
     /// It cannot keep its lowest tension at t_min within t_max.
     Slack,
+    /// Within its limits it hangs below the ground (z = 0) at every
+    /// tension: it would lie on the pitch.
+    Ground,
     /// The platform is right below a pulley's level or above it with the
     /// cable vertical: it cannot pull the platform up.
     AbovePulley,
@@ -148,12 +151,17 @@ impl SagPose {
             match catenary.horizontal_interval(t_min[i], t_max[i]) {
                 Err(least) => fail(CableLimit::OwnWeight { least_tension: least }),
                 Ok(None) => fail(CableLimit::Slack),
-                Ok(Some((lo, hi))) => {
-                    cable.lo = lo;
+                // The cable may not dip below the ground z = 0 (nor below
+                // the platform where that stands lower).
+                Ok(Some((lo, hi))) => match catenary.clearance_floor(x.z.max(0.0), lo, hi) {
+                    None => fail(CableLimit::Ground),
+                    Some(floor) => {
+                    cable.lo = lo.max(floor);
                     cable.hi = hi;
                     // Found when a branch and bound needs it.
                     cable.inflection = f64::NAN;
-                }
+                    }
+                },
             }
             cable
         });

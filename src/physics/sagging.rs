@@ -614,7 +614,7 @@ mod tests {
         let robot = Robot { cable: crate::cables::CableModel { linear_density: 0.05 }, ..Robot::table1() };
         let eval = SagEvaluator::new_with_acceleration(&robot, 2.0);
         let mut held = 0;
-        for (x, y, z) in [(21.2, 0.0, 0.0), (-13.0, 7.0, 3.0), (5.0, -20.0, 11.0), (18.0, 18.0, 9.0), (-2.0, 23.0, 1.0)] {
+        for (x, y, z) in [(21.2, 0.0, 4.0), (-13.0, 7.0, 3.0), (5.0, -20.0, 11.0), (18.0, 18.0, 9.0), (-2.0, 21.0, 6.0)] {
             let x = DVec3::new(x, y, z);
             let pose = eval.pose(x);
             for case in 0..7 {

@@ -66,8 +66,9 @@ fn sag_command_and_study_agree_with_volume_runs() {
         p.join("workspace.npy")
     });
     assert_eq!((s0, d0), volume_counts(dir.path(), 0.0));
-    // Sag moves the workspace: at 0.05 kg/m the dynamic workspace both loses and gains nodes.
-    assert!(json["dynamic_lost_nodes"].as_u64().unwrap() > 0 && json["dynamic_gained_nodes"].as_u64().unwrap() > 0, "{json}");
+    // At 0.05 kg/m the dynamic workspace loses nodes (its top and, the cables kept off the ground, its lower edges).
+    assert!(json["dynamic_lost_nodes"].as_u64().unwrap() > 0, "{json}");
+    assert!(json["footprint_lost_nodes"].as_u64().unwrap() > 0, "{json}");
     assert!(json["top_lowered_most_m"].as_f64().unwrap() < -0.1, "the pulley-end tension carries the cable: the top must drop");
 }
 

@@ -155,7 +155,7 @@ impl Scenario {
     /// Cables of linear density `rho`, kg/m (0: straight massless cables).
     pub fn with_cable_density(&self, rho: f64) -> Result<Scenario> {
         self.changed(&format!("the rig with cables of {rho} kg/m"), |c| {
-            c.cables = (rho != 0.0).then(|| crate::cables::CablesSection { linear_density: rho, axial_stiffness: None });
+            c.cables = (rho != 0.0).then_some(crate::cables::CablesSection { linear_density: rho, axial_stiffness: None });
         })
     }
 

@@ -345,7 +345,7 @@ mod tests {
         // A cable that weighs more than t_max over its rise cannot hang.
         let heavy = Catenary { span: 35.0, rise: 15.0, weight: 70.0 };
         let least = heavy.horizontal_interval(10.0, 980.0).unwrap_err();
-        assert!(least > 980.0 && least >= 70.0 * 15.0);
+        assert!(least >= 70.0 * 15.0, "{least}");
     }
 
     /// The branch and bound's bounds rest on V(H) being concave below one

@@ -7,6 +7,7 @@ use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::physics::V3;
 use crate::progress::Progress;
+use crate::volume::NodeMaps;
 
 /// Where one output is computed, and why there.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -101,7 +102,7 @@ impl Engine {
                 .filter_map(|(on, what)| on.then_some(*what))
                 .collect();
             if !unsupported.is_empty() {
-                return Err(Error::Request(format!(
+                return Err(Error::NotWithSag(format!(
                     "{} cannot be computed with sagging cables (cables.linear_density > 0): they rest on the available forces being a zonotope, \
                      and heavy cables make that set curved and non-convex (docs/model.md, \"Sagging cables\"); the static, axis-case and dynamic workspaces and winch sizing are computed",
                     unsupported.join(", ")
@@ -154,6 +155,9 @@ impl Engine {
         let t0 = std::time::Instant::now();
         let options = plan.options;
         let (volume, mut maps) = match (&self.device, plan.volume.device) {
+            // Heavy cables: the bitmask from the heavy-cable kernel (the
+            // maps it cannot make are refused by the plan, sets by validation).
+            (Device::Gpu(g), "gpu") if scenario.robot.cable.sags() => (g.run_sagging(scenario, progress)?, NodeMaps::default()),
             (Device::Gpu(g), "gpu") => {
                 let gpu_options = gpu::GpuOptions {
                     margin: options.margin,

@@ -4,9 +4,13 @@
 //! - [`context`]: instance, adapter choice, device (the only setup code).
 //! - [`feasibility`]: the compute pipeline, slabs, dispatch and readback.
 //! - [`twin`]: the shader's inputs and outputs, and its CPU twin.
+//! - [`sagging`]: the heavy-cable pipeline (`shaders/sagging.wgsl`), and
+//!   [`sagging_twin`] its inputs, outputs and CPU twin.
 
 pub mod context;
 pub mod feasibility;
+pub mod sagging;
+pub mod sagging_twin;
 pub mod twin;
 
 use crate::progress::Progress;
@@ -28,9 +32,6 @@ pub const F32_MAX_TENSION_RATIO: f64 = 100.0;
 /// Why the f32 GPU backend cannot be trusted with `scenario`, if it can't.
 pub fn f32_range_problem(scenario: &Scenario) -> Option<String> {
     let r = &scenario.robot;
-    if r.cable.sags() {
-        return Some("sagging cables (cables.linear_density > 0): the GPU kernel for heavy cables is not there yet".into());
-    }
     if r.distinct_limits().is_some() {
         // The shader and its twin take one tension range (one t_min and one
         // t_max in the parameter block); per-cable limits are evaluated on
@@ -62,6 +63,8 @@ pub const MAX_SET_POINTS: usize = 4096;
 pub struct GpuBackend {
     pub context: GpuContext,
     pipeline: feasibility::FeasibilityPipeline,
+    /// The heavy-cable pipeline, compiled on first use ([`Self::run_sagging`]).
+    sagging: std::sync::Mutex<Option<std::sync::Arc<sagging::SaggingPipeline>>>,
     /// Chosen by `--backend auto`: scenarios beyond the f32 range run on the
     /// CPU instead of failing.
     pub cpu_fallback: bool,
@@ -73,16 +76,18 @@ impl GpuBackend {
     pub fn open(name: Option<&str>) -> Result<Self> {
         let context = context::open(name)?;
         let pipeline = feasibility::FeasibilityPipeline::new(&context)?;
-        Ok(GpuBackend { context, pipeline, cpu_fallback: false })
+        Ok(GpuBackend { context, pipeline, sagging: Default::default(), cpu_fallback: false })
     }
 
     pub fn run(&self, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {
+        straight_cables(scenario)?;
         self.pipeline.run(&self.context, scenario, options, progress)
     }
 
     /// [`Self::run`] with the set's offset forces (f64, as the plan
     /// computed them once) given.
     pub fn run_with_set(&self, scenario: &Scenario, options: GpuOptions, offsets: &[V3<f64>], progress: &dyn Progress) -> Result<GpuOutput> {
+        straight_cables(scenario)?;
         let offsets: Vec<V3<f32>> = offsets.iter().copied().map(V3::<f32>::from).collect();
         self.pipeline.run_with_set(&self.context, scenario, options, &offsets, progress)
     }
@@ -90,6 +95,7 @@ impl GpuBackend {
     /// [`Self::run`], also returning everything the shader got and wrote,
     /// slab by slab: what tests hold against [`twin::dispatch`].
     pub fn run_raw(&self, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<(GpuOutput, RawRun)> {
+        straight_cables(scenario)?;
         self.pipeline.run_raw(&self.context, scenario, options, progress)
     }
 
@@ -97,4 +103,15 @@ impl GpuBackend {
     pub fn describe(&self) -> String {
         format!("gpu (f32, {})", self.context.adapter.describe())
     }
+}
+
+/// The straight-cable shader must never run a heavy-cable scenario (its
+/// forces are a zonotope's): those go to [`GpuBackend::run_sagging`].
+fn straight_cables(scenario: &Scenario) -> Result<()> {
+    if scenario.robot.cable.sags() {
+        return Err(crate::error::Error::Internal(
+            "the straight-cable shader was given sagging cables (cables.linear_density > 0); they run on the heavy-cable kernel".into(),
+        ));
+    }
+    Ok(())
 }

@@ -214,39 +214,55 @@ impl Config {
     }
 }
 
-/// Why no pose of the grid can be held with heavy cables, when one cable
-/// cannot even hang there: a cable of weight w per metre, rise h ≥ 0 and
+/// Why no pose of the grid can be held with heavy cables, when that follows
+/// from their weight alone: a cable of weight w per metre, rise h ≥ 0 and
 /// chord ℓ has a pulley-end tension of at least (w/2)·(h + ℓ) (its vertical
-/// part alone: docs/model.md), which grows with h and ℓ; so at the grid's
-/// top and at its nearest point to the pulley that bound is the least over
-/// the grid, and above t_max no node can be feasible.
+/// part alone: docs/model.md). That bound falls as the platform rises (for
+/// the cables whose pulley is not below the platform), so the grid's top
+/// layer has the least of it: when at every node of that layer some cable's
+/// bound exceeds its t_max, no node of the grid can be held.
 fn cables_too_heavy(robot: &Robot, grid: &crate::geometry::Grid) -> Option<String> {
     if !robot.cable.sags() || grid.is_empty() {
         return None;
     }
     let w = robot.cable.weight(robot.gravity);
-    let (lo, hi) = (grid.origin, grid.node(grid.nx - 1, grid.ny - 1, grid.nz - 1));
     let t_max = robot.cable_max();
-    for (i, b) in robot.pulleys.iter().enumerate() {
-        let rise = b.z - hi.z;
-        if rise < 0.0 {
-            continue;
-        }
-        let near = glam::DVec2::new(b.x.clamp(lo.x, hi.x), b.y.clamp(lo.y, hi.y));
-        let span = near.distance(b.truncate());
-        let least = 0.5 * w * (rise + span.hypot(rise));
-        if least > t_max[i] {
-            return Some(format!(
-                "cables.linear_density = {} kg/m is too heavy for cable {}: hanging from its pulley to the nearest and highest point of the grid it would \
-                 pull at least {} N at the pulley, more than its t_max of {} N, so no pose of the grid can be held (lighter cable, a higher grid, or stronger winches)",
-                num(robot.cable.linear_density),
-                i + 1,
-                num((least * 10.0).round() / 10.0),
-                num(t_max[i])
-            ));
+    let top = grid.nz - 1;
+    let mut least: Option<(f64, usize)> = None;
+    for j in 0..grid.ny {
+        for i in 0..grid.nx {
+            let x = grid.node(i, j, top);
+            // The cable that fails this node worst, relative to its t_max.
+            let mut worst: Option<(f64, f64, usize)> = None;
+            for (c, b) in robot.pulleys.iter().enumerate() {
+                let rise = b.z - x.z;
+                if rise < 0.0 {
+                    continue;
+                }
+                let bound = 0.5 * w * (rise + b.distance(x));
+                if bound > t_max[c] && worst.is_none_or(|(r, _, _)| bound / t_max[c] > r) {
+                    worst = Some((bound / t_max[c], bound, c));
+                }
+            }
+            match worst {
+                None => return None,
+                Some((_, bound, c)) => {
+                    if least.is_none_or(|(l, _)| bound < l) {
+                        least = Some((bound, c));
+                    }
+                }
+            }
         }
     }
-    None
+    let (bound, c) = least?;
+    Some(format!(
+        "cables.linear_density = {} kg/m is too heavy for this rig: at every node of the grid some cable would pull more than its t_max at the pulley \
+         just to hang there (the least such pull, cable {} at the grid's top, is at least {} N > {} N), so no pose can be held (lighter cable, a higher grid, or stronger winches)",
+        num(robot.cable.linear_density),
+        c + 1,
+        num((bound * 10.0).round() / 10.0),
+        num(t_max[c])
+    ))
 }
 
 /// Why no pose of `robot` can hold its static load, when that follows from

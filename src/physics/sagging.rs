@@ -470,7 +470,7 @@ impl SagPose {
                 (0..4).map(|i| (2.0 * c[i] * h[i] - nu * s[i]) * e2[i]).sum::<f64>(),
                 phi,
             ];
-            if r[0].abs().max(r[1].abs()) < 1e-12 * self.tolerance / TOLERANCE_REL && phi.abs() < 1e-9 * self.tolerance / TOLERANCE_REL {
+            if r[0].abs().max(r[1].abs()) < 1e-12 * self.tolerance / TOLERANCE_REL && phi.abs() < 1e-11 * (f.length() + self.tolerance / TOLERANCE_REL) {
                 let inside = (0..4).all(|i| h[i] >= self.cables[i].lo && h[i] <= self.cables[i].hi);
                 return inside.then_some(h);
             }
@@ -528,7 +528,7 @@ impl SagPose {
                         break;
                     }
                     let phi = (0..4).map(|j| cat(j).vertical(h[j])).sum::<f64>() - f.z;
-                    if phi.abs() <= 1e-9 * self.tolerance / TOLERANCE_REL {
+                    if phi.abs() <= 1e-11 * (f.length() + self.tolerance / TOLERANCE_REL) {
                         found = Some(h);
                         break;
                     }

@@ -43,7 +43,24 @@ pub struct BenchReport {
     pub gpu: Option<String>,
     pub repeats: usize,
     pub sizes: Vec<SizeReport>,
+    /// Heavy cables against straight ones on one grid, when asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sagging: Option<SagBench>,
 }
+
+/// The sagging-cable evaluation (Table 1 with 0.05 kg/m cables) against the
+/// straight-cable one on the same grid, each device in the same run.
+#[derive(Debug, Clone, Serialize)]
+pub struct SagBench {
+    pub linear_density_kg_m: f64,
+    pub spacing_m: f64,
+    pub points: usize,
+    /// cpu straight, cpu sagging, and gpu straight, gpu sagging with a GPU.
+    pub measurements: Vec<Measurement>,
+}
+
+/// The cable density the sagging benchmark uses, kg/m.
+pub const SAG_BENCH_DENSITY: f64 = 0.05;
 
 /// The Table 1 grid spacing that gives about `points` nodes.
 pub fn spacing_for(points: f64) -> Result<Scenario> {
@@ -110,7 +127,49 @@ pub fn run(sizes: &[f64], repeats: usize, gpu: Option<&gpu::GpuBackend>, progres
         progress.inc(1);
         reports.push(SizeReport { spacing_m: scenario.grid.spacing, points, measurements });
     }
-    Ok(BenchReport { cpu: cpu::describe(), gpu: gpu.map(|g| g.describe()), repeats, sizes: reports })
+    Ok(BenchReport { cpu: cpu::describe(), gpu: gpu.map(|g| g.describe()), repeats, sizes: reports, sagging: None })
+}
+
+/// Heavy against straight cables on a grid of about `size` nodes, on the
+/// CPU (all cores) and the GPU when given; every case of every node.
+pub fn run_sagging(size: f64, repeats: usize, gpu: Option<&gpu::GpuBackend>) -> Result<SagBench> {
+    let hidden = crate::progress::Silent;
+    let straight = spacing_for(size)?;
+    let heavy = straight.with_cable_density(SAG_BENCH_DENSITY)?;
+    let points = straight.grid.len();
+    let mut measurements = Vec::new();
+    let threads = rayon::current_num_threads();
+    let cpu_straight = best_of(repeats, || cpu::evaluate(&straight, &hidden))?;
+    measurements.push(measurement(&format!("cpu, {threads} threads, straight"), points, cpu_straight, None));
+    let cpu_heavy = best_of(repeats, || cpu::evaluate(&heavy, &hidden))?;
+    measurements.push(measurement(&format!("cpu, {threads} threads, sagging"), points, cpu_heavy, None));
+    if let Some(g) = gpu {
+        g.run(&straight, gpu::GpuOptions::default(), &hidden)?;
+        let t = best_of(repeats, || g.run(&straight, gpu::GpuOptions::default(), &hidden))?;
+        measurements.push(measurement("gpu, straight", points, t, None));
+        g.run_sagging(&heavy, &hidden)?;
+        let t = best_of(repeats, || g.run_sagging(&heavy, &hidden))?;
+        measurements.push(measurement("gpu, sagging", points, t, None));
+    }
+    Ok(SagBench { linear_density_kg_m: SAG_BENCH_DENSITY, spacing_m: straight.grid.spacing, points, measurements })
+}
+
+impl SagBench {
+    /// A Markdown table: points/s and each sagging row's ratio to the
+    /// straight row of its device.
+    pub fn to_markdown(&self) -> String {
+        let mut t = format!(
+            "Heavy cables ({} kg/m) against straight ones, Table 1 at {:.4} m ({} points, 7 cases each):\n\n| backend | time (s) | points/s | vs straight on the same device |\n|---|---|---|---|\n",
+            self.linear_density_kg_m, self.spacing_m, self.points
+        );
+        for m in &self.measurements {
+            let device = m.backend.rsplit_once(", ").map_or(m.backend.as_str(), |(d, _)| d);
+            let straight = self.measurements.iter().find(|s| s.backend == format!("{device}, straight"));
+            let ratio = straight.map_or(f64::NAN, |s| m.points_per_second / s.points_per_second);
+            t.push_str(&format!("| {} | {:.4} | {:.3e} | {:.4}× |\n", m.backend, m.seconds, m.points_per_second, ratio));
+        }
+        t
+    }
 }
 
 impl BenchReport {

@@ -25,6 +25,9 @@ pub struct BenchArgs {
     /// GPU adapter name (part of it), as for `volume`.
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
+    /// Grid size (nodes) of the sagging-cable benchmark: Table 1 with 0.05 kg/m cables against straight ones on the same grid, CPU and GPU (0: skip it).
+    #[arg(long, value_name = "NODES", default_value_t = 2e4)]
+    pub sag_size: f64,
     /// Also write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -33,6 +36,9 @@ pub struct BenchArgs {
 pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
     if let Some(bad) = args.sizes.iter().find(|s| !(s.is_finite() && **s >= 1.0 && **s <= 2e9)) {
         return Err(usage(format!("--sizes: {bad} is not a grid size between 1 and 2e9 nodes")));
+    }
+    if !(args.sag_size.is_finite() && (args.sag_size == 0.0 || (1.0..=1e8).contains(&args.sag_size))) {
+        return Err(usage(format!("--sag-size {} is not 0 or a grid size between 1 and 1e8 nodes", args.sag_size)));
     }
     // Check the JSON destination before the benchmark, not after.
     let out = match &args.json {
@@ -50,7 +56,10 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
     };
     let gpu = engine.gpu_backend();
     let bar = progress_bar(quiet, "bench");
-    let report = cablespace::bench::run(&args.sizes, args.repeat as usize, gpu, &bar)?;
+    let mut report = cablespace::bench::run(&args.sizes, args.repeat as usize, gpu, &bar)?;
+    if args.sag_size > 0.0 {
+        report.sagging = Some(cablespace::bench::run_sagging(args.sag_size, args.repeat as usize, gpu)?);
+    }
     bar.finish_and_clear();
     let mut t = String::new();
     writeln!(t, "CPU: {}", report.cpu)?;
@@ -67,6 +76,10 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
             per_solve,
             cablespace::bench::PAPER_SOLVE_S / per_solve
         )?;
+    }
+    if let Some(s) = &report.sagging {
+        writeln!(t)?;
+        t.push_str(&s.to_markdown());
     }
     // The table first: a failing JSON write must not lose the measurements.
     emit(&t)?;

@@ -12,8 +12,9 @@
 // The algorithm is the f64 reference's (`physics::sagging`,
 // `physics::catenary`): per cable, the interval [lo, hi] of horizontal
 // tensions H within the limits (golden-section search for the least
-// largest tension in ln H until one H is within t_max, then bisections)
-// and, when a branch and bound needs it, V(H)'s inflection (golden-section
+// largest tension in ln H until one H is within t_max, then bisections;
+// the lowest point at or above the ground) and, when a branch and bound
+// needs it, V(H)'s inflection (golden-section
 // search on V'(H)); per load case, the vertices of the
 // polygon P of H that make the horizontal force, a quick decision where Σ V
 // at them straddles f_z, otherwise a depth-first branch and bound over boxes
@@ -61,7 +62,8 @@ struct Params {
     points: u32,
     // Workgroups along x of the (2-D) dispatch.
     groups_x: u32,
-    _pad: u32,
+    // The grid origin's height, m (the ground is at 0).
+    origin_z: f32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -121,6 +123,7 @@ const C5: f32 = 2.7557319981497130356729030609130859375e-7;
 const FAIL_ABOVE: u32 = 1u;
 const FAIL_OWN_WEIGHT: u32 = 2u;
 const FAIL_SLACK: u32 = 3u;
+const FAIL_GROUND: u32 = 4u;
 
 // Each invocation's mask, packed into words by the first quarter of the
 // workgroup after a barrier.
@@ -253,6 +256,8 @@ fn catenary_x(c: Cat, h: f32) -> f32 {
 
 struct State {
     vertical: f32,
+    top: f32,
+    platform: f32,
     highest: f32,
     lowest: f32,
 }
@@ -271,9 +276,17 @@ fn state(c: Cat, h: f32) -> State {
     let pulley = sqrt(h2 + top * top);
     var s: State;
     s.vertical = vertical;
+    s.top = top;
+    s.platform = platform;
     s.highest = max_of(platform, pulley);
     s.lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
     return s;
+}
+
+// `State::drop`.
+fn drop_below(s: State, h: f32) -> f32 {
+    let inside = s.vertical <= 0.0 && s.top >= 0.0;
+    return select(0.0, (s.vertical * s.vertical) / ((s.platform + h) * params.weight), inside);
 }
 
 fn vertical_force(c: Cat, h: f32) -> f32 {
@@ -291,14 +304,20 @@ fn slope(c: Cat, h: f32) -> f32 {
     return first + select(second, 0.0, abs(second) < TINY);
 }
 
+// How far below the platform the node's cables may dip, m.
+var<private> ground_room: f32;
+
 // The tests of the bisections: 0, the largest tension within t_max; 1, the
-// lowest tension at least t_min.
+// lowest tension at least t_min; 2, the lowest point off the ground.
 fn within(c: Cat, h: f32, test: u32) -> bool {
     let s = state(c, h);
     if (test == 0u) {
         return s.highest <= params.tension_max;
     }
-    return s.lowest >= params.tension_min;
+    if (test == 1u) {
+        return s.lowest >= params.tension_min;
+    }
+    return drop_below(s, h) <= ground_room;
 }
 
 // `sagging_twin::bisect_up`.
@@ -337,7 +356,8 @@ fn bisect_down(c: Cat, a_in: f32, b_in: f32, test: u32) -> f32 {
     return a;
 }
 
-// `Pose::interval`: x = (lo, hi) and y = 0, or y = the failure code.
+// `Pose::interval` (with `ground_room` set): x = (lo, hi) and z = 0, or
+// z = the failure code.
 fn interval(c: Cat) -> vec3<f32> {
     let t_max = params.tension_max;
     let floor_h = c.half_wd / X_MAX;
@@ -381,13 +401,18 @@ fn interval(c: Cat) -> vec3<f32> {
     let lo_t = bisect_up(c, floor_h, h_best, 0u);
     let hi_t = bisect_down(c, h_best, t_max, 0u);
     let t_min = params.tension_min;
-    if (state(c, lo_t).lowest >= t_min) {
-        return vec3<f32>(lo_t, hi_t, 0.0);
+    var lo = lo_t;
+    if (!(state(c, lo_t).lowest >= t_min)) {
+        if (state(c, hi_t).lowest < t_min) {
+            return vec3<f32>(0.0, 0.0, f32(FAIL_SLACK));
+        }
+        lo = bisect_up(c, lo_t, hi_t, 1u);
     }
-    if (state(c, hi_t).lowest < t_min) {
-        return vec3<f32>(0.0, 0.0, f32(FAIL_SLACK));
+    // `Catenary::clearance_floor`: the drop decreases with H.
+    if (!within(c, hi_t, 2u)) {
+        return vec3<f32>(0.0, 0.0, f32(FAIL_GROUND));
     }
-    return vec3<f32>(bisect_up(c, lo_t, hi_t, 1u), hi_t, 0.0);
+    return vec3<f32>(bisect_up(c, lo, hi_t, 2u), hi_t, 0.0);
 }
 
 // `Pose::inflection`.
@@ -470,6 +495,7 @@ fn setup(x: vec3<f32>) -> vec2<u32> {
             cab.dir_x[i] = to.x * inv;
             cab.dir_y[i] = to.y * inv;
             cab.half_wd[i] = params.half_weight * span;
+            ground_room = max_of(params.origin_z + x.z, 0.0);
             let c = cat(i);
             let r = interval(c);
             if (r.z != 0.0) {

@@ -257,7 +257,7 @@ fn table1_with_heavy_cables_matches_the_twin_bit_for_bit_and_the_f64_reference_o
             static_nodes(&volume)
         );
         // Not a vacuous match: a workspace, and decisions by branch and bound.
-        assert!(static_nodes(&volume) > s.grid.len() / 4, "{what}: {} static nodes", static_nodes(&volume));
+        assert!(static_nodes(&volume) > s.grid.len() / 10, "{what}: {} static nodes", static_nodes(&volume));
         assert!(searches > 1000 && boxes > 10 * searches, "{what}: {searches} searches, {boxes} boxes");
     }
 }

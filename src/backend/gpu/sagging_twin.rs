@@ -190,7 +190,9 @@ pub struct SaggingParams {
     pub points: u32,
     /// Workgroups along x of the 2-D dispatch.
     pub groups_x: u32,
-    pub _pad: u32,
+    /// The grid origin's height, m: a platform at relative height z stands
+    /// origin_z + z above the ground, where its cables must stay.
+    pub origin_z: f32,
 }
 
 // WGSL rounds a uniform struct up to 16 bytes; the Rust side must match.
@@ -225,7 +227,7 @@ impl SaggingParams {
             first_k: 0,
             points: 0,
             groups_x: 0,
-            _pad: 0,
+            origin_z: o.z as f32,
         }
     }
 
@@ -438,12 +440,25 @@ struct Cable {
     vhi: f32,
 }
 
-/// The cable at horizontal tension h: V, the largest and the lowest tension.
+/// The cable at horizontal tension h: V, V + w·L (the vertical force at
+/// the pulley), the tension at the platform, the largest and the lowest.
 #[derive(Debug, Clone, Copy)]
 struct State {
     vertical: f32,
+    top: f32,
+    platform: f32,
     highest: f32,
     lowest: f32,
+}
+
+impl State {
+    /// `Catenary::drop_below_platform`: how far the lowest point lies below
+    /// the platform, m, where it is inside the span, (T_p − H)/w written as
+    /// V²/((T_p + H)·w) (no cancellation); else 0.
+    fn drop(&self, h: f32, weight: f32) -> f32 {
+        let inside = self.vertical <= 0.0 && self.top >= 0.0;
+        select(0.0, (self.vertical * self.vertical) / ((self.platform + h) * weight), inside)
+    }
 }
 
 impl Cable {
@@ -466,7 +481,7 @@ impl Cable {
         let pulley = (h2 + top * top).sqrt();
         let highest = max_of(platform, pulley);
         let lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
-        State { vertical, highest, lowest }
+        State { vertical, top, platform, highest, lowest }
     }
 
     fn vertical_force(&self, hw: f32, h: f32) -> f32 {
@@ -525,6 +540,7 @@ fn bisect_down(mut a: f32, mut b: f32, ok: impl Fn(f32) -> bool) -> f32 {
 const FAIL_ABOVE: u32 = 1;
 const FAIL_OWN_WEIGHT: u32 = 2;
 const FAIL_SLACK: u32 = 3;
+const FAIL_GROUND: u32 = 4;
 
 /// The pose: four cables and the dets of the six (k, l) pairs.
 struct Pose<'a> {
@@ -587,7 +603,10 @@ impl<'a> Pose<'a> {
                 let inv = 1.0 / span;
                 cable.dir = [to[0] * inv, to[1] * inv];
                 cable.half_wd = hw * span;
-                match Self::interval(cable, p) {
+                // The cable may not dip below the ground (nor below the
+                // platform where that stands lower).
+                let room = max_of(p.origin_z + x[2], 0.0);
+                match Self::interval(cable, p, room) {
                     Ok((lo, hi)) => {
                         // The inflection is found when a branch and bound
                         // needs it ([`Self::find_inflections`]).
@@ -624,8 +643,10 @@ impl<'a> Pose<'a> {
         }
     }
 
-    /// `Catenary::horizontal_interval` in f32: [lo, hi], or the failure code.
-    fn interval(c: &Cable, p: &SaggingParams) -> Result<(f32, f32), u32> {
+    /// `Catenary::horizontal_interval` in f32, then
+    /// `Catenary::clearance_floor`: [lo, hi] with the lowest point at most
+    /// `room` below the platform, or the failure code.
+    fn interval(c: &Cable, p: &SaggingParams, room: f32) -> Result<(f32, f32), u32> {
         let hw = p.half_weight;
         let t_max = p.tension_max;
         let floor = c.half_wd / X_MAX;
@@ -674,13 +695,19 @@ impl<'a> Pose<'a> {
         let hi_t = bisect_down(h_best, t_max, within);
         let t_min = p.tension_min;
         let lowest = |h: f32| c.state(hw, h).lowest;
-        if lowest(lo_t) >= t_min {
-            Ok((lo_t, hi_t))
+        let lo = if lowest(lo_t) >= t_min {
+            lo_t
         } else if lowest(hi_t) < t_min {
-            Err(FAIL_SLACK)
+            return Err(FAIL_SLACK);
         } else {
-            Ok((bisect_up(lo_t, hi_t, |h| lowest(h) >= t_min), hi_t))
+            bisect_up(lo_t, hi_t, |h| lowest(h) >= t_min)
+        };
+        // The lowest point's drop below the platform decreases with H.
+        let clear = |h: f32| c.state(hw, h).drop(h, p.weight) <= room;
+        if !clear(hi_t) {
+            return Err(FAIL_GROUND);
         }
+        Ok((bisect_up(lo, hi_t, clear), hi_t))
     }
 
     /// `Catenary::inflection` in f32: the minimum of V′ on [lo, hi].
@@ -1162,7 +1189,8 @@ mod tests {
             assert_eq!(p.forces[b][..3], [eval.forces[b].x as f32, eval.forces[b].y as f32, eval.forces[b].z as f32]);
         }
         let o = s.grid.origin;
-        assert_eq!(p.pulleys[0][..3], [(25.0 - o.x) as f32, (25.0 - o.y) as f32, 15.0]);
+        assert_eq!(p.pulleys[0][..3], [(25.0 - o.x) as f32, (25.0 - o.y) as f32, (15.0 - o.z) as f32]);
+        assert_eq!(p.origin_z, o.z as f32);
         let slab = p.for_slab(2 * s.grid.ny as u64 + 3, 1000, 4);
         assert_eq!((slab.first_j, slab.first_k, slab.points, slab.groups_x), (3, 2, 1000, 4));
     }

@@ -27,6 +27,10 @@ pub struct CaseReport {
     pub margin_n: Option<f64>,
     /// margin / m: the acceleration the pose can add in every direction.
     pub margin_acceleration_m_s2: Option<f64>,
+    /// Heavy cables: why the case is not held (the horizontal force out of
+    /// reach, or too little or too much vertical force), N.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
     /// Each cable's force on the platform and tensions along it, where the
     /// case is held (straight cables: from the minimum-norm tensions;
     /// heavy cables: the distribution of [`crate::physics::sagging`]).
@@ -193,6 +197,7 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
                 min_norm_tensions_n: t,
                 margin_n: margin,
                 margin_acceleration_m_s2: margin.map(|m| m / robot.mass),
+                reason: None,
                 cables: t.filter(|_| feasible).map(|t| std::array::from_fn(|i| CableForce::straight(i + 1, t[i], robot.pulleys[i] - x))),
             }
         })
@@ -247,6 +252,29 @@ fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepor
             let force = eval.forces[case as usize];
             let states = eval.distribution(&pose, x, case as usize);
             let margin = Some(pose.margin(force)).filter(|m| m.is_finite());
+            let reason = if states.is_some() || pose.limit.is_some() {
+                None
+            } else {
+                let horizontal = pose.horizontal_margin(force.truncate());
+                Some(match pose.vertical_range(force.truncate()) {
+                    Some((_, hi)) if horizontal >= 0.0 && force.z > hi => format!(
+                        "at this horizontal force the cables give at most {hi:.1} N upward within their limits, {:.1} N short of the {:.1} N needed",
+                        force.z - hi,
+                        force.z
+                    ),
+                    Some((lo, _)) if horizontal >= 0.0 => format!(
+                        "within t_min and off the ground the cables pull up at least {lo:.1} N here, {:.1} N more than the {:.1} N needed: the platform is too light to be held here",
+                        lo - force.z,
+                        force.z
+                    ),
+                    _ => format!(
+                        "the cables cannot make the horizontal force ({:.1}, {:.1}) N within their limits (out of reach by {:.1} N)",
+                        force.x,
+                        force.y,
+                        -horizontal
+                    ),
+                })
+            };
             CaseReport {
                 case: case.label(),
                 acceleration_m_s2: acc.to_array(),
@@ -258,6 +286,7 @@ fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepor
                 limit_misses: Vec::new(),
                 margin_n: margin,
                 margin_acceleration_m_s2: None,
+                reason,
                 cables: states.map(|s| std::array::from_fn(|i| {
                     let sag = if pose.cables[i].vertical.is_some() { 0.0 } else { pose.cables[i].catenary.sag(s[i].horizontal) };
                     CableForce::sagging(i + 1, &s[i], sag)

@@ -267,7 +267,7 @@ pub struct SampleCheck {
     /// Heavy cables: each cable's length along its catenary, m (what a
     /// controller commands; longer than the chord).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub cable_lengths_m: Option<[f64; 4]>,
+    pub arc_lengths_m: Option<[f64; 4]>,
 }
 
 /// The check of a whole move.
@@ -309,6 +309,10 @@ pub struct PathReport {
     /// each cable's largest over [`crate::wind::WINCH_WIND_DIRECTIONS`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wind_n: Option<f64>,
+    /// Heavy cables: their linear density, kg/m (tensions are then the
+    /// pulley ends', the margin the vertical-force one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cable_linear_density_kg_m: Option<f64>,
     pub checks: Vec<SampleCheck>,
 }
 
@@ -367,7 +371,7 @@ pub fn check_sample(robot: &Robot, index: usize, s: &Sample) -> SampleCheck {
         margin_n: margin,
         margin_m_s2: margin.map(|m| m / robot.mass),
         limit,
-        cable_lengths_m: None,
+        arc_lengths_m: None,
     }
 }
 
@@ -401,9 +405,10 @@ pub fn check_sample_sagging(eval: &crate::physics::sagging::SagEvaluator, robot:
         reason,
         tensions_n: states.map(|c| c.map(|k| k.tension_pulley)),
         margin_n: margin,
-        margin_m_s2: margin.map(|m| m / robot.mass),
+        // The vertical-force margin is no acceleration in every direction.
+        margin_m_s2: None,
         limit: None,
-        cable_lengths_m: states.map(|c| c.map(|k| k.length)),
+        arc_lengths_m: states.map(|c| c.map(|k| k.length)),
     }
 }
 
@@ -509,6 +514,7 @@ pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory:
         tension_max_n: robot.tension_max,
         cable_limits_n: robot.distinct_limits().map(|(lo, hi)| std::array::from_fn(|i| [lo[i], hi[i]])),
         wind_n: wind.map(|w| w.force_n),
+        cable_linear_density_kg_m: robot.cable.sags().then_some(robot.cable.linear_density),
         checks,
     }
 }
@@ -516,7 +522,7 @@ pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory:
 impl PathReport {
     /// One row per sample.
     pub fn to_csv(&self) -> String {
-        let lengths = self.checks.iter().any(|c| c.cable_lengths_m.is_some());
+        let lengths = self.checks.iter().any(|c| c.arc_lengths_m.is_some());
         let mut out = String::from("index,t_s,x_m,y_m,z_m,ax_m_s2,ay_m_s2,az_m_s2,feasible,t1_n,t2_n,t3_n,t4_n,margin_n,margin_m_s2,limit,reason");
         // Heavy cables: the lengths to command, after the straight schema.
         out.push_str(if lengths { ",L1_m,L2_m,L3_m,L4_m\n" } else { "\n" });
@@ -544,7 +550,7 @@ impl PathReport {
                 c.reason.clone().unwrap_or_default()
             ));
             if lengths {
-                let l = c.cable_lengths_m.map(|l| l.map(|v| v.to_string())).unwrap_or_default();
+                let l = c.arc_lengths_m.map(|l| l.map(|v| v.to_string())).unwrap_or_default();
                 out.push_str(&format!(",{},{},{},{}", l[0], l[1], l[2], l[3]));
             }
             out.push('\n');

@@ -103,8 +103,8 @@ impl Engine {
                 .collect();
             if !unsupported.is_empty() {
                 return Err(Error::NotWithSag(format!(
-                    "{} cannot be computed with sagging cables (cables.linear_density > 0): they rest on the available forces being a zonotope, \
-                     and heavy cables make that set curved and non-convex (docs/model.md, \"Sagging cables\"); the static, axis-case and dynamic workspaces and winch sizing are computed",
+                    "{} cannot be computed with sagging cables (cables.linear_density > 0): those maps need the cables' available forces to be a zonotope, \
+                     and heavy cables make that set curved and non-convex (docs/model.md, \"Sagging cables\"); the static, axis-case and dynamic workspaces and winch sizing can be computed",
                     unsupported.join(", ")
                 )));
             }

@@ -65,7 +65,7 @@ pub fn run(args: &SagArgs, quiet: bool) -> Result<()> {
         let f = cablespace::report::write_sag_effect(&heavy, &densities, args.footprint_spacing, &engine, &out, &bar)?;
         bar.finish_and_clear();
         let mut t = format!("robot: {}\n", super::format::describe_robot(&heavy.rig, &heavy.robot, &heavy.motion));
-        writeln!(t, "{:>12} {:>12} {:>12} {:>8} {:>14} {:>10}", "ρ kg/m", "static m³", "dynamic m³", "ratio", "footprint m²", "side m")?;
+        writeln!(t, "{:>12} {:>12} {:>12} {:>8} {:>14} {:>10}", "ρ kg/m", "static m³", "dynamic m³", "ratio", "footprint m²", "x side m")?;
         for r in &f.densities {
             writeln!(
                 t,
@@ -87,7 +87,7 @@ pub fn run(args: &SagArgs, quiet: bool) -> Result<()> {
             writeln!(t, "top surface: moves from {lo:+.2} m (at ({}, {})) to {hi:+.2} m (at ({}, {}))", at[0], at[1], hat[0], hat[1])?;
         }
         if let (Some(a), Some(b)) = (f.centre_top_straight_m, f.centre_top_sagging_m) {
-            writeln!(t, "top at the centre: {a:.3} m straight, {b:.3} m with sag")?;
+            writeln!(t, "top at the middle of the grid ({}, {}): {a:.3} m straight, {b:.3} m with sag", f.centre_at_m[0], f.centre_at_m[1])?;
         }
         writeln!(
             t,

@@ -128,10 +128,18 @@ fn sagging_text(t: &mut String, report: &cablespace::inspect::PoseReport) -> Res
         writeln!(t, "{why}; infeasible for every load case")?;
         return Ok(());
     }
-    writeln!(t, "{:<7} {:<9} {:>10}   pulley-end tensions t1..t4 N", "case", "feasible", "margin N")?;
+    if report.above_pulleys {
+        writeln!(t, "the pose is at or above the highest pulley: the cables cannot hold the platform up")?;
+    }
+    writeln!(t, "{:<7} {:<9} {:>12}   pulley-end tensions t1..t4 N", "case", "feasible", "v-margin N")?;
     for c in &report.cases {
         let tensions = c.cables.map_or("-".to_string(), |cs| cs.iter().map(|k| format!("{:.2}", k.tension_pulley_n)).collect::<Vec<_>>().join("  "));
-        writeln!(t, "{:<7} {:<9} {:>10.3}   {tensions}", c.case, if c.feasible { "yes" } else { "no" }, c.margin_n.unwrap_or(f64::NAN))?;
+        writeln!(t, "{:<7} {:<9} {:>12.3}   {tensions}", c.case, if c.feasible { "yes" } else { "no" }, c.margin_n.unwrap_or(f64::NAN))?;
+    }
+    for c in &report.cases {
+        if let Some(why) = &c.reason {
+            writeln!(t, "{}: infeasible: {why}", c.case)?;
+        }
     }
     if let Some(c) = report.cases.iter().find(|c| c.cables.is_some()) {
         writeln!(t, "{} case, cable by cable (forces on the platform; tensions along the cable):", c.case)?;
@@ -144,6 +152,6 @@ fn sagging_text(t: &mut String, report: &cablespace::inspect::PoseReport) -> Res
             )?;
         }
     }
-    writeln!(t, "margin: how far the required vertical force is from the least or most the cables can give at this horizontal force (where that is possible at all), N")?;
+    writeln!(t, "v-margin: how far the required vertical force is from the least or most the cables can give at this horizontal force (where that is possible at all), N")?;
     Ok(())
 }

@@ -64,7 +64,8 @@ pub fn write_path_figure(report: &PathReport, subtitle: &str, out: &OutputDir) -
     tensions.push(limit(format!("t_min = {} N", report.tension_min_n), report.tension_min_n, T_MIN_COLOR));
     tensions.push(limit(format!("t_max = {} N", report.tension_max_n), report.tension_max_n, T_MAX_COLOR));
     tensions.extend(marker(report.tension_min_n, report.tension_max_n));
-    let mut margin = series("capacity margin", runs(report, |i| report.checks[i].margin_n), RGBColor(48, 104, 176), 2);
+    let heavy = report.cable_linear_density_kg_m.is_some();
+    let mut margin = series(if heavy { "vertical-force margin (heavy cables)" } else { "capacity margin" }, runs(report, |i| report.checks[i].margin_n), RGBColor(48, 104, 176), 2);
     margin.push(limit("0 (feasibility limit)".into(), 0.0, GREY));
     let (lo, hi) = report.checks.iter().filter_map(|c| c.margin_n).fold((0.0f64, 0.0f64), |(a, b), m| (a.min(m), b.max(m)));
     margin.extend(marker(lo, hi));
@@ -74,7 +75,7 @@ pub fn write_path_figure(report: &PathReport, subtitle: &str, out: &OutputDir) -
         accel.extend(series(name, runs(report, |i| Some(report.checks[i].acceleration_m_s2[axis])), color, width));
     }
     let panels = [
-        Panel { x_label: "t (s)".into(), y_label: "min 2-norm tension (N)".into(), series: tensions },
+        Panel { x_label: "t (s)".into(), y_label: if heavy { "pulley-end tension (N)".into() } else { "min 2-norm tension (N)".into() }, series: tensions },
         Panel { x_label: "t (s)".into(), y_label: "margin (N)".into(), series: margin },
         Panel { x_label: "t (s)".into(), y_label: "acceleration (m/s²)".into(), series: accel },
     ];

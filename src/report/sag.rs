@@ -57,7 +57,9 @@ pub struct SagFindings {
     pub top_lowered_most_at_m: Option<[f64; 2]>,
     pub top_raised_most_m: Option<f64>,
     pub top_raised_most_at_m: Option<[f64; 2]>,
-    /// The top at the rig's centre column, straight and heavy, m.
+    /// The grid column nearest the middle of the grid, (x, y), m, and the
+    /// top there, straight and heavy, m.
+    pub centre_at_m: [f64; 2],
     pub centre_top_straight_m: Option<f64>,
     pub centre_top_sagging_m: Option<f64>,
     /// Ground footprint nodes: straight only, heavy only, both.
@@ -228,11 +230,11 @@ pub fn write_sag_effect(heavy: &Scenario, densities: &[f64], footprint_spacing: 
         },
         Panel {
             x_label: "cable linear density (kg/m)".into(),
-            y_label: "dynamic ground footprint (m²)".into(),
+            y_label: "dynamic ground footprint (m², z = 0)".into(),
             series: vec![series(&|r| Some(r.footprint_m2), "dynamic footprint", blue, 4)],
         },
     ];
-    let title = format!("Workspace volumes against cable density (0: straight massless cables), grid {} m\n{}", g.spacing, super::titles::title_without_height(heavy));
+    let title = format!("Workspace volumes against cable density (0: straight massless cables)\n{}", robot_title(&straight));
     write_png(out, "sag_volume.png", &figure::line_figure(&panels, &title, 900, 300)?)?;
     progress.inc(1);
 
@@ -254,6 +256,10 @@ pub fn write_sag_effect(heavy: &Scenario, densities: &[f64], footprint_spacing: 
         top_lowered_most_at_m: lowered.map(|l| l.1),
         top_raised_most_m: raised.map(|l| l.0),
         top_raised_most_at_m: raised.map(|l| l.1),
+        centre_at_m: {
+            let p = g.node(ci, cj, 0);
+            [p.x, p.y]
+        },
         centre_top_straight_m: centre(&tops[0]),
         centre_top_sagging_m: centre(&tops[1]),
         footprint_lost_nodes: f_lost,

@@ -295,6 +295,13 @@ impl SagPose {
                 s * h[i] + k - sign * c.catenary.vertical(h[i])
             };
             let i = (0..4).max_by(|a, c| gap(*a).total_cmp(&gap(*c))).unwrap_or(0);
+            if gap(i) == f64::NEG_INFINITY {
+                // Nothing left to split: the bound is as tight as it gets.
+                if target.is_some() {
+                    return Some((value, h));
+                }
+                continue;
+            }
             let mid = 0.5 * (b.0[i] + b.1[i]);
             let (mut left, mut right) = (b, b);
             left.1[i] = mid;

@@ -220,6 +220,12 @@ impl Summary {
     /// Record the evaluation plan's reasons.
     pub fn with_plan(mut self, plan: &crate::backend::EvaluationPlan) -> Self {
         self.plan = Some(plan.reasons());
+        // The f32 heavy-cable kernel decides to its own, wider tolerance.
+        if plan.volume.device == "gpu"
+            && let Some(c) = self.cables.as_mut()
+        {
+            c.tolerance_n *= crate::backend::gpu::sagging_twin::TOLERANCE_REL / crate::physics::sagging::TOLERANCE_REL;
+        }
         self
     }
 

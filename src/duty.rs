@@ -10,6 +10,11 @@
 //! one-sided at the ends). With the minimum 2-norm tensions, Σ P_i =
 //! (J·t)·Ẋ = (m(Ẍ + g·ẑ) − W_e)·Ẋ: the winches together do the work that
 //! lifts and accelerates the platform (checked in the tests).
+//!
+//! With heavy cables a winch pays out the catenary's length L_i, which
+//! depends on the tensions as well as the pose: the reel-in speed is then
+//! −dL_i/dt by the same differences of the check's catenary lengths (the
+//! chord's rate where a neighbouring sample is infeasible).
 
 use glam::DVec3;
 use serde::Serialize;
@@ -75,19 +80,50 @@ pub fn velocities(samples: &[Sample]) -> Vec<DVec3> {
     v
 }
 
+/// Heavy cables: each cable's reel-in speed −dL_i/dt from the catenary
+/// lengths of the check (the length a winch pays out depends on the
+/// tensions as well as the pose), by the same three-point differences as
+/// [`velocities`]; `None` at a sample whose neighbours lack a length (an
+/// infeasible sample), where the chord's rate stands in.
+fn arc_rates(trajectory: &Trajectory, report: &PathReport) -> Vec<Option<[f64; 4]>> {
+    let s = &trajectory.samples;
+    let l = |i: usize| report.checks.get(i).and_then(|c| c.arc_lengths_m);
+    let n = s.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n.saturating_sub(1)));
+            let (la, lc, lb) = (l(a)?, l(i)?, l(b)?);
+            Some(std::array::from_fn(|k| {
+                let rate = if a == i || b == i {
+                    (lb[k] - la[k]) / (s[b].t - s[a].t)
+                } else {
+                    let (hm, hp) = (s[i].t - s[a].t, s[b].t - s[i].t);
+                    ((lb[k] - lc[k]) * (hm * hm) + (lc[k] - la[k]) * (hp * hp)) / (hm * hp * (hm + hp))
+                };
+                -rate
+            }))
+        })
+        .map(|r| r.filter(|_| n >= 2))
+        .collect()
+}
+
 /// The duty of `trajectory` with the tensions of its check `report`.
 pub fn duty(robot: &Robot, trajectory: &Trajectory, report: &PathReport) -> WinchDuty {
     let v = velocities(&trajectory.samples);
+    let arcs = if report.cable_linear_density_kg_m.is_some() { arc_rates(trajectory, report) } else { vec![None; trajectory.samples.len()] };
     let samples: Vec<SampleDuty> = trajectory
         .samples
         .iter()
         .zip(&v)
         .zip(&report.checks)
-        .map(|((s, v), check)| {
-            let reel_in = robot.pulleys.map(|b| {
-                let d = b - s.position;
-                let l = d.length();
-                if l > 0.0 { d.dot(*v) / l } else { 0.0 }
+        .zip(&arcs)
+        .map(|(((s, v), check), arc)| {
+            let reel_in = arc.unwrap_or_else(|| {
+                robot.pulleys.map(|b| {
+                    let d = b - s.position;
+                    let l = d.length();
+                    if l > 0.0 { d.dot(*v) / l } else { 0.0 }
+                })
             });
             let power_w = check.tensions_n.map(|t| [0, 1, 2, 3].map(|i| t[i] * reel_in[i]));
             SampleDuty { t_s: s.t, velocity_m_s: v.to_array(), reel_in_m_s: reel_in, power_w }

@@ -144,4 +144,25 @@ fn check_path_commands_catenary_lengths_and_pulley_tensions() {
         checked += 1;
     }
     assert!(checked > 100, "{checked}");
+    // The winch reels in what the catenary's length loses: the duty's reel
+    // speed against the central difference of the check's L1 column.
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| {
+        let f: Vec<&str> = l.split(',').collect();
+        let t: f64 = f[1].parse().unwrap();
+        let l1: f64 = f[f.len() - 4].parse().unwrap_or(f64::NAN);
+        vec![t, l1]
+    }).collect();
+    let duty = std::fs::read_to_string(out.join("path_winch.csv")).unwrap();
+    let reel: Vec<f64> = duty.lines().skip(1).map(|l| l.split(',').nth(4).unwrap().parse().unwrap()).collect();
+    let mut compared = 0;
+    for i in 1..rows.len() - 1 {
+        let (a, b) = (&rows[i - 1], &rows[i + 1]);
+        if a[1].is_nan() || b[1].is_nan() || rows[i][1].is_nan() || ((rows[i][0] - a[0]) - (b[0] - rows[i][0])).abs() > 1e-12 {
+            continue;
+        }
+        let expected = -(b[1] - a[1]) / (b[0] - a[0]);
+        assert!((reel[i] - expected).abs() <= 1e-9 + 1e-6 * expected.abs(), "sample {i}: reel {} vs -dL/dt {expected}", reel[i]);
+        compared += 1;
+    }
+    assert!(compared > 100, "{compared}");
 }

@@ -235,7 +235,7 @@ fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepor
     }
     let eval = SagEvaluator::new(robot, motion);
     let pose = eval.pose(x);
-    let cable_limit = pose.limit.map(|(i, why)| match why {
+    let describe = |i: usize, why: CableLimit| match why {
         CableLimit::OwnWeight { least_tension } => format!(
             "cable {} cannot hold its own weight here: the least largest tension it can have is {least_tension:.1} N, above its t_max of {} N",
             i + 1,
@@ -244,7 +244,9 @@ fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepor
         CableLimit::Slack => format!("cable {} cannot keep its lowest tension at t_min = {} N without exceeding t_max here", i + 1, robot.cable_min()[i]),
         CableLimit::Ground => format!("cable {} would hang below the ground (z = 0) at every tension within its limits here", i + 1),
         CableLimit::AbovePulley => format!("cable {} runs straight down from the platform to its pulley: it cannot hold the platform up", i + 1),
-    });
+    };
+    let reasons: Vec<String> = (0..4).filter_map(|i| pose.failed[i].map(|why| describe(i, why))).collect();
+    let cable_limit = (!reasons.is_empty()).then(|| reasons.join("; "));
     let cases = LoadCase::ALL
         .iter()
         .map(|&case| {

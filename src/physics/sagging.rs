@@ -107,6 +107,8 @@ pub struct SagPose {
     pub cables: [SagCable; 4],
     /// The first cable that can hold nothing here, and why.
     pub limit: Option<(usize, CableLimit)>,
+    /// Every cable's reason, where it can hold nothing here.
+    pub failed: [Option<CableLimit>; 4],
     /// Absolute tolerance of the decisions, N.
     pub tolerance: f64,
 }
@@ -123,6 +125,7 @@ impl SagPose {
     /// The cables of weight `weight` N/m from the platform at `x` to
     /// `pulleys`, with each cable's limits.
     pub fn new(pulleys: &[DVec3; 4], x: DVec3, weight: f64, t_min: [f64; 4], t_max: [f64; 4]) -> SagPose {
+        let mut failed = [None; 4];
         let mut limit = None;
         let scale = t_max.iter().fold(0f64, |a, b| a.max(*b));
         let cables = std::array::from_fn(|i| {
@@ -132,6 +135,7 @@ impl SagPose {
             let catenary = Catenary { span: span.max(VERTICAL_SPAN), rise, weight };
             let mut cable = SagCable { dir: DVec2::ZERO, catenary, lo: 0.0, hi: 0.0, inflection: 0.0, vertical: None };
             let mut fail = |why| {
+                failed[i] = Some(why);
                 if limit.is_none() {
                     limit = Some((i, why));
                 }
@@ -165,7 +169,7 @@ impl SagPose {
             }
             cable
         });
-        SagPose { cables, limit, tolerance: TOLERANCE_REL * scale }
+        SagPose { cables, limit, failed, tolerance: TOLERANCE_REL * scale }
     }
 
     fn full_box(&self) -> HBox {

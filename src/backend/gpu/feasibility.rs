@@ -96,10 +96,21 @@ pub struct SlabDispatch {
     pub workgroups: [u32; 2],
 }
 
-/// The dispatches of `plan`'s slabs in order, from the whole-grid
-/// parameters `base` ([`FeasibilityParams::new`]), on a device with at most
-/// `max_groups` workgroups per dimension. A grid with no nodes has none.
-pub fn slab_dispatches(plan: &SlabPlan, nx: u64, base: &FeasibilityParams, max_groups: u64) -> Vec<SlabDispatch> {
+/// Where one slab of a [`SlabPlan`] lies and how it is dispatched (both
+/// kernels cut the grid the same way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SlabCut {
+    pub first_row: u64,
+    /// Grid index of the slab's first node (its first row · nx).
+    pub first_node: u64,
+    pub points: u64,
+    /// The `dispatch_workgroups(x, y, 1)` counts of [`WORKGROUP`]-wide groups.
+    pub workgroups: [u32; 2],
+}
+
+/// `plan`'s slabs in order on a device with at most `max_groups`
+/// workgroups per dimension. A grid with no nodes has none.
+pub fn slab_cuts(plan: &SlabPlan, nx: u64, max_groups: u64) -> Vec<SlabCut> {
     if plan.rows == 0 || nx == 0 {
         return Vec::new();
     }
@@ -111,12 +122,18 @@ pub fn slab_dispatches(plan: &SlabPlan, nx: u64, base: &FeasibilityParams, max_g
             let groups = points.div_ceil(WORKGROUP as u64);
             let groups_x = groups.min(max_groups);
             let groups_y = groups.div_ceil(groups_x);
-            SlabDispatch {
-                first_node: first_row * nx,
-                params: base.for_slab(first_row, points as u32, groups_x as u32),
-                workgroups: [groups_x as u32, groups_y as u32],
-            }
+            SlabCut { first_row, first_node: first_row * nx, points, workgroups: [groups_x as u32, groups_y as u32] }
         })
+        .collect()
+}
+
+/// The dispatches of `plan`'s slabs in order, from the whole-grid
+/// parameters `base` ([`FeasibilityParams::new`]), on a device with at most
+/// `max_groups` workgroups per dimension. A grid with no nodes has none.
+pub fn slab_dispatches(plan: &SlabPlan, nx: u64, base: &FeasibilityParams, max_groups: u64) -> Vec<SlabDispatch> {
+    slab_cuts(plan, nx, max_groups)
+        .into_iter()
+        .map(|c| SlabDispatch { first_node: c.first_node, params: base.for_slab(c.first_row, c.points as u32, c.workgroups[0]), workgroups: c.workgroups })
         .collect()
 }
 

@@ -11,9 +11,8 @@
 use std::sync::{Arc, Mutex};
 
 use super::context::GpuContext;
-use super::feasibility::{SlabPlan, plan_slabs};
+use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
 use super::sagging_twin::{self, PROBE_WORDS, SagBuffers, SagOverrides, SaggingParams};
-use super::twin::WORKGROUP;
 use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
@@ -66,23 +65,9 @@ pub fn plan(scenario: &Scenario, limits: &wgpu::Limits, options: SagOptions) -> 
 /// The dispatches of `plan`'s slabs in order, from the whole-grid
 /// parameters `base`.
 pub fn dispatches(plan: &SlabPlan, nx: u64, base: &SaggingParams, max_groups: u64) -> Vec<SagDispatch> {
-    if plan.rows == 0 || nx == 0 {
-        return Vec::new();
-    }
-    (0..plan.slabs)
-        .map(|slab| {
-            let first_row = slab * plan.rows_per_slab;
-            let rows = plan.rows_per_slab.min(plan.rows - first_row);
-            let points = rows * nx;
-            let groups = points.div_ceil(WORKGROUP as u64);
-            let groups_x = groups.min(max_groups);
-            let groups_y = groups.div_ceil(groups_x);
-            SagDispatch {
-                first_node: first_row * nx,
-                params: base.for_slab(first_row, points as u32, groups_x as u32),
-                workgroups: [groups_x as u32, groups_y as u32],
-            }
-        })
+    slab_cuts(plan, nx, max_groups)
+        .into_iter()
+        .map(|c| SagDispatch { first_node: c.first_node, params: base.for_slab(c.first_row, c.points as u32, c.workgroups[0]), workgroups: c.workgroups })
         .collect()
 }
 

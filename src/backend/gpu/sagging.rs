@@ -314,6 +314,7 @@ impl super::GpuBackend {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::backend::gpu::twin::WORKGROUP;
     use crate::config::{self, Source};
     use glam::DVec3;
 

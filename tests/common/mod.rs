@@ -65,3 +65,25 @@ pub fn random_direction(rng: &mut StdRng) -> DVec3 {
         }
     }
 }
+
+/// The adapter the tests run on. `CABLESPACE_TEST_GPU_BACKEND` names the
+/// wgpu backend they must get (default `vulkan`, what CI's lavapipe is; wgpu
+/// silently falls back to GL without a Vulkan driver).
+pub fn gpu() -> cablespace::backend::gpu::GpuBackend {
+    let expected = std::env::var("CABLESPACE_TEST_GPU_BACKEND").unwrap_or_else(|_| "vulkan".into());
+    let g = match cablespace::backend::gpu::GpuBackend::open(None) {
+        Ok(g) => g,
+        Err(e) => panic!(
+            "GPU tests need a GPU adapter and found none ({e}).\n\
+             Install the software Vulkan driver: apt-get install mesa-vulkan-drivers libvulkan1 \
+             (scripts/test.sh does this when run as root), or set up your GPU's Vulkan driver."
+        ),
+    };
+    assert_eq!(
+        g.context.adapter.backend, expected,
+        "GPU tests expect the {expected} backend but got {} (is the Vulkan ICD missing? install mesa-vulkan-drivers; \
+         set CABLESPACE_TEST_GPU_BACKEND to test another backend)",
+        g.context.adapter.describe()
+    );
+    g
+}

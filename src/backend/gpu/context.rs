@@ -102,6 +102,39 @@ impl GpuContext {
     }
 }
 
+/// Compute pipelines of one shader, one per set of override constants,
+/// each compiled on first use and kept.
+pub struct PipelineCache<K> {
+    label: &'static str,
+    pipelines: Mutex<std::collections::HashMap<K, wgpu::ComputePipeline>>,
+}
+
+impl<K: std::hash::Hash + Eq + Clone> PipelineCache<K> {
+    pub fn new(label: &'static str) -> Self {
+        PipelineCache { label, pipelines: Default::default() }
+    }
+
+    /// The pipeline of `module`'s `main` with the constants `constants`
+    /// (the ones of `key`), compiling it on the first request.
+    pub fn get(&self, ctx: &GpuContext, layout: &wgpu::PipelineLayout, module: &wgpu::ShaderModule, key: &K, constants: &[(&str, f64)]) -> Result<wgpu::ComputePipeline, Error> {
+        let mut cache = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(p) = cache.get(key) {
+            return Ok(p.clone());
+        }
+        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(self.label),
+            layout: Some(layout),
+            module,
+            entry_point: Some("main"),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
+            cache: None,
+        });
+        ctx.check(&format!("compiling the {} shader", self.label))?;
+        cache.insert(key.clone(), pipeline.clone());
+        Ok(pipeline)
+    }
+}
+
 fn instance() -> wgpu::Instance {
     // `_from_env` honours WGPU_BACKEND and the debug/validation flags.
     wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())

@@ -210,7 +210,7 @@ pub struct FeasibilityPipeline {
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    pipelines: std::sync::Mutex<std::collections::HashMap<Overrides, wgpu::ComputePipeline>>,
+    pipelines: super::context::PipelineCache<Overrides>,
 }
 
 /// Timings of one run, s.
@@ -294,7 +294,7 @@ impl FeasibilityPipeline {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let compiled = FeasibilityPipeline { layout, pipeline_layout, module, pipelines: Default::default() };
+        let compiled = FeasibilityPipeline { layout, pipeline_layout, module, pipelines: super::context::PipelineCache::new("feasibility") };
         // The two pipelines every volume and section run uses.
         for margin in [false, true] {
             compiled.pipeline(ctx, Overrides { margin, ..Default::default() })?;
@@ -304,22 +304,7 @@ impl FeasibilityPipeline {
 
     /// The pipeline for `overrides`, compiled on first use.
     fn pipeline(&self, ctx: &GpuContext, overrides: Overrides) -> Result<wgpu::ComputePipeline> {
-        let mut cache = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(p) = cache.get(&overrides) {
-            return Ok(p.clone());
-        }
-        let constants = overrides.constants();
-        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("feasibility"),
-            layout: Some(&self.pipeline_layout),
-            module: &self.module,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
-            cache: None,
-        });
-        ctx.check("compiling the feasibility shader")?;
-        cache.insert(overrides, pipeline.clone());
-        Ok(pipeline)
+        self.pipelines.get(ctx, &self.pipeline_layout, &self.module, &overrides, &overrides.constants())
     }
 
     fn slot(&self, ctx: &GpuContext, slab_points: u64, overrides: Overrides, set_offsets: &wgpu::Buffer) -> Slot {

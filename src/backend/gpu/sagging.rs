@@ -8,7 +8,7 @@
 //! ([`super::sagging_twin::dispatch`]) in place of the GPU: the same plan,
 //! parameter blocks, dispatch counts and readback.
 
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use super::context::GpuContext;
 use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
@@ -108,7 +108,7 @@ pub struct SaggingPipeline {
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    pipelines: Mutex<std::collections::HashMap<SagOverrides, wgpu::ComputePipeline>>,
+    pipelines: super::context::PipelineCache<SagOverrides>,
 }
 
 struct Slot {
@@ -162,26 +162,11 @@ impl SaggingPipeline {
             immediate_size: 0,
         });
         ctx.check("compiling the heavy-cable shader")?;
-        Ok(SaggingPipeline { layout, pipeline_layout, module, pipelines: Default::default() })
+        Ok(SaggingPipeline { layout, pipeline_layout, module, pipelines: super::context::PipelineCache::new("heavy-cable") })
     }
 
     fn pipeline(&self, ctx: &GpuContext, overrides: SagOverrides) -> Result<wgpu::ComputePipeline> {
-        let mut cache = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(p) = cache.get(&overrides) {
-            return Ok(p.clone());
-        }
-        let constants = overrides.constants();
-        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("sagging"),
-            layout: Some(&self.pipeline_layout),
-            module: &self.module,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
-            cache: None,
-        });
-        ctx.check("compiling the heavy-cable shader")?;
-        cache.insert(overrides, pipeline.clone());
-        Ok(pipeline)
+        self.pipelines.get(ctx, &self.pipeline_layout, &self.module, &overrides, &overrides.constants())
     }
 
     fn slot(&self, ctx: &GpuContext, slab_points: u64, overrides: SagOverrides) -> Slot {

@@ -10,7 +10,8 @@
 //!   (isotropic against six-axis), [`capability`] (a_max and the limit
 //!   codes) and [`winch`] (winch sizing);
 //! - [`path`]: the camera-move check;
-//! - [`titles`]: the robot in a figure's title.
+//! - [`titles`]: the robot in a figure's title;
+//! - [`html`]: self-contained HTML pages (report, comparison, study).
 
 use plotters::style::RGBColor;
 
@@ -27,6 +28,7 @@ use crate::render::{Colormap, Raster};
 mod capability;
 mod coverage;
 mod footprint;
+pub mod html;
 mod isotropic;
 mod maps;
 mod path;

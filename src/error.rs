@@ -103,6 +103,11 @@ pub enum Error {
     #[error("{0}")]
     Setting(String),
 
+    /// A directory given as results (`report DIR`, `compare A B`) that is
+    /// not a complete cablespace output directory, or has files it cannot read.
+    #[error("{path} is not a cablespace results directory: {why}")]
+    Results { path: PathBuf, why: String },
+
     /// A failure inside cablespace that no input explains.
     #[error("internal error: {0}")]
     Internal(String),

@@ -148,6 +148,23 @@ fn write_nrrd(w: &mut impl Write, g: &Grid, name: &str, values: Values) -> io::R
     values.write_le(w)
 }
 
+/// Read a workspace bitmask written as `.npy` for `grid` (C order, shape
+/// (nz, ny, nx), u8), refusing a file of another shape or type.
+pub fn read_mask_npy(path: &std::path::Path, grid: &Grid) -> Result<Vec<u8>, String> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let npy = npyz::NpyFile::new(io::BufReader::new(file)).map_err(|e| format!("{name} is not an .npy file: {e}"))?;
+    let want = [grid.nz as u64, grid.ny as u64, grid.nx as u64];
+    if npy.shape() != want || npy.order() != npyz::Order::C {
+        return Err(format!("{name} has shape {:?}, not the summary's grid (nz, ny, nx) = {want:?} in C order", npy.shape()));
+    }
+    let is_u8 = matches!(npy.dtype(), npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Uint && t.size_field() == 1);
+    if !is_u8 {
+        return Err(format!("{name} is not a u8 bitmask ({:?})", npy.dtype()));
+    }
+    npy.into_vec::<u8>().map_err(|e| format!("{name} cannot be read: {e}"))
+}
+
 /// Parse `npy,vti,nrrd`.
 pub fn parse_formats(s: &str) -> Result<Vec<Format>, String> {
     let mut formats = Vec::new();

@@ -331,6 +331,15 @@ impl OutputDir {
         self.staged.borrow().iter().map(|(_, t)| t.clone()).collect()
     }
 
+    /// The contents of a file staged under `name`, if any (read back from
+    /// its temporary file: what a commit would put in place).
+    pub fn staged_bytes(&self, name: &str) -> Option<Vec<u8>> {
+        let target = self.path.join(name);
+        let staged = self.staged.borrow();
+        let (tmp, _) = staged.iter().find(|(_, t)| *t == target)?;
+        std::fs::read(tmp).ok()
+    }
+
     /// Stage bytes.
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<PathBuf> {
         self.write_with(name, |w| w.write_all(bytes))
@@ -353,6 +362,34 @@ impl OutputDir {
             let _ = std::fs::remove_dir(dir);
         }
         pending().dirs.retain(|d| !self.created.contains(d));
+    }
+}
+
+/// The files of one computation's results, read by name: a committed
+/// output directory, or what a run has staged so far (so a page built
+/// while a run commits shows exactly the files it commits).
+pub trait ResultFiles {
+    /// The file's bytes; `None` when there is no such file.
+    fn read(&self, name: &str) -> Option<Vec<u8>>;
+    /// Where the files are (for messages).
+    fn location(&self) -> &Path;
+}
+
+impl ResultFiles for OutputDir {
+    fn read(&self, name: &str) -> Option<Vec<u8>> {
+        self.staged_bytes(name)
+    }
+    fn location(&self) -> &Path {
+        self.path()
+    }
+}
+
+impl ResultFiles for Path {
+    fn read(&self, name: &str) -> Option<Vec<u8>> {
+        std::fs::read(self.join(name)).ok()
+    }
+    fn location(&self) -> &Path {
+        self
     }
 }
 

@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 mod batch;
 mod bench;
 mod common;
+mod compare;
 mod coverage;
 mod design;
 mod footprint_sweep;
@@ -17,6 +18,7 @@ mod format;
 mod import;
 mod info;
 mod path;
+mod report;
 mod sag;
 mod sections;
 mod tensions;
@@ -47,6 +49,10 @@ pub struct Cli {
 pub enum Command {
     /// The main job: volume, summary and every section figure of the robot (default: Table 1) into ./out.
     Run(sections::RunArgs),
+    /// The report page (report.html) of a results directory: rig, findings, volumes, coverage, capability, winch sizing and every figure, self-contained.
+    Report(report::ReportArgs),
+    /// Two rigs side by side: volumes, coverage, capability, winch figures, where their workspaces differ (figures, difference.npy) and compare.html; configs are run first.
+    Compare(compare::CompareArgs),
     /// Compute the workspace bitmask volume: writes DIR/workspace.{npy,vti,nrrd} and DIR/summary.json.
     Volume(volume::VolumeArgs),
     /// Section figures and data: top surfaces, 3-D view, transversals, ground footprint versus mast height.
@@ -91,6 +97,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Run(args) => ok(sections::run_main_job(&args, quiet)),
         Command::Sections(args) => ok(sections::run(&args, quiet)),
         Command::Volume(args) => ok(volume::run(&args, quiet)),
+        Command::Report(args) => ok(report::run(&args, quiet)),
+        Command::Compare(args) => ok(compare::run(&args, quiet)),
         Command::Coverage(args) => ok(coverage::run(&args, quiet)),
         Command::Sag(args) => ok(sag::run(&args, quiet)),
         Command::FootprintSweep(args) => ok(footprint_sweep::run(&args, quiet)),

@@ -164,6 +164,12 @@ fn execute(plan: SectionsPlan, engine: &EngineArgs, out_dir: &std::path::Path, q
             text.push_str(&acceleration_maps_text(&findings));
         }
         writeln!(text, "wrote the section figures and data to {}", out.path().display())?;
+        if with_volume {
+            // Last: the page shows the files this run commits.
+            let page = cablespace::report::workspace_report(&out)?;
+            out.write(cablespace::report::REPORT_PAGE, page.as_bytes())?;
+            writeln!(text, "wrote {} (open it in a browser: every figure is inside it)", out.path().join(cablespace::report::REPORT_PAGE).display())?;
+        }
         Ok(text)
     })();
     finish(out, result, if with_volume { "summary.json" } else { "sections.json" }, quiet)

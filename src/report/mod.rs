@@ -26,6 +26,7 @@ use crate::render::view::{self, ViewParams};
 use crate::render::{Colormap, Raster};
 
 mod capability;
+pub mod compare;
 mod coverage;
 mod footprint;
 pub mod html;
@@ -37,6 +38,7 @@ mod sag;
 mod sections;
 mod titles;
 mod winch;
+mod workspace_page;
 
 pub use coverage::{CoverageFindings, write_coverage};
 pub use footprint::{FootprintFindings, write_footprint_sweep};
@@ -45,6 +47,7 @@ pub use maps::{AccelerationFindings, write_acceleration_maps, write_winch_map};
 pub use sag::{DensityRow, SagFindings, write_sag_effect};
 pub use path::write_path_figure;
 pub use path_plan::{PathPlan, PlanAxes, write_path_plan};
+pub use workspace_page::{REPORT_PAGE, workspace_report};
 pub use sections::{Findings, SectionOptions, TopSurfaceFindings, TransversalFindings, write_sections};
 
 /// Makes rasters on the engine's GPU, or with the CPU twins.

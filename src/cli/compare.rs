@@ -1,0 +1,135 @@
+//! `cablespace compare A B`: two rigs side by side. Each side is a results
+//! directory (from `run`) or a robot config, which is run first (the main
+//! job, into `OUT/<name>/`) at the first rig's working heights, so the
+//! coverage rows line up.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser};
+
+use cablespace::output::OutputDir;
+use cablespace::report::compare::{self, Side};
+
+use super::common::{EngineArgs, ValueList, usage};
+use super::sections::RunArgs;
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The first rig: a results directory (with summary.json and workspace.npy, from `run`) or a robot config (TOML).
+    #[arg(value_name = "A")]
+    pub a: PathBuf,
+    /// The second rig, the same way; differences are the second minus the first.
+    #[arg(value_name = "B")]
+    pub b: PathBuf,
+    /// Names of the two rigs in the tables and figures [default: the directories' or files' names].
+    #[arg(long, value_name = "A,B", value_delimiter = ',', num_args = 2)]
+    pub names: Option<Vec<String>>,
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    /// Output directory: compare.{html,json,csv}, difference.npy, the difference figures, and the runs of configs given as A or B in subdirectories named after them.
+    #[arg(long, short, value_name = "DIR", default_value = "compare")]
+    pub out: PathBuf,
+}
+
+/// `run`'s flags at their defaults.
+#[derive(Parser)]
+struct DefaultRun {
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+/// A side given on the command line: results, or a config to run first.
+enum Input {
+    Results(PathBuf),
+    Config(PathBuf),
+}
+
+fn input(path: &Path) -> Result<Input> {
+    if path.is_dir() {
+        Ok(Input::Results(path.to_path_buf()))
+    } else if path.is_file() {
+        // Validated now, before anything runs.
+        cablespace::config::load(cablespace::config::Source::File(path), &[])?;
+        Ok(Input::Config(path.to_path_buf()))
+    } else {
+        Err(usage(format!("{}: no such results directory or config file", path.display())))
+    }
+}
+
+fn default_name(path: &Path) -> String {
+    let name = if path.is_file() { path.file_stem().map(ToOwned::to_owned) } else { path.canonicalize().ok().and_then(|p| p.file_name().map(ToOwned::to_owned)) };
+    name.map(|n| n.to_string_lossy().to_string()).unwrap_or_default()
+}
+
+/// The working heights of the first side, for the second's run.
+fn heights_of(input: &Input) -> Result<Vec<f64>> {
+    match input {
+        Input::Config(path) => {
+            let s = cablespace::config::load(cablespace::config::Source::File(path), &[])?;
+            Ok(cablespace::sections::coverage::heights_for(&s, None)?)
+        }
+        Input::Results(dir) => {
+            let rows = std::fs::read(dir.join("coverage.json")).ok().and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok());
+            Ok(rows.and_then(|v| v.get("rows").and_then(|r| r.as_array()).map(|r| r.iter().filter_map(|row| row.get("z_m").and_then(|z| z.as_f64())).collect())).unwrap_or_default())
+        }
+    }
+}
+
+pub fn run(args: &CompareArgs, quiet: bool) -> Result<()> {
+    let inputs = [input(&args.a)?, input(&args.b)?];
+    let names = match &args.names {
+        Some(n) => [n[0].clone(), n[1].clone()],
+        None => {
+            let (a, b) = (default_name(&args.a), default_name(&args.b));
+            if a.is_empty() || b.is_empty() || a == b { ["A".to_string(), "B".to_string()] } else { [a, b] }
+        }
+    };
+    if names[0] == names[1] || names.iter().any(|n| n.is_empty() || n.contains(['/', '\\']) || n.starts_with('.')) {
+        return Err(usage(format!("--names {},{}: two different names, without slashes or a leading dot", names[0], names[1])));
+    }
+    let out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
+    let heights = heights_of(&inputs[0])?;
+    let mut dirs = Vec::new();
+    for (input, name) in inputs.iter().zip(&names) {
+        dirs.push(match input {
+            Input::Results(dir) => dir.clone(),
+            Input::Config(path) => {
+                let dir = args.out.join(name);
+                let mut run = DefaultRun::try_parse_from(["run"]).context("run's defaults")?.run;
+                run.scenario.config = Some(path.clone());
+                run.engine = args.engine.clone();
+                run.out = dir.clone();
+                if !heights.is_empty() {
+                    run.sweep.working_heights = Some(ValueList(heights.clone()));
+                }
+                if !quiet {
+                    eprintln!("running {} → {}", path.display(), dir.display());
+                }
+                super::sections::run_main_job(&run, true).with_context(|| format!("running {}", path.display()))?;
+                dir
+            }
+        });
+    }
+    let result = compare::write_comparison(&Side { name: &names[0], dir: &dirs[0] }, &Side { name: &names[1], dir: &dirs[1] }, &out);
+    let comparison = match result {
+        Ok(c) => c,
+        Err(e) => {
+            out.abandon();
+            return Err(e.into());
+        }
+    };
+    out.commit(Some("compare.json"))?;
+    if !quiet {
+        let d = &comparison.dynamic_workspace;
+        println!("{}: {}", names[0], comparison.a.rig);
+        println!("{}: {}", names[1], comparison.b.rig);
+        println!(
+            "dynamic workspace: {} {:.1} m³, {} {:.1} m³; {} only {} nodes ({:.1} m³), {} only {} nodes ({:.1} m³), both {}",
+            names[0], comparison.a.dynamic_m3, names[1], comparison.b.dynamic_m3, names[0], d.only_a_nodes, d.only_a_m3, names[1], d.only_b_nodes, d.only_b_m3, d.both_nodes
+        );
+        println!("wrote {} ({})", args.out.join(compare::COMPARE_PAGE).display(), comparison.files.join(", "));
+    }
+    Ok(())
+}

@@ -33,6 +33,7 @@ pub mod import;
 pub mod inspect;
 pub mod job;
 pub mod load;
+pub mod mesh;
 pub mod output;
 pub mod sections;
 pub mod study;

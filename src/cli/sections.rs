@@ -136,7 +136,8 @@ fn execute(plan: SectionsPlan, engine: &EngineArgs, out_dir: &std::path::Path, q
         let (mut text, volume, acceleration_maps) = match &volume_plan {
             // The main job computes every map too.
             Some(plan) => {
-                let (text, job) = stage(plan, &engine, &out, quiet)?;
+                let (mut text, job) = stage(plan, &engine, &out, quiet)?;
+                text += &cablespace::mesh::write_models(&scenario, &job.evaluation.volume, job.summary.counts.isotropic.is_some(), &out)?.describe();
                 (text, job.evaluation.volume, Some(job.evaluation.maps))
             }
             None => {

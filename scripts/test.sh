@@ -27,6 +27,28 @@ if [ ${#missing[@]} -gt 0 ]; then
   fi
 fi
 
+# The HTML pages are checked in headless Chromium (tests/browser.rs). It
+# brings its own SwiftShader for WebGL and needs no display; the font is
+# what text renders in (fontconfig would pick one anyway; named to be sure).
+browser_packages=(chromium fonts-dejavu-core)
+missing=()
+for p in "${browser_packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "installing headless Chromium for the page checks: ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  else
+    echo "warning: ${missing[*]} not installed and not root: the browser tests will fail" >&2
+  fi
+fi
+# The binary, not /usr/bin/chromium: that wrapper adds desktop flags
+# (extensions, GPU rasterization) from /etc/chromium.d.
+export CABLESPACE_CHROMIUM="${CABLESPACE_CHROMIUM:-/usr/lib/chromium/chromium}"
+
 # Quieten Mesa's device-select layer ("XDG_RUNTIME_DIR is invalid").
 export NODEVICE_SELECT=1
 

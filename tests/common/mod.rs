@@ -1,6 +1,8 @@
 //! Shared helpers for the integration tests: seeded random robots and poses.
 #![allow(dead_code)]
 
+pub mod browser;
+
 use cablespace::config::{self, Scenario, Source};
 use cablespace::geometry::{Motion, Robot};
 use glam::DVec3;

@@ -280,7 +280,6 @@ pub fn write_comparison(a: &Side, b: &Side, out: &OutputDir) -> Result<Compariso
         super::write_png(out, name, fig)?;
     }
     out.write("compare.csv", table_csv(&comparison).as_bytes())?;
-    comparison.files = ["compare.json", "compare.csv", "difference.npy"].iter().map(|s| s.to_string()).chain(figures.iter().map(|(n, _)| n.to_string())).chain([COMPARE_PAGE.to_string()]).collect();
     let pngs: Vec<(String, Vec<u8>)> = figures
         .iter()
         .map(|(n, f)| {
@@ -289,6 +288,9 @@ pub fn write_comparison(a: &Side, b: &Side, out: &OutputDir) -> Result<Compariso
         })
         .collect::<Result<_>>()?;
     out.write(COMPARE_PAGE, page(&comparison, &pngs).finish(&generator_footer()).as_bytes())?;
+    let mut files: Vec<String> = out.staged_paths().iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().to_string()).collect();
+    files.push("compare.json".to_string());
+    comparison.files = files;
     out.write_json("compare.json", &comparison)?;
     Ok(comparison)
 }

@@ -23,7 +23,7 @@ pub struct CompareArgs {
     #[arg(value_name = "B")]
     pub b: PathBuf,
     /// Names of the two rigs in the tables and figures [default: the directories' or files' names].
-    #[arg(long, value_name = "A,B", value_delimiter = ',', num_args = 2)]
+    #[arg(long, value_name = "A,B", value_delimiter = ',')]
     pub names: Option<Vec<String>>,
     #[command(flatten)]
     pub engine: EngineArgs,
@@ -79,7 +79,8 @@ fn heights_of(input: &Input) -> Result<Vec<f64>> {
 pub fn run(args: &CompareArgs, quiet: bool) -> Result<()> {
     let inputs = [input(&args.a)?, input(&args.b)?];
     let names = match &args.names {
-        Some(n) => [n[0].clone(), n[1].clone()],
+        Some(n) if n.len() == 2 => [n[0].trim().to_string(), n[1].trim().to_string()],
+        Some(n) => return Err(usage(format!("--names takes two names separated by a comma, not {}", n.len()))),
         None => {
             let (a, b) = (default_name(&args.a), default_name(&args.b));
             if a.is_empty() || b.is_empty() || a == b { ["A".to_string(), "B".to_string()] } else { [a, b] }

@@ -262,12 +262,12 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
     fn models(&self, page: &mut HtmlPage) {
         let Some(models) = &self.models else { return };
         page.section("model", "3-D models");
-        let list: Vec<&Value> = models.get("models").and_then(Value::as_array).map(|a| a.iter().collect()).unwrap_or_default();
+        let list: Vec<&Value> = models.get("workspaces").and_then(Value::as_array).map(|a| a.iter().collect()).unwrap_or_default();
         let mut t = Table::new(["workspace", "files", "triangles", "enclosed volume (m³)", "voxel volume (m³)"]);
         for m in &list {
-            let name = m.get("workspace").and_then(Value::as_str).unwrap_or("?");
+            let name = m.get("name").and_then(Value::as_str).unwrap_or("?");
             let files: Vec<String> = ["glb", "stl"].iter().filter_map(|k| m.get(*k).and_then(Value::as_str)).map(String::from).collect();
-            t.row([name.to_string(), files.join(", "), num(m, &["triangles"]).map_or("–".into(), |n| thousands(n, 0)), num(m, &["mesh_volume_m3"]).map_or("–".into(), |v| thousands(v, 1)), num(m, &["voxel_volume_m3"]).map_or("–".into(), |v| thousands(v, 1))]);
+            t.row([name.to_string(), files.join(", "), num(m, &["triangles"]).map_or("–".into(), |n| thousands(n, 0)), num(m, &["enclosed_volume_m3"]).map_or("–".into(), |v| thousands(v, 1)), num(m, &["voxel_volume_m3"]).map_or("–".into(), |v| thousands(v, 1))]);
         }
         page.table(&t);
         page.note("The .glb files (workspace surface, masts, pulleys, ground) open in any glTF viewer, e.g. by dragging them onto a browser-based one or in Blender; the .stl files (the surface alone) in CAD tools.");

@@ -101,6 +101,10 @@ pub struct Study {
     pub outputs: Vec<Output>,
     pub footprint_spacing: f64,
     pub formats: Vec<Format>,
+    /// The robot every variant starts from, in words: the built-in Table 1
+    /// robot or the robot file, with the overrides on it (`[base] set`,
+    /// then `--set`) as `key = value`.
+    pub base: String,
     /// The keys that vary, in file order (the CSV's input columns).
     pub keys: Vec<String>,
     pub variants: Vec<Variant>,
@@ -200,12 +204,27 @@ pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
             .collect();
         variants.push(Variant { index, inputs, scenario, hash });
     }
+    let robot = match &base_path {
+        None => "the built-in Table 1 robot".to_string(),
+        Some(p) => format!("robot file {}", p.display()),
+    };
+    // A key set twice (`[base] set`, then `--set`) shows the value it ran with.
+    let mut set: Vec<(String, String)> = Vec::new();
+    for o in &base_overrides {
+        match set.iter_mut().find(|(k, _)| *k == o.key()) {
+            Some(entry) => entry.1 = o.value.to_string(),
+            None => set.push((o.key(), o.value.to_string())),
+        }
+    }
+    let set: Vec<String> = set.into_iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    let base = if set.is_empty() { robot } else { format!("{robot} with {}", set.join(", ")) };
     Ok(Study {
         name: s.name.clone(),
         description: s.description.clone(),
         outputs: s.outputs.clone(),
         footprint_spacing: s.footprint_spacing,
         formats: s.formats.clone(),
+        base,
         keys,
         variants,
     })

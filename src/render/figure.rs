@@ -1,6 +1,10 @@
 //! Figures a person reads without the code: axes in metres, ticks, colour
 //! bars, legends and titles (plotters, with the DejaVu Sans font shipped in
-//! `assets/fonts`) drawn around a raster, encoded as PNG.
+//! `assets/fonts`) drawn around a raster, encoded as PNG and as SVG.
+//!
+//! Each figure function draws once per [`Surface`], with the same plotters
+//! calls: on the RGB buffer the PNG encodes, and on an SVG document
+//! ([`svg`]), so that the two files show the same drawing.
 
 use std::io::Write;
 use std::ops::Range;
@@ -12,6 +16,8 @@ use plotters::prelude::*;
 
 use super::{Colormap, Raster};
 use crate::error::{Error, Result};
+
+mod svg;
 
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
@@ -28,7 +34,7 @@ fn drawing<T, E: std::fmt::Debug>(r: std::result::Result<T, E>) -> Result<T> {
     r.map_err(|e| Error::Render(format!("{e:?}")))
 }
 
-/// An RGB image ready to be written as PNG.
+/// An RGB image ready to be written as PNG, and the same drawing as SVG.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Figure {
     pub width: u32,
@@ -38,15 +44,81 @@ pub struct Figure {
     /// (`Title`: the first line; `Description`: the rest), so that what a
     /// figure says can be read and checked without reading its pixels.
     pub title: String,
+    /// The drawing's SVG elements, in the pixels' coordinates (the body of
+    /// the document [`Figure::write_svg`] writes).
+    svg: String,
+}
+
+/// What a figure is drawn on.
+trait Surface {
+    type Backend<'b>: DrawingBackend
+    where
+        Self: 'b;
+    /// A drawing session: plotters' backend over the whole figure.
+    fn backend(&mut self) -> Self::Backend<'_>;
+    /// A raster placed pixel for pixel with its top-left corner at
+    /// (x0, y0), over what was drawn before it.
+    fn raster(&mut self, raster: &Raster, x0: i32, y0: i32) -> Result<()>;
+}
+
+/// The PNG's pixels.
+struct Pixels<'f>(&'f mut Figure);
+
+impl Surface for Pixels<'_> {
+    type Backend<'b>
+        = BitMapBackend<'b>
+    where
+        Self: 'b;
+    fn backend(&mut self) -> BitMapBackend<'_> {
+        let size = (self.0.width, self.0.height);
+        BitMapBackend::with_buffer(&mut self.0.rgb, size)
+    }
+    fn raster(&mut self, raster: &Raster, x0: i32, y0: i32) -> Result<()> {
+        self.0.blit(raster, x0, y0);
+        Ok(())
+    }
+}
+
+/// The SVG's elements.
+struct Vector {
+    size: (u32, u32),
+    body: String,
+}
+
+impl Surface for Vector {
+    type Backend<'b> = svg::SvgBackend<'b>;
+    fn backend(&mut self) -> svg::SvgBackend<'_> {
+        svg::SvgBackend::new(&mut self.body, self.size)
+    }
+    fn raster(&mut self, raster: &Raster, x0: i32, y0: i32) -> Result<()> {
+        svg::raster(&mut self.body, raster, x0, y0)
+    }
+}
+
+/// One figure's drawing, made on any surface; `Layout` what it found out
+/// about where things went (from the pixels' pass).
+trait Draw {
+    type Layout;
+    fn draw<S: Surface>(&self, surface: &mut S) -> Result<Self::Layout>;
 }
 
 impl Figure {
     fn blank(width: u32, height: u32) -> Self {
-        Figure { width, height, rgb: vec![255; (width * height * 3) as usize], title: String::new() }
+        Figure { width, height, rgb: vec![255; (width * height * 3) as usize], title: String::new(), svg: String::new() }
     }
 
     fn titled(width: u32, height: u32, title: &str) -> Self {
         Figure { title: title.to_string(), ..Figure::blank(width, height) }
+    }
+
+    /// `d` drawn on a white figure of this size, in pixels and in SVG.
+    fn drawn<D: Draw>(width: u32, height: u32, title: &str, d: &D) -> Result<(Figure, D::Layout)> {
+        let mut fig = Figure::titled(width, height, title);
+        let layout = d.draw(&mut Pixels(&mut fig))?;
+        let mut vector = Vector { size: (width, height), body: String::new() };
+        d.draw(&mut vector)?;
+        fig.svg = vector.body;
+        Ok((fig, layout))
     }
 
     /// Copy a raster into the figure with its top-left corner at (x0, y0).
@@ -82,6 +154,16 @@ impl Figure {
         let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
         writer.write_image_data(&self.rgb).map_err(std::io::Error::other)?;
         writer.finish().map_err(std::io::Error::other)
+    }
+
+    /// The SVG document: the same drawing, its rasters embedded as PNG
+    /// data, the title as `<title>` and the subtitles as `<desc>`.
+    pub fn svg_document(&self) -> String {
+        svg::document(self.width, self.height, &self.title, &self.svg)
+    }
+
+    pub fn write_svg(&self, w: &mut impl Write) -> std::io::Result<()> {
+        w.write_all(self.svg_document().as_bytes())
     }
 }
 
@@ -144,7 +226,7 @@ fn text(size: u32) -> TextStyle<'static> {
 }
 
 /// A title, and the lines after a newline as smaller subtitles.
-fn draw_title(area: &DrawingArea<BitMapBackend, Shift>, title: &str) -> Result<()> {
+fn draw_title<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str) -> Result<()> {
     for (n, line) in title.lines().enumerate() {
         let (size, y) = if n == 0 { (17, 10) } else { (13, 16 + 18 * n as i32) };
         drawing(area.draw_text(line, &text(size), (12, y)))?;
@@ -228,54 +310,72 @@ pub fn map_figure_with_axes(
         rows => rows * LEGEND_ROW + 6,
     };
     let h = top + raster.height + BOTTOM + legend_h;
-    let mut fig = Figure::titled(w, h, title);
-    let plot_origin;
-    {
-        let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
-        drawing(root.fill(&WHITE))?;
-        draw_title(&root, title)?;
-        let (main, side) = root.split_horizontally(PAD + LEFT + raster.width + RIGHT);
-        let (chart_area, legend_area) = main.split_vertically(top + raster.height + BOTTOM);
-        let mut chart = drawing(
-            ChartBuilder::on(&chart_area)
-                .margin_top(top)
-                .margin_left(PAD)
-                .margin_right(RIGHT)
-                .x_label_area_size(BOTTOM)
-                .y_label_area_size(LEFT)
-                .build_cartesian_2d(x.clone(), y.clone()),
-        )?;
-        let (fx, fy) = (tick_formatter(&x, LABELS), tick_formatter(&y, LABELS));
-        drawing(
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_labels(LABELS)
-                .y_labels(LABELS)
-                .x_label_formatter(&fx)
-                .y_label_formatter(&fy)
-                .x_desc(x_desc)
-                .y_desc(y_desc)
-                .label_style(text(13))
-                .axis_desc_style(text(14))
-                .draw(),
-        )?;
-        let (px, py) = chart.plotting_area().get_pixel_range();
-        plot_origin = (px.start, py.start);
-        if let Some(bar) = &bar {
-            draw_color_bar(&side, bar, top)?;
+    let d = MapDrawing { raster, x: (x, x_desc), y: (y, y_desc), bar, legend, title, top };
+    Ok(Figure::drawn(w, h, title, &d)?.0)
+}
+
+struct MapDrawing<'a> {
+    raster: &'a Raster,
+    x: (Range<f64>, &'a str),
+    y: (Range<f64>, &'a str),
+    bar: Option<ColorBar<'a>>,
+    legend: Legend<'a>,
+    title: &'a str,
+    top: u32,
+}
+
+impl Draw for MapDrawing<'_> {
+    type Layout = ();
+    fn draw<S: Surface>(&self, surface: &mut S) -> Result<()> {
+        let MapDrawing { raster, x: (x, x_desc), y: (y, y_desc), bar, legend, title, top } = self;
+        let (legend, top) = (*legend, *top);
+        let plot_origin;
+        {
+            let root = surface.backend().into_drawing_area();
+            drawing(root.fill(&WHITE))?;
+            draw_title(&root, title)?;
+            let (main, side) = root.split_horizontally(PAD + LEFT + raster.width + RIGHT);
+            let (chart_area, legend_area) = main.split_vertically(top + raster.height + BOTTOM);
+            let mut chart = drawing(
+                ChartBuilder::on(&chart_area)
+                    .margin_top(top)
+                    .margin_left(PAD)
+                    .margin_right(RIGHT)
+                    .x_label_area_size(BOTTOM)
+                    .y_label_area_size(LEFT)
+                    .build_cartesian_2d(x.clone(), y.clone()),
+            )?;
+            let (fx, fy) = (tick_formatter(x, LABELS), tick_formatter(y, LABELS));
+            drawing(
+                chart
+                    .configure_mesh()
+                    .disable_mesh()
+                    .x_labels(LABELS)
+                    .y_labels(LABELS)
+                    .x_label_formatter(&fx)
+                    .y_label_formatter(&fy)
+                    .x_desc(*x_desc)
+                    .y_desc(*y_desc)
+                    .label_style(text(13))
+                    .axis_desc_style(text(14))
+                    .draw(),
+            )?;
+            let (px, py) = chart.plotting_area().get_pixel_range();
+            plot_origin = (px.start, py.start);
+            if let Some(bar) = bar {
+                draw_color_bar(&side, bar, top)?;
+            }
+            draw_legend(&legend_area, legend, (PAD + LEFT) as i32)?;
+            drawing(root.present())?;
         }
-        draw_legend(&legend_area, legend, (PAD + LEFT) as i32)?;
-        drawing(root.present())?;
+        surface.raster(raster, plot_origin.0, plot_origin.1)
     }
-    fig.blit(raster, plot_origin.0, plot_origin.1);
-    Ok(fig)
 }
 
 /// Labels asked of plotters on a colour bar.
 const BAR_LABELS: usize = 8;
 
-fn draw_color_bar(area: &DrawingArea<BitMapBackend, Shift>, bar: &ColorBar, top: u32) -> Result<()> {
+fn draw_color_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, bar: &ColorBar, top: u32) -> Result<()> {
     let (lo, hi) = bar.range;
     let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
     let mut chart = drawing(
@@ -342,7 +442,7 @@ fn legend_rows(legend: Legend, x0: i32, width: u32) -> u32 {
     legend_layout(legend.iter().map(|e| e.1), x0, width as i32).last().map_or(0, |(_, r)| *r as u32 + 1)
 }
 
-fn draw_legend(area: &DrawingArea<BitMapBackend, Shift>, legend: Legend, x0: i32) -> Result<()> {
+fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, legend: Legend, x0: i32) -> Result<()> {
     let width = area.dim_in_pixel().0 as i32;
     for ((color, label), (x, row)) in legend.iter().zip(legend_layout(legend.iter().map(|e| e.1), x0, width)) {
         let y = 4 + row * LEGEND_ROW as i32;
@@ -358,6 +458,8 @@ pub fn stack_vertically(figures: &[Figure]) -> Figure {
     let w = figures.iter().map(|f| f.width).max().unwrap_or(1);
     let h = figures.iter().map(|f| f.height).sum::<u32>().max(1);
     let mut out = Figure::blank(w, h);
+    // White where a narrower figure leaves room, as in the pixels.
+    out.svg = format!("<rect x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" fill=\"#ffffff\"/>\n");
     out.title = figures.iter().map(|f| f.title.as_str()).filter(|t| !t.is_empty()).collect::<Vec<_>>().join("\n");
     let mut y0 = 0;
     for f in figures {
@@ -366,6 +468,7 @@ pub fn stack_vertically(figures: &[Figure]) -> Figure {
             let o = ((y0 + y) * w * 3) as usize;
             out.rgb[o..o + src.len()].copy_from_slice(src);
         }
+        out.svg.push_str(&svg::nested(f.width, f.height, y0, &f.svg));
         y0 += f.height;
     }
     out
@@ -395,36 +498,55 @@ pub fn picture_figure(raster: &Raster, bar: Option<ColorBar>, overlay: &Overlay,
     let title = &wrap_title(title, raster.width + bar_w);
     let top = top_of(title);
     let (w, h) = (raster.width + bar_w, top + raster.height + legend_h);
-    let mut fig = Figure::titled(w, h, title);
-    {
-        let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
-        drawing(root.fill(&WHITE))?;
-        draw_title(&root, title)?;
-        let (main, side) = root.split_horizontally(raster.width);
-        let (_, legend_area) = main.split_vertically(top + raster.height);
-        draw_legend(&legend_area, legend, 12)?;
-        if let Some(bar) = &bar {
-            // The bar beside the raster: the side column down to the raster's
-            // foot (the bar leaves BOTTOM under itself for its ticks).
-            let (column, _) = side.split_vertically((top + raster.height + BOTTOM).min(h));
-            draw_color_bar(&column, bar, top)?;
+    let d = PictureDrawing { raster, bar, overlay, legend, title, top, h };
+    Ok(Figure::drawn(w, h, title, &d)?.0)
+}
+
+struct PictureDrawing<'a> {
+    raster: &'a Raster,
+    bar: Option<ColorBar<'a>>,
+    overlay: &'a Overlay,
+    legend: Legend<'a>,
+    title: &'a str,
+    top: u32,
+    h: u32,
+}
+
+impl Draw for PictureDrawing<'_> {
+    type Layout = ();
+    fn draw<S: Surface>(&self, surface: &mut S) -> Result<()> {
+        let PictureDrawing { raster, bar, overlay, legend, title, top, h } = self;
+        let (top, h) = (*top, *h);
+        {
+            let root = surface.backend().into_drawing_area();
+            drawing(root.fill(&WHITE))?;
+            draw_title(&root, title)?;
+            let (main, side) = root.split_horizontally(raster.width);
+            let (_, legend_area) = main.split_vertically(top + raster.height);
+            draw_legend(&legend_area, legend, 12)?;
+            if let Some(bar) = bar {
+                // The bar beside the raster: the side column down to the raster's
+                // foot (the bar leaves BOTTOM under itself for its ticks).
+                let (column, _) = side.split_vertically((top + raster.height + BOTTOM).min(h));
+                draw_color_bar(&column, bar, top)?;
+            }
+            drawing(root.present())?;
         }
-        drawing(root.present())?;
+        surface.raster(raster, 0, top as i32)?;
+        {
+            let root = surface.backend().into_drawing_area();
+            let picture = root.clone().shrink((0, top), (raster.width, raster.height));
+            let at = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+            for (a, b, c, width) in &overlay.lines {
+                drawing(picture.draw(&PathElement::new([at(*a), at(*b)], RGBColor(c[0], c[1], c[2]).stroke_width(*width))))?;
+            }
+            for (p, label) in &overlay.labels {
+                drawing(picture.draw_text(label, &text(13).pos(Pos::new(HPos::Center, VPos::Center)), at(*p)))?;
+            }
+            drawing(root.present())?;
+        }
+        Ok(())
     }
-    fig.blit(raster, 0, top as i32);
-    {
-        let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
-        let picture = root.clone().shrink((0, top), (raster.width, raster.height));
-        let at = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
-        for (a, b, c, width) in &overlay.lines {
-            drawing(picture.draw(&PathElement::new([at(*a), at(*b)], RGBColor(c[0], c[1], c[2]).stroke_width(*width))))?;
-        }
-        for (p, label) in &overlay.labels {
-            drawing(picture.draw_text(label, &text(13).pos(Pos::new(HPos::Center, VPos::Center)), at(*p)))?;
-        }
-        drawing(root.present())?;
-    }
-    Ok(fig)
 }
 
 /// One curve of a line plot.
@@ -498,14 +620,32 @@ fn line_figure_with_plot_areas(panels: &[Panel], title: &str, width: u32, panel_
     let entries: Vec<Vec<&Series>> = panels.iter().map(|p| p.series.iter().filter(|s| !s.label.is_empty()).collect()).collect();
     let heights: Vec<u32> = entries.iter().map(|e| panel_height + line_legend_height(e, width)).collect();
     let h = top + heights.iter().sum::<u32>();
-    let mut fig = Figure::titled(width, h, title);
-    let mut areas = Vec::new();
-    {
-        let root = BitMapBackend::with_buffer(&mut fig.rgb, (width, h)).into_drawing_area();
+    let d = LineDrawing { panels, entries, heights, title, top, width, panel_height };
+    Figure::drawn(width, h, title, &d)
+}
+
+struct LineDrawing<'a> {
+    panels: &'a [Panel],
+    /// Each panel's labelled series.
+    entries: Vec<Vec<&'a Series>>,
+    /// Each panel's height with its legend, px.
+    heights: Vec<u32>,
+    title: &'a str,
+    top: u32,
+    width: u32,
+    panel_height: u32,
+}
+
+impl Draw for LineDrawing<'_> {
+    type Layout = Vec<PlotArea>;
+    fn draw<S: Surface>(&self, surface: &mut S) -> Result<Vec<PlotArea>> {
+        let (width, panel_height) = (self.width, self.panel_height);
+        let mut areas = Vec::new();
+        let root = surface.backend().into_drawing_area();
         drawing(root.fill(&WHITE))?;
-        draw_title(&root, title)?;
-        let mut y0 = top;
-        for ((panel, entries), panel_h) in panels.iter().zip(&entries).zip(&heights) {
+        draw_title(&root, self.title)?;
+        let mut y0 = self.top;
+        for ((panel, entries), panel_h) in self.panels.iter().zip(&self.entries).zip(&self.heights) {
             let area = root.clone().shrink((0, y0), (width, *panel_h));
             y0 += panel_h;
             let (chart_area, legend_area) = area.split_vertically(panel_height);
@@ -552,13 +692,13 @@ fn line_figure_with_plot_areas(panels: &[Panel], title: &str, width: u32, panel_
             draw_line_legend(&legend_area, entries)?;
         }
         drawing(root.present())?;
+        Ok(areas)
     }
-    Ok((fig, areas))
 }
 
 /// A line plot's legend: for each labelled series a short stretch of its
 /// line (its colour, width and dashes) and its label, in rows.
-fn draw_line_legend(area: &DrawingArea<BitMapBackend, Shift>, entries: &[&Series]) -> Result<()> {
+fn draw_line_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, entries: &[&Series]) -> Result<()> {
     let width = area.dim_in_pixel().0 as i32;
     for (s, (x, row)) in entries.iter().zip(legend_layout(entries.iter().map(|s| s.label.as_str()), LINE_LEFT, width)) {
         let y = 4 + row * LEGEND_ROW as i32 + 8;
@@ -598,8 +738,6 @@ pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y
     let title = &wrap_title(title, w);
     let top = top_of(title);
     let h = top + cell_h * rows as u32 + LEGEND_ROW + 12;
-    let mut fig = Figure::titled(w, h, title);
-    let mut origins = Vec::new();
     // plotters puts a range's ends on the first and last pixel's centre, a
     // raster's edges on its outer pixel edges: the chart's range is the
     // raster's less half a pixel at each end, so that both agree.
@@ -608,49 +746,72 @@ pub fn grid_figure(panels: &[(Raster, String)], columns: usize, x: Range<f64>, y
         r.start + d..r.end - d
     };
     let (x, y) = (half(&x, rw), half(&y, rh));
-    {
-        let root = BitMapBackend::with_buffer(&mut fig.rgb, (w, h)).into_drawing_area();
-        drawing(root.fill(&WHITE))?;
-        draw_title(&root, title)?;
-        for (n, (_, caption)) in panels.iter().enumerate() {
-            let (col, row) = ((n % columns) as u32, (n / columns) as u32);
-            let area = root.clone().shrink((col * cell_w, top + row * cell_h), (cell_w, CELL_CAPTION + rh + CELL_BOTTOM));
-            drawing(area.draw_text(caption, &text(13).pos(Pos::new(HPos::Center, VPos::Top)), ((CELL_LEFT + rw / 2) as i32, 2)))?;
-            let mut chart = drawing(
-                ChartBuilder::on(&area)
-                    .margin_top(CELL_CAPTION)
-                    .margin_right(CELL_RIGHT)
-                    .x_label_area_size(CELL_BOTTOM)
-                    .y_label_area_size(CELL_LEFT)
-                    .build_cartesian_2d(x.clone(), y.clone()),
-            )?;
-            let (fx, fy) = (tick_formatter(&x, SMALL_LABELS), tick_formatter(&y, SMALL_LABELS));
-            drawing(
-                chart
-                    .configure_mesh()
-                    .disable_mesh()
-                    .x_labels(SMALL_LABELS)
-                    .y_labels(SMALL_LABELS)
-                    .x_label_formatter(&fx)
-                    .y_label_formatter(&fy)
-                    .label_style(text(10))
-                    .draw(),
-            )?;
-            let (px, py) = chart.plotting_area().get_pixel_range();
-            let size = ((px.end - px.start) as u32, (py.end - py.start) as u32);
-            if size != (rw, rh) {
-                return Err(Error::Render(format!("a {rw}×{rh} panel would be drawn in a {}×{} plotting area", size.0, size.1)));
+    let d = GridDrawing { panels, columns, x, y, legend, title, top, size: (w, h), cell: (cell_w, cell_h) };
+    Ok(Figure::drawn(w, h, title, &d)?.0)
+}
+
+struct GridDrawing<'a> {
+    panels: &'a [(Raster, String)],
+    columns: usize,
+    x: Range<f64>,
+    y: Range<f64>,
+    legend: Legend<'a>,
+    title: &'a str,
+    top: u32,
+    size: (u32, u32),
+    cell: (u32, u32),
+}
+
+impl Draw for GridDrawing<'_> {
+    type Layout = ();
+    fn draw<S: Surface>(&self, surface: &mut S) -> Result<()> {
+        let GridDrawing { panels, columns, ref x, ref y, legend, title, top, size: (w, h), cell: (cell_w, cell_h) } = *self;
+        let (rw, rh) = (panels[0].0.width, panels[0].0.height);
+        let mut origins = Vec::new();
+        {
+            let root = surface.backend().into_drawing_area();
+            drawing(root.fill(&WHITE))?;
+            draw_title(&root, title)?;
+            for (n, (_, caption)) in panels.iter().enumerate() {
+                let (col, row) = ((n % columns) as u32, (n / columns) as u32);
+                let area = root.clone().shrink((col * cell_w, top + row * cell_h), (cell_w, CELL_CAPTION + rh + CELL_BOTTOM));
+                drawing(area.draw_text(caption, &text(13).pos(Pos::new(HPos::Center, VPos::Top)), ((CELL_LEFT + rw / 2) as i32, 2)))?;
+                let mut chart = drawing(
+                    ChartBuilder::on(&area)
+                        .margin_top(CELL_CAPTION)
+                        .margin_right(CELL_RIGHT)
+                        .x_label_area_size(CELL_BOTTOM)
+                        .y_label_area_size(CELL_LEFT)
+                        .build_cartesian_2d(x.clone(), y.clone()),
+                )?;
+                let (fx, fy) = (tick_formatter(x, SMALL_LABELS), tick_formatter(y, SMALL_LABELS));
+                drawing(
+                    chart
+                        .configure_mesh()
+                        .disable_mesh()
+                        .x_labels(SMALL_LABELS)
+                        .y_labels(SMALL_LABELS)
+                        .x_label_formatter(&fx)
+                        .y_label_formatter(&fy)
+                        .label_style(text(10))
+                        .draw(),
+                )?;
+                let (px, py) = chart.plotting_area().get_pixel_range();
+                let size = ((px.end - px.start) as u32, (py.end - py.start) as u32);
+                if size != (rw, rh) {
+                    return Err(Error::Render(format!("a {rw}×{rh} panel would be drawn in a {}×{} plotting area", size.0, size.1)));
+                }
+                origins.push((px.start, py.start));
             }
-            origins.push((px.start, py.start, size.0, size.1));
+            let legend_area = root.clone().shrink((0, h - LEGEND_ROW - 10), (w, LEGEND_ROW + 10));
+            draw_legend(&legend_area, legend, 20)?;
+            drawing(root.present())?;
         }
-        let legend_area = root.clone().shrink((0, h - LEGEND_ROW - 10), (w, LEGEND_ROW + 10));
-        draw_legend(&legend_area, legend, 20)?;
-        drawing(root.present())?;
+        for ((raster, _), (x0, y0)) in panels.iter().zip(origins) {
+            surface.raster(raster, x0, y0)?;
+        }
+        Ok(())
     }
-    for ((raster, _), (x0, y0, _, _)) in panels.iter().zip(origins) {
-        fig.blit(raster, x0, y0);
-    }
-    Ok(fig)
 }
 
 #[cfg(test)]

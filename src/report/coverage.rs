@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use super::titles::robot_title;
-use super::{Rasterizer, extent, write_png};
+use super::{Rasterizer, extent, write_figure};
 use crate::backend::Engine;
 use crate::config::Scenario;
 use crate::error::Result;
@@ -72,7 +72,7 @@ pub fn write_coverage(base: &Scenario, heights: &[f64], spacing: f64, engine: &E
         legend.extend(overlay::site_legend(&base.site));
         let title = format!("Coverage at working heights: horizontal sections of the workspace\n{}", robot_title(&base.with_plane_grid(0.0, spacing)?));
         let fig = crate::render::figure::grid_figure(&panels, 3, xr, yr, &legend, &title)?;
-        write_png(out, "coverage.png", &fig)?;
+        write_figure(out, "coverage", &fig)?;
     }
     Ok(findings)
 }

@@ -6,7 +6,7 @@ use plotters::style::RGBColor;
 use serde::Serialize;
 
 use super::titles::title_without_height;
-use super::{Rasterizer, extent, legend_with_site, with_site, write_png};
+use super::{Rasterizer, extent, legend_with_site, with_site, write_figure};
 use crate::backend::Engine;
 use crate::config::Scenario;
 use crate::error::Result;
@@ -65,9 +65,9 @@ pub fn write_footprint_sweep(base: &Scenario, heights: &[f64], spacing: f64, eng
         let legend = legend_with_site(&[(BLUE, "dynamic workspace"), (GREY, "static only")], base);
         let title = format!("Ground footprint (z = 0) versus mast height{}, grid {spacing} m\n{}", base.paper("Fig. 6"), title_without_height(base));
         let fig = figure::grid_figure(&panels, 6, xr, yr, &legend, &title)?;
-        write_png(out, "footprints.png", &fig)?;
+        write_figure(out, "footprints", &fig)?;
     }
-    write_png(out, "footprint_vs_height.png", &footprint_figure(&rows, &title_without_height(base))?)?;
+    write_figure(out, "footprint_vs_height", &footprint_figure(&rows, &title_without_height(base))?)?;
     Ok(footprint_findings(rows))
 }
 

@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::isotropic::{self, BoundaryInset, Comparison};
 use super::titles::robot_title;
-use super::{Rasterizer, capability, extent, finite_range, winch, write_png};
+use super::{Rasterizer, capability, extent, finite_range, winch, write_figure};
 use crate::backend::Engine;
 use crate::config::Scenario;
 use crate::error::Result;
@@ -65,7 +65,7 @@ pub fn write_winch_map(scenario: &Scenario, volume: &WorkspaceVolume, maps: &Nod
     let comparison = Comparison::of(volume);
     let (lo, hi) = scenario.robot.pulley_bounds();
     let layout = SectionLayout::new(scenario, Planes::of(&scenario.grid, &comparison, (lo.y + hi.y) / 2.0), &raster);
-    write_png(out, "winch.png", &winch::winch_figure(&layout, w)?)?;
+    write_figure(out, "winch", &winch::winch_figure(&layout, w)?)?;
     Ok(Some("winch.png"))
 }
 
@@ -78,21 +78,21 @@ pub fn write_acceleration_maps(scenario: &Scenario, volume: &WorkspaceVolume, ma
     let findings = AccelerationFindings::new(scenario, &comparison, &layout, by_acceleration);
 
     let mut figures = vec![
-        ("isotropic_difference.png", isotropic::difference_figure(&layout, volume, &comparison)?),
-        ("isotropic_difference_top.png", isotropic::column_loss_figure(&layout, &comparison)?),
+        ("isotropic_difference", isotropic::difference_figure(&layout, volume, &comparison)?),
+        ("isotropic_difference_top", isotropic::column_loss_figure(&layout, &comparison)?),
     ];
     if let Some(cap) = &maps.capability {
-        figures.push(("isotropic_volume_vs_a.png", isotropic::volume_figure(&layout, &findings)?));
-        figures.push(("capability.png", capability::capability_figure(&layout, cap)?));
+        figures.push(("isotropic_volume_vs_a", isotropic::volume_figure(&layout, &findings)?));
+        figures.push(("capability", capability::capability_figure(&layout, cap)?));
     }
     if let Some(limit) = &maps.limit {
-        figures.push(("limits.png", capability::limits_figure(&layout, volume, limit)?));
+        figures.push(("limits", capability::limits_figure(&layout, volume, limit)?));
     }
     if let Some(w) = &maps.winch {
-        figures.push(("winch.png", winch::winch_figure(&layout, w)?));
+        figures.push(("winch", winch::winch_figure(&layout, w)?));
     }
     for (name, fig) in &figures {
-        write_png(out, name, fig)?;
+        write_figure(out, name, fig)?;
     }
     out.write_json("beyond.json", &findings)?;
     Ok(findings)

@@ -94,8 +94,15 @@ pub(crate) fn finite_range<'a>(values: impl Iterator<Item = &'a f32>) -> (f32, f
     if lo < hi { (lo, hi) } else if lo.is_finite() { (lo - 0.5, lo + 0.5) } else { (0.0, 1.0) }
 }
 
+/// A figure's files: `NAME.png` and `NAME.svg`, the same drawing.
+pub(crate) fn write_figure(out: &OutputDir, name: &str, fig: &Figure) -> Result<()> {
+    out.write_with(&format!("{name}.png"), |w| fig.write_png(w))?;
+    out.write_with(&format!("{name}.svg"), |w| fig.write_svg(w)).map(|_| ())
+}
+
+/// [`write_figure`] for a name given with its `.png`.
 pub(crate) fn write_png(out: &OutputDir, name: &str, fig: &Figure) -> Result<()> {
-    out.write_with(name, |w| fig.write_png(w)).map(|_| ())
+    write_figure(out, name.strip_suffix(".png").unwrap_or(name), fig)
 }
 
 /// The x and y ranges a map of the grid covers (half a spacing beyond the

@@ -2,7 +2,7 @@
 
 use plotters::style::RGBColor;
 
-use super::{CABLE_COLORS, CABLE_WIDTHS, LIMIT_WIDTH, T_MAX_COLOR, T_MIN_COLOR, limit_series, write_png};
+use super::{CABLE_COLORS, CABLE_WIDTHS, LIMIT_WIDTH, T_MAX_COLOR, T_MIN_COLOR, limit_series, write_figure};
 use crate::error::Result;
 use crate::output::OutputDir;
 use crate::render::figure::{self, Panel, Series};
@@ -84,5 +84,5 @@ pub fn write_path_figure(report: &PathReport, subtitle: &str, out: &OutputDir) -
         None => format!("feasible at all {} samples", report.samples),
     };
     let fig = figure::line_figure(&panels, &format!("Camera move check: {verdict}\n{subtitle}"), 980, 280)?;
-    write_png(out, "path_check.png", &fig)
+    write_figure(out, "path_check", &fig)
 }

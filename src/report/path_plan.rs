@@ -20,7 +20,7 @@
 
 use std::ops::Range;
 
-use super::write_png;
+use super::write_figure;
 use crate::config::Scenario;
 use crate::error::Result;
 use crate::output::OutputDir;
@@ -327,7 +327,7 @@ impl PathPlan {
 /// `path_plan.png`: the move over the workspace section at its height.
 pub fn write_path_plan(base: &Scenario, report: &PathReport, subtitle: &str, out: &OutputDir) -> Result<PathPlan> {
     let plan = PathPlan::new(base, report);
-    write_png(out, "path_plan.png", &plan.figure(report, subtitle)?)?;
+    write_figure(out, "path_plan", &plan.figure(report, subtitle)?)?;
     Ok(plan)
 }
 

@@ -11,7 +11,7 @@ use plotters::style::RGBColor;
 use serde::Serialize;
 
 use super::titles::robot_title;
-use super::{Rasterizer, extent, finite_range, legend_with_site, with_site, write_png};
+use super::{Rasterizer, extent, finite_range, legend_with_site, with_site, write_figure};
 use crate::backend::{Engine, EvalOptions};
 use crate::config::Scenario;
 use crate::error::Result;
@@ -155,7 +155,7 @@ pub fn write_sag_effect(heavy: &Scenario, densities: &[f64], footprint_spacing: 
     let bar = ColorBar { colormap: &diverging, range: (-spread as f64, spread as f64), label: "heavy − straight top (m)" };
     let legend = legend_with_site(&[(BACKGROUND, "column empty in one of the two")], heavy);
     figures.push(figure::map_figure(&r, px, py, Some(bar), &legend, &format!("Where sag moves the top (blue: lower, red: higher)\n{title_robot}"))?);
-    write_png(out, "sag_top_surface.png", &figure::stack_vertically(&figures))?;
+    write_figure(out, "sag_top_surface", &figure::stack_vertically(&figures))?;
     progress.inc(1);
     let (ci, cj) = (g.nx / 2, g.ny / 2);
     let centre = |t: &TopSurface| t.dynamic[g.index(ci, cj, 0)].map(|c| c.refined_m);
@@ -209,7 +209,7 @@ pub fn write_sag_effect(heavy: &Scenario, densities: &[f64], footprint_spacing: 
         "Dynamic ground footprint (z = {}): straight vs {rho} kg/m cables\ngrid {footprint_spacing} m; {title_robot}",
         gg.origin.z
     );
-    write_png(out, "sag_footprint.png", &figure::map_figure(&r, px, py, None, &legend, &title)?)?;
+    write_figure(out, "sag_footprint", &figure::map_figure(&r, px, py, None, &legend, &title)?)?;
     progress.inc(1);
 
     // Volumes against density.
@@ -235,7 +235,7 @@ pub fn write_sag_effect(heavy: &Scenario, densities: &[f64], footprint_spacing: 
         },
     ];
     let title = format!("Workspace volumes against cable density (0: straight massless cables)\n{}", robot_title(&straight));
-    write_png(out, "sag_volume.png", &figure::line_figure(&panels, &title, 900, 300)?)?;
+    write_figure(out, "sag_volume", &figure::line_figure(&panels, &title, 900, 300)?)?;
     progress.inc(1);
 
     let mut csv = String::from("linear_density_kg_m,static_m3,dynamic_m3,dynamic_static_ratio,dynamic_footprint_m2,dynamic_footprint_side_m\n");

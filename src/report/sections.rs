@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::footprint::{FootprintFindings, write_footprint_sweep};
 use super::titles::robot_title;
-use super::{Rasterizer, T_MAX_COLOR, cable_series, extent, finite_range, legend_with_site, limit_series, with_site, write_png};
+use super::{Rasterizer, T_MAX_COLOR, cable_series, extent, finite_range, legend_with_site, limit_series, with_site, write_figure};
 use crate::backend::Engine;
 use crate::config::Scenario;
 use crate::error::Result;
@@ -93,7 +93,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
         let legend = legend_with_site(&[(BACKGROUND, "no workspace in the column")], scenario);
         let title = format!("Top surface of the {} workspace{}, bisection to 1 µm\n{title_robot}", ws.label(), scenario.paper("Fig. 3b"));
         let fig = figure::map_figure(&r, px, py, Some(bar), &legend, &title)?;
-        write_png(out, &format!("top_surface_{}.png", ws.label()), &fig)?;
+        write_figure(out, &format!("top_surface_{}", ws.label()), &fig)?;
     }
     let diff = top.difference();
     let diff_max = diff.iter().copied().filter(|v| v.is_finite()).fold(0f32, f32::max).max(1e-3);
@@ -104,7 +104,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     let title = format!("How much lower the dynamic top is than the static one (a = {} m/s²)\n{title_robot}", scenario.motion.acceleration);
     let legend = legend_with_site(&[(BACKGROUND, "outside either workspace")], scenario);
     let fig = figure::map_figure(&r, px, py, Some(bar), &legend, &title)?;
-    write_png(out, "top_surface_difference.png", &fig)?;
+    write_figure(out, "top_surface_difference", &fig)?;
     progress.inc(1);
 
     // 3-D view (Fig. 3a).
@@ -115,7 +115,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     // through the colour map (view.wgsl's lookup).
     let bar = ColorBar { colormap: &viridis, range: (0.0, params.z_color_max as f64), label: "height z of the node (m)" };
     let fig = figure::picture_figure(&r, Some(bar), &view::view_guides(&params), &legend, &format!("Dynamic workspace{}, one cube per grid node\n{title_robot}", scenario.paper("Fig. 3a")))?;
-    write_png(out, "view3d.png", &fig)?;
+    write_figure(out, "view3d", &fig)?;
     progress.inc(1);
 
     // Transversals (Figs. 3c, 4, 5).
@@ -123,7 +123,7 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     for line in Line::BOTH {
         let t = transversal::compute(scenario, line);
         out.write(&format!("transversal_{}.csv", line.label()), t.to_csv().as_bytes())?;
-        write_png(out, &format!("transversal_{}.png", line.label()), &transversal_figure(&t, &title_robot, &scenario.paper(if line == Line::Median { "Figs. 3c, 4" } else { "Figs. 3c, 5" }))?)?;
+        write_figure(out, &format!("transversal_{}", line.label()), &transversal_figure(&t, &title_robot, &scenario.paper(if line == Line::Median { "Figs. 3c, 4" } else { "Figs. 3c, 5" }))?)?;
         transversals.push(TransversalFindings { line, finding: t.finding, binding_cases: binding_cases(&t) });
         progress.inc(1);
     }

@@ -11,7 +11,8 @@ use crate::study::{Shard, Study};
 /// The results files of a study's directory: they belong to its
 /// `study.json` and go when it changes.
 fn is_results_file(name: &str) -> bool {
-    name == "results.csv" || name == "results.json" || (name.starts_with("shard-") && name.ends_with(".json"))
+    const RESULTS: [&str; 6] = ["results.csv", "results.json", "study.png", "study.svg", "study_series.json", "study.html"];
+    RESULTS.contains(&name) || (name.starts_with("shard-") && name.ends_with(".json"))
 }
 
 /// The study recorded in `root/study.json`, if any.

@@ -85,8 +85,11 @@ pub fn merge(dirs: &[PathBuf], out: &OutputDir) -> Result<Vec<ResultRow>> {
             if missing.len() > 20 { ", …" } else { "" }
         )));
     }
-    out.write("results.csv", results_csv(&study.keys, &rows)?.as_bytes())?;
+    let csv = results_csv(&study.keys, &rows)?;
+    out.write("results.csv", csv.as_bytes())?;
     out.write_json("results.json", &rows)?;
+    // The study's description is not in its index: the figure names it alone.
+    super::write_study_figure(out, &study.name, "", &study.keys, &csv)?;
     out.write_json("study.json", &study)?;
     Ok(rows)
 }

@@ -31,10 +31,13 @@ use crate::volume::{Counts, GridSummary, VolumesM3};
 
 mod directory;
 mod merge;
+mod page;
+mod plot;
 mod results;
 
 pub use directory::{DirLock, lock, write_index};
 pub use merge::merge;
+pub use plot::{PlotPanel, PlotPoint, PlotSeries, StudyPlot, study_plot, write_study_figure};
 pub use results::results_csv;
 
 /// One variant's results: `result.json`, and a row of the results files.
@@ -175,8 +178,12 @@ pub fn run(study: &Study, engine: &Engine, out: &OutputDir, _lock: &DirLock, sha
     }
     let mut written = Vec::new();
     if shard == Shard::ALL {
-        written.push(out.write("results.csv", results_csv(&study.keys, &rows)?.as_bytes())?);
+        let csv = results_csv(&study.keys, &rows)?;
+        written.push(out.write("results.csv", csv.as_bytes())?);
         written.push(out.write_json("results.json", &rows)?);
+        let (plot, figure) = write_study_figure(out, &study.name, &study.description, &study.keys, &csv)?;
+        written.extend(["study.png", "study.svg", "study_series.json"].map(|name| root.join(name)));
+        written.push(out.write("study.html", page::study_page(study, &csv, &plot, &figure)?.as_bytes())?);
     } else {
         let name = format!("shard-{}-of-{}.json", shard.index, shard.count);
         written.push(out.write_json(&name, &rows)?);

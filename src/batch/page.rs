@@ -1,0 +1,104 @@
+//! `study.html`: a study on one self-contained page: what it is (name,
+//! description, base robot, the keys swept and their values), its figure
+//! (`study.svg`, embedded) and the main columns of `results.csv`, one row
+//! per variant.
+
+use super::plot::StudyPlot;
+use crate::render::figure::Figure;
+use crate::report::html::{HtmlPage, Image, Table, generator_footer};
+use crate::study::Study;
+
+/// Rows of the results table shown on the page; results.csv has them all.
+const MAX_ROWS: usize = 2000;
+
+/// The main results columns of results.csv, where it has them: column,
+/// heading, and the factor to the heading's unit.
+const COLUMNS: [(&str, &str, f64); 6] = [
+    ("static_m3", "static (m³)", 1.0),
+    ("dynamic_m3", "dynamic (m³)", 1.0),
+    ("dynamic_static_ratio", "dynamic / static (%)", 100.0),
+    ("isotropic_m3", "isotropic (m³)", 1.0),
+    ("static_side_m", "footprint side, static (m)", 1.0),
+    ("dynamic_side_m", "footprint side, dynamic (m)", 1.0),
+];
+
+/// A cell of results.csv in the heading's unit (as written when the factor
+/// is 1, so the page shows the file's digits).
+fn cell(text: &str, factor: f64) -> String {
+    if factor == 1.0 {
+        return text.to_string();
+    }
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => format!("{:.2}", v * factor),
+        _ => text.to_string(),
+    }
+}
+
+/// The page of `study`, whose results.csv is `csv_text` and whose figure is
+/// `figure` (of `plot`).
+pub fn study_page(study: &Study, csv_text: &str, plot: &StudyPlot, figure: &Figure) -> crate::error::Result<String> {
+    let fail = |e: csv::Error| crate::error::Error::Internal(format!("reading back results.csv: {e}"));
+    let mut reader = csv::Reader::from_reader(csv_text.as_bytes());
+    let header: Vec<String> = reader.headers().map_err(fail)?.iter().map(String::from).collect();
+    let records: Vec<csv::StringRecord> = reader.records().collect::<std::result::Result<_, _>>().map_err(fail)?;
+    let at = |name: &str| header.iter().position(|h| h == name);
+
+    let subtitle = if study.description.is_empty() { format!("{} variants", study.variants.len()) } else { study.description.clone() };
+    let mut page = HtmlPage::new(&format!("Study {}", study.name), &subtitle);
+
+    page.section("study", "The study");
+    let mut facts: Vec<(String, String)> = vec![("name".into(), study.name.clone())];
+    if !study.description.is_empty() {
+        facts.push(("description".into(), study.description.clone()));
+    }
+    facts.push(("base robot".into(), study.base.clone()));
+    for (k, key) in study.keys.iter().enumerate() {
+        let mut values: Vec<String> = Vec::new();
+        for v in &study.variants {
+            let text = v.inputs.get(k).map(|(_, value)| value.to_string()).unwrap_or_default();
+            if !values.contains(&text) {
+                values.push(text);
+            }
+        }
+        facts.push((format!("swept: {key}"), format!("{} ({} values)", values.join(", "), values.len())));
+    }
+    if study.keys.is_empty() {
+        facts.push(("swept".into(), "nothing: the base robot alone".into()));
+    }
+    facts.push(("variants".into(), study.variants.len().to_string()));
+    let outputs: Vec<String> = study.outputs.iter().map(|o| format!("{o:?}").to_lowercase()).collect();
+    facts.push(("outputs per variant".into(), if outputs.is_empty() { "the summary".into() } else { format!("the summary, {}", outputs.join(", ")) }));
+    page.key_values(&facts);
+    page.note("Beside this page: results.csv and results.json (every column, one row per variant), study.png and study.svg (the figure), study_series.json (its points), variants/<hash>/ (each variant's files).");
+
+    page.section("figure", "Results against the swept keys");
+    let svg = figure.svg_document();
+    let x = if plot.x == super::plot::VARIANT { "the variant's index".to_string() } else { plot.x.clone() };
+    let caption = format!("The main results of results.csv against {x}, one panel per result");
+    page.figures(&[Image { bytes: svg.as_bytes(), mime: "image/svg+xml", caption: &caption, file: Some("study.svg") }]);
+
+    page.section("results", "Results");
+    let mut head: Vec<String> = vec!["variant".into()];
+    head.extend(study.keys.iter().cloned());
+    let present: Vec<(usize, &str, f64)> = COLUMNS.iter().filter_map(|(c, h, f)| at(c).map(|i| (i, *h, *f))).collect();
+    head.extend(present.iter().map(|(_, h, _)| h.to_string()));
+    head.push("hash (variants/…)".into());
+    let mut table = Table::new(head);
+    let key_at: Vec<Option<usize>> = study.keys.iter().map(|k| at(k)).collect();
+    // Keys may be text (arrays, names), right-aligned when numbers; the hash is text.
+    let numbers = |i: Option<usize>| i.is_some_and(|i| records.iter().all(|r| r.get(i).is_some_and(|c| c.trim().parse::<f64>().is_ok())));
+    table.numeric = std::iter::once(true).chain(key_at.iter().map(|&i| numbers(i))).chain(present.iter().map(|_| true)).chain([false]).collect();
+    let get = |r: &csv::StringRecord, i: Option<usize>| i.and_then(|i| r.get(i)).unwrap_or("").to_string();
+    for r in records.iter().take(MAX_ROWS) {
+        let mut row = vec![get(r, at("variant"))];
+        row.extend(key_at.iter().map(|&i| get(r, i)));
+        row.extend(present.iter().map(|&(i, _, f)| cell(&get(r, Some(i)), f)));
+        row.push(get(r, at("hash")));
+        table.row(row);
+    }
+    page.table(&table);
+    if records.len() > MAX_ROWS {
+        page.note(&format!("The first {MAX_ROWS} of {} variants; results.csv has them all.", records.len()));
+    }
+    Ok(page.finish(&generator_footer()))
+}

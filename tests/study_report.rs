@@ -1,0 +1,267 @@
+//! A study's figure and page: `batch` writes study.png/study.svg (the main
+//! results against the swept keys), study_series.json (the points drawn)
+//! and study.html; `merge` writes the figure too. The points are held
+//! against results.csv as read here, the figure's SVG against its points,
+//! the page against results.csv and the SVG.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use base64::Engine as _;
+use serde_json::Value;
+
+mod common;
+
+const BIN: &str = env!("CARGO_BIN_EXE_cablespace");
+
+fn ok(args: &[&str]) -> String {
+    let out = Command::new(BIN).args(args).env("NODEVICE_SELECT", "1").output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{args:?} failed:\n{text}");
+    text
+}
+
+/// A study file in `dir`: tiny grids, so the whole study takes a fraction
+/// of a second.
+fn study(dir: &Path, file: &str, text: &str) -> String {
+    let p = dir.join(file);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+const SWEEP: &str = r#"[study]
+name = "mass-and-acceleration"
+description = "two masses & three accelerations <tiny grid>"
+outputs = ["footprint"]
+footprint_spacing = 1.0
+[base]
+set = { "grid.spacing" = 2.0 }
+[sweep]
+"robot.mass" = [20, 40]
+"motion.acceleration" = [1.0, 2.0, 3.0]
+"#;
+
+const LIST: &str = r#"[study]
+name = "three-rigs"
+[base]
+set = { "grid.spacing" = 2.0 }
+[[variant]]
+"robot.mass" = 30
+[[variant]]
+"robot.mass" = 50
+"motion.acceleration" = 3
+[[variant]]
+"robot.mast_height" = 12
+"#;
+
+/// results.csv read here: one map of column to cell per row.
+fn results(dir: &Path) -> Vec<BTreeMap<String, String>> {
+    let mut reader = csv::Reader::from_path(dir.join("results.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    reader.records().map(|r| header.iter().cloned().zip(r.unwrap().iter().map(String::from)).collect()).collect()
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap_or_else(|_| panic!("`{s}` is not a number"))
+}
+
+fn series(dir: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("study_series.json")).unwrap()).unwrap()
+}
+
+/// Every point of study_series.json is a row of results.csv, and every row
+/// with a value in a panel's column is one point of that panel: x the
+/// swept key's (or the variant's index), y the column's value times the
+/// panel's scale, in the line of the row's other keys. The panels: the
+/// columns given.
+fn check_points(dir: &Path, line_label: impl Fn(&BTreeMap<String, String>) -> String, columns: &[&str]) -> usize {
+    let rows = results(dir);
+    let plot = series(dir);
+    let x = plot["x"].as_str().unwrap();
+    let panels = plot["panels"].as_array().unwrap();
+    assert_eq!(panels.iter().map(|p| p["column"].as_str().unwrap()).collect::<Vec<_>>(), columns);
+    let mut points = 0;
+    for panel in panels {
+        let column = panel["column"].as_str().unwrap();
+        let scale = if column == "dynamic_static_ratio" { 100.0 } else { 1.0 };
+        assert_eq!(panel["scale"].as_f64(), Some(scale), "{column}");
+        let mut seen = vec![0; rows.len()];
+        for s in panel["series"].as_array().unwrap() {
+            for p in s["points"].as_array().unwrap() {
+                let v = p["variant"].as_u64().unwrap() as usize;
+                let row = &rows[v];
+                assert_eq!(num(&row["variant"]) as usize, v);
+                seen[v] += 1;
+                let want_x = if x == "variant" { v as f64 } else { num(&row[x]) };
+                assert_eq!(p["x"].as_f64().unwrap(), want_x, "{column}, variant {v}: x");
+                assert_eq!(p["y"].as_f64().unwrap(), num(&row[column]) * scale, "{column}, variant {v}: y");
+                assert_eq!(s["label"].as_str().unwrap(), line_label(row), "{column}, variant {v}: line");
+                points += 1;
+            }
+        }
+        for (v, n) in seen.iter().enumerate() {
+            let has_value = !rows[v][column].is_empty();
+            assert_eq!(*n, usize::from(has_value), "{column}: variant {v} drawn {n} times");
+        }
+    }
+    points
+}
+
+fn svg_texts(doc: &roxmltree::Document) -> Vec<String> {
+    doc.descendants().filter(|n| n.has_tag_name("text")).filter_map(|n| n.text().map(String::from)).collect()
+}
+
+/// The figure: a PNG that decodes, an SVG of its size naming the axes and
+/// the lines, with a marker on every point drawn.
+fn check_figure(dir: &Path, axis_labels: &[&str], points: usize) -> String {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(dir.join("study.png")).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let text = std::fs::read_to_string(dir.join("study.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let root = doc.root_element();
+    assert_eq!(root.attribute("width"), Some(info.width.to_string().as_str()));
+    assert_eq!(root.attribute("height"), Some(info.height.to_string().as_str()));
+    let texts = svg_texts(&doc);
+    for label in axis_labels {
+        assert!(texts.iter().any(|t| t == label), "study.svg does not name {label:?}: {texts:?}");
+    }
+    // One filled circle per point (lines carry a marker at each variant).
+    let markers = doc.descendants().filter(|n| n.has_tag_name("circle")).count();
+    assert_eq!(markers, points, "markers against points");
+    text
+}
+
+/// The cells of the page's results table, row by row.
+fn page_table(html: &str) -> Vec<Vec<String>> {
+    let section = &html[html.find("id=\"results\"").expect("a results section")..];
+    let body = &section[section.find("<tbody>").unwrap() + 7..section.find("</tbody>").unwrap()];
+    body.split("<tr>")
+        .filter(|r| !r.is_empty())
+        .map(|r| {
+            // "<td …>cell" pieces, then the row's "</tr>".
+            let mut cells: Vec<String> = r.split("</td>").map(|c| c[c.rfind('>').map_or(0, |i| i + 1)..].replace("&amp;", "&")).collect();
+            cells.pop();
+            cells
+        })
+        .collect()
+}
+
+#[test]
+fn a_sweep_plots_its_results_against_the_swept_keys() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = study(tmp.path(), "sweep.toml", SWEEP);
+    let out = tmp.path().join("out");
+    let text = ok(&["batch", &file, "--backend", "cpu", "--out", out.to_str().unwrap()]);
+    for f in ["study.png", "study.svg", "study_series.json", "study.html"] {
+        assert!(text.contains(&out.join(f).display().to_string()), "{f} not named in:\n{text}");
+    }
+    // x: the key with the most values; a line per mass.
+    assert_eq!(series(&out)["x"], "motion.acceleration");
+    let columns = ["static_m3", "dynamic_m3", "dynamic_static_ratio", "static_side_m", "dynamic_side_m"];
+    let points = check_points(&out, |row| format!("robot.mass = {}", row["robot.mass"]), &columns);
+    assert_eq!(points, 6 * columns.len());
+    let labels = [
+        "motion.acceleration",
+        "static workspace (m³)",
+        "dynamic workspace (m³)",
+        "dynamic / static (%)",
+        "footprint side, static (m)",
+        "footprint side, dynamic (m)",
+        "robot.mass = 20",
+        "robot.mass = 40",
+        "Study mass-and-acceleration",
+    ];
+    let svg = check_figure(&out, &labels, points);
+
+    // The page: the study, the figure embedded (the SVG itself), the table.
+    let html = std::fs::read_to_string(out.join("study.html")).unwrap();
+    for part in ["Study mass-and-acceleration", "two masses &amp; three accelerations &lt;tiny grid&gt;", "the built-in Table 1 robot with grid.spacing = 2.0", "swept: robot.mass", "20, 40 (2 values)", "1.0, 2.0, 3.0 (3 values)"] {
+        assert!(html.contains(part), "study.html lacks {part:?}");
+    }
+    assert!(!html.contains("<tiny"), "unescaped description");
+    let uri = html.split("src=\"data:image/svg+xml;base64,").nth(1).expect("the figure embedded as SVG").split('"').next().unwrap();
+    assert_eq!(base64::engine::general_purpose::STANDARD.decode(uri).unwrap(), svg.as_bytes(), "the page's figure is study.svg");
+    for attr in ["src=\"", "href=\""] {
+        for link in html.split(attr).skip(1) {
+            assert!(link.starts_with("data:") || link.starts_with('#'), "study.html links {}", &link[..link.len().min(60)]);
+        }
+    }
+    let rows = results(&out);
+    let table = page_table(&html);
+    assert_eq!(table.len(), rows.len());
+    for (cells, row) in table.iter().zip(&rows) {
+        let ratio = format!("{:.2}", num(&row["dynamic_static_ratio"]) * 100.0);
+        let want = [&row["variant"], &row["robot.mass"], &row["motion.acceleration"], &row["static_m3"], &row["dynamic_m3"], &ratio, &row["static_side_m"], &row["dynamic_side_m"], &row["hash"]];
+        assert_eq!(cells, &want.map(|s| s.to_string()), "page row of variant {}", row["variant"]);
+    }
+
+    // A changed version of the study takes the old figure and page with the old results.
+    let changed = study(tmp.path(), "sweep2.toml", &SWEEP.replace("[20, 40]", "[20, 45]"));
+    ok(&["batch", &changed, "--plan", "1", "--out", out.to_str().unwrap()]);
+    for f in ["results.csv", "study.png", "study.svg", "study_series.json", "study.html"] {
+        assert!(!out.join(f).exists(), "{f} of the old version left beside the new study.json");
+    }
+}
+
+#[test]
+fn a_variant_list_plots_a_labelled_point_per_variant() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = study(tmp.path(), "list.toml", LIST);
+    let out = tmp.path().join("out");
+    ok(&["batch", &file, "--backend", "cpu", "-q", "--out", out.to_str().unwrap()]);
+    assert_eq!(series(&out)["x"], "variant");
+    let keys = ["robot.mass", "motion.acceleration", "robot.mast_height"];
+    let label = |row: &BTreeMap<String, String>| {
+        let inputs: Vec<String> = keys.iter().map(|k| format!("{k} = {}", row[*k])).collect();
+        format!("variant {}: {}", row["variant"], inputs.join(", "))
+    };
+    let points = check_points(&out, label, &["static_m3", "dynamic_m3", "dynamic_static_ratio"]);
+    assert_eq!(points, 9);
+    let rows = results(&out);
+    let labels: Vec<String> = rows.iter().map(label).chain(["variant (index in results.csv)".to_string()]).collect();
+    check_figure(&out, &labels.iter().map(String::as_str).collect::<Vec<_>>(), points);
+    let table = page_table(&std::fs::read_to_string(out.join("study.html")).unwrap());
+    let inputs: Vec<Vec<&str>> = table.iter().map(|cells| cells[..4].iter().map(String::as_str).collect()).collect();
+    let want: Vec<Vec<&str>> = rows.iter().map(|r| vec![r["variant"].as_str(), &r["robot.mass"], &r["motion.acceleration"], &r["robot.mast_height"]]).collect();
+    assert_eq!(inputs, want);
+    assert_eq!(&inputs[1][..3], ["1", "50", "3"]);
+}
+
+/// `merge` writes the figure of the merged results: the same points as
+/// one batch of the study.
+#[test]
+fn merge_writes_the_figure_of_the_merged_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = study(tmp.path(), "sweep.toml", SWEEP);
+    let (shared, single): (PathBuf, PathBuf) = (tmp.path().join("shared"), tmp.path().join("single"));
+    for i in 0..2 {
+        ok(&["batch", &file, "--backend", "cpu", "-q", "--shard", &format!("{i}/2"), "--out", shared.to_str().unwrap()]);
+    }
+    assert!(!shared.join("study.png").exists(), "a shard wrote the study's figure");
+    ok(&["merge", shared.to_str().unwrap()]);
+    ok(&["batch", &file, "--backend", "cpu", "-q", "--out", single.to_str().unwrap()]);
+    assert_eq!(series(&shared), series(&single));
+    check_points(&shared, |row| format!("robot.mass = {}", row["robot.mass"]), &["static_m3", "dynamic_m3", "dynamic_static_ratio", "static_side_m", "dynamic_side_m"]);
+    assert!(shared.join("study.svg").is_file() && !shared.join("study.html").exists());
+}
+
+/// study.html in headless Chromium, from a directory holding it alone:
+/// no console errors, nothing fetched, the figure decoded at the SVG's
+/// size, a screenshot that is not blank.
+#[test]
+fn the_study_page_is_whole_in_a_browser() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = study(tmp.path(), "sweep.toml", SWEEP);
+    let out = tmp.path().join("out");
+    ok(&["batch", &file, "--backend", "cpu", "-q", "--out", out.to_str().unwrap()]);
+    let report = common::browser::assert_page_ok(&out.join("study.html"), &tmp.path().join("study-page.png"));
+    assert_eq!(report.title, "Study mass-and-acceleration");
+    let svg = std::fs::read_to_string(out.join("study.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let size = |a: &str| doc.root_element().attribute(a).unwrap().parse::<u32>().unwrap();
+    let images: Vec<(u32, u32)> = report.images.iter().map(|i| (i.natural_width, i.natural_height)).collect();
+    assert_eq!(images, [(size("width"), size("height"))], "the page's images");
+}

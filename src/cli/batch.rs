@@ -40,7 +40,7 @@ pub struct MergeArgs {
     /// Batch output directories (shards of one study; one directory may hold them all).
     #[arg(value_name = "DIR", required = true)]
     pub dirs: Vec<PathBuf>,
-    /// Where to write results.csv and results.json (default: the first DIR).
+    /// Where to write results.csv, results.json and the study's figure (default: the first DIR).
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
@@ -119,7 +119,7 @@ pub fn merge(args: &MergeArgs, quiet: bool) -> Result<()> {
     let result = (|| -> Result<String> {
         let rows = cablespace::batch::merge(&args.dirs, &out)?;
         let dirs = if args.dirs.len() == 1 { "1 directory".to_string() } else { format!("{} directories", args.dirs.len()) };
-        Ok(format!("merged {} variants from {dirs} into {}/results.csv and results.json\n", rows.len(), dir.display()))
+        Ok(format!("merged {} variants from {dirs} into {}/results.csv, results.json, study.png, study.svg and study_series.json\n", rows.len(), dir.display()))
     })();
     finish(out, result, "results.json", quiet)
 }

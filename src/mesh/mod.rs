@@ -175,7 +175,7 @@ impl Models {
     pub fn describe(&self) -> String {
         let mut text = String::from("3-D models (glb, stl; enclosed volume against nodes × s³):\n");
         for m in &self.workspaces {
-            let stride = if m.stride > 1 { format!(", every {}th node", m.stride) } else { String::new() };
+            let stride = if m.stride > 1 { format!(" (stride {0}: one node in {0} along each axis)", m.stride) } else { String::new() };
             let difference = m.volume_difference.map_or(String::new(), |d| format!(" ({:+.2} %)", 100.0 * d));
             text.push_str(&format!(
                 "  {}: {} triangles{stride}, {:.1} m³ against {:.1} m³{difference}\n",
@@ -215,22 +215,29 @@ pub fn write_models(scenario: &Scenario, volume: &WorkspaceVolume, isotropic: bo
     Ok(models)
 }
 
+/// The smallest stride k (every k-th node along each axis, from the first)
+/// at which the surface of the grid's nodes `inside` has at most
+/// `max_triangles` triangles.
+pub fn stride_for(nodes: [usize; 3], inside: &(dyn Fn([usize; 3]) -> bool + Sync), max_triangles: u64) -> usize {
+    let lattice = |k: usize| nodes.map(|n| (n - 1) / k + 1);
+    let mut stride = 1;
+    loop {
+        let at = |p: [usize; 3]| inside(p.map(|c| c * stride));
+        let fits = triangle_count(lattice(stride), &at) <= max_triangles && padded_len(lattice(stride)) < u32::MAX as u64;
+        if fits || lattice(stride).iter().all(|&n| n == 1) {
+            return stride;
+        }
+        stride += 1;
+    }
+}
+
 /// One workspace's surface and its description.
 fn model(scenario: &Scenario, volume: &WorkspaceVolume, workspace: Workspace) -> Result<(Model, Surface)> {
     let grid = volume.grid;
     let contains = |p: [usize; 3]| workspace.contains(volume.get(p[0], p[1], p[2]));
     let nodes = volume.data.iter().filter(|m| workspace.contains(**m)).count() as u64;
-    // The smallest stride whose surface fits the cap.
-    let mut stride = 1;
+    let stride = stride_for([grid.nx, grid.ny, grid.nz], &contains, MAX_TRIANGLES);
     let lattice = |k: usize| [grid.nx, grid.ny, grid.nz].map(|n| (n - 1) / k + 1);
-    loop {
-        let at = |p: [usize; 3]| contains(p.map(|c| c * stride));
-        let fits = triangle_count(lattice(stride), &at) <= MAX_TRIANGLES && padded_len(lattice(stride)) < u32::MAX as u64;
-        if fits || lattice(stride).iter().all(|&n| n == 1) {
-            break;
-        }
-        stride += 1;
-    }
     let straight = !scenario.robot.cable.sags();
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
     let inside = |p: [usize; 3]| contains(p.map(|c| c * stride));

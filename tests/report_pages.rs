@@ -39,7 +39,7 @@ fn grouped(x: f64, decimals: usize) -> String {
     let digits: Vec<char> = int.chars().collect();
     let mut out = String::new();
     for (i, c) in digits.iter().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
             out.push(',');
         }
         out.push(*c);
@@ -100,6 +100,13 @@ fn the_report_shows_the_runs_numbers_and_report_dir_writes_the_same_page() {
         }
     }
     assert!(embedded >= 15, "{embedded} figures");
+    // The static and dynamic models are in the interactive view, byte for byte.
+    assert!(page.contains("<div id=\"model-view\"") && page.contains("CablespaceViewer.mount("));
+    for name in ["dynamic", "static"] {
+        use base64::Engine as _;
+        let b64 = base64::engine::general_purpose::STANDARD.encode(std::fs::read(out.join(format!("{name}.glb"))).unwrap());
+        assert!(page.contains(&format!("{{ name: \"{name}\", glb: \"{b64}\" }}")), "{name}.glb is not in the view");
+    }
     // `report DIR` rebuilds the same page from the committed files.
     let before = std::fs::read(out.join("report.html")).unwrap();
     std::fs::remove_file(out.join("report.html")).unwrap();

@@ -19,6 +19,9 @@ use crate::error::{Error, Result};
 use crate::output::ResultFiles;
 use crate::volume::Summary;
 
+/// The 3-D viewer inlined into the page (own WebGL code, no library).
+const VIEWER: &str = include_str!("../../assets/viewer/viewer.js");
+
 /// The file `run` and `report` write.
 pub const REPORT_PAGE: &str = "report.html";
 
@@ -270,6 +273,24 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
             t.row([name.to_string(), files.join(", "), num(m, &["triangles"]).map_or("–".into(), |n| thousands(n, 0)), num(m, &["enclosed_volume_m3"]).map_or("–".into(), |v| thousands(v, 1)), num(m, &["voxel_volume_m3"]).map_or("–".into(), |v| thousands(v, 1))]);
         }
         page.table(&t);
+        // The static and dynamic models in an interactive view (the
+        // isotropic one is nearly the dynamic one: its file is beside).
+        let embedded: Vec<(String, Vec<u8>)> = ["dynamic", "static"]
+            .iter()
+            .filter_map(|name| list.iter().find(|m| m.get("name").and_then(Value::as_str) == Some(name)))
+            .filter_map(|m| m.get("glb").and_then(Value::as_str))
+            .filter_map(|file| Some((file.trim_end_matches(".glb").to_string(), self.files.read(file)?)))
+            .collect();
+        if !embedded.is_empty() {
+            use base64::Engine as _;
+            page.raw("<div id=\"model-view\" class=\"model-view\"></div>");
+            let models: Vec<String> = embedded
+                .iter()
+                .map(|(name, bytes)| format!("{{ name: {}, glb: \"{}\" }}", serde_json::Value::from(name.as_str()), base64::engine::general_purpose::STANDARD.encode(bytes)))
+                .collect();
+            page.script(VIEWER);
+            page.script(&format!("CablespaceViewer.mount(document.getElementById(\"model-view\"), [{}]);", models.join(", ")));
+        }
         page.note("The .glb files (workspace surface, masts, pulleys, ground) open in any glTF viewer, e.g. by dragging them onto a browser-based one or in Blender; the .stl files (the surface alone) in CAD tools.");
     }
 
@@ -465,7 +486,7 @@ pub(crate) fn thousands(x: f64, decimals: usize) -> String {
     let (int, frac) = s.split_once('.').map_or((s.as_str(), None), |(i, f)| (i, Some(f)));
     let mut grouped = String::new();
     for (i, c) in int.chars().enumerate() {
-        if i > 0 && (int.len() - i) % 3 == 0 {
+        if i > 0 && (int.len() - i).is_multiple_of(3) {
             grouped.push(',');
         }
         grouped.push(c);

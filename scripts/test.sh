@@ -11,40 +11,33 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-vulkan_packages=(mesa-vulkan-drivers libvulkan1)
-missing=()
-for p in "${vulkan_packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
+# ensure_packages WHAT WHY PACKAGE...: install the missing Debian packages
+# when root (CI); otherwise warn that WHY.
+ensure_packages() {
+  local what=$1 why=$2
+  shift 2
+  local missing=()
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-    echo "installing the software Vulkan driver: ${missing[*]}"
+    echo "installing $what: ${missing[*]}"
     export DEBIAN_FRONTEND=noninteractive
     apt-get update -qq
     apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
   else
-    echo "warning: ${missing[*]} not installed and not root: the GPU tests will fail unless another Vulkan driver is present" >&2
+    echo "warning: ${missing[*]} not installed and not root: $why" >&2
   fi
-fi
+}
+
+ensure_packages "the software Vulkan driver" "the GPU tests will fail unless another Vulkan driver is present" \
+  mesa-vulkan-drivers libvulkan1
 
 # The HTML pages are checked in headless Chromium (tests/browser.rs). It
 # brings its own SwiftShader for WebGL and needs no display; the font is
 # what text renders in (fontconfig would pick one anyway; named to be sure).
-browser_packages=(chromium fonts-dejavu-core)
-missing=()
-for p in "${browser_packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-    echo "installing headless Chromium for the page checks: ${missing[*]}"
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq
-    apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-  else
-    echo "warning: ${missing[*]} not installed and not root: the browser tests will fail" >&2
-  fi
-fi
+ensure_packages "headless Chromium for the page checks" "the browser tests will fail" chromium fonts-dejavu-core
 # The binary, not /usr/bin/chromium: that wrapper adds desktop flags
 # (extensions, GPU rasterization) from /etc/chromium.d.
 export CABLESPACE_CHROMIUM="${CABLESPACE_CHROMIUM:-/usr/lib/chromium/chromium}"

@@ -209,10 +209,11 @@ impl SignedField {
         if dims.iter().any(|&n| n > u32::MAX as usize) || self.values.len() >= u32::MAX as usize {
             return Err(Error::Internal(format!("a 3-D model's lattice of {} nodes is beyond 32-bit indices", self.values.len())));
         }
-        // The crate's vertex map takes 4 bytes a node; vertices and
-        // triangles about 40 bytes a triangle.
+        // The crate's vertex map takes 4 bytes a node; its vertices and
+        // triangles, their f64 copies and the manifold fix's edge list and
+        // corner sets under 160 bytes a triangle.
         let triangles = triangle_count_of_values(&self.values, dims);
-        check_memory(self.values.len(), (self.values.len() as u64) * 4 + triangles * 40)?;
+        check_memory(self.values.len(), (self.values.len() as u64) * 4 + triangles * 160)?;
         let shape = RuntimeShape::<u32, 3>::new(shape_dims);
         let mut buffer = SurfaceNetsBuffer::default();
         surface_nets(&self.values, &shape, [0; 3], shape_dims.map(|n| n - 1), &mut buffer);

@@ -14,13 +14,13 @@ use super::extract::Surface;
 use super::{RigModel, Workspace, Z_UP_TO_Y_UP};
 use crate::geometry::Grid;
 
-/// One mesh of the scene.
-struct Part {
+/// One mesh of the scene (the surface's arrays borrowed, the rig's owned).
+struct Part<'a> {
     name: String,
     material: u32,
-    positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
-    indices: Vec<u32>,
+    positions: Cow<'a, [[f32; 3]]>,
+    normals: Cow<'a, [[f32; 3]]>,
+    indices: Cow<'a, [u32]>,
 }
 
 /// Materials: the workspace (its colour), masts, pulleys, ground.
@@ -73,26 +73,26 @@ impl Rig {
 
     /// Masts (material 1), pulleys (2) and the ground (3). A pulley at or
     /// below the ground has no mast.
-    fn parts(&self) -> Vec<Part> {
+    fn parts(&self) -> Vec<Part<'static>> {
         let mut parts = Vec::new();
         let h = self.mast_width / 2.0;
         for (i, p) in self.pulleys.iter().enumerate() {
             if p.z > 0.0 {
                 let (positions, normals, indices) = cuboid(DVec3::new(p.x - h, p.y - h, 0.0), DVec3::new(p.x + h, p.y + h, p.z));
-                parts.push(Part { name: format!("mast {}", i + 1), material: 1, positions, normals, indices });
+                parts.push(Part { name: format!("mast {}", i + 1), material: 1, positions: positions.into(), normals: normals.into(), indices: indices.into() });
             }
         }
         for (i, p) in self.pulleys.iter().enumerate() {
             let (positions, normals, indices) = sphere(*p, self.pulley_radius);
-            parts.push(Part { name: format!("pulley {}", i + 1), material: 2, positions, normals, indices });
+            parts.push(Part { name: format!("pulley {}", i + 1), material: 2, positions: positions.into(), normals: normals.into(), indices: indices.into() });
         }
         let [[x0, y0], [x1, y1]] = self.ground.map(|c| c.map(|v| v as f32));
         parts.push(Part {
             name: "ground".into(),
             material: 3,
-            positions: vec![[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]],
-            normals: vec![[0.0, 0.0, 1.0]; 4],
-            indices: vec![0, 1, 2, 0, 2, 3],
+            positions: vec![[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]].into(),
+            normals: vec![[0.0, 0.0, 1.0]; 4].into(),
+            indices: vec![0, 1, 2, 0, 2, 3].into(),
         });
         parts
     }
@@ -217,7 +217,7 @@ impl Builder {
         use json::accessor::{ComponentType, Type};
         let mut lo = [f32::INFINITY; 3];
         let mut hi = [f32::NEG_INFINITY; 3];
-        for p in &part.positions {
+        for p in part.positions.iter() {
             for d in 0..3 {
                 lo[d] = lo[d].min(p[d]);
                 hi[d] = hi[d].max(p[d]);
@@ -260,7 +260,7 @@ pub fn write(w: &mut impl Write, workspace: Workspace, surface: &Surface, rig: &
     let mut parts = Vec::new();
     // An empty workspace has no mesh (glTF accessors need a count ≥ 1).
     if !surface.indices.is_empty() {
-        parts.push(Part { name, material: 0, positions: surface.positions.clone(), normals: surface.normals.clone(), indices: surface.indices.clone() });
+        parts.push(Part { name, material: 0, positions: Cow::Borrowed(&surface.positions), normals: Cow::Borrowed(&surface.normals), indices: Cow::Borrowed(&surface.indices) });
     }
     parts.extend(rig.parts());
     let children: Vec<_> = parts.iter().map(|p| builder.part(p)).collect();

@@ -432,6 +432,9 @@ fn sections_writes_every_figure_and_data_file_as_valid_png_and_csv() {
         "transversal_median.png",
         "view3d.png",
     ];
+    // Every figure also as SVG (tests/figures.rs checks them).
+    let mut expected: Vec<String> = expected.iter().flat_map(|n| [n.to_string()].into_iter().chain(n.strip_suffix(".png").map(|s| format!("{s}.svg")))).collect();
+    expected.sort();
     assert_eq!(names, expected);
     for name in names.iter().filter(|n| n.ends_with(".png")) {
         let bytes = std::fs::read(out.join(name)).unwrap();

@@ -5,8 +5,9 @@
 //! ```toml
 //! [study]
 //! name = "mast-height"
-//! outputs = ["footprint"]        # per variant, besides the summary: footprint, volume, sections, isotropic, capability, winch
-//! footprint_spacing = 0.1        # m, for "footprint"
+//! outputs = ["footprint"]        # per variant, besides the summary: footprint, volume, sections, isotropic, capability, winch, coverage
+//! footprint_spacing = 0.1        # m, for "footprint" (and "coverage"'s sections)
+//! working_heights = [0, 5, 10]   # m, for "coverage" (else each variant's site.working_heights, else 0, H/3, 2H/3)
 //! formats = ["npy"]              # for "volume"
 //!
 //! [base]
@@ -48,6 +49,18 @@ pub enum Output {
     Capability,
     /// Winch sizing: summary figures, and `winch.*` with "volume".
     Winch,
+    /// Coverage at working heights, as `cablespace coverage` measures it:
+    /// `coverage.{csv,json,png,svg}` per variant and its figures per height
+    /// in the results.
+    Coverage,
+}
+
+/// A variant's coverage sections: the heights and the spacing, resolved
+/// as `cablespace coverage` resolves them for the variant's robot.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CoveragePlan {
+    pub heights: Vec<f64>,
+    pub spacing_m: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -70,15 +83,18 @@ struct StudySection {
     description: String,
     #[serde(default)]
     outputs: Vec<Output>,
-    #[serde(default = "default_footprint_spacing")]
-    footprint_spacing: f64,
+    /// Absent: 0.1 m for footprints, and `coverage`'s default for coverage.
+    #[serde(default)]
+    footprint_spacing: Option<f64>,
     #[serde(default = "default_formats")]
     formats: Vec<Format>,
+    /// The coverage output's heights: a list, or a `start:stop:step` range.
+    #[serde(default)]
+    working_heights: Option<toml::Value>,
 }
 
-fn default_footprint_spacing() -> f64 {
-    0.1
-}
+/// The footprint grid's spacing when the study gives none, m.
+const DEFAULT_FOOTPRINT_SPACING: f64 = 0.1;
 
 fn default_formats() -> Vec<Format> {
     vec![Format::Npy]
@@ -121,6 +137,8 @@ pub struct Variant {
     /// SHA-256 (hex, 16 digits) of everything that determines its results:
     /// the effective configuration and the study's output settings.
     pub hash: String,
+    /// Its coverage sections, with the `coverage` output.
+    pub coverage: Option<CoveragePlan>,
 }
 
 fn invalid(origin: &Path, message: impl std::fmt::Display) -> Error {
@@ -156,9 +174,12 @@ pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
     if s.outputs.contains(&Output::Volume) && s.formats.is_empty() {
         return Err(invalid(path, "outputs has \"volume\" but formats is empty: give e.g. formats = [\"npy\"]"));
     }
-    if !(s.footprint_spacing.is_finite() && s.footprint_spacing > 0.0) {
-        return Err(invalid(path, format!("study.footprint_spacing = {} must be positive", s.footprint_spacing)));
+    if let Some(spacing) = s.footprint_spacing
+        && !(spacing.is_finite() && spacing > 0.0)
+    {
+        return Err(invalid(path, format!("study.footprint_spacing = {spacing} must be positive")));
     }
+    let working_heights = working_heights(path, s)?;
     let base_path: Option<PathBuf> = match file.base.config.as_deref() {
         None | Some("table1") => None,
         Some(p) => Some(path.parent().unwrap_or(Path::new(".")).join(p)),
@@ -192,7 +213,13 @@ pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
             }
             other => other,
         })?;
-        let hash = variant_hash(&scenario, s);
+        let coverage = match s.outputs.contains(&Output::Coverage) {
+            false => None,
+            true => Some(coverage_plan(&scenario, working_heights.as_deref(), s.footprint_spacing).map_err(|e| {
+                invalid(path, format!("variant {index} ({}): coverage: {e}", describe_inputs(&inputs)))
+            })?),
+        };
+        let hash = variant_hash(&scenario, s, coverage.as_ref());
         let effective = scenario.config();
         // Keys a variant does not set show the value it ran with.
         let inputs = keys
@@ -202,7 +229,7 @@ pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
                 (k.clone(), v.or_else(|| effective.value_at(k)).unwrap_or(toml::Value::String(String::new())))
             })
             .collect();
-        variants.push(Variant { index, inputs, scenario, hash });
+        variants.push(Variant { index, inputs, scenario, hash, coverage });
     }
     let robot = match &base_path {
         None => "the built-in Table 1 robot".to_string(),
@@ -222,12 +249,59 @@ pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
         name: s.name.clone(),
         description: s.description.clone(),
         outputs: s.outputs.clone(),
-        footprint_spacing: s.footprint_spacing,
+        footprint_spacing: s.footprint_spacing.unwrap_or(DEFAULT_FOOTPRINT_SPACING),
         formats: s.formats.clone(),
         base,
         keys,
         variants,
     })
+}
+
+/// `study.working_heights`, checked: 1 to `MAX_HEIGHTS` finite heights at
+/// or above the ground, and only with the `coverage` output.
+fn working_heights(path: &Path, s: &StudySection) -> Result<Option<Vec<f64>>> {
+    use crate::sections::coverage::MAX_HEIGHTS;
+    let Some(value) = &s.working_heights else { return Ok(None) };
+    if !s.outputs.contains(&Output::Coverage) {
+        return Err(invalid(path, "study.working_heights is given but outputs has no \"coverage\": add it, or drop the heights"));
+    }
+    let bad = |m: String| invalid(path, format!("study.working_heights: {m}"));
+    let heights: Vec<f64> = match value {
+        toml::Value::String(text) => config::parse_values(text).map_err(|e| bad(e.to_string()))?,
+        toml::Value::Array(items) => items
+            .iter()
+            .map(|v| match v {
+                toml::Value::Float(f) => Ok(*f),
+                toml::Value::Integer(i) => Ok(*i as f64),
+                other => Err(bad(format!("{other} is not a height in metres"))),
+            })
+            .collect::<Result<_>>()?,
+        toml::Value::Float(f) => vec![*f],
+        toml::Value::Integer(i) => vec![*i as f64],
+        other => return Err(bad(format!("{other} is not a list of heights in metres"))),
+    };
+    if heights.is_empty() || heights.len() > MAX_HEIGHTS {
+        return Err(bad(format!("{} heights: give 1 to {MAX_HEIGHTS}", heights.len())));
+    }
+    if let Some(z) = heights.iter().find(|z| !(z.is_finite() && **z >= 0.0)) {
+        return Err(bad(format!("{z} m must be a finite height at or above the ground (z = 0)")));
+    }
+    Ok(Some(heights))
+}
+
+/// A variant's coverage sections as `cablespace coverage --heights …
+/// --spacing …` takes them: the study's heights, else the robot's
+/// `site.working_heights`, else the ground, H/3 and 2H/3; the study's
+/// `footprint_spacing`, else 0.1 m (0.5 m with sagging cables); every
+/// plane's grid validated.
+fn coverage_plan(scenario: &Scenario, heights: Option<&[f64]>, spacing: Option<f64>) -> Result<CoveragePlan> {
+    use crate::sections::coverage;
+    let heights = coverage::heights_for(scenario, heights)?;
+    let spacing_m = spacing.unwrap_or(if scenario.robot.cable.sags() { 0.5 } else { 0.1 });
+    for z in &heights {
+        coverage::plane_scenario(scenario, *z, spacing_m)?;
+    }
+    Ok(CoveragePlan { heights, spacing_m })
 }
 
 /// `key = value, …` for messages.
@@ -298,7 +372,9 @@ fn variant_rows(path: &Path, list: &[toml::Table]) -> Result<Rows> {
     Ok((keys, rows))
 }
 
-fn variant_hash(scenario: &Scenario, s: &StudySection) -> String {
+fn variant_hash(scenario: &Scenario, s: &StudySection, coverage: Option<&CoveragePlan>) -> String {
+    // Without the coverage output the identity is what it always was, so
+    // earlier results of such a study resume.
     #[derive(Serialize)]
     struct Identity<'a> {
         config: &'a config::Config,
@@ -306,14 +382,17 @@ fn variant_hash(scenario: &Scenario, s: &StudySection) -> String {
         footprint_spacing: f64,
         formats: &'a [Format],
         version: &'a str,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        coverage: Option<&'a CoveragePlan>,
     }
     let config = scenario.config();
     let identity = Identity {
         config: &config,
         outputs: &s.outputs,
-        footprint_spacing: s.footprint_spacing,
+        footprint_spacing: s.footprint_spacing.unwrap_or(DEFAULT_FOOTPRINT_SPACING),
         formats: &s.formats,
         version: env!("CARGO_PKG_VERSION"),
+        coverage,
     };
     let json = serde_json::to_string(&identity).unwrap_or_default();
     let digest = Sha256::digest(json.as_bytes());

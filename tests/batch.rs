@@ -435,3 +435,204 @@ fn batch_set_overrides_the_base_of_every_variant() {
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!never.exists());
 }
+
+/// A variant's effective configuration (results.json's `config`) as a robot
+/// file for the single-run commands.
+fn robot_file(row: &Value, path: &Path) -> String {
+    std::fs::write(path, toml::to_string(&row["config"]).unwrap()).unwrap();
+    path.display().to_string()
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// coverage.csv read here: one map of column to cell per height.
+fn coverage_csv(path: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    reader.records().map(|r| header.iter().cloned().zip(r.unwrap().iter().map(String::from)).collect()).collect()
+}
+
+/// Every coverage column of a study's variant is what `cablespace coverage`
+/// writes for that variant's robot at the same heights and spacing: in
+/// results.json the numbers of its coverage.json bit for bit (the
+/// rectangle's sides as its x_max − x_min and y_max − y_min), in
+/// results.csv the cells of its coverage.csv (the sides formatted as it
+/// formats the corners); and the variant's own coverage.json rows are the
+/// command's. `given` runs the command with `--heights`/`--spacing` (the
+/// study's keys), else without (the robot's site.working_heights or 0, H/3,
+/// 2H/3, and 0.1 m, as the study resolves them).
+fn check_coverage_against_the_command(out: &Path, heights: &[(&str, f64)], given: Option<(&str, &str)>, pitch: bool) -> usize {
+    let json = rows(out);
+    let csv = coverage_csv(&out.join("results.csv"));
+    assert_eq!(json.len(), csv.len());
+    let header: Vec<String> = csv[0].keys().cloned().collect();
+    let mut compared = 0;
+    for (row, cells) in json.iter().zip(&csv) {
+        let v = row["variant"].as_u64().unwrap();
+        let dir = out.join(format!("command-{v}"));
+        let robot = robot_file(row, &out.join(format!("robot-{v}.toml")));
+        let mut args = vec!["coverage", "--config", &robot, "--backend", "cpu", "-q", "--out", dir.to_str().unwrap()];
+        if let Some((h, s)) = given {
+            args.extend(["--heights", h, "--spacing", s]);
+        }
+        ok(&args);
+        let command = read_json(&dir.join("coverage.json"));
+        let command_csv = coverage_csv(&dir.join("coverage.csv"));
+        let variant = read_json(&out.join("variants").join(row["hash"].as_str().unwrap()).join("coverage.json"));
+        assert_eq!(variant["rows"], command["rows"], "variant {v}: its coverage.json");
+        let ours = row["coverage"].as_array().expect("a coverage list in results.json");
+        let theirs = command["rows"].as_array().unwrap();
+        assert_eq!(ours.len(), theirs.len(), "variant {v}: heights");
+        for ((c, t), tc) in ours.iter().zip(theirs).zip(&command_csv) {
+            let z = t["z_m"].as_f64().unwrap();
+            assert_eq!(c["z_m"].as_f64(), Some(z));
+            assert_eq!(c["spacing_m"], t["spacing_m"]);
+            assert_eq!(cells["coverage_spacing_m"], tc["spacing_m"], "variant {v}");
+            let name = heights.iter().find(|(_, h)| *h == z).unwrap_or_else(|| panic!("variant {v}: height {z} not expected")).0;
+            for ws in ["dynamic", "static"] {
+                let (c, t) = (&c[ws], &t[ws]);
+                let col = |f: &str| format!("coverage_z{name}_{ws}_{f}");
+                assert_eq!(c["area_m2"].as_f64(), t["area_m2"].as_f64(), "variant {v} z {z} {ws}: area");
+                assert_eq!(cells[&col("m2")], tc[&format!("{ws}_area_m2")], "variant {v} z {z} {ws}: area cell");
+                let rect = &t["largest_rectangle"];
+                let side = |axis: &str| rect[axis].as_array().map(|e| e[1].as_f64().unwrap() - e[0].as_f64().unwrap());
+                assert_eq!(c["rect_x_m"].as_f64(), side("x_m"), "variant {v} z {z} {ws}: rectangle x");
+                assert_eq!(c["rect_y_m"].as_f64(), side("y_m"), "variant {v} z {z} {ws}: rectangle y");
+                let cell = |s: Option<f64>| s.map(|s| format!("{s:.4}")).unwrap_or_default();
+                assert_eq!(cells[&col("rect_x_m")], cell(side("x_m")), "variant {v} z {z} {ws}");
+                assert_eq!(cells[&col("rect_y_m")], cell(side("y_m")), "variant {v} z {z} {ws}");
+                assert_eq!(c["pitch_covered_percent"].as_f64(), t["pitch_covered_percent"].as_f64(), "variant {v} z {z} {ws}: pitch");
+                assert_eq!(header.contains(&col("pitch_percent")), pitch);
+                if pitch {
+                    assert!(t["pitch_covered_percent"].is_f64());
+                    assert_eq!(cells[&col("pitch_percent")], tc[&format!("{ws}_pitch_covered_percent")]);
+                }
+                compared += 1;
+            }
+        }
+        // A height the variant does not have: empty cells.
+        for (name, z) in heights {
+            if !theirs.iter().any(|t| t["z_m"].as_f64() == Some(*z)) {
+                assert_eq!(cells[&format!("coverage_z{name}_dynamic_m2")], "", "variant {v} at {z}");
+            }
+        }
+    }
+    compared
+}
+
+#[test]
+fn a_studys_coverage_is_what_cablespace_coverage_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    // The study's heights and spacing, a site with a pitch, a height above
+    // the lowest rig's masts (an empty section), sections that differ.
+    let p = dir.path().join("s.toml");
+    std::fs::write(
+        &p,
+        "[study]\nname = \"c\"\noutputs = [\"coverage\"]\nworking_heights = \"0:9:4.5\"\nfootprint_spacing = 0.5\n\
+         [base]\nset = { \"grid.spacing\" = 2.0, \"site.pitch\" = [40, 20] }\n\
+         [sweep]\n\"robot.mass\" = [20, 60]\n\"robot.mast_height\" = [6, 12]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    ok(&["batch", p.to_str().unwrap(), "--backend", "cpu", "-q", "--out", out.to_str().unwrap()]);
+    let n = check_coverage_against_the_command(&out, &[("0", 0.0), ("4.5", 4.5), ("9", 9.0)], Some(("0,4.5,9", "0.5")), true);
+    assert_eq!(n, 4 * 3 * 2);
+    let csv = coverage_csv(&out.join("results.csv"));
+    // The values differ between variants, and the empty section above a 6 m rig is 0 m² with no rectangle.
+    let areas: Vec<&str> = csv.iter().map(|r| r["coverage_z4.5_dynamic_m2"].as_str()).collect();
+    assert!(areas.iter().collect::<std::collections::BTreeSet<_>>().len() == 4, "{areas:?}");
+    assert_eq!((csv[0]["coverage_z9_dynamic_m2"].as_str(), csv[0]["coverage_z9_dynamic_rect_x_m"].as_str()), ("0.0000", ""));
+
+    // No heights or spacing in the study: each robot's site.working_heights,
+    // else 0, H/3 and 2H/3; 0.1 m.
+    std::fs::write(
+        &p,
+        "[study]\nname = \"d\"\noutputs = [\"coverage\"]\n[base]\nset = { \"grid.spacing\" = 2.0 }\n\
+         [[variant]]\n\"robot.mast_height\" = 6\n[[variant]]\n\"robot.mast_height\" = 9\n\
+         [[variant]]\n\"robot.mast_height\" = 9\n\"site.working_heights\" = [1.5]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out-defaults");
+    ok(&["batch", p.to_str().unwrap(), "--backend", "cpu", "-q", "--out", out.to_str().unwrap()]);
+    let heights = [("0", 0.0), ("1.5", 1.5), ("2", 2.0), ("3", 3.0), ("4", 4.0), ("6", 6.0)];
+    assert_eq!(check_coverage_against_the_command(&out, &heights, None, false), (3 + 3 + 1) * 2);
+    let header: Vec<String> = coverage_csv(&out.join("results.csv"))[0].keys().filter(|k| k.ends_with("_dynamic_m2")).cloned().collect();
+    let mut want: Vec<String> = heights.iter().map(|(n, _)| format!("coverage_z{n}_dynamic_m2")).collect();
+    want.sort();
+    assert_eq!(header, want);
+}
+
+/// The coverage output changes the variants' hashes (so results without it
+/// are not taken for results with it), and a rerun resumes them.
+#[test]
+fn coverage_settings_are_part_of_the_variant_hash() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("s.toml");
+    let out = dir.path().join("out");
+    let base = "[base]\nset = { \"grid.spacing\" = 2.0 }\n[sweep]\n\"robot.mass\" = [20, 30]\n";
+    let hashes = |text: &str| -> (Vec<String>, String) {
+        std::fs::write(&p, text).unwrap();
+        let log = ok(&["batch", p.to_str().unwrap(), "--backend", "cpu", "--out", out.to_str().unwrap()]);
+        (rows(&out).iter().map(|r| r["hash"].as_str().unwrap().to_string()).collect(), log)
+    };
+    let (plain, _) = hashes(&format!("[study]\nname = \"h\"\n{base}"));
+    let (with, log) = hashes(&format!("[study]\nname = \"h\"\noutputs = [\"coverage\"]\nworking_heights = [0]\n{base}"));
+    assert!(log.contains("ran 2, skipped 0"), "{log}");
+    let (higher, _) = hashes(&format!("[study]\nname = \"h\"\noutputs = [\"coverage\"]\nworking_heights = [1]\n{base}"));
+    let (finer, _) = hashes(&format!("[study]\nname = \"h\"\noutputs = [\"coverage\"]\nworking_heights = [1]\nfootprint_spacing = 0.5\n{base}"));
+    let (again, log) = hashes(&format!("[study]\nname = \"h\"\noutputs = [\"coverage\"]\nworking_heights = [1]\nfootprint_spacing = 0.5\n{base}"));
+    assert!(log.contains("ran 0, skipped 2"), "{log}");
+    assert_eq!(again, finer);
+    let mut all: Vec<&String> = plain.iter().chain(&with).chain(&higher).chain(&finer).collect();
+    all.sort();
+    all.dedup();
+    assert_eq!(all.len(), 8, "{plain:?} {with:?} {higher:?} {finer:?}");
+    // A study without coverage keeps the hashes it had: result.json of a plain run is reused.
+    let (plain_again, log) = hashes(&format!("[study]\nname = \"h\"\n{base}"));
+    assert_eq!(plain_again, plain);
+    assert!(log.contains("ran 0, skipped 2"), "{log}");
+}
+
+#[test]
+fn bad_coverage_settings_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = |keys: &str| format!("[study]\nname = \"x\"\n{keys}\n[base]\nset = {{ \"grid.spacing\" = 2.0 }}\n[sweep]\n\"robot.mass\" = [20, 30]\n");
+    let cases = [
+        ("outputs = [\"coverage\"]\nworking_heights = [0, -1]", "study.working_heights: -1 m must be a finite height at or above the ground"),
+        ("outputs = [\"coverage\"]\nworking_heights = []", "study.working_heights: 0 heights"),
+        ("outputs = [\"coverage\"]\nworking_heights = \"0:300:1\"", "301 heights: give 1 to 256"),
+        ("outputs = [\"coverage\"]\nworking_heights = [\"high\"]", "\"high\" is not a height"),
+        ("outputs = [\"coverage\"]\nworking_heights = \"5:1:1\"", "study.working_heights"),
+        ("outputs = [\"coverage\"]\nfootprint_spacing = 0", "study.footprint_spacing = 0 must be positive"),
+        ("outputs = [\"coverage\"]\nfootprint_spacing = -0.5", "study.footprint_spacing = -0.5 must be positive"),
+        ("working_heights = [0, 5]", "outputs has no \"coverage\""),
+        // Sections too fine for the memory budget (256 MiB here): 10⁸
+        // nodes, 1 byte each for the bitmask, 6 with the coverage's flags
+        // and figure: refused by size, naming the variant.
+        ("outputs = [\"coverage\"]\nworking_heights = [0]\nfootprint_spacing = 0.005", "variant 0 (robot.mass = 20): the grid is too large"),
+    ];
+    for (keys, needle) in cases {
+        let p = dir.path().join("s.toml");
+        std::fs::write(&p, study(keys)).unwrap();
+        let out_dir = dir.path().join("never");
+        let out = Command::new(bin())
+            .args(["batch", p.to_str().unwrap(), "--backend", "cpu", "--out", out_dir.to_str().unwrap()])
+            .env("NODEVICE_SELECT", "1")
+            .env("CABLESPACE_MEMORY_LIMIT", "256M")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{keys}: {stderr}");
+        assert!(stderr.contains(needle), "{keys}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{keys}: {stderr}");
+        assert!(!out_dir.exists(), "{keys}: a directory was made");
+    }
+    // A variant's own site.working_heights are the robot's: refused as the config refuses them.
+    let p = dir.path().join("s.toml");
+    std::fs::write(&p, "[study]\nname = \"x\"\noutputs = [\"coverage\"]\n[[variant]]\n\"site.working_heights\" = [1, nan]\n").unwrap();
+    let out = cablespace(&["batch", p.to_str().unwrap(), "--out", dir.path().join("never").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("variant 0"));
+}

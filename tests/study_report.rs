@@ -265,3 +265,84 @@ fn the_study_page_is_whole_in_a_browser() {
     let images: Vec<(u32, u32)> = report.images.iter().map(|i| (i.natural_width, i.natural_height)).collect();
     assert_eq!(images, [(size("width"), size("height"))], "the page's images");
 }
+
+const COVERAGE: &str = r#"[study]
+name = "coverage-heights"
+outputs = ["coverage"]
+working_heights = [0, 4.5]
+footprint_spacing = 0.5
+[base]
+set = { "grid.spacing" = 2.0, "site.pitch" = [40, 20] }
+[sweep]
+"robot.mass" = [20, 60]
+"robot.mast_height" = [4, 8, 12]
+"#;
+
+/// The coverage panel: a line per working height and mass, its points
+/// the results.csv cells of `coverage_z<z>_dynamic_m2` (read here) against
+/// the mast height, every row once per height; the page's table shows
+/// every coverage column as results.csv writes it.
+#[test]
+fn coverage_at_working_heights_is_a_panel_of_the_figure_and_columns_of_the_page() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = study(tmp.path(), "coverage.toml", COVERAGE);
+    let out = tmp.path().join("out");
+    ok(&["batch", &file, "--backend", "cpu", "-q", "--out", out.to_str().unwrap()]);
+    let rows = results(&out);
+    let plot = series(&out);
+    assert_eq!(plot["x"], "robot.mast_height");
+    let panels = plot["panels"].as_array().unwrap();
+    let names: Vec<&str> = panels.iter().map(|p| p["column"].as_str().unwrap()).collect();
+    assert_eq!(names, ["static_m3", "dynamic_m3", "dynamic_static_ratio", "coverage_z*_dynamic_m2"]);
+    let panel = &panels[3];
+    assert_eq!((panel["label"].as_str(), panel["scale"].as_f64()), (Some("dynamic coverage (m²)"), Some(1.0)));
+    let series = panel["series"].as_array().unwrap();
+    let mut want_lines = Vec::new();
+    for z in ["0", "4.5"] {
+        for m in ["20", "60"] {
+            want_lines.push((format!("z = {z} m, robot.mass = {m}"), format!("coverage_z{z}_dynamic_m2")));
+        }
+    }
+    let lines: Vec<(String, String)> = series.iter().map(|s| (s["label"].as_str().unwrap().to_string(), s["column"].as_str().unwrap().to_string())).collect();
+    assert_eq!(lines, want_lines);
+    let mut points = 0;
+    for (s, (label, column)) in series.iter().zip(&want_lines) {
+        let mut seen = Vec::new();
+        for p in s["points"].as_array().unwrap() {
+            let v = p["variant"].as_u64().unwrap() as usize;
+            let row = &rows[v];
+            assert_eq!(label, &format!("z = {} m, robot.mass = {}", &column[10..column.len() - 11], row["robot.mass"]));
+            assert_eq!(p["x"].as_f64().unwrap(), num(&row["robot.mast_height"]), "{column} variant {v}");
+            assert_eq!(p["y"].as_f64().unwrap(), num(&row[column]), "{column} variant {v}");
+            seen.push(v);
+        }
+        let mass = &label[label.rfind("= ").unwrap() + 2..];
+        let want: Vec<usize> = rows.iter().filter(|r| r["robot.mass"] == mass).map(|r| num(&r["variant"]) as usize).collect();
+        assert_eq!(seen, want, "{label}: one point per variant, by mast height");
+        points += seen.len();
+    }
+    assert_eq!(points, 12);
+    // Not every height is covered alike: the 4 m masts reach no 4.5 m section.
+    assert_eq!(rows[0]["coverage_z4.5_dynamic_m2"], "0.0000");
+    assert!(num(&rows[2]["coverage_z4.5_dynamic_m2"]) > 100.0);
+    let mut labels: Vec<String> = lines.iter().map(|(l, _)| l.clone()).collect();
+    labels.push("dynamic coverage (m²)".into());
+    check_figure(&out, &labels.iter().map(String::as_str).collect::<Vec<_>>(), 3 * 6 + points);
+
+    let html = std::fs::read_to_string(out.join("study.html")).unwrap();
+    let columns: Vec<String> = ["0", "4.5"]
+        .iter()
+        .flat_map(|z| ["dynamic", "static"].into_iter().flat_map(move |ws| ["m2", "rect_x_m", "rect_y_m", "pitch_percent"].map(|f| format!("coverage_z{z}_{ws}_{f}"))))
+        .collect();
+    for (heading, z) in [("z = 4.5 m: dynamic (m²)", "4.5"), ("z = 0 m: static rectangle y (m)", "0"), ("z = 4.5 m: dynamic pitch covered (%)", "4.5")] {
+        assert!(html.contains(&format!("<th>{heading}</th>")) || html.contains(heading), "study.html lacks {heading:?} ({z})");
+    }
+    let table = page_table(&html);
+    for (cells, row) in table.iter().zip(&rows) {
+        let mut want: Vec<String> = ["variant", "robot.mass", "robot.mast_height", "static_m3", "dynamic_m3"].iter().map(|c| row[*c].clone()).collect();
+        want.push(format!("{:.2}", num(&row["dynamic_static_ratio"]) * 100.0));
+        want.extend(columns.iter().map(|c| row[c].clone()));
+        want.push(row["hash"].clone());
+        assert_eq!(cells, &want, "page row of variant {}", row["variant"]);
+    }
+}

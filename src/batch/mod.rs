@@ -62,10 +62,50 @@ pub struct ResultRow {
     pub capability: Option<crate::volume::CapabilitySummary>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub winch: Option<crate::volume::WinchSummary>,
+    /// Coverage at the working heights, one entry per height in the
+    /// variant's order, with the `coverage` output.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coverage: Option<Vec<CoverageAt>>,
     /// Files written for the variant, relative to the batch's output directory.
     pub files: Vec<String>,
     /// The variant's effective configuration.
     pub config: Config,
+}
+
+/// One working height's coverage: the figures of `coverage.json`'s row at
+/// that height (the variant's own `coverage.json` has the rest).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CoverageAt {
+    pub z_m: f64,
+    pub spacing_m: f64,
+    pub dynamic: CoverageFigures,
+    #[serde(rename = "static")]
+    pub static_: CoverageFigures,
+}
+
+/// One workspace's section at one height.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CoverageFigures {
+    /// nodes × s², m².
+    pub area_m2: f64,
+    /// The largest axis-aligned rectangle's sides along x and y, m; `None`
+    /// when the section is empty.
+    pub rect_x_m: Option<f64>,
+    pub rect_y_m: Option<f64>,
+    /// The site's pitch covered, %; `None` without a pitch.
+    pub pitch_covered_percent: Option<f64>,
+}
+
+impl CoverageAt {
+    fn of(row: &crate::sections::coverage::CoverageRow) -> CoverageAt {
+        let figures = |c: &crate::sections::coverage::PlaneCoverage| CoverageFigures {
+            area_m2: c.area_m2,
+            rect_x_m: c.largest_rectangle.map(|r| r.width()),
+            rect_y_m: c.largest_rectangle.map(|r| r.depth()),
+            pitch_covered_percent: c.pitch_covered_percent,
+        };
+        CoverageAt { z_m: row.z_m, spacing_m: row.spacing_m, dynamic: figures(&row.dynamic), static_: figures(&row.static_) }
+    }
 }
 
 /// The expanded study, written at the start of every run (`study.json`), so
@@ -135,6 +175,16 @@ pub fn check(study: &Study) -> Result<()> {
             let ground = v.scenario.with_ground_grid(study.footprint_spacing).map_err(|e| name(v, e))?;
             let nodes = ground.grid.len();
             crate::volume::check_memory(nodes, nodes as u64).map_err(|e| name(v, e))?;
+        }
+        if let Some(plan) = &v.coverage {
+            for &z in &plan.heights {
+                let plane = crate::sections::coverage::plane_scenario(&v.scenario, z, plan.spacing_m).map_err(|e| name(v, e))?;
+                let nodes = plane.grid.len();
+                // The plane's bitmask, then per node its flag in `measure`
+                // and its value in the figure's field (an f32).
+                let per_node = EvalOptions::default().bytes_per_node(&plane) + 1 + 4;
+                crate::volume::check_memory(nodes, nodes as u64 * per_node).map_err(|e| name(v, e))?;
+            }
         }
     }
     Ok(())
@@ -211,6 +261,11 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
         } else {
             None
         };
+        // `cablespace coverage`'s files and numbers, into the variant's directory.
+        let coverage = match &v.coverage {
+            Some(plan) => Some(report::write_coverage(&v.scenario, &plan.heights, plan.spacing_m, engine, &vout, &hidden)?.rows.iter().map(CoverageAt::of).collect()),
+            None => None,
+        };
         let files = vout.staged_paths();
         let rel = |p: &PathBuf| p.strip_prefix(root).unwrap_or(p).display().to_string();
         let row = ResultRow {
@@ -228,6 +283,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
             footprint,
             capability: summary.capability.clone(),
             winch: summary.winch.clone(),
+            coverage,
             files: files.iter().map(rel).collect(),
             config: v.scenario.config(),
         };

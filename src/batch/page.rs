@@ -22,6 +22,25 @@ const COLUMNS: [(&str, &str, f64); 6] = [
     ("dynamic_side_m", "footprint side, dynamic (m)", 1.0),
 ];
 
+/// The heading of a coverage column of results.csv
+/// (`coverage_z5_dynamic_rect_x_m` → `z = 5 m: dynamic rectangle x (m)`).
+fn coverage_heading(column: &str) -> Option<String> {
+    let rest = column.strip_prefix("coverage_z")?;
+    for ws in ["dynamic", "static"] {
+        if let Some((z, figure)) = rest.split_once(&format!("_{ws}_")) {
+            let what = match figure {
+                "m2" => "(m²)",
+                "rect_x_m" => "rectangle x (m)",
+                "rect_y_m" => "rectangle y (m)",
+                "pitch_percent" => "pitch covered (%)",
+                _ => return None,
+            };
+            return Some(format!("z = {z} m: {ws} {what}"));
+        }
+    }
+    None
+}
+
 /// A cell of results.csv in the heading's unit (as written when the factor
 /// is 1, so the page shows the file's digits).
 fn cell(text: &str, factor: f64) -> String {
@@ -80,8 +99,9 @@ pub fn study_page(study: &Study, csv_text: &str, plot: &StudyPlot, figure: &Figu
     page.section("results", "Results");
     let mut head: Vec<String> = vec!["variant".into()];
     head.extend(study.keys.iter().cloned());
-    let present: Vec<(usize, &str, f64)> = COLUMNS.iter().filter_map(|(c, h, f)| at(c).map(|i| (i, *h, *f))).collect();
-    head.extend(present.iter().map(|(_, h, _)| h.to_string()));
+    let mut present: Vec<(usize, String, f64)> = COLUMNS.iter().filter_map(|(c, h, f)| at(c).map(|i| (i, h.to_string(), *f))).collect();
+    present.extend(header.iter().enumerate().filter_map(|(i, c)| coverage_heading(c).map(|h| (i, h, 1.0))));
+    head.extend(present.iter().map(|(_, h, _)| h.clone()));
     head.push("hash (variants/…)".into());
     let mut table = Table::new(head);
     let key_at: Vec<Option<usize>> = study.keys.iter().map(|k| at(k)).collect();
@@ -92,7 +112,7 @@ pub fn study_page(study: &Study, csv_text: &str, plot: &StudyPlot, figure: &Figu
     for r in records.iter().take(MAX_ROWS) {
         let mut row = vec![get(r, at("variant"))];
         row.extend(key_at.iter().map(|&i| get(r, i)));
-        row.extend(present.iter().map(|&(i, _, f)| cell(&get(r, Some(i)), f)));
+        row.extend(present.iter().map(|(i, _, f)| cell(&get(r, Some(*i)), *f)));
         row.push(get(r, at("hash")));
         table.row(row);
     }

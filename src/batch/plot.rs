@@ -27,6 +27,10 @@ const RESULTS: [(&str, &str, f64); 6] = [
     ("dynamic_side_m", "footprint side, dynamic (m)", 1.0),
 ];
 
+/// The panel of dynamic coverage: one series per working height (its
+/// column `coverage_z<z>_dynamic_m2`) and line.
+pub const COVERAGE_PANEL: &str = "coverage_z*_dynamic_m2";
+
 /// The x axis: a swept key, or `variant` (the index).
 pub const VARIANT: &str = "variant";
 
@@ -51,8 +55,13 @@ pub struct PlotPanel {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlotSeries {
     /// The other keys' values (`key = value, …`), or the variant's inputs;
-    /// empty for a study's only line.
+    /// empty for a study's only line; in the coverage panel led by the
+    /// height (`z = 5 m`).
     pub label: String,
+    /// The results.csv column of this series when it is not the panel's
+    /// (the coverage panel: `coverage_z5_dynamic_m2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub column: Option<String>,
     pub points: Vec<PlotPoint>,
 }
 
@@ -181,12 +190,32 @@ pub fn study_plot(keys: &[String], csv_text: &str) -> Result<StudyPlot> {
                     .filter_map(|row| Some(PlotPoint { variant: variants[row], x: lines[row].1, y: number(cells[row])? * scale }))
                     .collect();
                 points.sort_by(|a, b| a.x.total_cmp(&b.x));
-                PlotSeries { label: if names.len() == 1 && x_key.is_some() { String::new() } else { name.to_string() }, points }
+                PlotSeries { label: if names.len() == 1 && x_key.is_some() { String::new() } else { name.to_string() }, column: None, points }
             })
             .collect();
         if series.iter().any(|s| !s.points.is_empty()) {
             panels.push(PlotPanel { column: column.to_string(), label: label.to_string(), scale, series });
         }
+    }
+    // Dynamic coverage: a series per working height and line.
+    let mut series = Vec::new();
+    for column in table.header.iter().filter(|h| h.starts_with("coverage_z") && h.ends_with("_dynamic_m2")) {
+        let z = &column["coverage_z".len()..column.len() - "_dynamic_m2".len()];
+        let Some(cells) = table.column(column) else { continue };
+        for name in &names {
+            let mut points: Vec<PlotPoint> = (0..variants.len())
+                .filter(|&row| lines[row].0 == *name)
+                .filter_map(|row| Some(PlotPoint { variant: variants[row], x: lines[row].1, y: number(cells[row])? }))
+                .collect();
+            points.sort_by(|a, b| a.x.total_cmp(&b.x));
+            let label = if names.len() == 1 && x_key.is_some() { format!("z = {z} m") } else { format!("z = {z} m, {name}") };
+            if !points.is_empty() {
+                series.push(PlotSeries { label, column: Some(column.clone()), points });
+            }
+        }
+    }
+    if !series.is_empty() {
+        panels.push(PlotPanel { column: COVERAGE_PANEL.to_string(), label: "dynamic coverage (m²)".to_string(), scale: 1.0, series });
     }
     Ok(StudyPlot { x: x_name, panels })
 }

@@ -3,9 +3,35 @@
 use super::ResultRow;
 use crate::error::{Error, Result};
 
+/// The working heights of the rows' coverage, ascending, each once.
+fn coverage_heights(rows: &[ResultRow]) -> Vec<f64> {
+    let mut heights: Vec<f64> = rows.iter().flat_map(|r| r.coverage.iter().flatten().map(|c| c.z_m)).collect();
+    heights.sort_by(f64::total_cmp);
+    heights.dedup();
+    heights
+}
+
+/// The coverage columns of height `z`: `coverage_z<z>_<workspace>_<figure>`,
+/// z as written in metres (`coverage_z5_dynamic_m2`, `coverage_z2.5_…`).
+fn coverage_columns(z: f64, with_pitch: bool) -> Vec<String> {
+    let mut names = Vec::new();
+    for ws in ["dynamic", "static"] {
+        for figure in ["m2", "rect_x_m", "rect_y_m"] {
+            names.push(format!("coverage_z{z}_{ws}_{figure}"));
+        }
+        if with_pitch {
+            names.push(format!("coverage_z{z}_{ws}_pitch_percent"));
+        }
+    }
+    names
+}
+
 /// The results table: inputs, then the summary figures, then the footprint
-/// metrics (formatted as `footprint-sweep` formats them), then timing.
+/// metrics (formatted as `footprint-sweep` formats them), then the coverage
+/// at each working height (as `coverage.csv` formats it), then timing.
 pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
+    let heights = coverage_heights(rows);
+    let with_pitch = rows.iter().flat_map(|r| r.coverage.iter().flatten()).any(|c| c.dynamic.pitch_covered_percent.is_some() || c.static_.pitch_covered_percent.is_some());
     let with_footprint = rows.iter().any(|r| r.footprint.is_some());
     let with_isotropic = rows.iter().any(|r| r.counts.isotropic.is_some());
     let with_set = rows.iter().any(|r| r.counts.set.is_some());
@@ -42,6 +68,10 @@ pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
             ]
             .map(String::from),
         );
+    }
+    if !heights.is_empty() {
+        header.push("coverage_spacing_m".into());
+        heights.iter().for_each(|&z| header.extend(coverage_columns(z, with_pitch)));
     }
     header.extend(["backend", "elapsed_s"].map(String::from));
     let fail = |e: csv::Error| Error::Internal(format!("writing CSV: {e}"));
@@ -87,6 +117,23 @@ pub fn results_csv(keys: &[String], rows: &[ResultRow]) -> Result<String> {
                     rec.extend(f.csv_fields());
                 }
                 None => rec.extend(std::iter::repeat_n(String::new(), 7)),
+            }
+        }
+        if !heights.is_empty() {
+            let at = |z: f64| r.coverage.iter().flatten().find(|c| c.z_m == z);
+            rec.push(r.coverage.as_ref().and_then(|c| c.first()).map(|c| c.spacing_m.to_string()).unwrap_or_default());
+            for &z in &heights {
+                match at(z) {
+                    Some(c) => {
+                        for f in [&c.dynamic, &c.static_] {
+                            rec.extend([format!("{:.4}", f.area_m2), m3(f.rect_x_m), m3(f.rect_y_m)]);
+                            if with_pitch {
+                                rec.push(m3(f.pitch_covered_percent));
+                            }
+                        }
+                    }
+                    None => rec.extend(std::iter::repeat_n(String::new(), coverage_columns(z, with_pitch).len())),
+                }
             }
         }
         rec.push(r.backend.clone());

@@ -282,3 +282,22 @@ fn footprint_sweeps_default_to_heights_around_the_rigs_own_masts() {
     let paper: Vec<f64> = (0..29).map(|k| 1.0 + 0.5 * k as f64).collect();
     assert_eq!(table1, paper);
 }
+
+/// A coverage section counts all it allocates against the memory budget
+/// (bitmask, flags, figure field), not the bitmask alone: at 1 cm, Table 1's
+/// plane is 25 million nodes, 25 MB of bitmask but over 150 MB in all.
+#[test]
+fn a_coverage_section_beyond_the_memory_budget_is_refused_before_work() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("never");
+    let o = Command::new(BIN)
+        .args(["coverage", "--spacing", "0.01", "--heights", "0", "--out", out.to_str().unwrap()])
+        .env("CABLESPACE_MEMORY_LIMIT", "100M")
+        .env("NODEVICE_SELECT", "1")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("the grid is too large") && err.contains("25010001 nodes"), "{err}");
+    assert!(!out.exists(), "refused before the output directory is made");
+}

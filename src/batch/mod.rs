@@ -178,12 +178,7 @@ pub fn check(study: &Study) -> Result<()> {
         }
         if let Some(plan) = &v.coverage {
             for &z in &plan.heights {
-                let plane = crate::sections::coverage::plane_scenario(&v.scenario, z, plan.spacing_m).map_err(|e| name(v, e))?;
-                let nodes = plane.grid.len();
-                // The plane's bitmask, then per node its flag in `measure`
-                // and its value in the figure's field (an f32).
-                let per_node = EvalOptions::default().bytes_per_node(&plane) + 1 + 4;
-                crate::volume::check_memory(nodes, nodes as u64 * per_node).map_err(|e| name(v, e))?;
+                crate::sections::coverage::checked_plane(&v.scenario, z, plan.spacing_m).map_err(|e| name(v, e))?;
             }
         }
     }

@@ -102,6 +102,17 @@ pub fn plane_scenario(base: &Scenario, z: f64, spacing: f64) -> Result<Scenario>
     config.validate().map_err(|m| Error::ConfigInvalid { origin: format!("horizontal section at z = {z} m over the site"), message: m.0 })
 }
 
+/// The section of `base` at height `z`, refused (with the numbers) when it
+/// does not fit the memory budget: its bitmask, then per node its flag in
+/// [`measure`] and its value in the figure's field (an f32).
+pub fn checked_plane(base: &Scenario, z: f64, spacing: f64) -> Result<Scenario> {
+    let plane = plane_scenario(base, z, spacing)?;
+    let nodes = plane.grid.len();
+    let per_node = crate::backend::EvalOptions::default().bytes_per_node(&plane) + 1 + 4;
+    crate::volume::check_memory(nodes, (nodes as u64).saturating_mul(per_node))?;
+    Ok(plane)
+}
+
 /// Below the centre of the pulleys, at height `z`.
 fn rig_centre(s: &Scenario, z: f64) -> DVec3 {
     let (lo, hi) = s.robot.pulley_bounds();

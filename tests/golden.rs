@@ -5,6 +5,10 @@
 //! description, the version), hashed and compared with
 //! `tests/golden/outputs.sha256`.
 //!
+//! The HTML pages are left out: each is made of files hashed here (its
+//! figures byte for byte, its numbers from the JSON files), and its wording
+//! is checked by the page tests, not frozen.
+//!
 //! That manifest was written by the code before the application layer was
 //! rebuilt (`CABLESPACE_GOLDEN=write cargo test --release --test golden`),
 //! whose numbers the physics tests check independently; a refactor must
@@ -70,7 +74,7 @@ fn files(dir: &Path) -> Vec<PathBuf> {
         let p = e.unwrap().path();
         if p.is_dir() {
             out.extend(files(&p));
-        } else if !p.file_name().unwrap().to_string_lossy().starts_with('.') {
+        } else if !p.file_name().unwrap().to_string_lossy().starts_with('.') && p.extension().is_none_or(|e| e != "html") {
             out.push(p);
         }
     }

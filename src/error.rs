@@ -108,6 +108,10 @@ pub enum Error {
     #[error("{path} is not a cablespace results directory: {why}")]
     Results { path: PathBuf, why: String },
 
+    /// Two rigs whose results cannot be set node by node side by side.
+    #[error("cannot compare the two rigs: {0}")]
+    Incomparable(String),
+
     /// A failure inside cablespace that no input explains.
     #[error("internal error: {0}")]
     Internal(String),

@@ -148,9 +148,11 @@ impl Robot {
     }
 }
 
-/// One number when all four are equal, else "a/b/c/d".
+/// One number when all four are equal, else "a/b/c/d"; to 0.01 N (a limit
+/// divided by a safety factor of 1.5 is 4666.67 N, not 4666.666666666667).
 pub fn per_cable(v: &[f64; 4]) -> String {
-    if v.iter().all(|x| *x == v[0]) { format!("{}", v[0]) } else { v.map(|x| x.to_string()).join("/") }
+    let n = |x: f64| crate::config::num((x * 100.0).round() / 100.0);
+    if v.iter().all(|x| *x == v[0]) { n(v[0]) } else { v.map(n).join("/") }
 }
 
 /// Motion requirements: the acceleration magnitude of the six inertial cases

@@ -87,7 +87,7 @@ fn the_report_shows_the_runs_numbers_and_report_dir_writes_the_same_page() {
     }
     // Table 1: the paper's section, its figure and the binding limit.
     assert!(text.contains("Against the paper (Table 1)") && text.contains("dynamic / static volume 81.4 %"));
-    assert!(text.contains("The winch limit t_max = 980 N binds"));
+    assert!(text.contains("The cable limit t_max = 980 N binds"));
     // Every PNG of the run is in the page, byte for byte.
     let mut embedded = 0;
     for e in std::fs::read_dir(&out).unwrap() {
@@ -127,6 +127,15 @@ fn a_custom_rigs_report_has_its_venue_and_no_paper() {
     let text = text_of(&std::fs::read_to_string(out.join("report.html")).unwrap());
     assert!(text.contains("<title>Workspace report: Example Stadium</title>"));
     assert!(!text.contains("Against the paper"), "the paper's figures are for Table 1 only");
+    // Tension limits read as people write them, and the winch rating a
+    // safety factor needs is on the page, not only the cable tension.
+    let sf = tmp.path().join("sf");
+    ok(&cablespace(&["run", "--backend", "cpu", "-q", "--set", "robot.safety_factor=1.5", "--set", "grid.spacing=1", "--footprint-spacing", "1", "--out", sf.to_str().unwrap()]));
+    let sf_text = text_of(&std::fs::read_to_string(sf.join("report.html")).unwrap());
+    assert!(sf_text.contains("t ∈ [10, 653.33] N (980 N winches / safety factor 1.5)"), "the title's limits");
+    let winch = json(&sf.join("summary.json"))["winch"]["max_tension_n"].as_f64().unwrap();
+    assert!(sf_text.contains(&format!("{} N (safety factor 1.5)", grouped(winch * 1.5, 1))), "the winch rating {}", grouped(winch * 1.5, 1));
+    assert!(!sf_text.contains("653.333") && !sf_text.contains("0000000"), "unrounded numbers on the page");
     // The pitch and its coverage, and the four pulleys as configured.
     assert!(text.contains("pitch covered"));
     for p in ["65", "-65", "45", "-45", "28", "29", "30", "31"] {
@@ -148,6 +157,10 @@ fn report_refuses_what_is_not_a_results_directory() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no summary.json"), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read_dir(&empty).unwrap().count(), 0, "nothing written");
+
+    let o = cablespace(&["report", concat!(env!("CARGO_MANIFEST_DIR"), "/assets/table1.toml")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("it is a file"));
 
     std::fs::write(empty.join("summary.json"), "{\"grid\": 3}").unwrap();
     let o = cablespace(&["report", empty.to_str().unwrap()]);
@@ -280,8 +293,16 @@ fn compare_refuses_grids_that_do_not_line_up_and_bad_names() {
     let o = cablespace(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("grid spacing 2 m differs from the first rig's 1 m"));
-    assert!(!out.join("compare.json").exists() && !out.join("compare.html").exists());
+    assert!(!out.exists(), "refused before the output directory is made");
 
+    // A config whose grid does not line up is refused before it runs.
+    let coarse = tmp.path().join("coarse.toml");
+    let table1 = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/table1.toml")).unwrap();
+    std::fs::write(&coarse, table1.replace("spacing = 0.5", "spacing = 2.0")).unwrap();
+    let o = cablespace(&["compare", a.to_str().unwrap(), coarse.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot compare the two rigs: the second rig's grid spacing 2 m"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.join("coarse").exists(), "the config was run although its grid cannot line up");
     let o = cablespace(&["compare", a.to_str().unwrap(), tmp.path().join("nothing").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no such results directory or config file"));
@@ -293,4 +314,18 @@ fn compare_refuses_grids_that_do_not_line_up_and_bad_names() {
     let o = cablespace(&["compare", bad.to_str().unwrap(), a.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!out.join("bad").exists());
+}
+
+#[test]
+fn working_heights_below_the_ground_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    for args in [vec!["coverage", "--heights", "-5"], vec!["run", "--set", "site.working_heights=[-5]"]] {
+        let mut a = args.clone();
+        a.extend(["--out", out.to_str().unwrap()]);
+        let o = cablespace(&a);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("working height -5 m is below the ground"), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(!out.exists());
+    }
 }

@@ -45,13 +45,13 @@ enum Input {
     Config(PathBuf),
 }
 
-fn input(path: &Path) -> Result<Input> {
+/// The side and its grid, read and validated before anything runs.
+fn input(path: &Path) -> Result<(Input, cablespace::geometry::Grid)> {
     if path.is_dir() {
-        Ok(Input::Results(path.to_path_buf()))
+        Ok((Input::Results(path.to_path_buf()), compare::results_grid(path)?))
     } else if path.is_file() {
-        // Validated now, before anything runs.
-        cablespace::config::load(cablespace::config::Source::File(path), &[])?;
-        Ok(Input::Config(path.to_path_buf()))
+        let scenario = cablespace::config::load(cablespace::config::Source::File(path), &[])?;
+        Ok((Input::Config(path.to_path_buf()), scenario.grid))
     } else {
         Err(usage(format!("{}: no such results directory or config file", path.display())))
     }
@@ -77,7 +77,10 @@ fn heights_of(input: &Input) -> Result<Vec<f64>> {
 }
 
 pub fn run(args: &CompareArgs, quiet: bool) -> Result<()> {
-    let inputs = [input(&args.a)?, input(&args.b)?];
+    let ((a, grid_a), (b, grid_b)) = (input(&args.a)?, input(&args.b)?);
+    // The grids must line up before either rig is run.
+    compare::union_grid(&grid_a, &grid_b)?;
+    let inputs = [a, b];
     let names = match &args.names {
         Some(n) if n.len() == 2 => [n[0].trim().to_string(), n[1].trim().to_string()],
         Some(n) => return Err(usage(format!("--names takes two names separated by a comma, not {}", n.len()))),

@@ -18,7 +18,8 @@ pub struct ReportArgs {
 
 pub fn run(args: &ReportArgs, quiet: bool) -> Result<()> {
     if !args.dir.is_dir() {
-        return Err(cablespace::Error::Results { path: args.dir.clone(), why: "no such directory".into() }.into());
+        let why = if args.dir.exists() { "it is a file; give the directory `run --out` wrote" } else { "no such directory" };
+        return Err(cablespace::Error::Results { path: args.dir.clone(), why: why.into() }.into());
     }
     let page = cablespace::report::workspace_report(args.dir.as_path())?;
     let out = OutputDir::prepare(&args.dir)?;

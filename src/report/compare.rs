@@ -16,7 +16,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::html::{HtmlPage, Image, Table, generator_footer};
-use super::workspace_page::{Results, num, thousands, trim};
+use super::workspace_page::{Results, decimal, num, thousands, trim};
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
 use crate::output::OutputDir;
@@ -166,19 +166,24 @@ fn offset(outer: &Grid, inner: &Grid) -> [usize; 3] {
     [d.x.round() as usize, d.y.round() as usize, d.z.round() as usize]
 }
 
-/// The grid holding both, when they share a lattice.
-fn union_grid(a: &Grid, b: &Grid, b_dir: &Path) -> Result<Grid> {
+/// The grid holding both, when they share a lattice: the same spacing, and
+/// origins a whole number of spacings apart.
+pub fn union_grid(a: &Grid, b: &Grid) -> Result<Grid> {
     let s = a.spacing;
     if (a.spacing - b.spacing).abs() > 1e-9 * s {
-        return Err(invalid(
-            b_dir,
-            format!("its grid spacing {} m differs from the first rig's {} m; compare needs one spacing (set grid.spacing the same in both)", trim(b.spacing), trim(s)),
-        ));
+        return Err(Error::Incomparable(format!(
+            "the second rig's grid spacing {} m differs from the first rig's {} m; compare needs one spacing (set grid.spacing the same in both)",
+            trim(b.spacing),
+            trim(s)
+        )));
     }
     let shift = (b.origin - a.origin) / s;
     for (axis, d) in ["x", "y", "z"].iter().zip(shift.to_array()) {
         if (d - d.round()).abs() > 1e-6 {
-            return Err(invalid(b_dir, format!("its grid is offset from the first rig's by {} spacings in {axis}, not a whole number: the nodes do not coincide (align the grids' bounds)", d)));
+            return Err(Error::Incomparable(format!(
+                "the second rig's grid is offset from the first rig's by {} spacings in {axis}, not a whole number, so their nodes do not coincide (give both the same grid.{axis} bounds, or bounds a whole number of spacings apart)",
+                decimal(d, 3)
+            )));
         }
     }
     let top = |g: &Grid| g.node(g.nx - 1, g.ny - 1, g.nz - 1);
@@ -186,6 +191,11 @@ fn union_grid(a: &Grid, b: &Grid, b_dir: &Path) -> Result<Grid> {
     let hi = top(a).max(top(b));
     let n = |lo: f64, hi: f64| ((hi - lo) / s).round() as usize + 1;
     Ok(Grid { nx: n(origin.x, hi.x), ny: n(origin.y, hi.y), nz: n(origin.z, hi.z), spacing: s, origin })
+}
+
+/// The grid of a results directory (its summary.json's), checked readable.
+pub fn results_grid(dir: &Path) -> Result<Grid> {
+    Ok(Results::read(dir)?.scenario.grid)
 }
 
 /// Stamp one rig's workspaces into the difference volume.
@@ -237,7 +247,7 @@ fn class(d: u8) -> f32 {
 /// difference.npy, the difference figures and compare.html in `out`.
 pub fn write_comparison(a: &Side, b: &Side, out: &OutputDir) -> Result<Comparison> {
     let (la, lb) = (Loaded::read(a)?, Loaded::read(b)?);
-    let union = union_grid(&la.grid(), &lb.grid(), b.dir)?;
+    let union = union_grid(&la.grid(), &lb.grid())?;
     let mut diff = crate::volume::allocate_zeroed::<u8>(union.len())?;
     stamp(&mut diff, &union, &la, A_STATIC, A_DYNAMIC);
     stamp(&mut diff, &union, &lb, B_STATIC, B_DYNAMIC);
@@ -275,7 +285,7 @@ pub fn write_comparison(a: &Side, b: &Side, out: &OutputDir) -> Result<Compariso
 
     let shape = [union.nz as u64, union.ny as u64, union.nx as u64];
     out.write_with("difference.npy", |w| crate::output::write_npy_u8(w, &shape, &diff))?;
-    let figures = difference_figures(&comparison, &diff, &la.name, &lb.name)?;
+    let figures = difference_figures(&comparison, &diff, &la.name, &lb.name, &la.results.scenario.site)?;
     for (name, fig) in &figures {
         super::write_png(out, name, fig)?;
     }
@@ -297,27 +307,32 @@ pub fn write_comparison(a: &Side, b: &Side, out: &OutputDir) -> Result<Compariso
 
 /// The difference figures: the dynamic workspace at each working height and
 /// in the vertical plane through the rig's centre (A only, B only, both).
-fn difference_figures(c: &Comparison, diff: &[u8], name_a: &str, name_b: &str) -> Result<Vec<(&'static str, figure::Figure)>> {
+fn difference_figures(c: &Comparison, diff: &[u8], name_a: &str, name_b: &str, site: &crate::site::Site) -> Result<Vec<(&'static str, figure::Figure)>> {
     let g = c.grid;
     let classes = Colormap::categorical("compare", &[BACKGROUND, BOTH, ONLY_A, ONLY_B]);
     let label_a = format!("{name_a} only");
     let label_b = format!("{name_b} only");
-    let legend = [(BOTH, "both"), (ONLY_A, label_a.as_str()), (ONLY_B, label_b.as_str()), (BACKGROUND, "neither")];
+    let mut legend = vec![(BOTH, "both"), (ONLY_A, label_a.as_str()), (ONLY_B, label_b.as_str()), (BACKGROUND, "neither")];
+    legend.extend(crate::render::overlay::site_legend(site));
     let half = g.spacing / 2.0;
     let top = g.node(g.nx - 1, g.ny - 1, g.nz - 1);
     let (x, y) = (g.origin.x - half..top.x + half, g.origin.y - half..top.y + half);
     let plane = g.nx * g.ny;
     let mut panels = Vec::new();
+    let mut ranges = None;
     for layer in &c.layers {
         let k = ((layer.z_m - g.origin.z) / g.spacing).round() as usize;
         let field: Vec<f32> = diff[k * plane..(k + 1) * plane].iter().map(|&d| class(d)).collect();
         let (w, h) = FieldImage::size_for(g.nx, g.ny, 360);
         let image = FieldImage { field: &field, nx: g.nx, ny: g.ny, width: w, height: h, range: (0.0, 3.0), colormap: &classes, categorical: true };
-        let caption = format!("z = {} m: {} only {}, {} only {} nodes", trim(layer.z_m), name_a, layer.only_a_nodes, name_b, layer.only_b_nodes);
-        panels.push((colorize_cpu(&image), caption));
+        // The site drawn on each layer (the first rig's pitch and stands).
+        let (raster, px, py) = super::draw_site(colorize_cpu(&image), site, &x, &y);
+        ranges = Some((px, py));
+        panels.push((raster, format!("z = {} m", decimal(layer.z_m, 2))));
     }
     let title = format!("Dynamic workspace at the working heights: {name_a} against {name_b}\ngrid {} m (the layer nearest each height)", trim(g.spacing));
-    let layers = figure::grid_figure(&panels, panels.len().min(3), x.clone(), y, &legend, &title)?;
+    let (lx, ly) = ranges.unwrap_or((x.clone(), y));
+    let layers = figure::grid_figure(&panels, panels.len().min(3), lx, ly, &legend, &title)?;
 
     // The vertical plane y = centre of the grid (x across, z up).
     let j = g.ny / 2;
@@ -372,7 +387,7 @@ fn table_csv(c: &Comparison) -> String {
     let _ = w.write_record(["quantity", &c.a.name, &c.b.name, "difference (second − first)"]);
     for r in rows(c) {
         // Plain numbers in the CSV (no thousands separators, ASCII minus).
-        let r: Vec<String> = r.iter().map(|s| s.replace(',', "").replace('−', "-")).collect();
+        let r: Vec<String> = r.iter().map(|s| if s == "–" { String::new() } else { s.replace(',', "").replace('−', "-") }).collect();
         let _ = w.write_record(&r);
     }
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
@@ -403,6 +418,11 @@ fn page(c: &Comparison, figures: &[(String, Vec<u8>)]) -> HtmlPage {
         c.grid.nz,
         trim(c.grid.spacing)
     ));
+    let mut l = Table::new(["dynamic workspace at z (m)", &format!("{} only (nodes)", a.name), &format!("{} only (nodes)", b.name), "both (nodes)"]);
+    for layer in &c.layers {
+        l.row([decimal(layer.z_m, 2), thousands(layer.only_a_nodes as f64, 0), thousands(layer.only_b_nodes as f64, 0), thousands(layer.both_nodes as f64, 0)]);
+    }
+    page.table(&l);
     let captions = [("difference_layers.png", "The dynamic workspaces at the working heights"), ("difference_section.png", "The dynamic workspaces in the vertical plane through the centre")];
     let images: Vec<Image<'_>> = figures
         .iter()

@@ -27,6 +27,7 @@ h2 { margin: 28px 0 8px; padding-bottom: 4px; border-bottom: 1px solid var(--rul
 h3 { margin: 18px 0 6px; font-size: 16px; }
 p { margin: 6px 0; max-width: 70em; }
 p.note { color: var(--muted); font-size: 13px; }
+.table-wrap { max-width: 100%; overflow-x: auto; }
 table { border-collapse: collapse; margin: 8px 0 14px; font-size: 14px; }
 th, td { padding: 4px 10px; border-bottom: 1px solid var(--rule); text-align: left; vertical-align: top; }
 th { background: var(--band); font-weight: 600; }
@@ -95,7 +96,8 @@ impl Table {
         let mut s = String::new();
         let key_value = class.is_some();
         let class = class.map(|c| format!(" class=\"{c}\"")).unwrap_or_default();
-        let _ = write!(s, "<table{class}>");
+        // Wide tables scroll inside the page instead of widening it.
+        let _ = write!(s, "<div class=\"table-wrap\"><table{class}>");
         if let Some(c) = &self.caption {
             let _ = write!(s, "<caption>{}</caption>", escape(c));
         }
@@ -117,7 +119,7 @@ impl Table {
             }
             s.push_str("</tr>");
         }
-        s.push_str("</tbody></table>\n");
+        s.push_str("</tbody></table></div>\n");
         s
     }
 }

@@ -111,11 +111,15 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
             if let Some(area) = num(row, &["dynamic", "area_m2"]) {
                 let z = num(row, &["z_m"]).unwrap_or(f64::NAN);
                 let pitch = num(row, &["dynamic", "pitch_covered_percent"]).map_or(String::new(), |p| format!(", {p:.1} % of the pitch"));
-                rows.push((format!("coverage at z = {} m", trim(z)), format!("{} m²{pitch}", thousands(area, 1))));
+                rows.push((format!("dynamic coverage at z = {} m", decimal(z, 2)), format!("{} m²{pitch}", thousands(area, 1))));
             }
         }
         if let Some(w) = &m.winch {
-            rows.push(("winch tension needed".to_string(), format!("{} N at most ({})", thousands(w.max_tension_n, 1), w.load_cases)));
+            rows.push(("largest cable tension needed".to_string(), format!("{} N ({})", thousands(w.max_tension_n, 1), w.load_cases)));
+            let sf = self.scenario.robot.safety_factor;
+            if sf != 1.0 {
+                rows.push(("winch rating needed".to_string(), format!("{} N (safety factor {})", thousands(w.max_tension_n * sf, 1), trim(sf))));
+            }
         }
         rows
     }
@@ -137,11 +141,11 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
         }
         if let Some(winch) = &m.winch
             && winch.nodes_at_max > 0
-            && (winch.max_tension_n - s.robot.tension_max).abs() <= 1e-3
+            && (winch.max_tension_n - s.robot.tension_max).abs() <= 1e-3 * s.robot.tension_max.max(1.0)
         {
             w.push(format!(
-                "The winch limit t_max = {} N binds: {} nodes need it (it bounds the workspace there; a stronger winch moves that boundary).",
-                trim(winch.max_tension_n),
+                "The cable limit t_max = {} N binds: {} nodes need it (it bounds the workspace there; stronger winches move that boundary).",
+                decimal(winch.max_tension_n, 1),
                 thousands(winch.nodes_at_max as f64, 0)
             ));
         }
@@ -149,7 +153,7 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
             if let (Some(z), Some(gap)) = (num(row, &["z_m"]), num(row, &["dynamic", "pitch_uncovered_m2"]))
                 && gap > 0.0
             {
-                w.push(format!("At z = {} m, {} m² of the pitch is outside the dynamic workspace.", trim(z), thousands(gap, 1)));
+                w.push(format!("At z = {} m, {} m² of the pitch is outside the dynamic workspace.", decimal(z, 2), thousands(gap, 1)));
             }
         }
         if let Some(c) = &m.capability
@@ -209,7 +213,16 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
             ),
         ));
         if let Some(p) = &s.site.pitch {
-            kv.push(("pitch".to_string(), format!("x {} … {} m, y {} … {} m", trim(p.x_m[0]), trim(p.x_m[1]), trim(p.y_m[0]), trim(p.y_m[1]))));
+            kv.push((
+                "pitch".to_string(),
+                format!("{} × {} m: x {} … {} m, y {} … {} m", decimal(p.x_m[1] - p.x_m[0], 2), decimal(p.y_m[1] - p.y_m[0], 2), trim(p.x_m[0]), trim(p.x_m[1]), trim(p.y_m[0]), trim(p.y_m[1])),
+            ));
+        }
+        if !s.site.stands.is_empty() {
+            kv.push(("stands".to_string(), format!("{} outlines, drawn on every plan view", s.site.stands.len())));
+        }
+        if let Some(h) = &s.site.working_heights {
+            kv.push(("working heights".to_string(), h.iter().map(|z| format!("{} m", decimal(*z, 2))).collect::<Vec<_>>().join(", ")));
         }
         page.key_values(&kv);
         let mut pulleys = Table::new(["cable", "pulley x (m)", "y (m)", "z (m)"]);
@@ -256,10 +269,39 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
                 ("top_surface_static.png", "Top surface of the static workspace"),
                 ("top_surface_dynamic.png", "Top surface of the dynamic workspace"),
                 ("top_surface_difference.png", "How much lower the dynamic top is than the static one"),
-                ("transversal_median.png", "The median transversal section"),
-                ("transversal_diagonal.png", "The diagonal transversal section"),
             ],
         );
+        // Where each transversal runs, from its own data, so a venue can
+        // place it.
+        let lines: Vec<(String, &'static str)> = [("median", "transversal_median"), ("diagonal", "transversal_diagonal")]
+            .iter()
+            .filter_map(|(line, stem)| Some((self.transversal_caption(line, stem)?, *stem)))
+            .collect();
+        let found: Vec<(Vec<u8>, String, String)> = lines.iter().filter_map(|(c, stem)| Some((self.files.read(&format!("{stem}.png"))?, format!("{stem}.png"), c.clone()))).collect();
+        let images: Vec<Image<'_>> = found.iter().map(|(b, n, c)| Image { bytes: b, mime: "image/png", caption: c, file: Some(n) }).collect();
+        page.figures(&images);
+    }
+
+    /// "The median transversal: from (x, y) to (x, y), …" from the section's CSV.
+    fn transversal_caption(&self, line: &str, stem: &str) -> Option<String> {
+        let text = String::from_utf8(self.files.read(&format!("{stem}.csv"))?).ok()?;
+        let mut rows = text.lines();
+        let header: Vec<&str> = rows.next()?.split(',').collect();
+        let (ix, iy) = (header.iter().position(|h| *h == "x_m")?, header.iter().position(|h| *h == "y_m")?);
+        let point = |row: &str| -> Option<(f64, f64)> {
+            let cells: Vec<&str> = row.split(',').collect();
+            Some((cells.get(ix)?.parse().ok()?, cells.get(iy)?.parse().ok()?))
+        };
+        let body: Vec<&str> = rows.filter(|r| !r.is_empty()).collect();
+        let (a, b) = (point(body.first()?)?, point(body.last()?)?);
+        let how = if line == "median" { "parallel to x through the middle of the grid" } else { "along the grid's diagonal, from its lowest x and y corner" };
+        Some(format!(
+            "The {line} transversal section ({how}): the top of the workspaces from ({}, {}) to ({}, {}) m, and the tensions that cap it",
+            decimal(a.0, 2),
+            decimal(a.1, 2),
+            decimal(b.0, 2),
+            decimal(b.1, 2)
+        ))
     }
 
     fn models(&self, page: &mut HtmlPage) {
@@ -291,7 +333,7 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
             page.script(VIEWER);
             page.script(&format!("CablespaceViewer.mount(document.getElementById(\"model-view\"), [{}]);", models.join(", ")));
         }
-        page.note("The .glb files (workspace surface, masts, pulleys, ground) open in any glTF viewer, e.g. by dragging them onto a browser-based one or in Blender; the .stl files (the surface alone) in CAD tools.");
+        page.note("The .glb files (workspace surface, masts, pulleys, ground) open in any glTF viewer, e.g. by dragging them onto a browser-based one or in Blender; the .stl files (the surface alone) in CAD tools. The surface lies half a grid spacing outside the outermost workspace nodes (so its volume compares with nodes × spacing³): it reaches that far below the ground too.");
     }
 
     fn coverage_rows(&self) -> Vec<&Value> {
@@ -321,7 +363,7 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
                 }
             });
             let mut row = vec![
-                trim(num(r, &["z_m"]).unwrap_or(f64::NAN)),
+                decimal(num(r, &["z_m"]).unwrap_or(f64::NAN), 2),
                 num(r, &["dynamic", "area_m2"]).map_or("–".into(), |a| thousands(a, 1)),
                 extent("x_extent_m"),
                 extent("y_extent_m"),
@@ -346,10 +388,13 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
         page.section("footprint", "Ground footprint and mast height");
         if !rows.is_empty() {
             let mut t = Table::new(["mast height H (m)", "dynamic area (m²)", "dynamic side (m)", "static area (m²)", "static side (m)"]);
+            let rig_h = self.scenario.rig.mast_height();
             for r in rows {
                 let side = |w: &str| num(r, &[w, "side_m"]).map_or("–".to_string(), |s| format!("{s:.2}"));
+                let h = num(r, &["H_m"]).unwrap_or(f64::NAN);
+                let this = if (h - rig_h).abs() < 1e-6 { " (this rig)" } else { "" };
                 t.row([
-                    trim(num(r, &["H_m"]).unwrap_or(f64::NAN)),
+                    format!("{}{this}", decimal(h, 2)),
                     num(r, &["dynamic", "area_m2"]).map_or("–".into(), |a| thousands(a, 1)),
                     side("dynamic"),
                     num(r, &["static", "area_m2"]).map_or("–".into(), |a| thousands(a, 1)),
@@ -406,6 +451,10 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
                 ("median, 95th percentile".to_string(), format!("{} N, {} N", thousands(w.median_tension_n, 1), thousands(w.p95_tension_n, 1))),
                 ("over".to_string(), format!("{} nodes", thousands(w.nodes as f64, 0))),
             ];
+            let sf = self.scenario.robot.safety_factor;
+            if sf != 1.0 {
+                kv.push(("winch rating needed (× safety factor)".to_string(), format!("{} N: cables are held to the rating / {} ({} N configured)", thousands(w.max_tension_n * sf, 1), trim(sf), crate::geometry::per_cable(&self.scenario.robot.cable_rating()))));
+            }
             if let Some(t) = w.max_torque_nm {
                 kv.push(("winch torque".to_string(), format!("{} N·m", thousands(t, 1))));
             }
@@ -466,6 +515,17 @@ fn span(a: &[Value]) -> String {
         (Some(lo), Some(hi)) => format!("{lo:.2} … {hi:.2}"),
         _ => "–".to_string(),
     }
+}
+
+/// `x` rounded to `places` decimals, without trailing zeros (3.6, not
+/// 3.5999999999999996 or 3.60).
+pub(crate) fn decimal(x: f64, places: usize) -> String {
+    if !x.is_finite() {
+        return "–".to_string();
+    }
+    let s = format!("{x:.places$}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    if s == "-0" { "0".to_string() } else { s }
 }
 
 /// The shortest decimal of a configured value (15, 0.5, 26.5).

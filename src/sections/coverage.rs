@@ -67,7 +67,8 @@ pub fn default_heights(s: &Scenario) -> Vec<f64> {
 }
 
 /// The working heights of a run: `asked`, else the site's, else
-/// [`default_heights`]; refused when more than [`MAX_HEIGHTS`] or not finite.
+/// [`default_heights`]; refused when more than [`MAX_HEIGHTS`], not finite or
+/// below the ground.
 pub fn heights_for(s: &Scenario, asked: Option<&[f64]>) -> Result<Vec<f64>> {
     let heights = asked.map(<[f64]>::to_vec).or_else(|| s.site.working_heights.clone()).unwrap_or_else(|| default_heights(s));
     if heights.is_empty() || heights.len() > MAX_HEIGHTS {
@@ -75,6 +76,11 @@ pub fn heights_for(s: &Scenario, asked: Option<&[f64]>) -> Result<Vec<f64>> {
     }
     if let Some(z) = heights.iter().find(|z| !z.is_finite()) {
         return Err(Error::Range(format!("working height {z} is not a finite number of metres")));
+    }
+    // The ground is z = 0: a section below it would report coverage where
+    // the platform cannot be.
+    if let Some(z) = heights.iter().find(|z| **z < 0.0) {
+        return Err(Error::Range(format!("working height {z} m is below the ground (z = 0); working heights are heights above it")));
     }
     Ok(heights)
 }

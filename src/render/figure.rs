@@ -271,8 +271,17 @@ pub struct ColorBar<'a> {
     pub label: &'a str,
 }
 
-/// Legend entries drawn under a plot: a swatch and a label.
+/// Legend entries drawn under a plot: a swatch and a label. A colour with
+/// alpha 255 is a filled square; one made by [`outline_swatch`] a dashed
+/// outline.
 pub type Legend<'a> = &'a [([u8; 4], &'a str)];
+
+/// The legend colour of a dashed outline drawn in `color` (the stands of a
+/// site): drawn as a square of dashes over the legend's white, not filled.
+/// Its alpha is 0, which no filled swatch has (they are opaque).
+pub const fn outline_swatch(color: [u8; 4]) -> [u8; 4] {
+    [color[0], color[1], color[2], 0]
+}
 
 const LEFT: u32 = 78;
 const PAD: u32 = 12;
@@ -446,8 +455,25 @@ fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, legend: Legend
     let width = area.dim_in_pixel().0 as i32;
     for ((color, label), (x, row)) in legend.iter().zip(legend_layout(legend.iter().map(|e| e.1), x0, width)) {
         let y = 4 + row * LEGEND_ROW as i32;
-        drawing(area.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], RGBColor(color[0], color[1], color[2]).filled())))?;
-        drawing(area.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], BLACK.stroke_width(1))))?;
+        let rgb = RGBColor(color[0], color[1], color[2]);
+        if color[3] == 0 {
+            // A dashed outline of the filled square's 16 px, 2 px wide: three
+            // dashes of 4 px on each side, the corners drawn (a filled
+            // rectangle ends before its second corner).
+            for a in [0, 6, 12] {
+                for [(x0, y0), (x1, y1)] in [
+                    [(x + a, y), (x + a + 4, y + 2)],
+                    [(x + a, y + 14), (x + a + 4, y + 16)],
+                    [(x, y + a), (x + 2, y + a + 4)],
+                    [(x + 14, y + a), (x + 16, y + a + 4)],
+                ] {
+                    drawing(area.draw(&Rectangle::new([(x0, y0), (x1, y1)], rgb.filled())))?;
+                }
+            }
+        } else {
+            drawing(area.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], rgb.filled())))?;
+            drawing(area.draw(&Rectangle::new([(x, y), (x + 16, y + 16)], BLACK.stroke_width(1))))?;
+        }
         drawing(area.draw_text(label, &text(13), (x + 22, y + 1)))?;
     }
     Ok(())

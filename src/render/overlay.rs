@@ -59,7 +59,8 @@ pub fn site_legend(site: &Site) -> Vec<([u8; 4], &'static str)> {
         legend.push((PITCH.color, "pitch"));
     }
     if !site.stands.is_empty() {
-        legend.push((STAND.color, "stands"));
+        // Stands are dashed outlines on the map, and so is their swatch.
+        legend.push((super::figure::outline_swatch(STAND.color), "stands"));
     }
     legend
 }
@@ -178,5 +179,51 @@ mod tests {
         draw(&mut d, &(-10.0..10.0), &(-5.0..5.0), &[Outline { points: vec![DVec2::new(-9.0, 0.0), DVec2::new(9.0, 0.0)], closed: false, style: STAND }]);
         let row: Vec<bool> = (5..95).map(|x| d.pixels[(25 * 100 + x) as usize] == STAND.color).collect();
         assert!(row.iter().any(|&b| b) && row.iter().any(|&b| !b), "a dashed line has dashes and gaps");
+    }
+
+    /// The legend draws the stands as they are drawn on the map, a dashed
+    /// outline in their colour over white, and the pitch as a filled
+    /// swatch: under a figure, the stands' square is dashes of the stand
+    /// colour around a white inside, the pitch's square is white inside a
+    /// black border.
+    #[test]
+    fn the_stands_swatch_is_a_dashed_outline() {
+        let site = Site {
+            name: None,
+            pitch: Some(Rect { x_m: [-5.0, 5.0], y_m: [-2.5, 2.5] }),
+            stands: vec![vec![DVec2::new(-9.0, -4.0), DVec2::new(9.0, -4.0), DVec2::new(9.0, -3.0)]],
+            working_heights: None,
+        };
+        let legend = site_legend(&site);
+        assert_eq!(legend.iter().map(|e| e.1).collect::<Vec<_>>(), ["pitch", "stands"]);
+        let mut raster = Raster::new(300, 40);
+        raster.pixels.iter_mut().for_each(|p| *p = [0, 0, 0, 255]);
+        let fig = super::super::figure::map_figure(&raster, -10.0..10.0, -5.0..5.0, None, &legend, "t").unwrap();
+        let at = |x: u32, y: u32| -> [u8; 3] {
+            let i = ((y * fig.width + x) * 3) as usize;
+            [fig.rgb[i], fig.rgb[i + 1], fig.rgb[i + 2]]
+        };
+        // The stands' square: its top-left corner starts 4 px of stand
+        // colour rightwards and downwards (no antialiased text does).
+        let stand = [STAND.color[0], STAND.color[1], STAND.color[2]];
+        let corner = (0..fig.height - 4)
+            .flat_map(|y| (0..fig.width - 4).map(move |x| (x, y)))
+            .find(|&(x, y)| (0..4).all(|d| at(x + d, y) == stand && at(x, y + d) == stand))
+            .expect("the stands swatch in the stand colour");
+        let (x0, y0) = corner;
+        assert!(y0 > fig.height - 30, "the swatch is in the legend under the map (row {y0} of {})", fig.height);
+        // Dashes on every side, a white inside.
+        for side in [(0..16).map(|d| at(x0 + d, y0)).collect::<Vec<_>>(), (0..16).map(|d| at(x0 + d, y0 + 15)).collect(), (0..16).map(|d| at(x0, y0 + d)).collect(), (0..16).map(|d| at(x0 + 15, y0 + d)).collect()] {
+            let on = side.iter().filter(|&&c| c == stand).count();
+            assert!((9..16).contains(&on), "a dashed side: {side:?}");
+        }
+        for (dx, dy) in [(8, 8), (4, 4), (12, 12), (3, 8)] {
+            assert_eq!(at(x0 + dx, y0 + dy), [255, 255, 255], "the stands swatch is not filled (at +{dx}, +{dy})");
+        }
+        // The pitch's swatch, the entry before (30 px + 8 a letter of
+        // "pitch" to the left), is filled white inside a black border.
+        let xp = x0 - (30 + 8 * 5);
+        assert_eq!(at(xp + 8, y0 + 8), [255, 255, 255], "the pitch swatch is filled white");
+        assert_eq!(at(xp, y0 + 8), [0, 0, 0], "the pitch swatch's border");
     }
 }

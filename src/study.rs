@@ -141,8 +141,64 @@ pub struct Variant {
     pub coverage: Option<CoveragePlan>,
 }
 
-fn invalid(origin: &Path, message: impl std::fmt::Display) -> Error {
-    Error::ConfigInvalid { origin: origin.display().to_string(), message: message.to_string() }
+/// A problem with the study file itself, worded as one ("study file
+/// s.toml is invalid: …"), not as a robot config. The error enum has no
+/// study variant; `Range` (a user error, exit 2, no flag hint) carries the
+/// message as it is.
+fn study_error(path: &Path, what: &str, message: impl std::fmt::Display) -> Error {
+    Error::Range(format!("study file {} {what}: {message}", path.display()))
+}
+
+fn invalid(path: &Path, message: impl std::fmt::Display) -> Error {
+    study_error(path, "is invalid", message)
+}
+
+/// The unit of a config key's value, for axis labels and table headings
+/// (`robot.tension_max` → `N`); None for unknown or unitless keys.
+pub fn key_unit(key: &str) -> Option<&'static str> {
+    const UNITS: [(&str, &str); 23] = [
+        ("robot.mast_height", "m"),
+        ("robot.mast_spacing", "m"),
+        ("robot.centre", "m"),
+        ("robot.pulleys", "m"),
+        ("robot.mass", "kg"),
+        ("robot.gravity", "m/s²"),
+        ("robot.tension_min", "N"),
+        ("robot.tension_max", "N"),
+        ("robot.external_force", "N"),
+        ("motion.acceleration", "m/s²"),
+        ("motion.acceleration_box", "m/s²"),
+        ("motion.acceleration_list", "m/s²"),
+        ("grid.spacing", "m"),
+        ("grid.x", "m"),
+        ("grid.y", "m"),
+        ("grid.z", "m"),
+        ("cables.linear_density", "kg/m"),
+        ("cables.axial_stiffness", "N"),
+        ("wind.speed", "m/s"),
+        ("wind.drag_area", "m²"),
+        ("wind.air_density", "kg/m³"),
+        ("site.pitch", "m"),
+        ("site.working_heights", "m"),
+    ];
+    UNITS.iter().find(|(k, _)| *k == key).map(|(_, u)| *u)
+}
+
+/// A config key with its unit, `robot.tension_max (N)`; an unknown key as
+/// it is.
+pub fn key_label(key: &str) -> String {
+    match key_unit(key) {
+        Some(unit) => format!("{key} ({unit})"),
+        None => key.to_string(),
+    }
+}
+
+/// `key = value unit`, for a line or a point of a study (`robot.mass = 20 kg`).
+pub fn key_value_label(key: &str, value: &str) -> String {
+    match key_unit(key) {
+        Some(unit) => format!("{key} = {value} {unit}"),
+        None => format!("{key} = {value}"),
+    }
 }
 
 /// Parse a study file and expand and validate every variant (so a bad
@@ -155,15 +211,11 @@ pub fn load(path: &Path) -> Result<Study> {
 /// set`, before each variant's own keys, so a swept key keeps its values):
 /// `cablespace batch STUDY --set grid.spacing=0.25`.
 pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::ConfigRead { path: path.to_path_buf(), source: e })?;
-    let origin = format!("study {}", path.display());
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| Error::ConfigSyntax { origin: origin.clone(), message: config::describe_toml_error(&text, &e) })?;
-    let file = StudyFile::deserialize(toml::Value::Table(table)).map_err(|e| Error::ConfigSchema {
-        origin: origin.clone(),
-        message: e.message().split_whitespace().collect::<Vec<_>>().join(" "),
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Range(format!("cannot read study file {}: {e}", path.display())))?;
+    let table: toml::Table =
+        text.parse().map_err(|e: toml::de::Error| study_error(path, "is not valid TOML", config::describe_toml_error(&text, &e)))?;
+    let file = StudyFile::deserialize(toml::Value::Table(table))
+        .map_err(|e| study_error(path, "does not match the study schema", e.message().split_whitespace().collect::<Vec<_>>().join(" ")))?;
     let s = &file.study;
     let name_ok = !s.name.is_empty()
         && !s.name.starts_with('.')
@@ -458,6 +510,32 @@ mod tests {
         assert!(e.contains("variant 1") && e.contains("robot.mass = -1"), "{e}");
         let e = study("[study]\nname = \"t\"\n[sweep]\n\"robot.masss\" = [1]\n").unwrap_err().to_string();
         assert!(e.contains("masss"), "{e}");
+    }
+
+    /// Problems of the study file are named as the study file's, not a
+    /// config's.
+    #[test]
+    fn study_file_errors_say_study_file() {
+        let e = study("[study]\nname = \"t\"\n[[variant]]\n\"robot.mass\" = -1\n").unwrap_err().to_string();
+        assert!(e.starts_with("study file ") && e.contains("s.toml is invalid: variant 0"), "{e}");
+        assert!(!e.contains("config ("), "{e}");
+        let e = study("[study\n").unwrap_err().to_string();
+        assert!(e.starts_with("study file ") && e.contains("is not valid TOML"), "{e}");
+        let e = study("[study]\nname = \"t\"\ncolour = 1\n").unwrap_err().to_string();
+        assert!(e.starts_with("study file ") && e.contains("does not match the study schema"), "{e}");
+        let e = load(Path::new("/nonexistent/nosuchstudy.toml")).unwrap_err();
+        assert!(e.is_user_error());
+        assert!(e.to_string().starts_with("cannot read study file /nonexistent/nosuchstudy.toml: "), "{e}");
+    }
+
+    #[test]
+    fn known_keys_have_units() {
+        assert_eq!(key_label("robot.tension_max"), "robot.tension_max (N)");
+        assert_eq!(key_label("motion.acceleration"), "motion.acceleration (m/s²)");
+        assert_eq!(key_label("cables.linear_density"), "cables.linear_density (kg/m)");
+        assert_eq!(key_label("site.name"), "site.name");
+        assert_eq!(key_value_label("robot.mass", "20"), "robot.mass = 20 kg");
+        assert_eq!(key_value_label("robot.anything", "1"), "robot.anything = 1");
     }
 
     #[test]

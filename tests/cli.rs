@@ -498,3 +498,32 @@ fn the_documented_threshold_selects_the_dynamic_workspace_of_a_run() {
     // The only values from 127 up are 127 and 255.
     assert!(data.iter().all(|&v| v <= 127 || v == 255));
 }
+
+/// A `--set` value that is not TOML (unquoted text) is refused with the
+/// quoting that works; the quoted form is taken.
+#[test]
+fn unquoted_text_in_set_is_refused_with_the_quoted_form() {
+    rejects(&["--set", "site.name=Foo"], "--set 'site.name=\"Foo\"'");
+    let assert = cablespace().args(["config", "--set", "site.name=\"Foo\""]).assert().success();
+    let text = String::from_utf8_lossy(&assert.get_output().stdout).to_string();
+    assert!(text.contains("name = \"Foo\""), "{text}");
+}
+
+/// A study file's problems are named as the study file's, not a config's.
+#[test]
+fn study_file_errors_name_the_study_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let refused = |study: &Path, needle: &str| {
+        let assert = cablespace().current_dir(dir.path()).arg("batch").arg(study).args(["--out", "o"]).assert().code(2);
+        let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(stderr.contains(needle), "stderr lacks `{needle}`:\n{stderr}");
+        assert!(!stderr.contains("config (") && !stderr.contains("config file") && !stderr.contains("panicked"), "{stderr}");
+        assert!(!dir.path().join("o").exists());
+    };
+    refused(Path::new("nosuchstudy.toml"), "cannot read study file nosuchstudy.toml");
+    let bad = dir.path().join("s1.toml");
+    std::fs::write(&bad, "[study]\nname = \"s1\"\n[[variant]]\n\"robot.mass\" = -1\n").unwrap();
+    refused(&bad, &format!("study file {} is invalid: variant 0", bad.display()));
+    std::fs::write(&bad, "[study]\nname = \"s1\"\nsweep = 3\n").unwrap();
+    refused(&bad, "does not match the study schema");
+}

@@ -66,6 +66,19 @@ fn num(s: &str) -> f64 {
     s.parse().unwrap_or_else(|_| panic!("`{s}` is not a number"))
 }
 
+/// `v` as the page writes it: `decimals` places, commas between groups of
+/// three digits, a minus sign (U+2212) when it does not round to zero.
+fn people(v: f64, decimals: usize) -> String {
+    let digits = format!("{:.*}", decimals, v.abs());
+    let (int, frac) = match digits.find('.') {
+        Some(i) => (&digits[..i], &digits[i..]),
+        None => (digits.as_str(), ""),
+    };
+    let groups: Vec<String> = int.as_bytes().rchunks(3).rev().map(|c| String::from_utf8(c.to_vec()).unwrap()).collect();
+    let sign = if v < 0.0 && digits.bytes().any(|b| (b'1'..=b'9').contains(&b)) { "−" } else { "" };
+    format!("{sign}{}{frac}", groups.join(","))
+}
+
 fn series(dir: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("study_series.json")).unwrap()).unwrap()
 }
@@ -161,24 +174,24 @@ fn a_sweep_plots_its_results_against_the_swept_keys() {
     // x: the key with the most values; a line per mass.
     assert_eq!(series(&out)["x"], "motion.acceleration");
     let columns = ["static_m3", "dynamic_m3", "dynamic_static_ratio", "static_side_m", "dynamic_side_m"];
-    let points = check_points(&out, |row| format!("robot.mass = {}", row["robot.mass"]), &columns);
+    let points = check_points(&out, |row| format!("robot.mass = {} kg", row["robot.mass"]), &columns);
     assert_eq!(points, 6 * columns.len());
     let labels = [
-        "motion.acceleration",
+        "motion.acceleration (m/s²)",
         "static workspace (m³)",
         "dynamic workspace (m³)",
         "dynamic / static (%)",
         "footprint side, static (m)",
         "footprint side, dynamic (m)",
-        "robot.mass = 20",
-        "robot.mass = 40",
+        "robot.mass = 20 kg",
+        "robot.mass = 40 kg",
         "Study mass-and-acceleration",
     ];
     let svg = check_figure(&out, &labels, points);
 
     // The page: the study, the figure embedded (the SVG itself), the table.
     let html = std::fs::read_to_string(out.join("study.html")).unwrap();
-    for part in ["Study mass-and-acceleration", "two masses &amp; three accelerations &lt;tiny grid&gt;", "the built-in Table 1 robot with grid.spacing = 2.0", "swept: robot.mass", "20, 40 (2 values)", "1.0, 2.0, 3.0 (3 values)"] {
+    for part in ["Study mass-and-acceleration", "two masses &amp; three accelerations &lt;tiny grid&gt;", "the built-in Table 1 robot with grid.spacing = 2.0", "swept: robot.mass (kg)", "swept: motion.acceleration (m/s²)", "20, 40 (2 values)", ">robot.mass (kg)</th>", "against motion.acceleration (m/s²)", "1.0, 2.0, 3.0 (3 values)"] {
         assert!(html.contains(part), "study.html lacks {part:?}");
     }
     assert!(!html.contains("<tiny"), "unescaped description");
@@ -193,9 +206,9 @@ fn a_sweep_plots_its_results_against_the_swept_keys() {
     let table = page_table(&html);
     assert_eq!(table.len(), rows.len());
     for (cells, row) in table.iter().zip(&rows) {
-        let ratio = format!("{:.2}", num(&row["dynamic_static_ratio"]) * 100.0);
-        let want = [&row["variant"], &row["robot.mass"], &row["motion.acceleration"], &row["static_m3"], &row["dynamic_m3"], &ratio, &row["static_side_m"], &row["dynamic_side_m"], &row["hash"]];
-        assert_eq!(cells, &want.map(|s| s.to_string()), "page row of variant {}", row["variant"]);
+        let f = |c: &str, d: usize| people(num(&row[c]), d);
+        let want = [row["variant"].clone(), row["robot.mass"].clone(), row["motion.acceleration"].clone(), f("static_m3", 1), f("dynamic_m3", 1), people(num(&row["dynamic_static_ratio"]) * 100.0, 2), f("static_side_m", 2), f("dynamic_side_m", 2), row["hash"].clone()];
+        assert_eq!(cells, &want, "page row of variant {}", row["variant"]);
     }
 
     // A changed version of the study takes the old figure and page with the old results.
@@ -215,7 +228,8 @@ fn a_variant_list_plots_a_labelled_point_per_variant() {
     assert_eq!(series(&out)["x"], "variant");
     let keys = ["robot.mass", "motion.acceleration", "robot.mast_height"];
     let label = |row: &BTreeMap<String, String>| {
-        let inputs: Vec<String> = keys.iter().map(|k| format!("{k} = {}", row[*k])).collect();
+        let units = ["kg", "m/s²", "m"];
+        let inputs: Vec<String> = keys.iter().zip(units).map(|(k, u)| format!("{k} = {} {u}", row[*k])).collect();
         format!("variant {}: {}", row["variant"], inputs.join(", "))
     };
     let points = check_points(&out, label, &["static_m3", "dynamic_m3", "dynamic_static_ratio"]);
@@ -244,7 +258,7 @@ fn merge_writes_the_figure_of_the_merged_results() {
     ok(&["merge", shared.to_str().unwrap()]);
     ok(&["batch", &file, "--backend", "cpu", "-q", "--out", single.to_str().unwrap()]);
     assert_eq!(series(&shared), series(&single));
-    check_points(&shared, |row| format!("robot.mass = {}", row["robot.mass"]), &["static_m3", "dynamic_m3", "dynamic_static_ratio", "static_side_m", "dynamic_side_m"]);
+    check_points(&shared, |row| format!("robot.mass = {} kg", row["robot.mass"]), &["static_m3", "dynamic_m3", "dynamic_static_ratio", "static_side_m", "dynamic_side_m"]);
     assert!(shared.join("study.svg").is_file() && !shared.join("study.html").exists());
 }
 
@@ -300,7 +314,7 @@ fn coverage_at_working_heights_is_a_panel_of_the_figure_and_columns_of_the_page(
     let mut want_lines = Vec::new();
     for z in ["0", "4.5"] {
         for m in ["20", "60"] {
-            want_lines.push((format!("z = {z} m, robot.mass = {m}"), format!("coverage_z{z}_dynamic_m2")));
+            want_lines.push((format!("z = {z} m, robot.mass = {m} kg"), format!("coverage_z{z}_dynamic_m2")));
         }
     }
     let lines: Vec<(String, String)> = series.iter().map(|s| (s["label"].as_str().unwrap().to_string(), s["column"].as_str().unwrap().to_string())).collect();
@@ -311,12 +325,12 @@ fn coverage_at_working_heights_is_a_panel_of_the_figure_and_columns_of_the_page(
         for p in s["points"].as_array().unwrap() {
             let v = p["variant"].as_u64().unwrap() as usize;
             let row = &rows[v];
-            assert_eq!(label, &format!("z = {} m, robot.mass = {}", &column[10..column.len() - 11], row["robot.mass"]));
+            assert_eq!(label, &format!("z = {} m, robot.mass = {} kg", &column[10..column.len() - 11], row["robot.mass"]));
             assert_eq!(p["x"].as_f64().unwrap(), num(&row["robot.mast_height"]), "{column} variant {v}");
             assert_eq!(p["y"].as_f64().unwrap(), num(&row[column]), "{column} variant {v}");
             seen.push(v);
         }
-        let mass = &label[label.rfind("= ").unwrap() + 2..];
+        let mass = label[label.rfind("= ").unwrap() + 2..].trim_end_matches(" kg");
         let want: Vec<usize> = rows.iter().filter(|r| r["robot.mass"] == mass).map(|r| num(&r["variant"]) as usize).collect();
         assert_eq!(seen, want, "{label}: one point per variant, by mast height");
         points += seen.len();
@@ -339,10 +353,69 @@ fn coverage_at_working_heights_is_a_panel_of_the_figure_and_columns_of_the_page(
     }
     let table = page_table(&html);
     for (cells, row) in table.iter().zip(&rows) {
-        let mut want: Vec<String> = ["variant", "robot.mass", "robot.mast_height", "static_m3", "dynamic_m3"].iter().map(|c| row[*c].clone()).collect();
-        want.push(format!("{:.2}", num(&row["dynamic_static_ratio"]) * 100.0));
-        want.extend(columns.iter().map(|c| row[c].clone()));
+        let mut want: Vec<String> = ["variant", "robot.mass", "robot.mast_height"].iter().map(|c| row[*c].clone()).collect();
+        want.extend(["static_m3", "dynamic_m3"].map(|c| people(num(&row[c]), 1)));
+        want.push(people(num(&row["dynamic_static_ratio"]) * 100.0, 2));
+        // m² to 0.1, the rectangle's sides (m) and the pitch's share (%) to 0.01.
+        // An empty cell (no value) stays empty.
+        want.extend(columns.iter().map(|c| if row[c].is_empty() { String::new() } else { people(num(&row[c]), if c.ends_with("_m2") { 1 } else { 2 }) }));
         want.push(row["hash"].clone());
         assert_eq!(cells, &want, "page row of variant {}", row["variant"]);
     }
+}
+
+const WINCH: &str = r#"[study]
+name = "tension-limit"
+outputs = ["winch", "capability"]
+[base]
+set = { "grid.spacing" = 2.0 }
+[sweep]
+"robot.tension_max" = [600, 980, 1500]
+"#;
+
+/// A study with the winch and capability outputs: the figure has a panel of
+/// the largest winch tension needed and one of the capability median, their
+/// points results.csv's winch_max_n and a_max_median_m_s2 (read here), the x
+/// axis names the key's unit; the page's table has both columns, in N to
+/// 0.1 and m/s² to 0.01, the volumes with thousands separators.
+#[test]
+fn winch_and_capability_are_panels_and_columns_with_units() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = study(tmp.path(), "winch.toml", WINCH);
+    let out = tmp.path().join("out");
+    ok(&["batch", &file, "--backend", "cpu", "-q", "--out", out.to_str().unwrap()]);
+    assert_eq!(series(&out)["x"], "robot.tension_max");
+    let columns = ["static_m3", "dynamic_m3", "dynamic_static_ratio", "a_max_median_m_s2", "winch_max_n"];
+    let points = check_points(&out, |_| String::new(), &columns);
+    assert_eq!(points, 3 * columns.len());
+    let labels = ["robot.tension_max (N)", "largest winch tension needed (N)", "capability a_max, median (m/s²)"];
+    check_figure(&out, &labels, points);
+    let rows = results(&out);
+    // The winch needs more with a higher limit (the workspace grows to where
+    // tensions are higher), and never more than the limit.
+    let winch: Vec<f64> = rows.iter().map(|r| num(&r["winch_max_n"])).collect();
+    assert!(winch[0] <= 600.0 && winch[1] <= 980.0 && winch[2] > winch[0], "{winch:?}");
+
+    let html = std::fs::read_to_string(out.join("study.html")).unwrap();
+    for heading in [">robot.tension_max (N)</th>", ">largest winch tension needed (N)</th>", ">capability a_max, median (m/s²)</th>"] {
+        assert!(html.contains(heading), "study.html lacks {heading:?}");
+    }
+    let table = page_table(&html);
+    assert_eq!(table.len(), 3);
+    for (cells, row) in table.iter().zip(&rows) {
+        let want = [
+            row["variant"].clone(),
+            row["robot.tension_max"].clone(),
+            people(num(&row["static_m3"]), 1),
+            people(num(&row["dynamic_m3"]), 1),
+            people(num(&row["dynamic_static_ratio"]) * 100.0, 2),
+            people(num(&row["a_max_median_m_s2"]), 2),
+            people(num(&row["winch_max_n"]), 1),
+            row["hash"].clone(),
+        ];
+        assert_eq!(cells, &want, "page row of variant {}", row["variant"]);
+    }
+    // Table 1's volumes run to tens of thousands of m³: grouped, one decimal.
+    assert!(num(&rows[1]["static_m3"]) > 10_000.0);
+    assert!(table[1][2].contains(',') && table[1][2].split('.').nth(1).map(str::len) == Some(1), "{}", table[1][2]);
 }

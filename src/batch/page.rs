@@ -6,50 +6,70 @@
 use super::plot::StudyPlot;
 use crate::render::figure::Figure;
 use crate::report::html::{HtmlPage, Image, Table, generator_footer};
-use crate::study::Study;
+use crate::study::{Study, key_label};
 
 /// Rows of the results table shown on the page; results.csv has them all.
 const MAX_ROWS: usize = 2000;
 
 /// The main results columns of results.csv, where it has them: column,
-/// heading, and the factor to the heading's unit.
-const COLUMNS: [(&str, &str, f64); 6] = [
-    ("static_m3", "static (m³)", 1.0),
-    ("dynamic_m3", "dynamic (m³)", 1.0),
-    ("dynamic_static_ratio", "dynamic / static (%)", 100.0),
-    ("isotropic_m3", "isotropic (m³)", 1.0),
-    ("static_side_m", "footprint side, static (m)", 1.0),
-    ("dynamic_side_m", "footprint side, dynamic (m)", 1.0),
+/// heading, the factor to the heading's unit and the decimals shown.
+const COLUMNS: [(&str, &str, f64, usize); 8] = [
+    ("static_m3", "static (m³)", 1.0, 1),
+    ("dynamic_m3", "dynamic (m³)", 1.0, 1),
+    ("dynamic_static_ratio", "dynamic / static (%)", 100.0, 2),
+    ("isotropic_m3", "isotropic (m³)", 1.0, 1),
+    ("static_side_m", "footprint side, static (m)", 1.0, 2),
+    ("dynamic_side_m", "footprint side, dynamic (m)", 1.0, 2),
+    ("a_max_median_m_s2", "capability a_max, median (m/s²)", 1.0, 2),
+    ("winch_max_n", "largest winch tension needed (N)", 1.0, 1),
 ];
 
-/// The heading of a coverage column of results.csv
-/// (`coverage_z5_dynamic_rect_x_m` → `z = 5 m: dynamic rectangle x (m)`).
-fn coverage_heading(column: &str) -> Option<String> {
+/// The heading of a coverage column of results.csv and its decimals
+/// (`coverage_z5_dynamic_rect_x_m` → `z = 5 m: dynamic rectangle x (m)`, 2).
+fn coverage_heading(column: &str) -> Option<(String, usize)> {
     let rest = column.strip_prefix("coverage_z")?;
     for ws in ["dynamic", "static"] {
         if let Some((z, figure)) = rest.split_once(&format!("_{ws}_")) {
-            let what = match figure {
-                "m2" => "(m²)",
-                "rect_x_m" => "rectangle x (m)",
-                "rect_y_m" => "rectangle y (m)",
-                "pitch_percent" => "pitch covered (%)",
+            let (what, decimals) = match figure {
+                "m2" => ("(m²)", 1),
+                "rect_x_m" => ("rectangle x (m)", 2),
+                "rect_y_m" => ("rectangle y (m)", 2),
+                "pitch_percent" => ("pitch covered (%)", 2),
                 _ => return None,
             };
-            return Some(format!("z = {z} m: {ws} {what}"));
+            return Some((format!("z = {z} m: {ws} {what}"), decimals));
         }
     }
     None
 }
 
-/// A cell of results.csv in the heading's unit (as written when the factor
-/// is 1, so the page shows the file's digits).
-fn cell(text: &str, factor: f64) -> String {
-    if factor == 1.0 {
-        return text.to_string();
-    }
+/// A cell of results.csv for people: in the heading's unit, to `decimals`,
+/// thousands grouped (`288068.0000` → `288,068.0`); a cell that is not a
+/// number (empty: no value) as it is.
+fn cell(text: &str, factor: f64, decimals: usize) -> String {
     match text.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() => format!("{:.2}", v * factor),
+        Ok(v) if v.is_finite() => thousands(v * factor, decimals),
         _ => text.to_string(),
+    }
+}
+
+/// `x` to `decimals` with thousands separators and a true minus sign, as
+/// the report page writes numbers (`report::workspace_page::thousands`,
+/// whose module is private to `report`).
+fn thousands(x: f64, decimals: usize) -> String {
+    let s = format!("{:.*}", decimals, x.abs());
+    let (int, frac) = s.split_once('.').map_or((s.as_str(), None), |(i, f)| (i, Some(f)));
+    let mut grouped = String::new();
+    for (i, c) in int.chars().enumerate() {
+        if i > 0 && (int.len() - i).is_multiple_of(3) {
+            grouped.push(',');
+        }
+        grouped.push(c);
+    }
+    let sign = if x < 0.0 && s.chars().any(|c| c.is_ascii_digit() && c != '0') { "−" } else { "" };
+    match frac {
+        Some(f) => format!("{sign}{grouped}.{f}"),
+        None => format!("{sign}{grouped}"),
     }
 }
 
@@ -79,7 +99,7 @@ pub fn study_page(study: &Study, csv_text: &str, plot: &StudyPlot, figure: &Figu
                 values.push(text);
             }
         }
-        facts.push((format!("swept: {key}"), format!("{} ({} values)", values.join(", "), values.len())));
+        facts.push((format!("swept: {}", key_label(key)), format!("{} ({} values)", values.join(", "), values.len())));
     }
     if study.keys.is_empty() {
         facts.push(("swept".into(), "nothing: the base robot alone".into()));
@@ -92,16 +112,16 @@ pub fn study_page(study: &Study, csv_text: &str, plot: &StudyPlot, figure: &Figu
 
     page.section("figure", "Results against the swept keys");
     let svg = figure.svg_document();
-    let x = if plot.x == super::plot::VARIANT { "the variant's index".to_string() } else { plot.x.clone() };
+    let x = if plot.x == super::plot::VARIANT { "the variant's index".to_string() } else { key_label(&plot.x) };
     let caption = format!("The main results of results.csv against {x}, one panel per result");
     page.figures(&[Image { bytes: svg.as_bytes(), mime: "image/svg+xml", caption: &caption, file: Some("study.svg") }]);
 
     page.section("results", "Results");
     let mut head: Vec<String> = vec!["variant".into()];
-    head.extend(study.keys.iter().cloned());
-    let mut present: Vec<(usize, String, f64)> = COLUMNS.iter().filter_map(|(c, h, f)| at(c).map(|i| (i, h.to_string(), *f))).collect();
-    present.extend(header.iter().enumerate().filter_map(|(i, c)| coverage_heading(c).map(|h| (i, h, 1.0))));
-    head.extend(present.iter().map(|(_, h, _)| h.clone()));
+    head.extend(study.keys.iter().map(|k| key_label(k)));
+    let mut present: Vec<(usize, String, f64, usize)> = COLUMNS.iter().filter_map(|(c, h, f, d)| at(c).map(|i| (i, h.to_string(), *f, *d))).collect();
+    present.extend(header.iter().enumerate().filter_map(|(i, c)| coverage_heading(c).map(|(h, d)| (i, h, 1.0, d))));
+    head.extend(present.iter().map(|(_, h, _, _)| h.clone()));
     head.push("hash (variants/…)".into());
     let mut table = Table::new(head);
     let key_at: Vec<Option<usize>> = study.keys.iter().map(|k| at(k)).collect();
@@ -112,7 +132,7 @@ pub fn study_page(study: &Study, csv_text: &str, plot: &StudyPlot, figure: &Figu
     for r in records.iter().take(MAX_ROWS) {
         let mut row = vec![get(r, at("variant"))];
         row.extend(key_at.iter().map(|&i| get(r, i)));
-        row.extend(present.iter().map(|(i, _, f)| cell(&get(r, Some(*i)), *f)));
+        row.extend(present.iter().map(|(i, _, f, d)| cell(&get(r, Some(*i)), *f, *d)));
         row.push(get(r, at("hash")));
         table.row(row);
     }
@@ -121,4 +141,23 @@ pub fn study_page(study: &Study, csv_text: &str, plot: &StudyPlot, figure: &Figu
         page.note(&format!("The first {MAX_ROWS} of {} variants; results.csv has them all.", records.len()));
     }
     Ok(page.finish(&generator_footer()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cells for people: grouped thousands, the column's decimals, the
+    /// ratio in per cent; text and empty cells as they are.
+    #[test]
+    fn cells_are_formatted_for_people() {
+        assert_eq!(cell("288068.0000", 1.0, 1), "288,068.0");
+        assert_eq!(cell("0.813700", 100.0, 2), "81.37");
+        assert_eq!(cell("979.94", 1.0, 1), "979.9");
+        assert_eq!(cell("1234567", 1.0, 0), "1,234,567");
+        assert_eq!(cell("-1234.5", 1.0, 1), "−1,234.5");
+        assert_eq!(cell("", 1.0, 1), "");
+        assert_eq!(cell("cpu", 1.0, 1), "cpu");
+        assert_eq!(coverage_heading("coverage_z5_dynamic_m2"), Some(("z = 5 m: dynamic (m²)".to_string(), 1)));
+    }
 }

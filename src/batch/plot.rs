@@ -14,17 +14,20 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::output::OutputDir;
 use crate::render::figure::{self, Figure, Panel, Series};
+use crate::study::{key_label, key_value_label};
 use plotters::style::RGBColor;
 
 /// The results plotted, where results.csv has them: its column, the
 /// panel's axis label and the factor from the column to the axis.
-const RESULTS: [(&str, &str, f64); 6] = [
+const RESULTS: [(&str, &str, f64); 8] = [
     ("static_m3", "static workspace (m³)", 1.0),
     ("dynamic_m3", "dynamic workspace (m³)", 1.0),
     ("dynamic_static_ratio", "dynamic / static (%)", 100.0),
     ("isotropic_m3", "isotropic workspace (m³)", 1.0),
     ("static_side_m", "footprint side, static (m)", 1.0),
     ("dynamic_side_m", "footprint side, dynamic (m)", 1.0),
+    ("a_max_median_m_s2", "capability a_max, median (m/s²)", 1.0),
+    ("winch_max_n", "largest winch tension needed (N)", 1.0),
 ];
 
 /// The panel of dynamic coverage: one series per working height (its
@@ -154,7 +157,7 @@ pub fn study_plot(keys: &[String], csv_text: &str) -> Result<StudyPlot> {
         Some(k) => {
             let lines = (0..variants.len())
                 .map(|row| {
-                    let others: Vec<String> = (0..keys.len()).filter(|&j| j != k).map(|j| format!("{} = {}", keys[j], key_columns[j][row])).collect();
+                    let others: Vec<String> = (0..keys.len()).filter(|&j| j != k).map(|j| key_value_label(&keys[j], key_columns[j][row])).collect();
                     (others.join(", "), number(key_columns[k][row]).unwrap_or(f64::NAN))
                 })
                 .collect();
@@ -165,7 +168,7 @@ pub fn study_plot(keys: &[String], csv_text: &str) -> Result<StudyPlot> {
                 .iter()
                 .enumerate()
                 .map(|(row, &v)| {
-                    let inputs: Vec<String> = keys.iter().zip(&key_columns).map(|(k, col)| format!("{k} = {}", col[row])).collect();
+                    let inputs: Vec<String> = keys.iter().zip(&key_columns).map(|(k, col)| key_value_label(k, col[row])).collect();
                     let label = if inputs.is_empty() { format!("variant {v}") } else { format!("variant {v}: {}", inputs.join(", ")) };
                     (label, v as f64)
                 })
@@ -233,7 +236,7 @@ fn color(i: usize, n: usize) -> RGBColor {
 
 /// The figure of `plot`, titled with the study's name and what it is.
 pub fn study_figure(plot: &StudyPlot, name: &str, description: &str) -> Result<Figure> {
-    let x_label = if plot.x == VARIANT { "variant (index in results.csv)".to_string() } else { plot.x.clone() };
+    let x_label = if plot.x == VARIANT { "variant (index in results.csv)".to_string() } else { key_label(&plot.x) };
     let panels: Vec<Panel> = plot
         .panels
         .iter()
@@ -310,7 +313,7 @@ mod tests {
         assert_eq!(plot.x, "motion.acceleration");
         assert_eq!(plot.panels.iter().map(|p| p.column.as_str()).collect::<Vec<_>>(), ["static_m3", "dynamic_m3", "dynamic_static_ratio"]);
         let dynamic = &plot.panels[1];
-        assert_eq!(dynamic.series.iter().map(|s| s.label.as_str()).collect::<Vec<_>>(), ["robot.mass = 10", "robot.mass = 40"]);
+        assert_eq!(dynamic.series.iter().map(|s| s.label.as_str()).collect::<Vec<_>>(), ["robot.mass = 10 kg", "robot.mass = 40 kg"]);
         assert_eq!(dynamic.series[1].points, [PlotPoint { variant: 3, x: 0.0, y: 70.0 }, PlotPoint { variant: 4, x: 1.0, y: 50.0 }, PlotPoint { variant: 5, x: 2.0, y: 30.0 }]);
         assert!((plot.panels[2].series[0].points[1].y - 89.801).abs() < 1e-9);
     }
@@ -325,12 +328,33 @@ mod tests {
         let plot = study_plot(&keys, &rows(&[0, 2, 4])).unwrap();
         assert_eq!(plot.x, VARIANT);
         let labels: Vec<&str> = plot.panels[0].series.iter().map(|s| s.label.as_str()).collect();
-        assert_eq!(labels, ["variant 0: robot.mass = 10, motion.acceleration = 0", "variant 2: robot.mass = 10, motion.acceleration = 2", "variant 4: robot.mass = 40, motion.acceleration = 1"]);
+        assert_eq!(labels, ["variant 0: robot.mass = 10 kg, motion.acceleration = 0 m/s²", "variant 2: robot.mass = 10 kg, motion.acceleration = 2 m/s²", "variant 4: robot.mass = 40 kg, motion.acceleration = 1 m/s²"]);
         assert_eq!(plot.panels[1].series[2].points, [PlotPoint { variant: 4, x: 4.0, y: 50.0 }]);
         let line = study_plot(&keys, &rows(&[1, 4])).unwrap();
         assert_eq!(line.x, "robot.mass");
         assert_eq!(line.panels[1].series[0].points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(), [(10.0, 90.25), (40.0, 50.0)]);
         let fig = study_figure(&plot, "t", "").unwrap();
-        assert!(fig.svg_document().contains("variant 4: robot.mass = 40"));
+        assert!(fig.svg_document().contains("variant 4: robot.mass = 40 kg"));
+    }
+
+    /// The x axis names the key's unit, an unknown key as it is; the
+    /// winch and capability columns, when results.csv has them, are panels.
+    #[test]
+    fn axes_carry_units_and_winch_and_capability_are_panels() {
+        let csv = "variant,hash,robot.tension_max,static_m3,dynamic_m3,dynamic_static_ratio,a_max_median_m_s2,a_max_max_m_s2,winch_max_n,winch_p95_n,winch_median_n,backend\n\
+            0,a,500,10,8,0.8,3.5,9,480.5,400,300,cpu\n\
+            1,b,980,12,11,0.9167,5.1,9.4,979.9,885.2,404.9,cpu\n";
+        let plot = study_plot(&["robot.tension_max".into()], csv).unwrap();
+        let columns: Vec<&str> = plot.panels.iter().map(|p| p.column.as_str()).collect();
+        assert_eq!(columns, ["static_m3", "dynamic_m3", "dynamic_static_ratio", "a_max_median_m_s2", "winch_max_n"]);
+        assert_eq!(plot.panels[4].label, "largest winch tension needed (N)");
+        assert_eq!(plot.panels[4].series[0].points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(), [(500.0, 480.5), (980.0, 979.9)]);
+        assert_eq!(plot.panels[3].series[0].points[1].y, 5.1);
+        let svg = study_figure(&plot, "t", "").unwrap().svg_document();
+        for label in ["robot.tension_max (N)", "largest winch tension needed (N)", "capability a_max, median (m/s²)"] {
+            assert!(svg.contains(&format!(">{label}<")), "the figure lacks {label:?}");
+        }
+        let other = study_plot(&["robot.colour".into()], &csv.replace("robot.tension_max", "robot.colour")).unwrap();
+        assert!(study_figure(&other, "t", "").unwrap().svg_document().contains(">robot.colour<"));
     }
 }

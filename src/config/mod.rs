@@ -323,7 +323,12 @@ impl std::str::FromStr for Override {
             .parse::<toml::Table>()
             .ok()
             .and_then(|mut t| t.remove("v"))
-            .ok_or_else(|| bad("the value is not a TOML value (a number like 4.5, or an array like [0.0, 10.0])"))?;
+            .ok_or_else(|| {
+                // Text is a TOML string: in double quotes, kept by the shell in single ones.
+                let text = value.trim().replace('\\', "\\\\").replace('"', "\\\"");
+                let example = if text.contains('\'') { format!("{key}=\"{text}\", in quotes your shell keeps") } else { format!("--set '{key}=\"{text}\"'") };
+                bad(&format!("the value is not a TOML value (a number like 4.5, an array like [0.0, 10.0], or text in double quotes); to set text, quote it: {example}"))
+            })?;
         Ok(Override { path, value, raw: s.to_string() })
     }
 }

@@ -108,6 +108,10 @@ pub enum Error {
     #[error("{path} is not a cablespace results directory: {why}")]
     Results { path: PathBuf, why: String },
 
+    /// A study file that cannot be read, parsed or expanded into variants.
+    #[error("{0}")]
+    Study(String),
+
     /// Two rigs whose results cannot be set node by node side by side.
     #[error("cannot compare the two rigs: {0}")]
     Incomparable(String),

@@ -146,7 +146,7 @@ pub struct Variant {
 /// study variant; `Range` (a user error, exit 2, no flag hint) carries the
 /// message as it is.
 fn study_error(path: &Path, what: &str, message: impl std::fmt::Display) -> Error {
-    Error::Range(format!("study file {} {what}: {message}", path.display()))
+    Error::Study(format!("study file {} {what}: {message}", path.display()))
 }
 
 fn invalid(path: &Path, message: impl std::fmt::Display) -> Error {
@@ -211,7 +211,7 @@ pub fn load(path: &Path) -> Result<Study> {
 /// set`, before each variant's own keys, so a swept key keeps its values):
 /// `cablespace batch STUDY --set grid.spacing=0.25`.
 pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Range(format!("cannot read study file {}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Study(format!("cannot read study file {}: {e}", path.display())))?;
     let table: toml::Table =
         text.parse().map_err(|e: toml::de::Error| study_error(path, "is not valid TOML", config::describe_toml_error(&text, &e)))?;
     let file = StudyFile::deserialize(toml::Value::Table(table))

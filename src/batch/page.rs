@@ -3,6 +3,7 @@
 //! (`study.svg`, embedded) and the main columns of `results.csv`, one row
 //! per variant.
 
+use crate::report::thousands;
 use super::plot::StudyPlot;
 use crate::render::figure::Figure;
 use crate::report::html::{HtmlPage, Image, Table, generator_footer};
@@ -53,25 +54,6 @@ fn cell(text: &str, factor: f64, decimals: usize) -> String {
     }
 }
 
-/// `x` to `decimals` with thousands separators and a true minus sign, as
-/// the report page writes numbers (`report::workspace_page::thousands`,
-/// whose module is private to `report`).
-fn thousands(x: f64, decimals: usize) -> String {
-    let s = format!("{:.*}", decimals, x.abs());
-    let (int, frac) = s.split_once('.').map_or((s.as_str(), None), |(i, f)| (i, Some(f)));
-    let mut grouped = String::new();
-    for (i, c) in int.chars().enumerate() {
-        if i > 0 && (int.len() - i).is_multiple_of(3) {
-            grouped.push(',');
-        }
-        grouped.push(c);
-    }
-    let sign = if x < 0.0 && s.chars().any(|c| c.is_ascii_digit() && c != '0') { "−" } else { "" };
-    match frac {
-        Some(f) => format!("{sign}{grouped}.{f}"),
-        None => format!("{sign}{grouped}"),
-    }
-}
 
 /// The page of `study`, whose results.csv is `csv_text` and whose figure is
 /// `figure` (of `plot`).

@@ -48,6 +48,7 @@ pub use sag::{DensityRow, SagFindings, write_sag_effect};
 pub use path::write_path_figure;
 pub use path_plan::{PathPlan, PlanAxes, write_path_plan};
 pub use workspace_page::{REPORT_PAGE, workspace_report};
+pub(crate) use workspace_page::thousands;
 pub use sections::{Findings, SectionOptions, TopSurfaceFindings, TransversalFindings, write_sections};
 
 /// Makes rasters on the engine's GPU, or with the CPU twins.

@@ -49,17 +49,17 @@ export NODEVICE_SELECT=1
 # numpy-stl for the 3-D models), in a virtual environment under target/
 # (created once, ~20 s).
 venv=target/test-venv
-if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import numpy, nrrd, vtk, trimesh, stl" 2>/dev/null; then
+if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import numpy, nrrd, vtk, trimesh, stl, scipy" 2>/dev/null; then
   if ! python3 -m venv --help >/dev/null 2>&1 || ! python3 -c "import ensurepip" 2>/dev/null; then
     if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
       echo "installing python3-venv for the export tests"
       DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3-venv python3-pip >/dev/null
     fi
   fi
-  echo "creating $venv with numpy, pynrrd, vtk, trimesh and numpy-stl (export readers)"
+  echo "creating $venv with numpy, pynrrd, vtk, trimesh, numpy-stl (export readers) and scipy (m-cable checks)"
   rm -rf "$venv"
   python3 -m venv "$venv"
-  "$venv/bin/pip" install -q --disable-pip-version-check "numpy>=1.24,<3" "pynrrd==1.1.3" "vtk==9.7.2" "trimesh==5.2.5" "numpy-stl==4.1.4"
+  "$venv/bin/pip" install -q --disable-pip-version-check "numpy>=1.24,<3" "pynrrd==1.1.3" "vtk==9.7.2" "trimesh==5.2.5" "numpy-stl==4.1.4" "scipy>=1.11,<2"
 fi
 export CABLESPACE_PYTHON="$PWD/$venv/bin/python"
 

@@ -15,6 +15,7 @@
 pub mod capability;
 pub mod catenary;
 pub mod dynamics;
+pub mod many_cables;
 pub mod pose;
 pub mod real;
 pub mod sagging;

@@ -290,12 +290,10 @@ pub fn write_comparison(a: &Side, b: &Side, out: &OutputDir) -> Result<Compariso
         super::write_png(out, name, fig)?;
     }
     out.write("compare.csv", table_csv(&comparison).as_bytes())?;
+    // The page embeds the PNGs just staged, not a second encoding of them.
     let pngs: Vec<(String, Vec<u8>)> = figures
         .iter()
-        .map(|(n, f)| {
-            let mut bytes = Vec::new();
-            f.write_png(&mut bytes).map(|()| (n.to_string(), bytes)).map_err(|e| Error::Render(e.to_string()))
-        })
+        .map(|(n, _)| out.staged_bytes(n).map(|b| (n.to_string(), b)).ok_or_else(|| Error::Internal(format!("{n} was not staged"))))
         .collect::<Result<_>>()?;
     out.write(COMPARE_PAGE, page(&comparison, &pngs).finish(&generator_footer()).as_bytes())?;
     let mut files: Vec<String> = out.staged_paths().iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().to_string()).collect();

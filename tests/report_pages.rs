@@ -329,3 +329,20 @@ fn working_heights_below_the_ground_are_refused() {
         assert!(!out.exists());
     }
 }
+
+/// Heavy cables: the page says what is not computed and why, and has no
+/// capability section (the maps are not defined), but still its models.
+#[test]
+fn a_heavy_cable_report_says_what_it_leaves_out() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sag");
+    ok(&cablespace(&["run", "--backend", "cpu", "-q", "--set", "cables.linear_density=0.05", "--set", "grid.spacing=2", "--footprint-spacing", "2", "--out", out.to_str().unwrap()]));
+    let text = text_of(&std::fs::read_to_string(out.join("report.html")).unwrap());
+    assert!(text.contains("Heavy cables (0.05 kg/m"), "the cable model");
+    assert!(text.contains("not computed: capacity margin, capability map, isotropic workspace"));
+    assert!(!text.contains("id=\"capability\""), "no capability section without the maps");
+    assert!(text.contains("cables 0.05 kg/m (sagging)"));
+    let models = json(&out.join("models.json"));
+    assert!(models["workspaces"].as_array().unwrap().iter().all(|w| w["field"].as_str().unwrap().contains("bitmask")));
+    assert!(text.contains("id=\"model-view\""));
+}

@@ -346,3 +346,26 @@ fn a_heavy_cable_report_says_what_it_leaves_out() {
     assert!(models["workspaces"].as_array().unwrap().iter().all(|w| w["field"].as_str().unwrap().contains("bitmask")));
     assert!(text.contains("id=\"model-view\""));
 }
+
+/// A heavy-cable run into a directory that holds a straight run's results
+/// takes the maps it cannot compute away with it, so neither the directory
+/// nor `report DIR` pairs an old capability map with the new results.
+#[test]
+fn a_heavy_cable_run_over_a_straight_one_leaves_no_stale_maps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    let base = ["run", "--backend", "cpu", "-q", "--set", "grid.spacing=2", "--footprint-spacing", "2", "--out", out.to_str().unwrap()];
+    ok(&cablespace(&base));
+    for f in ["beyond.json", "capability.png", "capability.svg", "limits.png", "isotropic.glb", "isotropic.stl"] {
+        assert!(out.join(f).exists(), "{f} from the straight run");
+    }
+    let mut heavy = base.to_vec();
+    heavy.extend(["--set", "cables.linear_density=0.05"]);
+    ok(&cablespace(&heavy));
+    for f in ["beyond.json", "capability.png", "capability.svg", "limits.png", "limits.svg", "isotropic_difference.png", "isotropic_volume_vs_a.svg", "isotropic.glb", "isotropic.stl", "capability.npy", "limit.npy"] {
+        assert!(!out.join(f).exists(), "{f} left from the straight run");
+    }
+    ok(&cablespace(&["report", out.to_str().unwrap()]));
+    let text = text_of(&std::fs::read_to_string(out.join("report.html")).unwrap());
+    assert!(!text.contains("id=\"capability\""), "report DIR shows a stale capability section");
+}

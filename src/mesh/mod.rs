@@ -197,6 +197,11 @@ impl Models {
 pub fn write_models(scenario: &Scenario, volume: &WorkspaceVolume, isotropic: bool, out: &OutputDir) -> Result<Models> {
     let rig = glb::Rig::new(&scenario.robot.pulleys, &volume.grid);
     let workspaces = Workspace::ALL.into_iter().filter(|w| *w != Workspace::Isotropic || isotropic);
+    if !isotropic {
+        // No isotropic workspace this time: an earlier run's model goes.
+        out.remove("isotropic.glb");
+        out.remove("isotropic.stl");
+    }
     let mut models = Vec::new();
     for workspace in workspaces {
         let (model, surface) = model(scenario, volume, workspace)?;

@@ -57,9 +57,30 @@ pub struct AccelerationFindings {
 /// Write `isotropic_difference.png`, `isotropic_difference_top.png`, and
 /// where their maps were computed `isotropic_volume_vs_a.png`,
 /// `capability.png`, `limits.png` and `winch.png`; then `beyond.json`.
+/// The files of [`write_acceleration_maps`] besides the winch map: what a
+/// run that cannot compute them removes, so a directory never pairs an old
+/// capability map with new results.
+const ACCELERATION_MAP_FILES: [&str; 11] = [
+    "isotropic_difference.png",
+    "isotropic_difference.svg",
+    "isotropic_difference_top.png",
+    "isotropic_difference_top.svg",
+    "isotropic_volume_vs_a.png",
+    "isotropic_volume_vs_a.svg",
+    "capability.png",
+    "capability.svg",
+    "limits.png",
+    "limits.svg",
+    "beyond.json",
+];
+
 /// The winch map alone (`winch.png`), for heavy cables, where the
-/// isotropic and capability maps are not defined; the file written.
+/// isotropic and capability maps are not defined (any left from an earlier
+/// run go at the commit); the file written.
 pub fn write_winch_map(scenario: &Scenario, volume: &WorkspaceVolume, maps: &NodeMaps, engine: &Engine, out: &OutputDir) -> Result<Option<&'static str>> {
+    for name in ACCELERATION_MAP_FILES {
+        out.remove(name);
+    }
     let Some(w) = &maps.winch else { return Ok(None) };
     let raster = Rasterizer::new(engine)?;
     let comparison = Comparison::of(volume);

@@ -10,6 +10,7 @@ use serde::Serialize;
 use crate::backend::{cpu, gpu};
 use crate::config::{self, Override, Scenario, Source};
 use crate::error::{Error, Result};
+use crate::load::{DYNAMIC_WORKSPACE, LoadCase};
 
 /// The paper's mean time per tension solve (one pose, one load case), s.
 pub const PAPER_SOLVE_S: f64 = 0.39e-3;
@@ -46,6 +47,9 @@ pub struct BenchReport {
     /// Heavy cables against straight ones on one grid, when asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sagging: Option<SagBench>,
+    /// The m-cable core over m (`--cables`), when asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cables: Option<CablesBench>,
 }
 
 /// The sagging-cable evaluation (Table 1 with 0.05 kg/m cables) against the
@@ -127,7 +131,7 @@ pub fn run(sizes: &[f64], repeats: usize, gpu: Option<&gpu::GpuBackend>, progres
         progress.inc(1);
         reports.push(SizeReport { spacing_m: scenario.grid.spacing, points, measurements });
     }
-    Ok(BenchReport { cpu: cpu::describe(), gpu: gpu.map(|g| g.describe()), repeats, sizes: reports, sagging: None })
+    Ok(BenchReport { cpu: cpu::describe(), gpu: gpu.map(|g| g.describe()), repeats, sizes: reports, sagging: None, cables: None })
 }
 
 /// Heavy against straight cables on a grid of about `size` nodes, on the
@@ -195,6 +199,185 @@ impl BenchReport {
                     ratio
                 ));
             }
+        }
+        t
+    }
+}
+
+/// Rigs of m pulleys evenly on a ring for the m-cable benchmark: the ring
+/// through Table 1's corners (radius 25√2 m about the centre, so m = 4 puts
+/// the pulleys at (±25, ±25)), 15 m high, alternately 16 m and 14 m (no
+/// two cables coplanar at every pose).
+pub fn ring_pulleys(m: usize) -> Vec<glam::DVec3> {
+    let radius = 25.0 * std::f64::consts::SQRT_2;
+    (0..m)
+        .map(|i| {
+            let a = std::f64::consts::FRAC_PI_4 + std::f64::consts::TAU * i as f64 / m as f64;
+            let h = if i % 2 == 0 { 16.0 } else { 14.0 };
+            glam::DVec3::new(radius * a.cos(), radius * a.sin(), h)
+        })
+        .collect()
+}
+
+/// Feasible nodes per load case (bit order of [`LoadCase`]), static and
+/// dynamic (all seven cases).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct CaseCounts {
+    pub per_case: [usize; 7],
+    #[serde(rename = "static")]
+    pub static_nodes: usize,
+    pub dynamic: usize,
+}
+
+impl CaseCounts {
+    fn of_masks(masks: &[u8]) -> Self {
+        let mut per_case = [0; 7];
+        let mut dynamic = 0;
+        for &m in masks {
+            for (b, c) in per_case.iter_mut().enumerate() {
+                *c += ((m >> b) & 1) as usize;
+            }
+            dynamic += (m & DYNAMIC_WORKSPACE == DYNAMIC_WORKSPACE) as usize;
+        }
+        CaseCounts { per_case, static_nodes: per_case[0], dynamic }
+    }
+}
+
+/// One m of the m-cable benchmark.
+#[derive(Debug, Clone, Serialize)]
+pub struct CablesRow {
+    pub cables: usize,
+    pub pulleys_m: Vec<[f64; 3]>,
+    /// Best wall time of the whole grid, all cores, s.
+    pub seconds: f64,
+    pub points_per_second: f64,
+    /// points/s against the same code at m = 4 (when 4 is in the list).
+    pub vs_m4: Option<f64>,
+    pub counts: CaseCounts,
+}
+
+/// The m-cable CPU core (physics::many_cables) on one Table 1 grid for each
+/// m, with the four-cable CPU backend on the m = 4 ring rig for reference.
+#[derive(Debug, Clone, Serialize)]
+pub struct CablesBench {
+    pub note: String,
+    pub threads: usize,
+    pub spacing_m: f64,
+    pub points: usize,
+    pub rows: Vec<CablesRow>,
+    /// The four-cable CPU backend (all cores) on the m = 4 ring rig, same
+    /// grid: its time and counts.
+    pub four_cable: Measurement,
+    pub four_cable_counts: CaseCounts,
+    /// m = 4 of the m-cable core against it: points/s ratio and whether
+    /// every count agrees.
+    pub m4_vs_four_cable: Option<f64>,
+    pub m4_counts_agree: Option<bool>,
+}
+
+/// The bitmasks of every node of `scenario`'s grid by the m-cable core, for
+/// the rig with `pulleys` and the scenario's mass, limits, acceleration and
+/// external force; rayon over rows as the CPU backend.
+pub fn many_cable_masks(scenario: &Scenario, pulleys: &[glam::DVec3]) -> Result<Vec<u8>> {
+    use crate::physics::many_cables::{Rig, required_force};
+    use rayon::prelude::*;
+    let r = &scenario.robot;
+    let m = pulleys.len();
+    let rig = Rig::new(pulleys.to_vec(), vec![r.tension_min; m], vec![r.tension_max; m]).map_err(|e| Error::Internal(e.to_string()))?;
+    let forces: Vec<glam::DVec3> =
+        LoadCase::ALL.iter().map(|c| required_force(r.mass, r.gravity, c.acceleration(scenario.motion.acceleration), r.external_force)).collect();
+    let grid = scenario.grid;
+    let mut out = crate::volume::allocate_zeroed::<u8>(grid.len())?;
+    if grid.is_empty() {
+        return Ok(out);
+    }
+    out.par_chunks_mut(grid.nx).with_min_len(4).enumerate().for_each(|(row, line)| {
+        let (j, k) = (row % grid.ny, row / grid.ny);
+        for (i, mask) in line.iter_mut().enumerate() {
+            *mask = rig.pose(grid.node(i, j, k)).map_or(0, |p| forces.iter().enumerate().fold(0u8, |acc, (b, f)| acc | ((p.verdict(*f).feasible as u8) << b)));
+        }
+    });
+    Ok(out)
+}
+
+/// Time the m-cable core for each m of `cables` (3..=16, checked by the
+/// caller) on the Table 1 grid of about `size` nodes.
+pub fn run_cables(cables: &[usize], size: f64, repeats: usize) -> Result<CablesBench> {
+    let hidden = crate::progress::Silent;
+    let scenario = spacing_for(size)?;
+    let points = scenario.grid.len();
+    let threads = rayon::current_num_threads();
+    let mut four = scenario.clone();
+    let ring4 = ring_pulleys(4);
+    four.robot.pulleys = [ring4[0], ring4[1], ring4[2], ring4[3]];
+    let mut four_counts = None;
+    let four_s = best_of(repeats, || {
+        let v = cpu::evaluate(&four, &hidden)?;
+        four_counts = Some(CaseCounts::of_masks(&v.data));
+        Ok(())
+    })?;
+    let four_cable = measurement(&format!("cpu backend (four-cable), {threads} threads"), points, four_s, None);
+    let four_cable_counts = four_counts.expect("best_of runs at least once");
+    let mut rows = Vec::new();
+    for &m in cables {
+        let pulleys = ring_pulleys(m);
+        let mut counts = None;
+        let seconds = best_of(repeats, || {
+            counts = Some(CaseCounts::of_masks(&many_cable_masks(&scenario, &pulleys)?));
+            Ok(())
+        })?;
+        rows.push(CablesRow {
+            cables: m,
+            pulleys_m: pulleys.iter().map(|p| p.to_array()).collect(),
+            seconds,
+            points_per_second: points as f64 / seconds,
+            vs_m4: None,
+            counts: counts.expect("best_of runs at least once"),
+        });
+    }
+    let m4 = rows.iter().find(|r| r.cables == 4).map(|r| (r.points_per_second, r.counts));
+    for r in &mut rows {
+        r.vs_m4 = m4.map(|(p, _)| r.points_per_second / p);
+    }
+    Ok(CablesBench {
+        note: "CPU groundwork path (physics::many_cables, f64, scalar); no GPU kernel for m ≠ 4 yet".into(),
+        threads,
+        spacing_m: scenario.grid.spacing,
+        points,
+        rows,
+        m4_vs_four_cable: m4.map(|(p, _)| p / four_cable.points_per_second),
+        m4_counts_agree: m4.map(|(_, c)| c == four_cable_counts),
+        four_cable,
+        four_cable_counts,
+    })
+}
+
+impl CablesBench {
+    /// A Markdown table: one row per m, then the four-cable backend.
+    pub fn to_markdown(&self) -> String {
+        let mut t = format!(
+            "m cables (issue 17): {}. Rigs of m pulleys evenly on the ring through Table 1's corners, alternately 16 m and 14 m high; Table 1's mass, limits and a; Table 1 grid at {:.4} m ({} points, 7 cases each), {} threads:\n\n",
+            self.note, self.spacing_m, self.points, self.threads
+        );
+        t.push_str("| m | time (s) | points/s | vs m = 4 | static | dynamic | per case (static, +x, -x, +y, -y, +z, -z) |\n|---|---|---|---|---|---|---|\n");
+        let opt = |v: Option<f64>| v.map_or_else(|| "–".into(), |v| format!("{v:.3}×"));
+        let cases = |c: &CaseCounts| c.per_case.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ");
+        for r in &self.rows {
+            t.push_str(&format!(
+                "| {} | {:.4} | {:.3e} | {} | {} | {} | {} |\n",
+                r.cables, r.seconds, r.points_per_second, opt(r.vs_m4), r.counts.static_nodes, r.counts.dynamic, cases(&r.counts)
+            ));
+        }
+        let c = &self.four_cable_counts;
+        t.push_str(&format!(
+            "| 4, {} | {:.4} | {:.3e} | – | {} | {} | {} |\n",
+            self.four_cable.backend, self.four_cable.seconds, self.four_cable.points_per_second, c.static_nodes, c.dynamic, cases(c)
+        ));
+        if let (Some(ratio), Some(agree)) = (self.m4_vs_four_cable, self.m4_counts_agree) {
+            t.push_str(&format!(
+                "\nm = 4: the m-cable core runs at {ratio:.3}× the four-cable CPU backend on the same rig and grid; counts {}\n",
+                if agree { "agree in every case" } else { "DIFFER" }
+            ));
         }
         t
     }

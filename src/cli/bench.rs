@@ -28,6 +28,9 @@ pub struct BenchArgs {
     /// Grid size (nodes) of the sagging-cable benchmark: Table 1 with 0.05 kg/m cables against straight ones on the same grid, CPU and GPU (0: skip it).
     #[arg(long, value_name = "NODES", default_value_t = 2e4)]
     pub sag_size: f64,
+    /// Also time the m-cable CPU core (physics::many_cables, the groundwork of issue 17) for each m in LIST (3 to 16, comma-separated) on the smallest --sizes grid, against the four-cable CPU backend.
+    #[arg(long, value_name = "LIST")]
+    pub cables: Option<String>,
     /// Also write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
@@ -40,6 +43,10 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
     if !(args.sag_size.is_finite() && (args.sag_size == 0.0 || (1.0..=1e8).contains(&args.sag_size))) {
         return Err(usage(format!("--sag-size {} is not 0 or a grid size between 1 and 1e8 nodes", args.sag_size)));
     }
+    let cables = match &args.cables {
+        Some(list) => Some(cable_counts(list)?),
+        None => None,
+    };
     // Check the JSON destination before the benchmark, not after.
     let out = match &args.json {
         Some(path) => Some(OutputDir::for_file(path)?),
@@ -59,6 +66,10 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
     let mut report = cablespace::bench::run(&args.sizes, args.repeat as usize, gpu, &bar)?;
     if args.sag_size > 0.0 {
         report.sagging = Some(cablespace::bench::run_sagging(args.sag_size, args.repeat as usize, gpu)?);
+    }
+    if let Some(list) = &cables {
+        let smallest = args.sizes.iter().copied().reduce(f64::min).unwrap_or(1e5);
+        report.cables = Some(cablespace::bench::run_cables(list, smallest, args.repeat as usize)?);
     }
     bar.finish_and_clear();
     let mut t = String::new();
@@ -81,6 +92,15 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
         writeln!(t)?;
         t.push_str(&s.to_markdown());
     }
+    if let Some(c) = &report.cables {
+        writeln!(t)?;
+        t.push_str(&c.to_markdown());
+        // The bench's own CPU row (Table 1's square rig) on the same grid.
+        let row = report.sizes.iter().find(|s| s.points == c.points).and_then(|s| s.measurements.iter().find(|m| m.backend.starts_with("cpu,") && !m.backend.ends_with("1 thread")));
+        if let (Some(row), Some(m4)) = (row, c.rows.iter().find(|r| r.cables == 4)) {
+            writeln!(t, "m = 4 against the bench's own row above ({}, Table 1's square rig, same grid): {:.3}×", row.backend, m4.points_per_second / row.points_per_second)?;
+        }
+    }
     // The table first: a failing JSON write must not lose the measurements.
     emit(&t)?;
     if let Some((dir, name)) = out {
@@ -88,4 +108,19 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
         dir.commit(None)?;
     }
     Ok(())
+}
+
+/// `--cables LIST`: cable counts m, each within 3..=16, at least one.
+fn cable_counts(list: &str) -> Result<Vec<usize>> {
+    use cablespace::physics::many_cables::{MAX_CABLES, MIN_CABLES};
+    let range = format!("{MIN_CABLES}..={MAX_CABLES}");
+    if list.trim().is_empty() {
+        return Err(usage(format!("--cables: the list is empty; give cable counts m in {range}, e.g. --cables 3,4,6")));
+    }
+    list.split(',')
+        .map(|item| match item.trim().parse::<usize>() {
+            Ok(m) if (MIN_CABLES..=MAX_CABLES).contains(&m) => Ok(m),
+            _ => Err(usage(format!("--cables: '{}' is not a cable count in {range} (the m-cable core takes {MIN_CABLES} to {MAX_CABLES} cables)", item.trim()))),
+        })
+        .collect()
 }

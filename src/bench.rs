@@ -356,7 +356,7 @@ impl CablesBench {
     /// A Markdown table: one row per m, then the four-cable backend.
     pub fn to_markdown(&self) -> String {
         let mut t = format!(
-            "m cables (issue 17): {}. Rigs of m pulleys evenly on the ring through Table 1's corners, alternately 16 m and 14 m high; Table 1's mass, limits and a; Table 1 grid at {:.4} m ({} points, 7 cases each), {} threads:\n\n",
+            "m cables (groundwork, CPU only): {}. Rigs of m pulleys evenly on the ring through Table 1's corners, alternately 16 m and 14 m high; Table 1's mass, limits and a; Table 1 grid at {:.4} m ({} points, 7 cases each), {} threads:\n\n",
             self.note, self.spacing_m, self.points, self.threads
         );
         t.push_str("| m | time (s) | points/s | vs m = 4 | static | dynamic | per case (static, +x, -x, +y, -y, +z, -z) |\n|---|---|---|---|---|---|---|\n");

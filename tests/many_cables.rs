@@ -1,4 +1,4 @@
-//! Rigs with m = 3…16 cables (src/physics/many_cables.rs, issue 17's
+//! Rigs with m = 3…16 cables (src/physics/many_cables.rs, the
 //! groundwork) against independent solvers: feasibility against SciPy's
 //! HiGHS LP, the minimum-norm tensions against a KKT-cell enumeration and a
 //! KKT check in numpy (tests/many_cables_check.py, one python process for

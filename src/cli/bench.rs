@@ -28,7 +28,7 @@ pub struct BenchArgs {
     /// Grid size (nodes) of the sagging-cable benchmark: Table 1 with 0.05 kg/m cables against straight ones on the same grid, CPU and GPU (0: skip it).
     #[arg(long, value_name = "NODES", default_value_t = 2e4)]
     pub sag_size: f64,
-    /// Also time the m-cable CPU core (physics::many_cables, the groundwork of issue 17) for each m in LIST (3 to 16, comma-separated) on the smallest --sizes grid, against the four-cable CPU backend.
+    /// Also time the m-cable CPU core (physics::many_cables, the groundwork of rigs with any number of cables) for each m in LIST (3 to 16, comma-separated) on the smallest --sizes grid, against the four-cable CPU backend.
     #[arg(long, value_name = "LIST")]
     pub cables: Option<String>,
     /// Also write the results as JSON.

@@ -1,5 +1,5 @@
-//! Point-mass rigs with any number of cables m, 3 ≤ m ≤ 16 (groundwork of
-//! issue 17), in f64 on the CPU: the cable geometry (eqs. 1–2), the required
+//! Point-mass rigs with any number of cables m, 3 ≤ m ≤ 16 (the groundwork
+//! of rigs beyond four cables), in f64 on the CPU: the cable geometry (eqs. 1–2), the required
 //! force (eq. 4), the hyperplane-shifting test and capacity margin (section
 //! 2, generalised to m generators) and the minimum 2-norm tensions (an exact
 //! least-distance QP). docs/model.md, "Any number of cables (groundwork)".
@@ -16,7 +16,7 @@ use super::zonotope::PAIR_EPS_SQ;
 
 /// Fewest cables: three span R³ at best (J square).
 pub const MIN_CABLES: usize = 3;
-/// Most cables (issue 17).
+/// Most cables a rig may have.
 pub const MAX_CABLES: usize = 16;
 
 /// Why a rig cannot be built.

@@ -13,7 +13,8 @@ struct Params {
     // Centre of voxel (0, 0, 0) (xyz), voxel size (w), m.
     origin: vec4<f32>,
     light: vec4<f32>,
-    pulleys: array<vec4<f32>, 4>,
+    // The first pulley_count are the rig's (3 to 16).
+    pulleys: array<vec4<f32>, 16>,
     nx: u32,
     ny: u32,
     nz: u32,
@@ -24,8 +25,8 @@ struct Params {
     pulley_radius: f32,
     z_color_max: f32,
     ground_margin: f32,
+    pulley_count: u32,
     _pad0: u32,
-    _pad1: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -212,7 +213,7 @@ fn ground(eye: vec3<f32>, dir: vec3<f32>) -> Hit {
     let inf = bitcast<f32>(0x7f800000u);
     var lo = vec2<f32>(inf, inf);
     var hi = vec2<f32>(-inf, -inf);
-    for (var i = 0u; i < 4u; i++) {
+    for (var i = 0u; i < params.pulley_count; i++) {
         lo = vec2<f32>(min(lo.x, params.pulleys[i].x), min(lo.y, params.pulleys[i].y));
         hi = vec2<f32>(max(hi.x, params.pulleys[i].x), max(hi.y, params.pulleys[i].y));
     }
@@ -251,7 +252,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let eye = params.eye.xyz;
     var best = miss();
     best = nearer(best, march(eye, dir));
-    for (var i = 0u; i < 4u; i++) {
+    for (var i = 0u; i < params.pulley_count; i++) {
         let b = params.pulleys[i].xyz;
         best = nearer(best, mast(b, eye, dir));
         best = nearer(best, pulley(b, eye, dir));

@@ -309,7 +309,7 @@ pub fn run_cables(cables: &[usize], size: f64, repeats: usize) -> Result<CablesB
     let threads = rayon::current_num_threads();
     let mut four = scenario.clone();
     let ring4 = ring_pulleys(4);
-    four.robot.pulleys = [ring4[0], ring4[1], ring4[2], ring4[3]];
+    four.robot.pulleys = ring4.clone();
     let mut four_counts = None;
     let four_s = best_of(repeats, || {
         let v = cpu::evaluate(&four, &hidden)?;

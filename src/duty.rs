@@ -23,15 +23,15 @@ use crate::geometry::Robot;
 use crate::trajectory::{PathReport, Sample, Trajectory};
 
 /// One sample's duty.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SampleDuty {
     pub t_s: f64,
     /// Platform velocity Ẋ, m/s.
     pub velocity_m_s: [f64; 3],
     /// Reel-in speed of each cable, m/s (negative: paying out).
-    pub reel_in_m_s: [f64; 4],
+    pub reel_in_m_s: Vec<f64>,
     /// Power each winch delivers, W (`None` where the sample is infeasible).
-    pub power_w: Option<[f64; 4]>,
+    pub power_w: Option<Vec<f64>>,
 }
 
 /// The peaks of one winch over the move.
@@ -85,23 +85,27 @@ pub fn velocities(samples: &[Sample]) -> Vec<DVec3> {
 /// tensions as well as the pose), by the same three-point differences as
 /// [`velocities`]; `None` at a sample whose neighbours lack a length (an
 /// infeasible sample), where the chord's rate stands in.
-fn arc_rates(trajectory: &Trajectory, report: &PathReport) -> Vec<Option<[f64; 4]>> {
+fn arc_rates(trajectory: &Trajectory, report: &PathReport) -> Vec<Option<Vec<f64>>> {
     let s = &trajectory.samples;
-    let l = |i: usize| report.checks.get(i).and_then(|c| c.arc_lengths_m);
+    let l = |i: usize| report.checks.get(i).and_then(|c| c.arc_lengths_m.as_ref());
     let n = s.len();
     (0..n)
         .map(|i| {
             let (a, b) = (i.saturating_sub(1), (i + 1).min(n.saturating_sub(1)));
             let (la, lc, lb) = (l(a)?, l(i)?, l(b)?);
-            Some(std::array::from_fn(|k| {
-                let rate = if a == i || b == i {
-                    (lb[k] - la[k]) / (s[b].t - s[a].t)
-                } else {
-                    let (hm, hp) = (s[i].t - s[a].t, s[b].t - s[i].t);
-                    ((lb[k] - lc[k]) * (hm * hm) + (lc[k] - la[k]) * (hp * hp)) / (hm * hp * (hm + hp))
-                };
-                -rate
-            }))
+            Some(
+                (0..lc.len())
+                    .map(|k| {
+                        let rate = if a == i || b == i {
+                            (lb[k] - la[k]) / (s[b].t - s[a].t)
+                        } else {
+                            let (hm, hp) = (s[i].t - s[a].t, s[b].t - s[i].t);
+                            ((lb[k] - lc[k]) * (hm * hm) + (lc[k] - la[k]) * (hp * hp)) / (hm * hp * (hm + hp))
+                        };
+                        -rate
+                    })
+                    .collect(),
+            )
         })
         .map(|r| r.filter(|_| n >= 2))
         .collect()
@@ -118,26 +122,30 @@ pub fn duty(robot: &Robot, trajectory: &Trajectory, report: &PathReport) -> Winc
         .zip(&report.checks)
         .zip(&arcs)
         .map(|(((s, v), check), arc)| {
-            let reel_in = arc.unwrap_or_else(|| {
-                robot.pulleys.map(|b| {
-                    let d = b - s.position;
-                    let l = d.length();
-                    if l > 0.0 { d.dot(*v) / l } else { 0.0 }
-                })
+            let reel_in = arc.clone().unwrap_or_else(|| {
+                robot
+                    .pulleys
+                    .iter()
+                    .map(|b| {
+                        let d = *b - s.position;
+                        let l = d.length();
+                        if l > 0.0 { d.dot(*v) / l } else { 0.0 }
+                    })
+                    .collect()
             });
-            let power_w = check.tensions_n.map(|t| [0, 1, 2, 3].map(|i| t[i] * reel_in[i]));
+            let power_w = check.tensions_n.as_ref().map(|t| t.iter().zip(&reel_in).map(|(t, r)| t * r).collect());
             SampleDuty { t_s: s.t, velocity_m_s: v.to_array(), reel_in_m_s: reel_in, power_w }
         })
         .collect();
     let fold = |f: &dyn Fn(&SampleDuty) -> Option<f64>| samples.iter().filter_map(f).fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
-    let winches = (0..4)
+    let winches = (0..robot.cables())
         .map(|i| WinchPeaks {
             cable: i + 1,
             max_reel_in_m_s: fold(&|d| Some(d.reel_in_m_s[i])).unwrap_or(0.0).max(0.0),
             max_pay_out_m_s: fold(&|d| Some(-d.reel_in_m_s[i])).unwrap_or(0.0).max(0.0),
-            max_tension_n: report.checks.iter().filter_map(|c| c.tensions_n.map(|t| t[i])).fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
-            max_power_w: fold(&|d| d.power_w.map(|p| p[i])).map(|p| p.max(0.0)),
-            max_braking_w: fold(&|d| d.power_w.map(|p| -p[i])).map(|p| p.max(0.0)),
+            max_tension_n: report.checks.iter().filter_map(|c| c.tensions_n.as_ref().map(|t| t[i])).fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
+            max_power_w: fold(&|d| d.power_w.as_ref().map(|p| p[i])).map(|p| p.max(0.0)),
+            max_braking_w: fold(&|d| d.power_w.as_ref().map(|p| -p[i])).map(|p| p.max(0.0)),
         })
         .collect();
     WinchDuty {
@@ -152,12 +160,14 @@ pub fn duty(robot: &Robot, trajectory: &Trajectory, report: &PathReport) -> Winc
 impl WinchDuty {
     /// One row per sample.
     pub fn to_csv(&self) -> String {
-        let mut out = String::from("t_s,vx_m_s,vy_m_s,vz_m_s,reel_in1_m_s,reel_in2_m_s,reel_in3_m_s,reel_in4_m_s,power1_w,power2_w,power3_w,power4_w\n");
+        let m = self.winches.len();
+        let columns = |f: &dyn Fn(usize) -> String| (1..=m).map(f).collect::<Vec<_>>().join(",");
+        let mut out = format!("t_s,vx_m_s,vy_m_s,vz_m_s,{},{}\n", columns(&|i| format!("reel_in{i}_m_s")), columns(&|i| format!("power{i}_w")));
         for d in &self.samples {
-            let p = d.power_w.map(|p| p.map(|v| v.to_string())).unwrap_or_default();
+            let p = d.power_w.as_ref().map_or_else(|| vec![String::new(); m], |p| p.iter().map(|v| v.to_string()).collect()).join(",");
             let [vx, vy, vz] = d.velocity_m_s;
-            let [s1, s2, s3, s4] = d.reel_in_m_s;
-            out.push_str(&format!("{},{vx},{vy},{vz},{s1},{s2},{s3},{s4},{},{},{},{}\n", d.t_s, p[0], p[1], p[2], p[3]));
+            let r = d.reel_in_m_s.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",");
+            out.push_str(&format!("{},{vx},{vy},{vz},{r},{p}\n", d.t_s));
         }
         out
     }

@@ -6,14 +6,16 @@
 use glam::DVec3;
 use serde::Serialize;
 
-/// A four-cable point-mass camera robot (docs/model.md, "The robot").
+/// A point-mass camera robot on m cables, 3 ≤ m ≤ 16 (docs/model.md, "The
+/// robot"); four on a square or rectangular rig.
 ///
 /// Invariants (checked by `config`): all values finite, `mass > 0`,
 /// `gravity >= 0`, `0 <= tension_min < tension_max`, pulleys pairwise distinct.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
-    /// Pulley exit points B_i, m. Cable i runs from the platform to `pulleys[i]`.
-    pub pulleys: [DVec3; 4],
+    /// Pulley exit points B_i, m. Cable i runs from the platform to
+    /// `pulleys[i]`; one per cable.
+    pub pulleys: Vec<DVec3>,
     /// Platform mass m, kg.
     pub mass: f64,
     /// Gravitational acceleration g, m/s², acting along −z.
@@ -32,8 +34,8 @@ pub struct Robot {
     /// The winches' rated tension, N, as configured (`tension_max` ×
     /// `safety_factor` up to rounding; with per-cable limits, the largest).
     pub winch_rating: f64,
-    /// Per-cable limits (`robot.tension_min` / `tension_max` given as arrays
-    /// of 4), `None` when one range holds for all cables. The scalar fields
+    /// Per-cable limits (`robot.tension_min` / `tension_max` given as arrays,
+    /// one value per pulley), `None` when one range holds for all cables. The scalar fields
     /// above are then their envelope; the physics takes these.
     pub cable_limits: Option<CableLimits>,
     /// The cables: straight and massless, or heavy and sagging.
@@ -43,11 +45,11 @@ pub struct Robot {
 /// Each cable's own tension range (cable i runs to pulley i), N: the
 /// working limits (`max` = `rating` / safety factor) and the winch ratings
 /// as configured.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CableLimits {
-    pub min: [f64; 4],
-    pub max: [f64; 4],
-    pub rating: [f64; 4],
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+    pub rating: Vec<f64>,
 }
 
 impl Robot {
@@ -82,7 +84,7 @@ impl Robot {
     #[cfg(test)]
     pub(crate) fn table1() -> Robot {
         Robot {
-            pulleys: Robot::square_pulleys(15.0, 50.0),
+            pulleys: Robot::square_pulleys(15.0, 50.0).to_vec(),
             mass: 26.5,
             gravity: 9.8,
             tension_min: 10.0,
@@ -95,28 +97,42 @@ impl Robot {
         }
     }
 
+    /// The number of cables m (one per pulley).
+    pub fn cables(&self) -> usize {
+        self.pulleys.len()
+    }
+
+    /// The four pulleys of a four-cable rig, as the four-cable physics takes
+    /// them; `None` for any other cable count.
+    pub fn four_pulleys(&self) -> Option<[DVec3; 4]> {
+        self.pulleys.as_slice().try_into().ok()
+    }
+
     /// Cable i's lower limit t_min,i, N.
-    pub fn cable_min(&self) -> [f64; 4] {
-        self.cable_limits.map_or([self.tension_min; 4], |c| c.min)
+    pub fn cable_min(&self) -> Vec<f64> {
+        self.cable_limits.as_ref().map_or_else(|| vec![self.tension_min; self.cables()], |c| c.min.clone())
     }
 
     /// Cable i's upper (working) limit t_max,i, N.
-    pub fn cable_max(&self) -> [f64; 4] {
-        self.cable_limits.map_or([self.tension_max; 4], |c| c.max)
+    pub fn cable_max(&self) -> Vec<f64> {
+        self.cable_limits.as_ref().map_or_else(|| vec![self.tension_max; self.cables()], |c| c.max.clone())
     }
 
     /// Cable i's winch rating, N.
-    pub fn cable_rating(&self) -> [f64; 4] {
-        self.cable_limits.map_or([self.winch_rating; 4], |c| c.rating)
+    pub fn cable_rating(&self) -> Vec<f64> {
+        self.cable_limits.as_ref().map_or_else(|| vec![self.winch_rating; self.cables()], |c| c.rating.clone())
     }
 
-    /// The per-cable limits when they differ between cables; `None` when
-    /// one range holds for all (an array of four equal numbers included),
-    /// and the physics then runs the scalar code, bit for bit.
+    /// The per-cable limits of a four-cable rig when they differ between
+    /// cables; `None` when one range holds for all (an array of four equal
+    /// numbers included), and the physics then runs the scalar code, bit
+    /// for bit. (Rigs of other cable counts take [`Self::cable_min`] and
+    /// [`Self::cable_max`] directly.)
     pub fn distinct_limits(&self) -> Option<([f64; 4], [f64; 4])> {
-        let c = self.cable_limits?;
-        let same = |v: [f64; 4]| v.iter().all(|x| *x == v[0]);
-        (!(same(c.min) && same(c.max))).then_some((c.min, c.max))
+        let c = self.cable_limits.as_ref()?;
+        let same = |v: &[f64]| v.iter().all(|x| *x == v[0]);
+        let four = |v: &[f64]| <[f64; 4]>::try_from(v).ok();
+        (!(same(&c.min) && same(&c.max))).then(|| four(&c.min).zip(four(&c.max))).flatten()
     }
 
     /// The force scale of the loads the cables hold, N: the static load
@@ -131,7 +147,7 @@ impl Robot {
     /// "t = [10, 980] N", or with a safety factor "t = [10, 490] N (980 N
     /// winches / safety factor 2)".
     /// With per-cable limits that differ, each side that differs lists the
-    /// four cables' values: "t = [40, 5000/5000/3000/3000] N".
+    /// cables' values: "t = [40, 5000/5000/3000/3000] N".
     pub fn describe_tensions(&self) -> String {
         self.describe_tensions_with("t =")
     }
@@ -148,11 +164,12 @@ impl Robot {
     }
 }
 
-/// One number when all four are equal, else "a/b/c/d"; to 0.01 N (a limit
-/// divided by a safety factor of 1.5 is 4666.67 N, not 4666.666666666667).
-pub fn per_cable(v: &[f64; 4]) -> String {
+/// One number when all cables' are equal, else "a/b/c/d…"; to 0.01 N (a
+/// limit divided by a safety factor of 1.5 is 4666.67 N, not
+/// 4666.666666666667).
+pub fn per_cable(v: &[f64]) -> String {
     let n = |x: f64| crate::config::num((x * 100.0).round() / 100.0);
-    if v.iter().all(|x| *x == v[0]) { n(v[0]) } else { v.map(n).join("/") }
+    if v.iter().all(|x| *x == v[0]) { n(v[0]) } else { v.iter().map(|x| n(*x)).collect::<Vec<_>>().join("/") }
 }
 
 /// Motion requirements: the acceleration magnitude of the six inertial cases

@@ -16,12 +16,12 @@ pub struct CaseReport {
     pub required_force_n: [f64; 3],
     pub feasible: bool,
     pub lambda_interval: Option<[f64; 2]>,
-    pub min_norm_tensions_n: Option<[f64; 4]>,
+    pub min_norm_tensions_n: Option<Vec<f64>>,
     /// Where the case is infeasible: the tensions of the family
     /// t_d + λ·n (eq. 5) that miss the limits least (the largest miss made
     /// smallest), N, and by how much each cable misses its limit.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub closest_tensions_n: Option<[f64; 4]>,
+    pub closest_tensions_n: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub limit_misses: Vec<LimitMiss>,
     pub margin_n: Option<f64>,
@@ -34,7 +34,7 @@ pub struct CaseReport {
     /// Each cable's force on the platform and tensions along it, where the
     /// case is held (straight cables: from the minimum-norm tensions;
     /// heavy cables: the distribution of [`crate::physics::sagging`]).
-    pub cables: Option<[CableForce; 4]>,
+    pub cables: Option<Vec<CableForce>>,
 }
 
 /// One cable of a tension distribution.
@@ -99,7 +99,7 @@ pub struct LimitMiss {
 /// The λ of the tension family t_d + λ·n that makes the largest limit miss
 /// smallest: the miss is convex and piecewise linear in λ, so a ternary
 /// search over a bracket of its breakpoints finds it.
-fn least_miss_lambda(t_d: &[f64; 4], n: &[f64; 4], t_min: [f64; 4], t_max: [f64; 4]) -> f64 {
+fn least_miss_lambda(t_d: &[f64; 4], n: &[f64; 4], t_min: &[f64], t_max: &[f64]) -> f64 {
     let miss = |l: f64| (0..4).map(|i| (t_min[i] - (t_d[i] + l * n[i])).max(t_d[i] + l * n[i] - t_max[i]).max(0.0)).fold(0.0, f64::max);
     let breaks: Vec<f64> = (0..4).filter(|&i| n[i].abs() > 1e-300).flat_map(|i| [(t_min[i] - t_d[i]) / n[i], (t_max[i] - t_d[i]) / n[i]]).collect();
     let (mut lo, mut hi) = breaks.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
@@ -117,7 +117,7 @@ fn least_miss_lambda(t_d: &[f64; 4], n: &[f64; 4], t_min: [f64; 4], t_max: [f64;
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct PoseReport {
     pub position_m: [f64; 3],
-    pub cable_lengths_m: [f64; 4],
+    pub cable_lengths_m: Vec<f64>,
     pub degenerate: Option<String>,
     pub cases: Vec<CaseReport>,
     /// a_max: the acceleration the pose sustains in every direction, m/s².
@@ -143,14 +143,17 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
     if robot.cable.sags() {
         return inspect_sagging(robot, motion, x);
     }
-    let lengths = crate::physics::structure::cable_lengths(&crate::physics::structure::cable_vectors(&robot.pulleys.map(V3::from), x.into()));
+    let Some(pulleys) = robot.four_pulleys() else {
+        return inspect_many(robot, motion, x);
+    };
+    let lengths = crate::physics::structure::cable_lengths(&crate::physics::structure::cable_vectors(&pulleys.map(V3::from), x.into()));
     if lengths.iter().any(|l| !l.is_finite()) {
         return Err(Error::Pose(format!(
             "the pose ({}, {}, {}) is too far from the rig for its cable lengths to be represented",
             x.x, x.y, x.z
         )));
     }
-    let structure = crate::physics::StructureMatrix::at(&robot.pulleys, x);
+    let structure = crate::physics::StructureMatrix::at(&pulleys, x);
     let zonotope = structure.map(|j| Zonotope::of_robot(&j, robot));
     let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
     let mut degenerate = None;
@@ -165,8 +168,8 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
             let (feasible, interval, t) = match crate::physics::solve(robot, x, acc) {
                 Ok(sol) => {
                     if !sol.is_feasible() {
-                        let l = least_miss_lambda(&sol.particular, &sol.null_vector, t_min, t_max);
-                        let t: [f64; 4] = std::array::from_fn(|i| sol.particular[i] + l * sol.null_vector[i]);
+                        let l = least_miss_lambda(&sol.particular, &sol.null_vector, &t_min, &t_max);
+                        let t: Vec<f64> = (0..4).map(|i| sol.particular[i] + l * sol.null_vector[i]).collect();
                         for (i, &ti) in t.iter().enumerate() {
                             if ti < t_min[i] {
                                 misses.push(LimitMiss { cable: i + 1, limit: "t_min", by_n: t_min[i] - ti });
@@ -176,12 +179,13 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
                         }
                         closest = Some(t);
                     }
-                    (sol.is_feasible(), Some([sol.interval.lower, sol.interval.upper]), sol.min_norm_tensions())
+                    (sol.is_feasible(), Some([sol.interval.lower, sol.interval.upper]), sol.min_norm_tensions().map(|t| t.to_vec()))
                 }
                 Err(d) => {
                     degenerate = Some(match d {
                         Degenerate::AtPulley(i) => format!("the platform is at pulley {}", i + 1),
                         Degenerate::RankDeficient => "rank J < 3 (all cables in one plane through the platform)".into(),
+                        Degenerate::CableCount(m) => format!("{m} cables: not a four-cable rig"),
                     });
                     (false, None, None)
                 }
@@ -194,11 +198,11 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
                 closest_tensions_n: closest,
                 limit_misses: misses,
                 lambda_interval: interval,
+                cables: t.as_ref().filter(|_| feasible).map(|t| (0..4).map(|i| CableForce::straight(i + 1, t[i], pulleys[i] - x)).collect()),
                 min_norm_tensions_n: t,
                 margin_n: margin,
                 margin_acceleration_m_s2: margin.map(|m| m / robot.mass),
                 reason: None,
-                cables: t.filter(|_| feasible).map(|t| std::array::from_fn(|i| CableForce::straight(i + 1, t[i], robot.pulleys[i] - x))),
             }
         })
         .collect::<Vec<_>>();
@@ -208,7 +212,7 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
     Ok(PoseReport {
         position_m: x.to_array(),
         above_pulleys: x.z >= robot.pulley_bounds().1.z,
-        cable_lengths_m: lengths,
+        cable_lengths_m: lengths.to_vec(),
         degenerate,
         cases,
         capability_m_s2: capability.map(|c| c.margin / robot.mass),
@@ -223,13 +227,92 @@ pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepo
     })
 }
 
+/// The pose report of a rig with m ≠ 4 cables: per case the verdict and
+/// capacity margin from the m-cable facets and the exact minimum 2-norm
+/// tensions ([`crate::physics::many_cables`]); the capability, its limiting
+/// cables (those at a limit on the nearest facet) and weakest direction.
+/// No λ interval: with m ≠ 4 the tensions are not one line t_d + λn.
+fn inspect_many(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseReport> {
+    let lengths: Vec<f64> = robot.pulleys.iter().map(|b| b.distance(x)).collect();
+    if lengths.iter().any(|l| !l.is_finite()) {
+        return Err(Error::Pose(format!("the pose ({}, {}, {}) is too far from the rig for its cable lengths to be represented", x.x, x.y, x.z)));
+    }
+    let eval = crate::physics::PoseEvaluator::new(robot, motion);
+    let many = eval.many.as_ref().ok_or_else(|| Error::Internal("a four-cable rig in the m-cable report".into()))?;
+    let pose = many.facets(x).filter(|p| p.facets.full_rank);
+    let degenerate = match (&pose, robot.pulleys.iter().position(|b| *b == x)) {
+        (_, Some(i)) => Some(format!("the platform is at pulley {}", i + 1)),
+        (None, None) => Some("rank J < 3 (all cables in one plane through the platform)".into()),
+        (Some(_), None) => None,
+    };
+    let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
+    let cases = LoadCase::ALL
+        .iter()
+        .map(|&case| {
+            let acc = case.acceleration(motion.acceleration);
+            let force = many.forces[case as usize];
+            let margin = pose.as_ref().map(|p| p.facets.margin(force)).filter(|m| m.is_finite());
+            let t = pose.as_ref().and_then(|p| crate::physics::many_cables::min_norm_tensions(&p.u, &t_min, &t_max, force));
+            CaseReport {
+                case: case.label(),
+                acceleration_m_s2: acc.to_array(),
+                required_force_n: force.to_array(),
+                feasible: t.is_some(),
+                lambda_interval: None,
+                closest_tensions_n: None,
+                limit_misses: Vec::new(),
+                margin_n: margin,
+                margin_acceleration_m_s2: margin.map(|m| m / robot.mass),
+                reason: None,
+                cables: t.as_ref().map(|t| t.iter().enumerate().map(|(i, ti)| CableForce::straight(i + 1, *ti, robot.pulleys[i] - x)).collect()),
+                min_norm_tensions_n: t,
+            }
+        })
+        .collect::<Vec<_>>();
+    let f0 = many.forces[0];
+    let binding = pose.as_ref().and_then(|p| p.facets.binding(f0).map(|s| (*s, p)));
+    let capability = binding.map(|(s, _)| s.margin(f0));
+    Ok(PoseReport {
+        position_m: x.to_array(),
+        above_pulleys: x.z >= robot.pulley_bounds().1.z,
+        cable_lengths_m: lengths,
+        degenerate,
+        cases,
+        capability_m_s2: capability.map(|c| c / robot.mass),
+        limiting_cables: binding.map(|(s, p)| {
+            // On the facet of pair (a, b) on q's side, the other cables with
+            // qᵀu_k > 0 are at t_max and those with qᵀu_k < 0 at t_min; on
+            // the opposite facet the reverse.
+            let upper = s.normal.dot(f0) > s.center;
+            let mut at_max = Vec::new();
+            let mut at_min = Vec::new();
+            for (k, u) in p.u.iter().enumerate().filter(|(k, _)| *k != s.pair.0 && *k != s.pair.1) {
+                let q = s.normal.dot(*u);
+                if (q > 0.0) == upper && q != 0.0 {
+                    at_max.push(format!("cable {} at t_max", k + 1));
+                } else if q != 0.0 {
+                    at_min.push(format!("cable {} at t_min", k + 1));
+                }
+            }
+            at_max.extend(at_min);
+            if at_max.is_empty() { "none".into() } else { at_max.join(", ") }
+        }),
+        isotropic: capability.map(|c| c >= robot.mass * motion.acceleration),
+        weakest_direction: binding.map(|(s, _)| {
+            let sign = if s.normal.dot(f0) > s.center { 1.0 } else { -1.0 };
+            (s.normal * (s.inv_norm * sign)).to_array()
+        }),
+        cable_limit: None,
+    })
+}
+
 /// The pose report with heavy cables: per case whether it is held, its
 /// margin ([`crate::physics::sagging::SagPose::margin`]) and each cable's
 /// forces and tensions; no λ interval, capability or isotropy (they need
 /// the straight cables' zonotope).
 fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseReport> {
     use crate::physics::sagging::{CableLimit, SagEvaluator};
-    let chords = robot.pulleys.map(|b| b.distance(x));
+    let chords: Vec<f64> = robot.pulleys.iter().map(|b| b.distance(x)).collect();
     if chords.iter().any(|l| !l.is_finite()) {
         return Err(Error::Pose(format!("the pose ({}, {}, {}) is too far from the rig for its cable lengths to be represented", x.x, x.y, x.z)));
     }
@@ -289,10 +372,14 @@ fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepor
                 margin_n: margin,
                 margin_acceleration_m_s2: None,
                 reason,
-                cables: states.map(|s| std::array::from_fn(|i| {
-                    let sag = if pose.cables[i].vertical.is_some() { 0.0 } else { pose.cables[i].catenary.sag(s[i].horizontal) };
-                    CableForce::sagging(i + 1, &s[i], sag)
-                })),
+                cables: states.map(|s| {
+                    (0..4)
+                        .map(|i| {
+                            let sag = if pose.cables[i].vertical.is_some() { 0.0 } else { pose.cables[i].catenary.sag(s[i].horizontal) };
+                            CableForce::sagging(i + 1, &s[i], sag)
+                        })
+                        .collect()
+                }),
             }
         })
         .collect::<Vec<_>>();

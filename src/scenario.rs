@@ -15,14 +15,14 @@ use crate::geometry::{Grid, Motion, Robot};
 use crate::site::Site;
 
 /// How the pulleys were given.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Rig {
     /// Masts of one height on a square (the paper's: pulleys at
     /// (±B/2, ±B/2, H)) or a rectangle (±width/2, ±depth/2, H), centred on
     /// `centre` (x, y) in the site's coordinates.
     Square { mast_height: f64, mast_spacing: MastSpacing, centre: [f64; 2] },
-    /// Four pulley exit points, m.
-    Pulleys([DVec3; 4]),
+    /// Pulley exit points, m: one per cable (3 to 16).
+    Pulleys(Vec<DVec3>),
 }
 
 impl Rig {
@@ -42,37 +42,38 @@ impl Rig {
         if !(h.is_finite() && h > 0.0) {
             return Err(Error::ConfigInvalid { origin: format!("mast height {h} m"), message: format!("mast_height = {h} must be positive") });
         }
-        Ok(match *self {
-            Rig::Square { mast_spacing, centre, .. } => Rig::Square { mast_height: h, mast_spacing, centre },
-            Rig::Pulleys(p) => Rig::Pulleys(p.map(|b| DVec3::new(b.x, b.y, b.z * h / top))),
+        Ok(match self {
+            Rig::Square { mast_spacing, centre, .. } => Rig::Square { mast_height: h, mast_spacing: *mast_spacing, centre: *centre },
+            Rig::Pulleys(p) => Rig::Pulleys(p.iter().map(|b| DVec3::new(b.x, b.y, b.z * h / top)).collect()),
         })
     }
 
     /// H of a square rig, else the highest pulley's z.
     pub fn mast_height(&self) -> f64 {
-        match *self {
-            Rig::Square { mast_height, .. } => mast_height,
+        match self {
+            Rig::Square { mast_height, .. } => *mast_height,
             Rig::Pulleys(p) => p.iter().map(|b| b.z).fold(f64::NEG_INFINITY, f64::max),
         }
     }
 
     /// One line: the square rig's H and B, or "custom rig".
     pub fn short_description(&self) -> String {
-        match *self {
+        match self {
             Rig::Square { mast_height, mast_spacing, .. } => format!("H = {mast_height} m, {}", mast_spacing.describe()),
-            Rig::Pulleys(p) => format!("{}, masts {}", pulley_span(&p), mast_range(&p)),
+            Rig::Pulleys(p) if p.len() == 4 => format!("{}, masts {}", pulley_span(p), mast_range(p)),
+            Rig::Pulleys(p) => format!("{} cables, {}, masts {}", p.len(), pulley_span(p), mast_range(p)),
         }
     }
 }
 
 /// "110 × 70 m": the extent of the pulleys in x and y.
-pub fn pulley_span(p: &[DVec3; 4]) -> String {
+pub fn pulley_span(p: &[DVec3]) -> String {
     let (lo, hi) = p.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), q| (a.min(*q), b.max(*q)));
     format!("{} × {} m", round_cm(hi.x - lo.x), round_cm(hi.y - lo.y))
 }
 
 /// "28–31 m", or "25 m" when the pulleys are at one height.
-pub fn mast_range(p: &[DVec3; 4]) -> String {
+pub fn mast_range(p: &[DVec3]) -> String {
     let lo = p.iter().map(|q| q.z).fold(f64::INFINITY, f64::min);
     let hi = p.iter().map(|q| q.z).fold(f64::NEG_INFINITY, f64::max);
     if hi - lo < 5e-3 { format!("{} m", round_cm(hi)) } else { format!("{}–{} m", round_cm(lo), round_cm(hi)) }
@@ -99,9 +100,9 @@ pub struct Scenario {
     pub site_spec: SiteSection,
 }
 
-/// A tension limit as the configuration gives it: one number, or the four
+/// A tension limit as the configuration gives it: one number, or the
 /// cables' values where they differ.
-fn echo_limit(scalar: f64, cables: Option<[f64; 4]>) -> crate::config::TensionLimit {
+fn echo_limit(scalar: f64, cables: Option<Vec<f64>>) -> crate::config::TensionLimit {
     match cables {
         Some(v) if v.iter().any(|x| *x != v[0]) => crate::config::TensionLimit::PerCable(v),
         Some(v) => crate::config::TensionLimit::All(v[0]),
@@ -115,9 +116,9 @@ impl Scenario {
     /// `summary.json`, `cablespace config` and a study's variant hash.
     pub fn config(&self) -> Config {
         let r = &self.robot;
-        let (mast_height, mast_spacing, centre, pulleys) = match self.rig {
-            Rig::Square { mast_height, mast_spacing, centre } => (Some(mast_height), Some(mast_spacing), (centre != [0.0, 0.0]).then_some(centre), None),
-            Rig::Pulleys(p) => (None, None, None, Some(p.map(|b| b.to_array()))),
+        let (mast_height, mast_spacing, centre, pulleys) = match &self.rig {
+            Rig::Square { mast_height, mast_spacing, centre } => (Some(*mast_height), Some(*mast_spacing), (*centre != [0.0, 0.0]).then_some(*centre), None),
+            Rig::Pulleys(p) => (None, None, None, Some(p.iter().map(|b| b.to_array()).collect())),
         };
         Config {
             robot: RobotSection {
@@ -127,8 +128,8 @@ impl Scenario {
                 pulleys,
                 mass: r.mass,
                 gravity: r.gravity,
-                tension_min: echo_limit(r.tension_min, r.cable_limits.map(|c| c.min)),
-                tension_max: echo_limit(r.winch_rating, r.cable_limits.map(|c| c.rating)),
+                tension_min: echo_limit(r.tension_min, r.cable_limits.as_ref().map(|c| c.min.clone())),
+                tension_max: echo_limit(r.winch_rating, r.cable_limits.as_ref().map(|c| c.rating.clone())),
                 safety_factor: (r.safety_factor != 1.0).then_some(r.safety_factor),
                 external_force: r.external_force.to_array(),
             },
@@ -165,7 +166,7 @@ impl Scenario {
         let rig = self.rig.with_mast_height(h)?;
         self.changed(&format!("the rig at mast height H = {h} m"), |c| match rig {
             Rig::Square { mast_height, .. } => c.robot.mast_height = Some(mast_height),
-            Rig::Pulleys(p) => c.robot.pulleys = Some(p.map(|b| b.to_array())),
+            Rig::Pulleys(p) => c.robot.pulleys = Some(p.iter().map(|b| b.to_array()).collect()),
         })
     }
 

@@ -255,7 +255,7 @@ pub struct SampleCheck {
     /// Why not, when infeasible.
     pub reason: Option<String>,
     /// Minimum 2-norm tensions within the limits, N (when feasible).
-    pub tensions_n: Option<[f64; 4]>,
+    pub tensions_n: Option<Vec<f64>>,
     /// Capacity margin of the required force, N: how far inside (negative:
     /// outside) the available-force zonotope it is (null where J is
     /// degenerate).
@@ -267,12 +267,15 @@ pub struct SampleCheck {
     /// Heavy cables: each cable's length along its catenary, m (what a
     /// controller commands; longer than the chord).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub arc_lengths_m: Option<[f64; 4]>,
+    pub arc_lengths_m: Option<Vec<f64>>,
 }
 
 /// The check of a whole move.
 #[derive(Debug, Clone, Serialize)]
 pub struct PathReport {
+    /// The rig's cable count (the CSV's tension columns).
+    #[serde(skip)]
+    pub cables: usize,
     pub samples: usize,
     pub accelerations: &'static str,
     pub feasible_samples: usize,
@@ -303,7 +306,7 @@ pub struct PathReport {
     pub tension_max_n: f64,
     /// Each cable's [t_min, t_max], N, where they differ between cables.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub cable_limits_n: Option<[[f64; 2]; 4]>,
+    pub cable_limits_n: Option<Vec<[f64; 2]>>,
     /// The wind force F_w, N, from any horizontal direction, when one blows
     /// (each sample then holds for every direction, and its tensions are
     /// each cable's largest over [`crate::wind::WINCH_WIND_DIRECTIONS`]).
@@ -343,16 +346,20 @@ fn infeasible_windows(checks: &[SampleCheck]) -> Vec<InfeasibleWindow> {
 /// Check one pose under one platform acceleration: the λ-interval solver
 /// (eqs. 4–6) decides and gives the tensions; the facets give the margin.
 pub fn check_sample(robot: &Robot, index: usize, s: &Sample) -> SampleCheck {
+    let Some(pulleys) = robot.four_pulleys() else {
+        return check_sample_many(robot, 0.0, index, s);
+    };
     let solution = solve(robot, s.position, s.acceleration);
     let (feasible, reason, tensions) = match &solution {
         Ok(sol) => match sol.min_norm_tensions() {
-            Some(t) => (true, None, Some(t)),
+            Some(t) => (true, None, Some(t.to_vec())),
             None => (false, Some(infeasibility_reason(robot, sol)), None),
         },
         Err(crate::physics::Degenerate::AtPulley(i)) => (false, Some(format!("at pulley {}", i + 1)), None),
         Err(crate::physics::Degenerate::RankDeficient) => (false, Some("the cables span no volume here (rank J < 3)".into()), None),
+        Err(crate::physics::Degenerate::CableCount(m)) => (false, Some(format!("{m} cables: not a four-cable rig")), None),
     };
-    let (margin, limit) = match StructureMatrix::at(&robot.pulleys, s.position) {
+    let (margin, limit) = match StructureMatrix::at(&pulleys, s.position) {
         Some(j) => {
             let z = Zonotope::of_robot(&j, robot);
             let c = z.capability(V3::from(required_force(robot, s.acceleration)));
@@ -370,6 +377,72 @@ pub fn check_sample(robot: &Robot, index: usize, s: &Sample) -> SampleCheck {
         tensions_n: tensions,
         margin_n: margin,
         margin_m_s2: margin.map(|m| m / robot.mass),
+        limit,
+        arc_lengths_m: None,
+    }
+}
+
+/// [`check_sample`] (and [`check_sample_in_wind`] with `wind` > 0 N) for a
+/// rig of m ≠ 4 cables: the m-cable facets decide (eroded by the wind's
+/// disc) and give the margin and the limiting cables' pair; the tensions
+/// are the exact minimum 2-norm ones (with wind, each cable's largest over
+/// the sampled directions, as for four cables).
+pub fn check_sample_many(robot: &Robot, wind: f64, index: usize, s: &Sample) -> SampleCheck {
+    use crate::physics::many_cables::min_norm_tensions;
+    let f = required_force(robot, s.acceleration);
+    let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
+    let Ok(rig) = crate::physics::many_cables::Rig::new(robot.pulleys.clone(), t_min.clone(), t_max.clone()) else {
+        return SampleCheck {
+            index,
+            t_s: s.t,
+            position_m: s.position.to_array(),
+            acceleration_m_s2: s.acceleration.to_array(),
+            feasible: false,
+            reason: Some("the rig is not a valid m-cable rig".into()),
+            tensions_n: None,
+            margin_n: None,
+            margin_m_s2: None,
+            limit: None,
+            arc_lengths_m: None,
+        };
+    };
+    let eval = crate::physics::many_pose::ManyCableEvaluator { rig, forces: [f; 7], inertial: 0.0, wind };
+    let pose = eval.facets(s.position).filter(|p| p.facets.full_rank);
+    let margin = pose.as_ref().map(|p| p.facets.margin(f));
+    let feasible = margin.is_some_and(|m| m >= 0.0);
+    let tensions = pose.as_ref().filter(|_| feasible).and_then(|p| {
+        if wind == 0.0 {
+            return min_norm_tensions(&p.u, &t_min, &t_max, f);
+        }
+        let mut worst: Option<Vec<f64>> = None;
+        for d in crate::wind::winch_directions() {
+            if let Some(t) = min_norm_tensions(&p.u, &t_min, &t_max, f + DVec3::new(wind * d[0], wind * d[1], 0.0)) {
+                let e = worst.get_or_insert_with(|| t.clone());
+                e.iter_mut().zip(&t).for_each(|(e, t)| *e = e.max(*t));
+            }
+        }
+        worst
+    });
+    let limit = pose.as_ref().and_then(|p| p.facets.binding(f)).map(|b| format!("nearest facet: cables {} and {} free, the others at a limit", b.pair.0 + 1, b.pair.1 + 1));
+    let reason = if feasible {
+        None
+    } else if pose.is_none() {
+        Some(if robot.pulleys.contains(&s.position) { "at a pulley".into() } else { "the cables span no volume here (rank J < 3)".into() })
+    } else if wind > 0.0 {
+        Some(format!("the wind ({wind:.1} N) from some direction puts the required force {:.2} N outside the cables' reach", -margin.unwrap_or(0.0)))
+    } else {
+        Some(format!("no tensions within limits: the required force is {:.2} N outside the cables' reach", -margin.unwrap_or(0.0)))
+    };
+    SampleCheck {
+        index,
+        t_s: s.t,
+        position_m: s.position.to_array(),
+        acceleration_m_s2: s.acceleration.to_array(),
+        feasible,
+        reason,
+        tensions_n: tensions,
+        margin_n: margin.filter(|m| m.is_finite()),
+        margin_m_s2: margin.filter(|m| m.is_finite()).map(|m| m / robot.mass),
         limit,
         arc_lengths_m: None,
     }
@@ -403,12 +476,12 @@ pub fn check_sample_sagging(eval: &crate::physics::sagging::SagEvaluator, robot:
         acceleration_m_s2: s.acceleration.to_array(),
         feasible: states.is_some(),
         reason,
-        tensions_n: states.map(|c| c.map(|k| k.tension_pulley)),
+        tensions_n: states.map(|c| c.iter().map(|k| k.tension_pulley).collect()),
         margin_n: margin,
         // The vertical-force margin is no acceleration in every direction.
         margin_m_s2: None,
         limit: None,
-        arc_lengths_m: states.map(|c| c.map(|k| k.length)),
+        arc_lengths_m: states.map(|c| c.iter().map(|k| k.length).collect()),
     }
 }
 
@@ -437,22 +510,25 @@ fn infeasibility_reason(robot: &Robot, sol: &crate::physics::TensionSolution) ->
 /// [`crate::wind::WINCH_WIND_DIRECTIONS`] directions (a sampled worst, as
 /// winch sizing takes it).
 pub fn check_sample_in_wind(robot: &Robot, wind: f64, index: usize, s: &Sample) -> SampleCheck {
+    let Some(pulleys) = robot.four_pulleys() else {
+        return check_sample_many(robot, wind, index, s);
+    };
     let calm = check_sample(robot, index, s);
-    let Some(j) = StructureMatrix::at(&robot.pulleys, s.position) else { return calm };
+    let Some(j) = StructureMatrix::at(&pulleys, s.position) else { return calm };
     let z = Zonotope::of_robot(&j, robot).eroded(wind);
     let c = z.capability(V3::from(required_force(robot, s.acceleration)));
     if !c.margin.is_finite() {
         return calm;
     }
     let feasible = c.margin >= 0.0;
-    let mut tensions: Option<[f64; 4]> = None;
+    let mut tensions: Option<Vec<f64>> = None;
     if feasible {
         for d in crate::wind::winch_directions() {
             let blown = Robot { external_force: robot.external_force + DVec3::new(wind * d[0], wind * d[1], 0.0), ..robot.clone() };
             // Within the margin band a direction may fail the λ test the
             // disc test passes: it then adds no tensions.
             if let Some(t) = solve(&blown, s.position, s.acceleration).ok().and_then(|sol| sol.min_norm_tensions()) {
-                let e = tensions.get_or_insert(t);
+                let e = tensions.get_or_insert(t.to_vec());
                 (0..4).for_each(|i| e[i] = e[i].max(t[i]));
             }
         }
@@ -492,10 +568,11 @@ pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory:
     let min_margin = checks.iter().filter_map(|c| c.margin_n.map(|m| (m, c.index))).min_by(|a, b| a.0.total_cmp(&b.0));
     let max_tension = checks
         .iter()
-        .filter_map(|c| c.tensions_n.map(|t| (c.index, t)))
+        .filter_map(|c| c.tensions_n.clone().map(|t| (c.index, t)))
         .flat_map(|(i, t)| t.into_iter().enumerate().map(move |(cable, v)| (v, cable + 1, i)))
         .max_by(|a, b| a.0.total_cmp(&b.0));
     PathReport {
+        cables: robot.cables(),
         samples: checks.len(),
         accelerations: if trajectory.accelerations_given { "given in the file" } else { "by finite differences of the positions" },
         feasible_samples: checks.iter().filter(|c| c.feasible).count(),
@@ -512,7 +589,10 @@ pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory:
         below_ground_samples: trajectory.samples.iter().filter(|s| s.position.z < 0.0).count(),
         tension_min_n: robot.tension_min,
         tension_max_n: robot.tension_max,
-        cable_limits_n: robot.distinct_limits().map(|(lo, hi)| std::array::from_fn(|i| [lo[i], hi[i]])),
+        cable_limits_n: robot.cable_limits.as_ref().and_then(|c| {
+            let same = |v: &[f64]| v.iter().all(|x| *x == v[0]);
+            (!(same(&c.min) && same(&c.max))).then(|| c.min.iter().zip(&c.max).map(|(lo, hi)| [*lo, *hi]).collect())
+        }),
         wind_n: wind.map(|w| w.force_n),
         cable_linear_density_kg_m: robot.cable.sags().then_some(robot.cable.linear_density),
         checks,
@@ -523,14 +603,19 @@ impl PathReport {
     /// One row per sample.
     pub fn to_csv(&self) -> String {
         let lengths = self.checks.iter().any(|c| c.arc_lengths_m.is_some());
-        let mut out = String::from("index,t_s,x_m,y_m,z_m,ax_m_s2,ay_m_s2,az_m_s2,feasible,t1_n,t2_n,t3_n,t4_n,margin_n,margin_m_s2,limit,reason");
+        let m = self.cables;
+        let columns = |f: &dyn Fn(usize) -> String| (1..=m).map(f).collect::<Vec<_>>().join(",");
+        let mut out = format!(
+            "index,t_s,x_m,y_m,z_m,ax_m_s2,ay_m_s2,az_m_s2,feasible,{},margin_n,margin_m_s2,limit,reason",
+            columns(&|i| format!("t{i}_n"))
+        );
         // Heavy cables: the lengths to command, after the straight schema.
-        out.push_str(if lengths { ",L1_m,L2_m,L3_m,L4_m\n" } else { "\n" });
+        out.push_str(&if lengths { format!(",{}\n", columns(&|i| format!("L{i}_m"))) } else { "\n".into() });
         let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+        let values = |v: &Option<Vec<f64>>| v.as_ref().map_or_else(|| vec![String::new(); m], |t| t.iter().map(|v| v.to_string()).collect()).join(",");
         for c in &self.checks {
-            let t = c.tensions_n.map(|t| t.map(|v| v.to_string())).unwrap_or_default();
             out.push_str(&format!(
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\",\"{}\"",
+                "{},{},{},{},{},{},{},{},{},{},{},{},\"{}\",\"{}\"",
                 c.index,
                 c.t_s,
                 c.position_m[0],
@@ -540,18 +625,14 @@ impl PathReport {
                 c.acceleration_m_s2[1],
                 c.acceleration_m_s2[2],
                 c.feasible,
-                t[0],
-                t[1],
-                t[2],
-                t[3],
+                values(&c.tensions_n),
                 opt(c.margin_n),
                 opt(c.margin_m_s2),
                 c.limit.clone().unwrap_or_default(),
                 c.reason.clone().unwrap_or_default()
             ));
             if lengths {
-                let l = c.arc_lengths_m.map(|l| l.map(|v| v.to_string())).unwrap_or_default();
-                out.push_str(&format!(",{},{},{},{}", l[0], l[1], l[2], l[3]));
+                out.push_str(&format!(",{}", values(&c.arc_lengths_m)));
             }
             out.push('\n');
         }

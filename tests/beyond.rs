@@ -143,7 +143,7 @@ fn winch_sizing_is_the_largest_minimum_norm_tension_over_the_load_cases() {
             continue;
         }
         let cases: Vec<([f64; 4], f64)> =
-            cablespace::load::LoadCase::ALL.iter().map(|c| min_norm_by_hand(&r.pulleys, r.tension_min, r.tension_max, x, c.acceleration(s.motion.acceleration) * r.mass + weight)).collect();
+            cablespace::load::LoadCase::ALL.iter().map(|c| min_norm_by_hand(&r.four_pulleys().unwrap(), r.tension_min, r.tension_max, x, c.acceleration(s.motion.acceleration) * r.mass + weight)).collect();
         let narrowest = cases.iter().map(|(_, width)| *width).fold(f64::INFINITY, f64::min);
         if narrowest.abs() < 1e-6 * r.tension_max {
             near_a_limit += 1; // the two computations may round either way
@@ -215,7 +215,7 @@ fn check_path_finds_the_first_infeasible_sample_an_independent_calculation_finds
         acc[n - 1] = acc[n - 2];
         let weight = DVec3::new(0.0, 0.0, s.robot.mass * s.robot.gravity);
         let by_vertices: Vec<bool> =
-            (0..n).map(|i| feasible_by_vertices(&s.robot.pulleys, s.robot.tension_min, s.robot.tension_max, samples[i].1, acc[i] * s.robot.mass + weight)).collect();
+            (0..n).map(|i| feasible_by_vertices(&s.robot.four_pulleys().unwrap(), s.robot.tension_min, s.robot.tension_max, samples[i].1, acc[i] * s.robot.mass + weight)).collect();
         let first = by_vertices.iter().position(|ok| !ok);
         assert_eq!(first.is_some(), expect_infeasible, "{file}: independent first infeasible sample {first:?}");
 
@@ -361,7 +361,7 @@ fn volume_reports_the_isotropic_and_set_workspaces_in_summary_json() {
 /// itself is infeasible.
 fn a_max_by_hand(robot: &cablespace::geometry::Robot, x: DVec3) -> Option<f64> {
     let f0 = DVec3::new(0.0, 0.0, robot.mass * robot.gravity) - robot.external_force;
-    let feasible = |a: f64, d: DVec3| feasible_by_vertices(&robot.pulleys, robot.tension_min, robot.tension_max, x, f0 + d * (robot.mass * a));
+    let feasible = |a: f64, d: DVec3| feasible_by_vertices(&robot.four_pulleys().unwrap(), robot.tension_min, robot.tension_max, x, f0 + d * (robot.mass * a));
     if !feasible(0.0, DVec3::ZERO) {
         return None;
     }
@@ -496,7 +496,7 @@ fn a_six_axis_pose_fails_a_diagonal_acceleration_of_the_same_magnitude() {
     let s = table1(&[]);
     let x = DVec3::new(22.5, 0.0, 6.0);
     let weight = DVec3::new(0.0, 0.0, s.robot.mass * s.robot.gravity);
-    let feasible = |a: DVec3| feasible_by_vertices(&s.robot.pulleys, s.robot.tension_min, s.robot.tension_max, x, a * s.robot.mass + weight);
+    let feasible = |a: DVec3| feasible_by_vertices(&s.robot.four_pulleys().unwrap(), s.robot.tension_min, s.robot.tension_max, x, a * s.robot.mass + weight);
     assert!(!feasible(d * 2.0), "2 m/s² along {d} should be infeasible");
     let a_max = report["capability_m_s2"].as_f64().unwrap();
     assert!(feasible(d * a_max * (1.0 - 1e-6)) && !feasible(d * a_max * (1.0 + 1e-6)), "a_max {a_max} is where the ray leaves");

@@ -91,7 +91,7 @@ fn random_rig(rng: &mut rand::rngs::StdRng, wind: Option<(f64, f64)>) -> Scenari
     let w = robot.mass * robot.gravity;
     let t_min: [f64; 4] = std::array::from_fn(|_| (rng.random_range(0.0..0.2) * w * 1e3).round() / 1e3);
     let t_max: [f64; 4] = std::array::from_fn(|i| ((t_min[i] + w * rng.random_range(0.3..8.0)) * 1e3).round() / 1e3);
-    let p = robot.pulleys.map(|b| format!("[{}, {}, {}]", b.x, b.y, b.z)).join(", ");
+    let p = robot.four_pulleys().unwrap().map(|b| format!("[{}, {}, {}]", b.x, b.y, b.z)).join(", ");
     let list = |v: [f64; 4]| format!("[{}]", v.map(|x| format!("{x:?}")).join(", "));
     let e = robot.external_force;
     let mut text = format!(
@@ -121,7 +121,7 @@ fn per_cable_feasibility_agrees_with_a_brute_force_scan_over_lambda() {
     for rig in 0..24 {
         let s = random_rig(&mut rng, None);
         let r = &s.robot;
-        let (lo, hi) = (r.cable_min(), r.cable_max());
+        let (lo, hi) = (<[f64; 4]>::try_from(r.cable_min()).unwrap(), <[f64; 4]>::try_from(r.cable_max()).unwrap());
         let eval = PoseEvaluator::new(r, &s.motion);
         // The same rig with one range (the envelope): per-cable limits must
         // change some answers.
@@ -131,7 +131,7 @@ fn per_cable_feasibility_agrees_with_a_brute_force_scan_over_lambda() {
             let (by_lambda, by_facets) = (eval.mask(x), eval.mask_by_facets(x));
             per_cable_matters += (by_lambda != envelope.mask(x)) as usize;
             for case in 0..7 {
-                let Some((tp, n)) = family(&r.pulleys, x, force(r, s.motion.acceleration, case)) else {
+                let Some((tp, n)) = family(&r.four_pulleys().unwrap(), x, force(r, s.motion.acceleration, case)) else {
                     band += 1;
                     continue;
                 };
@@ -170,7 +170,7 @@ fn per_cable_wind_agrees_with_360_directions_solved_exactly() {
         let s = random_rig(&mut rng, Some((speed, area)));
         let r = &s.robot;
         let f_w = s.motion.wind.unwrap().force_n;
-        let (lo, hi) = (r.cable_min(), r.cable_max());
+        let (lo, hi) = (<[f64; 4]>::try_from(r.cable_min()).unwrap(), <[f64; 4]>::try_from(r.cable_max()).unwrap());
         let eval = PoseEvaluator::new(r, &s.motion);
         for _ in 0..50 {
             let x = common::random_pose(&mut rng, r);
@@ -182,7 +182,7 @@ fn per_cable_wind_agrees_with_360_directions_solved_exactly() {
                 let mut degenerate = false;
                 for k in 0..360 {
                     let th = k as f64 * std::f64::consts::TAU / 360.0;
-                    match family(&r.pulleys, x, f + DVec3::new(th.cos(), th.sin(), 0.0) * f_w) {
+                    match family(&r.four_pulleys().unwrap(), x, f + DVec3::new(th.cos(), th.sin(), 0.0) * f_w) {
                         Some((tp, n)) => {
                             let (l, u) = interval(&tp, &n, &lo, &hi);
                             all &= l <= u;
@@ -230,7 +230,7 @@ fn four_equal_limits_are_the_scalar_rig_bit_for_bit() {
     let mut differ = 0;
     for n in 0..plain.grid.len() {
         let x = plain.grid.position(n);
-        let Some(j) = StructureMatrix::at(&r.pulleys, x) else { continue };
+        let Some(j) = StructureMatrix::at(&r.four_pulleys().unwrap(), x) else { continue };
         let (zs, zp) = (Zonotope::new(&j, r.tension_min, r.tension_max), Zonotope::new_per_cable(&j, &lo, &hi));
         let f0: V3<f64> = force(r, 0.0, 0).into();
         let (ms, mp) = (zs.margin(f0), zp.margin(f0));
@@ -249,7 +249,7 @@ fn lowering_one_cables_limit_removes_nodes_only_where_that_cable_binds() {
     let silent = &cablespace::progress::Silent;
     let (a, b) = (cablespace::backend::cpu::evaluate(&base, silent).unwrap(), cablespace::backend::cpu::evaluate(&low, silent).unwrap());
     let r = &base.robot;
-    let (lo, hi) = (r.cable_min(), r.cable_max());
+    let (lo, hi) = (<[f64; 4]>::try_from(r.cable_min()).unwrap(), <[f64; 4]>::try_from(r.cable_max()).unwrap());
     let (mut lost, mut checked) = (0usize, 0usize);
     for (n, (&ma, &mb)) in a.data.iter().zip(&b.data).enumerate() {
         assert_eq!(mb & !ma, 0, "node {n} gains cases {:#b} with a lower limit", mb & !ma);
@@ -258,7 +258,7 @@ fn lowering_one_cables_limit_removes_nodes_only_where_that_cable_binds() {
             if ma >> case & 1 == 0 {
                 continue;
             }
-            let Some((tp, n_)) = family(&r.pulleys, x, force(r, base.motion.acceleration, case)) else { continue };
+            let Some((tp, n_)) = family(&r.four_pulleys().unwrap(), x, force(r, base.motion.acceleration, case)) else { continue };
             // The least tension cable 3 can carry over the old rig's
             // feasible λ: the case survives iff it is at most 600 N.
             let (l, u) = interval(&tp, &n_, &lo, &hi);
@@ -293,7 +293,7 @@ fn per_cable_limits_are_validated_and_shown() {
     let e = bad(&["robot.tension_max=[980, nan, 980, 980]"]);
     assert!(e.contains("robot.tension_max[1] (cable 2)"), "{e}");
     let e = bad(&["robot.tension_max=[980, 980, 980]"]);
-    assert!(e.contains("4 numbers"), "{e}");
+    assert!(e.contains("robot.tension_max has 3 values but the rig has 4 pulleys"), "{e}");
     let e = bad(&["robot.tension_max=[980, 2000, 980, 980]", "robot.safety_factor=98"]);
     assert!(e.contains("robot.tension_max[0] (cable 1) / robot.safety_factor = 980 / 98"), "{e}");
 

@@ -460,7 +460,7 @@ fn compare_beyond(s: &Scenario, out: &cablespace::backend::gpu::GpuOutput) -> Be
     let zonotope = |n: usize| {
         let (i, r) = (n % g.nx, n / g.nx);
         let x = g.node(i, r % g.ny, r / g.ny);
-        StructureMatrix::at(&s.robot.pulleys, x).map(|j| Zonotope::new(&j, s.robot.tension_min, s.robot.tension_max))
+        StructureMatrix::at(&s.robot.four_pulleys().unwrap(), x).map(|j| Zonotope::new(&j, s.robot.tension_min, s.robot.tension_max))
     };
     let mut c = BeyondComparison { nodes: g.len(), ..Default::default() };
     let (cap64, cap32) = (maps.capability.as_ref().unwrap(), out.maps.capability.as_ref().unwrap());

@@ -291,7 +291,7 @@ fn a_vertical_cable_below_a_central_mast_is_decided_alike() {
     let g = gpu();
     let mut s = table1(&["cables.linear_density=0.2"]);
     let around = |deg: f64| DVec3::new(30.0 * deg.to_radians().cos(), 30.0 * deg.to_radians().sin(), 20.0);
-    s.robot.pulleys = [around(90.0), around(210.0), around(330.0), DVec3::new(0.0, 0.0, 25.0)];
+    s.robot.pulleys = vec![around(90.0), around(210.0), around(330.0), DVec3::new(0.0, 0.0, 25.0)];
     // Node (15, 15, k) lies right below the middle pulley.
     s.grid = Grid { nx: 31, ny: 31, nz: 12, spacing: 2.0, origin: DVec3::new(-30.0, -30.0, 0.0) };
     let (volume, raw) = g.run_sagging_raw(&s, PROBE, &ProgressBar::hidden()).unwrap();

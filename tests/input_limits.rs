@@ -133,7 +133,7 @@ fn no_pose_of_a_vertical_plane_rig_holds_the_static_load() {
     use cablespace::geometry::Robot;
     use glam::DVec3;
     let robot = Robot {
-        pulleys: [DVec3::new(-25.0, 0.0, 15.0), DVec3::new(25.0, 0.0, 15.0), DVec3::new(25.0, 0.0, 5.0), DVec3::new(-25.0, 0.0, 5.0)],
+        pulleys: vec![DVec3::new(-25.0, 0.0, 15.0), DVec3::new(25.0, 0.0, 15.0), DVec3::new(25.0, 0.0, 5.0), DVec3::new(-25.0, 0.0, 5.0)],
         mass: 26.5,
         gravity: 9.8,
         tension_min: 0.0,

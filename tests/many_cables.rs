@@ -183,9 +183,8 @@ fn four_cables_equal_the_four_cable_code() {
         // Half the rigs with one range for all cables (the scalar path).
         let (t_min, t_max) = if rig_index % 2 == 0 { (vec![c.t_min[0]; 4], vec![c.t_max[0]; 4]) } else { (c.t_min.clone(), c.t_max.clone()) };
         let scale = t_max.iter().fold(0.0f64, |a, b| a.max(*b));
-        let array = |v: &[f64]| -> [f64; 4] { v.try_into().unwrap() };
         let robot = Robot {
-            pulleys: std::array::from_fn(|i| c.pulleys[i]),
+            pulleys: c.pulleys[..4].to_vec(),
             mass: c.mass,
             gravity: 9.81,
             tension_min: t_min[0],
@@ -193,7 +192,7 @@ fn four_cables_equal_the_four_cable_code() {
             external_force: c.external,
             safety_factor: 1.0,
             winch_rating: t_max[0],
-            cable_limits: (rig_index % 2 == 1).then(|| CableLimits { min: array(&t_min), max: array(&t_max), rating: array(&t_max) }),
+            cable_limits: (rig_index % 2 == 1).then(|| CableLimits { min: t_min.clone(), max: t_max.clone(), rating: t_max.clone() }),
             cable: cablespace::cables::CableModel::STRAIGHT,
         };
         let rig = Rig::new(c.pulleys.clone(), t_min.clone(), t_max.clone()).unwrap();
@@ -203,7 +202,7 @@ fn four_cables_equal_the_four_cable_code() {
             assert_eq!(f, dynamics::required_force(&robot, a), "eq. 4 differs");
             let pose = rig.pose(x).unwrap();
             let verdict = pose.verdict(f);
-            let j = StructureMatrix::at(&robot.pulleys, x).unwrap();
+            let j = StructureMatrix::at(&robot.four_pulleys().unwrap(), x).unwrap();
             let z = Zonotope::of_robot(&j, &robot);
             let margin = z.margin(f.into());
             assert_eq!(verdict.feasible, z.contains(f.into()), "verdict at {x:?}: ours {verdict:?}, zonotope.rs margin {margin}");

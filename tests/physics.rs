@@ -26,7 +26,7 @@ fn lambda_interval_and_hyperplane_shifting_agree_outside_a_thin_band() {
                 let acc = case.acceleration(motion.acceleration);
                 let by_lambda = physics::solve(&robot, x, acc).map(|s| s.is_feasible()).unwrap_or(false);
                 let force = physics::required_force(&robot, acc);
-                let margin = StructureMatrix::at(&robot.pulleys, x)
+                let margin = StructureMatrix::at(&robot.four_pulleys().unwrap(), x)
                     .map(|j| Zonotope::new(&j, robot.tension_min, robot.tension_max).margin(force.into()))
                     .unwrap_or(f64::NEG_INFINITY);
                 let by_facets = margin >= 0.0;
@@ -113,7 +113,7 @@ fn capacity_margin_is_the_radius_of_the_force_ball_the_cables_can_add() {
     while tested < 2000 {
         let (robot, motion) = random_robot(&mut rng);
         let x = random_pose(&mut rng, &robot);
-        let Some(j) = StructureMatrix::at(&robot.pulleys, x) else { continue };
+        let Some(j) = StructureMatrix::at(&robot.four_pulleys().unwrap(), x) else { continue };
         let z = Zonotope::new(&j, robot.tension_min, robot.tension_max);
         let f = physics::required_force(&robot, LoadCase::PlusX.acceleration(motion.acceleration));
         let r = z.margin(f.into());
@@ -178,7 +178,7 @@ fn pulley_height_pulleys_and_outside_the_square_are_infeasible() {
             }
         }
     }
-    for p in s.robot.pulleys {
+    for &p in &s.robot.pulleys {
         assert_eq!(eval.mask(p), 0);
         assert_eq!(eval.mask_by_facets(p), 0);
     }

@@ -17,11 +17,11 @@ fn the_closest_tensions_hold_the_force_and_miss_the_limits_least() {
     for x in [DVec3::new(24.0, 24.0, 14.5), DVec3::new(0.0, 0.0, 14.9), DVec3::new(-24.9, 3.0, 1.0), DVec3::new(22.5, 0.0, 6.0), DVec3::new(10.0, -20.0, 14.0)] {
         let report = inspect_pose(robot, motion, x).unwrap();
         for c in report.cases.iter().filter(|c| !c.feasible) {
-            let t = c.closest_tensions_n.expect("an infeasible case reports its closest tensions");
+            let t = c.closest_tensions_n.clone().expect("an infeasible case reports its closest tensions");
             let f = DVec3::from_array(c.required_force_n);
             let held: DVec3 = (0..4).map(|i| (robot.pulleys[i] - x).normalize() * t[i]).sum();
             assert!((held - f).length() < 1e-6 * f.length().max(1.0), "{x} {}: J·t = {held} vs f = {f}", c.case);
-            let miss = |t: &[f64; 4]| t.iter().map(|&v| (robot.tension_min - v).max(v - robot.tension_max).max(0.0)).fold(0.0, f64::max);
+            let miss = |t: &[f64]| t.iter().map(|&v| (robot.tension_min - v).max(v - robot.tension_max).max(0.0)).fold(0.0, f64::max);
             let reported = miss(&t);
             assert!(reported > 0.0, "{x} {}: infeasible but no miss", c.case);
             let largest = c.limit_misses.iter().map(|m| m.by_n).fold(0.0, f64::max);
@@ -35,7 +35,7 @@ fn the_closest_tensions_hold_the_force_and_miss_the_limits_least() {
             let best = (-200_000..=200_000)
                 .map(|k| {
                     let l = k as f64 * 1e-3 * 1e4 / scale / 200.0;
-                    miss(&std::array::from_fn(|i| t[i] + l * n[i]))
+                    miss(&std::array::from_fn::<f64, 4, _>(|i| t[i] + l * n[i]))
                 })
                 .fold(f64::INFINITY, f64::min);
             assert!(reported <= best + 1e-6, "{x} {}: reported miss {reported} N, a scan finds {best} N", c.case);

@@ -243,7 +243,7 @@ proptest! {
         prop_assert_eq!(s.robot.mass, mass);
         prop_assert_eq!(s.grid.spacing, spacing);
         // All four masts at h, still on the 50 m square.
-        for p in s.robot.pulleys {
+        for p in &s.robot.pulleys {
             prop_assert_eq!(p.z, h);
             prop_assert_eq!((p.x.abs(), p.y.abs()), (25.0, 25.0));
         }

@@ -63,7 +63,7 @@ fn check_dir(dir: &Path, names: &[&str]) {
 #[test]
 fn the_rectangle_shorthand_is_the_rig_its_pulleys_give() {
     let from_sides = cablespace::config::load(cablespace::config::Source::File(Path::new(&format!("{}/{}", env!("CARGO_MANIFEST_DIR"), RIGS[0]))), &[]).unwrap();
-    let pulleys = from_sides.robot.pulleys.map(|p| p.to_array());
+    let pulleys = from_sides.robot.four_pulleys().unwrap().map(|p| p.to_array());
     assert_eq!(pulleys, [[30.0, 20.0, 25.0], [-30.0, 20.0, 25.0], [-30.0, -20.0, 25.0], [30.0, -20.0, 25.0]]);
     // The same rig given by its pulleys: the same workspace, node for node.
     let text = format!(

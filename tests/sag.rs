@@ -315,7 +315,7 @@ fn random_rig(rng: &mut StdRng) -> Rig {
     let cable_limits = rng.random_bool(0.3).then(|| {
         let min = [0; 4].map(|_| t_min * rng.random_range(0.5..1.5));
         let max = [0; 4].map(|_| t_max * rng.random_range(0.8..1.2));
-        CableLimits { min, max, rating: max }
+        CableLimits { min: min.to_vec(), max: max.to_vec(), rating: max.to_vec() }
     });
     let (tension_min, tension_max) = match &cable_limits {
         Some(c) => (c.min.iter().fold(f64::INFINITY, |a, b| a.min(*b)), c.max.iter().fold(0f64, |a, b| a.max(*b))),
@@ -325,7 +325,7 @@ fn random_rig(rng: &mut StdRng) -> Rig {
     let (rho_lo, rho_hi): (f64, f64) = if rng.random_bool(0.125) { (0.5, 3.0) } else { (0.005, 0.2) };
     let rho = 10f64.powf(rng.random_range(rho_lo.log10()..rho_hi.log10()));
     let robot = Robot {
-        pulleys,
+        pulleys: pulleys.to_vec(),
         mass,
         gravity: G,
         tension_min,
@@ -783,7 +783,7 @@ fn lib_cable(cat: &Catenary, t_min: f64, t_max: f64, room: f64) -> (LibCable, Op
 fn brute_cables(rig: &Rig, x: DVec3, pose: &SagPose, tally: &mut Tally) -> Brute {
     let r = &rig.robot;
     let w = rig.weight();
-    let (t_min, t_max) = (r.cable_min(), r.cable_max());
+    let (t_min, t_max) = (<[f64; 4]>::try_from(r.cable_min()).unwrap(), <[f64; 4]>::try_from(r.cable_max()).unwrap());
     let room = x.z.max(0.0);
     let mut out = [(0.0, 0.0); 4];
     let mut fails = false;
@@ -882,7 +882,7 @@ fn brute_rig(seed: u64, poses: usize) -> Tally {
     let r = &rig.robot;
     let eval = SagEvaluator::new(r, &rig.motion);
     let scale = rig.scale();
-    assert_eq!(eval.tension_max, r.cable_max());
+    assert_eq!(eval.tension_max.to_vec(), r.cable_max());
     let forces = LoadCase::ALL.map(|c| required_force(r, c.acceleration(rig.motion.acceleration)));
     assert_eq!(eval.forces, forces, "SagEvaluator's forces are required_force of the seven cases");
     let w = rig.weight();
@@ -1092,7 +1092,7 @@ fn distributions_balance_the_required_force_within_the_limits() {
         let r = &rig.robot;
         let eval = SagEvaluator::new(r, &rig.motion);
         let w = rig.weight();
-        let (t_min, t_max) = (r.cable_min(), r.cable_max());
+        let (t_min, t_max) = (<[f64; 4]>::try_from(r.cable_min()).unwrap(), <[f64; 4]>::try_from(r.cable_max()).unwrap());
         for _ in 0..40 {
             let x = random_pose(&mut rng, r);
             let pose = eval.pose(x);

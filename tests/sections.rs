@@ -106,7 +106,7 @@ fn the_shortest_cable_reaches_t_max_on_the_top_surface() {
         let r = &s.robot;
         for p in &t.points {
             let x = glam::DVec3::new(p.x_m, p.y_m, p.top_m);
-            let lengths = r.pulleys.map(|b| b.distance(x));
+            let lengths = r.four_pulleys().unwrap().map(|b| b.distance(x));
             for (reported, length) in p.lengths_m.iter().zip(lengths) {
                 assert!((reported - length).abs() < 1e-9, "{p:?}");
             }

@@ -57,7 +57,7 @@ fn holds_in_every_direction(robot: &Robot, x: DVec3, a: DVec3, force: f64) -> bo
 
 /// The smallest windless capacity margin over the 720 directions.
 fn smallest_margin(robot: &Robot, x: DVec3, a: DVec3, force: f64) -> f64 {
-    let Some(j) = StructureMatrix::at(&robot.pulleys, x) else { return f64::NEG_INFINITY };
+    let Some(j) = StructureMatrix::at(&robot.four_pulleys().unwrap(), x) else { return f64::NEG_INFINITY };
     let z = Zonotope::new(&j, robot.tension_min, robot.tension_max);
     let f = cablespace::physics::required_force(robot, a);
     (0..DIRECTIONS).map(|k| z.margin(V3::from(f + direction(k) * force))).fold(f64::INFINITY, f64::min)
@@ -195,7 +195,7 @@ fn a_wind_of_zero_force_is_no_wind_bit_for_bit() {
     let f0 = V3::from(cablespace::physics::required_force(&calm.robot, DVec3::ZERO));
     let mut compared = 0;
     for n in 0..g.len() {
-        if let Some(j) = StructureMatrix::at(&calm.robot.pulleys, g.position(n)) {
+        if let Some(j) = StructureMatrix::at(&calm.robot.four_pulleys().unwrap(), g.position(n)) {
             let z = Zonotope::new(&j, calm.robot.tension_min, calm.robot.tension_max);
             assert_eq!(z.eroded(0.0).margin(f0).to_bits(), z.margin(f0).to_bits(), "node {n}");
             compared += 1;
@@ -284,7 +284,7 @@ fn check_path_holds_a_move_against_the_wind_from_every_direction() {
         assert_eq!(c.feasible, every, "sample {} at {}: check-path says {}, 720 directions say {every}", c.index, sample.position, c.feasible);
         if c.feasible {
             held += 1;
-            let t = c.tensions_n.unwrap();
+            let t = c.tensions_n.clone().unwrap();
             for d in solved.iter().step_by(10).flatten() {
                 for i in 0..4 {
                     assert!(t[i] >= d[i] - 1e-9 * d[i].abs(), "sample {}: cable {} at {} N below a direction's {} N", c.index, i + 1, t[i], d[i]);

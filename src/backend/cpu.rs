@@ -47,7 +47,8 @@ pub fn maps_with_set(scenario: &Scenario, options: &EvalOptions, offsets: &[V3<f
     let mut maps = NodeMaps {
         margin: if wanted(options.margin) { Some(allocate_zeroed::<f32>(grid.len())?) } else { None },
         capability: if wanted(options.capability) { Some(allocate_zeroed::<f32>(grid.len())?) } else { None },
-        limit: if wanted(options.capability) { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
+        // The limit code has room for four cables: other rigs have none.
+        limit: if wanted(options.capability) && scenario.robot.cables() == 4 { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
         set: if wanted(with_set) { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
         winch: None,
     };
@@ -65,11 +66,11 @@ pub fn maps_with_set(scenario: &Scenario, options: &EvalOptions, offsets: &[V3<f
         for i in 0..grid.nx {
             let x = grid.node(i, j, k);
             if let Some(m) = out.margin.as_deref_mut() {
-                let margins = eval.margins::<f64>(x.into());
+                let margins = eval.margins_at(x);
                 m[i] = margins[1..].iter().fold(f64::INFINITY, |acc, &d| if d < acc { d } else { acc }) as f32;
             }
             if options.isotropic || options.capability || with_set {
-                let b = eval.beyond::<f64>(x.into(), offsets);
+                let b = eval.beyond_at(x, offsets);
                 if options.isotropic && b.isotropic {
                     out.mask[i] |= ISOTROPIC_BIT;
                 }
@@ -198,6 +199,13 @@ fn fill_row(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8
         // Heavy cables: one pose at a time (a branch and bound per case).
         for (i, m) in out.iter_mut().enumerate() {
             *m = sag.mask(grid.node(i, j, k));
+        }
+        return;
+    }
+    if let Some(many) = &eval.many {
+        // m ≠ 4 cables: one pose at a time over the m(m−1)/2 facet slabs.
+        for (i, m) in out.iter_mut().enumerate() {
+            *m = many.mask(grid.node(i, j, k));
         }
         return;
     }

@@ -55,7 +55,7 @@ pub struct ResultRow {
     pub elapsed_s: f64,
     pub points_per_second: f64,
     /// Pulley exit points as used, m.
-    pub pulleys_m: [[f64; 3]; 4],
+    pub pulleys_m: Vec<[f64; 3]>,
     pub footprint: Option<FootprintRow>,
     /// Capability and winch figures, when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -274,7 +274,7 @@ fn run_variant(study: &Study, v: &Variant, engine: &Engine, root: &Path) -> Resu
             backend: summary.backend.clone(),
             elapsed_s: summary.elapsed_s,
             points_per_second: summary.points_per_second,
-            pulleys_m: summary.pulleys_m,
+            pulleys_m: summary.pulleys_m.clone(),
             footprint,
             capability: summary.capability.clone(),
             winch: summary.winch.clone(),

@@ -176,7 +176,7 @@ struct DesignLoads {
     safety_factor: f64,
     /// With explicit pulleys and a mast-height answer: the pulleys at it
     /// (every mast scaled so that the highest stands at the answer), m.
-    pulleys_at_answer_m: Option<[[f64; 3]; 4]>,
+    pulleys_at_answer_m: Option<Vec<[f64; 3]>>,
     /// A t_max answer is the winches' rating (the cables are held to it /
     /// safety factor); a mass answer is the top of an interval.
     note: Option<String>,
@@ -184,8 +184,8 @@ struct DesignLoads {
 
 impl DesignLoads {
     fn of(s: &cablespace::config::Scenario, a: &DesignAnswer, p: Parameter) -> Result<Self> {
-        let pulleys_at_answer_m = match (s.rig, p, a.value) {
-            (cablespace::config::Rig::Pulleys(_), Parameter::MastHeight, Some(v)) => Some(p.scenario_at(s, v)?.robot.pulleys.map(|b| b.to_array())),
+        let pulleys_at_answer_m = match (&s.rig, p, a.value) {
+            (cablespace::config::Rig::Pulleys(_), Parameter::MastHeight, Some(v)) => Some(p.scenario_at(s, v)?.robot.pulleys.iter().map(|b| b.to_array()).collect()),
             _ => None,
         };
         let note = match p {
@@ -217,7 +217,7 @@ impl DesignLoads {
             let _ = write!(t, "; {w}");
         }
         t.push('\n');
-        if let Some(p) = self.pulleys_at_answer_m {
+        if let Some(p) = &self.pulleys_at_answer_m {
             let list: Vec<String> = p.iter().map(|b| format!("({}, {}, {})", b[0], b[1], (b[2] * 1e4).round() / 1e4)).collect();
             let _ = writeln!(t, "note: the masts are scaled together, the highest to the answer: pulleys {}", list.join(" "));
         }

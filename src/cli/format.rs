@@ -222,7 +222,7 @@ pub(super) fn acceleration_maps_text(b: &cablespace::report::AccelerationFinding
          the layer with the most is z = {} m ({most} nodes); {} isotropic nodes outside the six-axis workspace\n",
         b.acceleration_m_s2, b.six_axis_only_nodes, b.six_axis_nodes, b.six_axis_only_m3, b.difference_plane_z_m, b.isotropic_outside_six_axis_nodes
     );
-    t.push_str("wrote isotropic_difference.png, isotropic_difference_top.png, isotropic_volume_vs_a.png, capability.png, limits.png, winch.png, beyond.json\n");
+    t.push_str(&format!("wrote {}\n", b.files.join(", ")));
     t
 }
 

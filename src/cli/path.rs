@@ -167,7 +167,7 @@ fn summary(r: &trajectory::PathReport, duty: &cablespace::duty::WinchDuty, path:
         let _ = writeln!(t, "smallest margin {m:.2} N at sample {i} (t = {} s)", r.checks[i].t_s);
     }
     if let (Some(v), Some(c), Some(i)) = (r.max_tension_n, r.max_tension_cable, r.max_tension_index) {
-        let [lo, hi] = r.cable_limits_n.map_or([r.tension_min_n, r.tension_max_n], |l| l[c - 1]);
+        let [lo, hi] = r.cable_limits_n.as_ref().map_or([r.tension_min_n, r.tension_max_n], |l| l[c - 1]);
         let whose = if r.cable_limits_n.is_some() { format!("cable {c}'s limits") } else { "limits".into() };
         let _ = writeln!(t, "largest tension {v:.1} N (cable {c}) at sample {i} (t = {} s); {whose} [{lo}, {hi}] N", r.checks[i].t_s);
     }

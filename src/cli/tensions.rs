@@ -29,7 +29,7 @@ pub fn run(args: &TensionsArgs) -> Result<()> {
     super::common::refuse_wind(&motion, "tensions", "its tensions, λ intervals and margins")?;
     let x = args.at;
     let report = cablespace::inspect::inspect_pose(&robot, &motion, x)?;
-    let lengths = report.cable_lengths_m;
+    let lengths = report.cable_lengths_m.clone();
     if args.json {
         return emit(&(serde_json::to_string_pretty(&report)? + "\n"));
     }
@@ -46,43 +46,37 @@ pub fn run(args: &TensionsArgs) -> Result<()> {
         writeln!(t, "degenerate pose: {d}; infeasible for every load case")?;
         return emit(&t);
     }
-    writeln!(
-        t,
-        "{:<7} {:<9} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10}",
-        "case", "feasible", "λ_l", "λ_u", "t1 N", "t2 N", "t3 N", "t4 N", "margin N", "a_add m/s²"
-    )?;
+    // Four cables: the λ interval of eq. (6) and four tension columns; other
+    // rigs: one column per cable (their tensions are no line t_d + λn).
+    let m = robot.cables();
+    let four = m == 4;
+    let mut header = format!("{:<7} {:<9}", "case", "feasible");
+    if four {
+        header.push_str(&format!(" {:>12} {:>12}", "λ_l", "λ_u"));
+    }
+    for i in 1..=m {
+        header.push_str(&format!(" {:>9}", format!("t{i} N")));
+    }
+    header.push_str(&format!(" {:>10} {:>10}", "margin N", "a_add m/s²"));
+    writeln!(t, "{header}")?;
     for c in &report.cases {
-        let [lo, hi] = c.lambda_interval.unwrap_or([f64::NAN; 2]);
-        let dash = || "-".to_string();
-        let t4 = c.min_norm_tensions_n.map(|t| t.map(|v| format!("{v:.2}"))).unwrap_or_else(|| [dash(), dash(), dash(), dash()]);
-        writeln!(
-            t,
-            "{:<7} {:<9} {:>12.5e} {:>12.5e} {:>9} {:>9} {:>9} {:>9} {:>10.3} {:>10.3}",
-            c.case,
-            if c.feasible { "yes" } else { "no" },
-            lo,
-            hi,
-            t4[0],
-            t4[1],
-            t4[2],
-            t4[3],
-            c.margin_n.unwrap_or(f64::NAN),
-            c.margin_acceleration_m_s2.unwrap_or(f64::NAN)
-        )?;
+        let mut row = format!("{:<7} {:<9}", c.case, if c.feasible { "yes" } else { "no" });
+        if four {
+            let [lo, hi] = c.lambda_interval.unwrap_or([f64::NAN; 2]);
+            row.push_str(&format!(" {lo:>12.5e} {hi:>12.5e}"));
+        }
+        for i in 0..m {
+            let v = c.min_norm_tensions_n.as_ref().map_or("-".to_string(), |t| format!("{:.2}", t[i]));
+            row.push_str(&format!(" {v:>9}"));
+        }
+        row.push_str(&format!(" {:>10.3} {:>10.3}", c.margin_n.unwrap_or(f64::NAN), c.margin_acceleration_m_s2.unwrap_or(f64::NAN)));
+        writeln!(t, "{row}")?;
     }
     for c in &report.cases {
-        if let Some(closest) = c.closest_tensions_n {
+        if let Some(closest) = &c.closest_tensions_n {
             let misses: Vec<String> = c.limit_misses.iter().map(|m| format!("cable {} misses {} by {:.2} N", m.cable, m.limit, m.by_n)).collect();
-            writeln!(
-                t,
-                "{}: infeasible; the tensions closest to the limits would be ({:.2}, {:.2}, {:.2}, {:.2}) N: {}",
-                c.case,
-                closest[0],
-                closest[1],
-                closest[2],
-                closest[3],
-                misses.join(", ")
-            )?;
+            let values: Vec<String> = closest.iter().map(|v| format!("{v:.2}")).collect();
+            writeln!(t, "{}: infeasible; the tensions closest to the limits would be ({}) N: {}", c.case, values.join(", "), misses.join(", "))?;
         }
     }
     if report.above_pulleys {
@@ -105,10 +99,12 @@ pub fn run(args: &TensionsArgs) -> Result<()> {
             motion.acceleration
         )?;
     }
-    writeln!(t, "cables: 1 → pulley ({}), 2 → ({}), 3 → ({}), 4 → ({})", pulley(&robot, 0), pulley(&robot, 1), pulley(&robot, 2), pulley(&robot, 3))?;
+    let cables: Vec<String> = (0..m).map(|i| if i == 0 { format!("1 → pulley ({})", pulley(&robot, 0)) } else { format!("{} → ({})", i + 1, pulley(&robot, i)) }).collect();
+    writeln!(t, "cables: {}", cables.join(", "))?;
+    let how = if four { "λ* = clamp(0, λ_l, λ_u)" } else { "the exact solution of the bounded least-squares problem" };
     writeln!(
         t,
-        "tensions: minimum 2-norm distribution (λ* = clamp(0, λ_l, λ_u)); margin: hyperplane-shifting capacity margin \
+        "tensions: minimum 2-norm distribution ({how}); margin: hyperplane-shifting capacity margin \
          (negative when infeasible); a_add = margin / m, the acceleration the pose can add in every direction"
     )?;
     emit(&t)
@@ -133,7 +129,7 @@ fn sagging_text(t: &mut String, report: &cablespace::inspect::PoseReport) -> Res
     }
     writeln!(t, "{:<7} {:<9} {:>12}   pulley-end tensions t1..t4 N", "case", "feasible", "v-margin N")?;
     for c in &report.cases {
-        let tensions = c.cables.map_or("-".to_string(), |cs| cs.iter().map(|k| format!("{:.2}", k.tension_pulley_n)).collect::<Vec<_>>().join("  "));
+        let tensions = c.cables.as_ref().map_or("-".to_string(), |cs| cs.iter().map(|k| format!("{:.2}", k.tension_pulley_n)).collect::<Vec<_>>().join("  "));
         writeln!(t, "{:<7} {:<9} {:>12.3}   {tensions}", c.case, if c.feasible { "yes" } else { "no" }, c.margin_n.unwrap_or(f64::NAN))?;
     }
     for c in &report.cases {

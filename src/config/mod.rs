@@ -71,13 +71,14 @@ pub struct RobotSection {
     /// explicit pulleys are already in the site's coordinates.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub centre: Option<[f64; 2]>,
-    /// Explicit pulley exit points instead of H/B, m.
+    /// Explicit pulley exit points instead of H/B, m: one per cable, 3 to
+    /// 16 of them (a square or rectangular rig has four).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pulleys: Option<[[f64; 3]; 4]>,
+    pub pulleys: Option<Vec<[f64; 3]>>,
     pub mass: f64,
     #[serde(default = "default_gravity")]
     pub gravity: f64,
-    /// N: one number for all cables, or `[t1, t2, t3, t4]` (cable i's).
+    /// N: one number for all cables, or one per cable `[t1, t2, …]`.
     pub tension_min: TensionLimit,
     /// The winches' rated tension, N: with `safety_factor`, cables are
     /// held to tension_max / safety_factor. One number or one per cable.
@@ -89,13 +90,13 @@ pub struct RobotSection {
     pub external_force: [f64; 3],
 }
 
-/// A tension limit: one number for all four cables, or `[t1, t2, t3, t4]`,
-/// cable i's (cables numbered by pulley).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// A tension limit: one number for all cables, or `[t1, t2, …]`, cable
+/// i's (cables numbered by pulley, one value per pulley).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum TensionLimit {
     All(f64),
-    PerCable([f64; 4]),
+    PerCable(Vec<f64>),
 }
 
 impl From<f64> for TensionLimit {
@@ -105,18 +106,19 @@ impl From<f64> for TensionLimit {
 }
 
 impl TensionLimit {
-    /// Cable i's value.
-    pub fn cables(self) -> [f64; 4] {
+    /// Cable i's value for a rig of `m` cables (an array's own values,
+    /// whatever its length: validation checks it against the pulleys).
+    pub fn cables(&self, m: usize) -> Vec<f64> {
         match self {
-            TensionLimit::All(v) => [v; 4],
-            TensionLimit::PerCable(v) => v,
+            TensionLimit::All(v) => vec![*v; m],
+            TensionLimit::PerCable(v) => v.clone(),
         }
     }
 
     /// The one value for all cables, if it is one number.
-    pub fn scalar(self) -> Option<f64> {
+    pub fn scalar(&self) -> Option<f64> {
         match self {
-            TensionLimit::All(v) => Some(v),
+            TensionLimit::All(v) => Some(*v),
             TensionLimit::PerCable(_) => None,
         }
     }
@@ -128,7 +130,7 @@ impl<'de> Deserialize<'de> for TensionLimit {
         impl<'de> serde::de::Visitor<'de> for Limit {
             type Value = TensionLimit;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("one number (all cables) or an array of 4 numbers (cable 1 to 4), N")
+                f.write_str("one number (all cables) or an array of numbers (one per cable, in pulley order), N")
             }
             fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<TensionLimit, E> {
                 Ok(TensionLimit::All(v))
@@ -144,10 +146,10 @@ impl<'de> Deserialize<'de> for TensionLimit {
                 while let Some(v) = seq.next_element::<f64>()? {
                     values.push(v);
                 }
-                match values[..] {
-                    [a, b, c, d] => Ok(TensionLimit::PerCable([a, b, c, d])),
-                    _ => Err(serde::de::Error::invalid_length(values.len(), &self)),
+                if values.is_empty() {
+                    return Err(serde::de::Error::invalid_length(0, &self));
                 }
+                Ok(TensionLimit::PerCable(values))
             }
         }
         d.deserialize_any(Limit)

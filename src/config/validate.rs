@@ -7,6 +7,7 @@ use glam::DVec3;
 use super::*;
 use crate::geometry::{CableLimits, Grid, Motion, Robot};
 use crate::load::AccelerationSet;
+use crate::physics::many_cables::{MAX_CABLES, MIN_CABLES};
 
 impl Config {
     /// The value this configuration has at a dotted key (`robot.mass`), if
@@ -44,15 +45,21 @@ impl Config {
                 "robot.centre places the mast rectangle of robot.mast_spacing; explicit robot.pulleys are already in the site's coordinates".into(),
             ));
         }
-        let (rig, pulleys) = match (r.pulleys, r.mast_height, r.mast_spacing) {
+        let (rig, pulleys) = match (&r.pulleys, r.mast_height, r.mast_spacing) {
             (Some(p), None, None) => {
+                if !(MIN_CABLES..=MAX_CABLES).contains(&p.len()) {
+                    return Err(Invalid(format!(
+                        "robot.pulleys has {} entries: a rig has {MIN_CABLES} to {MAX_CABLES} cables, one pulley each",
+                        p.len()
+                    )));
+                }
                 for (i, b) in p.iter().enumerate() {
                     for (c, v) in b.iter().enumerate() {
                         finite(&format!("robot.pulleys[{i}][{c}]"), *v)?;
                     }
                 }
-                let p = p.map(DVec3::from_array);
-                (Rig::Pulleys(p), p)
+                let p: Vec<DVec3> = p.iter().copied().map(DVec3::from_array).collect();
+                (Rig::Pulleys(p.clone()), p)
             }
             (Some(_), _, _) => {
                 return Err(Invalid("give either robot.pulleys or robot.mast_height + robot.mast_spacing, not both \
@@ -72,7 +79,7 @@ impl Config {
                 let centre = r.centre.unwrap_or([0.0, 0.0]);
                 finite("robot.centre[0]", centre[0])?;
                 finite("robot.centre[1]", centre[1])?;
-                let pulleys = Robot::rectangle_pulleys(h, w, d).map(|p| p + DVec3::new(centre[0], centre[1], 0.0));
+                let pulleys = Robot::rectangle_pulleys(h, w, d).map(|p| p + DVec3::new(centre[0], centre[1], 0.0)).to_vec();
                 (Rig::Square { mast_height: h, mast_spacing: spacing, centre }, pulleys)
             }
             (None, _, _) => {
@@ -91,8 +98,9 @@ impl Config {
                 )));
             }
         }
-        for a in 0..4 {
-            for b in a + 1..4 {
+        let m = pulleys.len();
+        for a in 0..m {
+            for b in a + 1..m {
                 let d = pulleys[a].distance(pulleys[b]);
                 if d < MIN_PULLEY_DISTANCE {
                     return Err(Invalid(format!(
@@ -108,16 +116,26 @@ impl Config {
         non_negative("robot.gravity", r.gravity)?;
         let safety_factor = r.safety_factor.unwrap_or(1.0);
         let per_cable = r.tension_min.scalar().zip(r.tension_max.scalar()).is_none();
-        let (t_min, rating) = (r.tension_min.cables(), r.tension_max.cables());
+        for (name, limit) in [("tension_min", &r.tension_min), ("tension_max", &r.tension_max)] {
+            if let TensionLimit::PerCable(v) = limit
+                && v.len() != m
+            {
+                return Err(Invalid(format!(
+                    "robot.{name} has {} values but the rig has {m} pulleys: give one number for all cables or one per pulley",
+                    v.len()
+                )));
+            }
+        }
+        let (t_min, rating) = (r.tension_min.cables(m), r.tension_max.cables(m));
         // The key of cable i's value: `robot.tension_max` for one number,
         // `robot.tension_max[2] (cable 3)` for an array.
-        let key = |name: &str, limit: TensionLimit, i: usize| match limit {
+        let key = |name: &str, limit: &TensionLimit, i: usize| match limit {
             TensionLimit::All(_) => format!("robot.{name}"),
             TensionLimit::PerCable(_) => format!("robot.{name}[{i}] (cable {})", i + 1),
         };
-        for i in 0..4 {
-            non_negative(&key("tension_min", r.tension_min, i), t_min[i])?;
-            positive(&key("tension_max", r.tension_max, i), rating[i])?;
+        for i in 0..m {
+            non_negative(&key("tension_min", &r.tension_min, i), t_min[i])?;
+            positive(&key("tension_max", &r.tension_max, i), rating[i])?;
         }
         finite("robot.safety_factor", safety_factor)?;
         if safety_factor < 1.0 {
@@ -127,10 +145,10 @@ impl Config {
             )));
         }
         // The working limit; exactly tension_max without a factor.
-        let working = rating.map(|t| if safety_factor == 1.0 { t } else { t / safety_factor });
-        for i in 0..4 {
+        let working: Vec<f64> = rating.iter().map(|&t| if safety_factor == 1.0 { t } else { t / safety_factor }).collect();
+        for i in 0..m {
             if t_min[i] >= working[i] {
-                let (kmin, kmax) = (key("tension_min", r.tension_min, i), key("tension_max", r.tension_max, i));
+                let (kmin, kmax) = (key("tension_min", &r.tension_min, i), key("tension_max", &r.tension_max, i));
                 return Err(Invalid(if safety_factor == 1.0 {
                     format!("{kmin} ({}) must be less than {kmax} ({})", t_min[i], rating[i])
                 } else {
@@ -154,12 +172,12 @@ impl Config {
             pulleys,
             mass: r.mass,
             gravity: r.gravity,
-            tension_min: t_min.into_iter().fold(f64::INFINITY, f64::min),
-            tension_max: working.into_iter().fold(f64::NEG_INFINITY, f64::max),
+            tension_min: t_min.iter().copied().fold(f64::INFINITY, f64::min),
+            tension_max: working.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             external_force: DVec3::from_array(r.external_force),
             safety_factor,
-            winch_rating: rating.into_iter().fold(f64::NEG_INFINITY, f64::max),
-            cable_limits: per_cable.then_some(CableLimits { min: t_min, max: working, rating }),
+            winch_rating: rating.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            cable_limits: per_cable.then(|| CableLimits { min: t_min.clone(), max: working.clone(), rating: rating.clone() }),
             cable: match &self.cables {
                 Some(c) => c.resolve()?,
                 None => crate::cables::CableModel::STRAIGHT,
@@ -181,7 +199,7 @@ impl Config {
                     "{} = {} N is more than 10⁷× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
                      the margins and a_max would lose their precision against it; for a winch without a practical limit use tension_max = {} N, \
                      which gives the same workspace",
-                    key("tension_max", r.tension_max, i),
+                    key("tension_max", &r.tension_max, i),
                     num(rating_i),
                     num((MAX_TENSION_RATIO * scale).floor())
                 )));
@@ -195,6 +213,12 @@ impl Config {
             None => None,
         };
         if robot.cable.sags() {
+            if robot.cables() != 4 {
+                return Err(Invalid(format!(
+                    "cables.linear_density > 0 (sagging cables) is modelled for four-cable rigs; this rig has {} pulleys (drop [cables] to run it with straight cables)",
+                    robot.cables()
+                )));
+            }
             if wind.is_some() {
                 return Err(Invalid(
                     "[wind] with sagging cables (cables.linear_density > 0) is not modelled: the wind's disc of forces is certified by eroding a convex force set, \
@@ -280,9 +304,10 @@ fn holds_no_pose(robot: &Robot) -> Option<String> {
     let flat: Vec<DVec3> = robot.pulleys.iter().map(|p| *p - d * p.dot(d)).collect();
     let span = robot.pulleys.iter().flat_map(|a| robot.pulleys.iter().map(move |b| a.distance(*b))).fold(0.0, f64::max);
     let mut area: f64 = 0.0;
-    for a in 0..4 {
-        for b in a + 1..4 {
-            for c in b + 1..4 {
+    let m = flat.len();
+    for a in 0..m {
+        for b in a + 1..m {
+            for c in b + 1..m {
                 area = area.max((flat[b] - flat[a]).cross(flat[c] - flat[a]).length());
             }
         }

@@ -383,7 +383,7 @@ impl Check<'_> {
 
     /// The smallest margin of the six axis cases at x, and its case.
     fn weakest(e: &PoseEvaluator, x: DVec3) -> (f64, usize) {
-        let m = e.margins::<f64>(x.into());
+        let m = e.margins_at(x);
         (1..7).map(|c| (m[c], c)).fold((f64::INFINITY, 1), |a, b| if b.0 < a.0 { b } else { a })
     }
 

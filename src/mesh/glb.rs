@@ -31,7 +31,7 @@ const GROUND_COLOUR: [f32; 4] = [0.62, 0.70, 0.55, 1.0];
 /// The rig's parts, sized from its extent.
 #[derive(Debug, Clone)]
 pub struct Rig {
-    pulleys: [DVec3; 4],
+    pulleys: Vec<DVec3>,
     mast_width: f64,
     pulley_radius: f64,
     ground: [[f64; 2]; 2],
@@ -41,7 +41,7 @@ impl Rig {
     /// Masts 1/125 of the rig's larger side wide (0.4 m on Table 1's 50 m),
     /// pulleys of that radius, the ground under the pulleys and the grid
     /// with a tenth of that side around them.
-    pub fn new(pulleys: &[DVec3; 4], grid: &Grid) -> Rig {
+    pub fn new(pulleys: &[DVec3], grid: &Grid) -> Rig {
         let top = grid.node(grid.nx - 1, grid.ny - 1, grid.nz - 1);
         let mut lo = [grid.origin.x, grid.origin.y];
         let mut hi = [top.x, top.y];
@@ -54,7 +54,7 @@ impl Rig {
         let side = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(grid.spacing);
         let margin = side / 10.0;
         Rig {
-            pulleys: *pulleys,
+            pulleys: pulleys.to_vec(),
             mast_width: side / 125.0,
             pulley_radius: side / 125.0,
             ground: [[lo[0] - margin, lo[1] - margin], [hi[0] + margin, hi[1] + margin]],

@@ -82,7 +82,7 @@ impl Workspace {
     /// static case and all six inertial ones); the static margin less m·a
     /// (isotropic: a_max ≥ a). −∞ where J is degenerate.
     fn margin(self, eval: &PoseEvaluator, x: DVec3) -> f64 {
-        let m = eval.margins::<f64>(x.into());
+        let m = eval.margins_at(x);
         match self {
             Workspace::Static => m[0],
             Workspace::Dynamic => m.iter().fold(f64::INFINITY, |a, &b| a.min(b)),

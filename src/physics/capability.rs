@@ -148,7 +148,7 @@ mod tests {
     use crate::physics::{PoseEvaluator, required_force};
 
     fn zonotope(robot: &Robot, x: DVec3) -> Zonotope<f64> {
-        Zonotope::new(&StructureMatrix::at(&robot.pulleys, x).unwrap(), robot.tension_min, robot.tension_max)
+        Zonotope::new(&StructureMatrix::at(&robot.four_pulleys().unwrap(), x).unwrap(), robot.tension_min, robot.tension_max)
     }
 
     /// Random poses inside the rig's footprint, below the pulleys.
@@ -175,7 +175,7 @@ mod tests {
     fn slab_projections_are_the_other_cables_projections() {
         let robot = Robot::table1();
         let x = DVec3::new(3.0, -7.0, 4.0);
-        let j = StructureMatrix::at(&robot.pulleys, x).unwrap();
+        let j = StructureMatrix::at(&robot.four_pulleys().unwrap(), x).unwrap();
         let z = zonotope(&robot, x);
         for (slab, &((a, b), (k, l))) in z.slabs.iter().zip(PAIRS.iter()) {
             let q = j.u[a].cross(j.u[b]);

@@ -10,12 +10,15 @@
 //! - [`catenary`], [`sagging`]: heavy cables (the catenary, and the
 //!   seven load cases decided with it).
 //! - [`pose`]: all seven load cases at one pose (the CPU backend's kernel).
+//! - [`many_cables`], [`many_pose`]: rigs of m ≠ 4 cables (facet slabs of m
+//!   generators, exact minimum-norm tensions, the seven cases at a pose).
 //! - [`real`]: the number types (f64, f64 lanes, f32) all of it runs on.
 
 pub mod capability;
 pub mod catenary;
 pub mod dynamics;
 pub mod many_cables;
+pub mod many_pose;
 pub mod pose;
 pub mod real;
 pub mod sagging;

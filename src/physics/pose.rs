@@ -5,6 +5,8 @@ use glam::DVec3;
 
 use super::capability::{Capability, is_isotropic};
 use super::dynamics::required_force;
+use super::many_cables::Rig;
+use super::many_pose::ManyCableEvaluator;
 use super::real::{LaneVector, Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
 use super::tensions::{LambdaInterval, general_tensions, lambda_interval, lambda_interval_per_cable, particular_tensions};
@@ -13,8 +15,15 @@ use crate::geometry::{Motion, Robot};
 use crate::load::LoadCase;
 
 /// Per-robot constants for evaluating many poses.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// Four-cable rigs run the λ-interval kernel below (generic over lanes);
+/// rigs of any other cable count go to [`Self::many`], one pose at a time,
+/// through the f64 entry points [`Self::mask`], [`Self::margins_at`],
+/// [`Self::beyond_at`], [`Self::winch`] and [`Self::binding_wind`] (the
+/// lane-generic methods are four-cable only).
+#[derive(Debug, Clone, PartialEq)]
 pub struct PoseEvaluator {
+    /// The four pulleys; NaN for a rig of another cable count.
     pub pulleys: [V3<f64>; 4],
     pub tension_min: f64,
     pub tension_max: f64,
@@ -33,19 +42,48 @@ pub struct PoseEvaluator {
     /// Heavy cables ([`crate::cables`]): every decision goes to the
     /// sagging-cable model; `None` for straight massless cables.
     pub sag: Option<super::sagging::SagEvaluator>,
+    /// A rig of m ≠ 4 cables: every decision goes to the m-cable facets.
+    pub many: Option<ManyCableEvaluator>,
 }
 
 impl PoseEvaluator {
     pub fn new(robot: &Robot, motion: &Motion) -> Self {
+        let forces = LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)));
+        let wind = crate::wind::force_of(motion.wind);
+        let many = robot.four_pulleys().is_none().then(|| ManyCableEvaluator {
+            // Validation guarantees 3..=16 finite pulleys and t_min ≤ t_max.
+            rig: Rig::new(robot.pulleys.clone(), robot.cable_min(), robot.cable_max()).expect("a validated rig"),
+            forces,
+            inertial: robot.mass * motion.acceleration,
+            wind,
+        });
         PoseEvaluator {
-            pulleys: robot.pulleys.map(V3::from),
+            pulleys: robot.four_pulleys().unwrap_or([DVec3::NAN; 4]).map(V3::from),
             tension_min: robot.tension_min,
             tension_max: robot.tension_max,
             cable_limits: robot.distinct_limits(),
-            forces: LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)).into()),
+            forces: forces.map(V3::from),
             inertial: robot.mass * motion.acceleration,
-            wind: crate::wind::force_of(motion.wind),
+            wind,
             sag: robot.cable.sags().then(|| super::sagging::SagEvaluator::new(robot, motion)),
+            many,
+        }
+    }
+
+    /// Capacity margin of each load case at `x`, N, bit order, for any
+    /// cable count ([`Self::margins`] for four cables).
+    pub fn margins_at(&self, x: DVec3) -> [f64; 7] {
+        match &self.many {
+            Some(many) => many.margins(x),
+            None => self.margins::<f64>(x.into()),
+        }
+    }
+
+    /// [`Self::beyond`] at one pose, for any cable count.
+    pub fn beyond_at(&self, x: DVec3, set_offsets: &[V3<f64>]) -> Beyond<f64> {
+        match &self.many {
+            Some(many) => many.beyond(x, set_offsets),
+            None => self.beyond::<f64>(x.into(), set_offsets),
         }
     }
 
@@ -91,6 +129,9 @@ impl PoseEvaluator {
     pub fn mask(&self, x: DVec3) -> u8 {
         if let Some(sag) = &self.sag {
             return sag.mask(x);
+        }
+        if let Some(many) = &self.many {
+            return many.mask(x);
         }
         let f = self.feasibility::<f64>(x.into());
         (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
@@ -177,6 +218,9 @@ impl PoseEvaluator {
             // Sets are refused with heavy cables (validation).
             return sag.winch(x, axis);
         }
+        if let Some(many) = &self.many {
+            return many.winch(x, axis, set_offsets, wind_directions());
+        }
         if self.wind != 0.0 {
             return self.winch_in_wind(x, axis, set_offsets);
         }
@@ -205,6 +249,9 @@ impl PoseEvaluator {
     pub fn binding_wind(&self, x: DVec3, case: usize) -> DVec3 {
         if self.wind == 0.0 {
             return DVec3::ZERO;
+        }
+        if let Some(many) = &self.many {
+            return many.binding_wind(x, case);
         }
         let (z, defined) = self.zonotope::<f64>(x.into());
         let Some((_, slab, upper)) = z.binding_slab(self.forces[case]).filter(|_| defined && z.full_rank) else {

@@ -675,11 +675,13 @@ impl SagEvaluator {
     /// The load cases at acceleration `a`, m/s².
     pub fn new_with_acceleration(robot: &crate::geometry::Robot, a: f64) -> Self {
         use crate::load::LoadCase;
+        // Heavy cables are four-cable only (validation refuses the rest).
+        let four = |v: Vec<f64>| <[f64; 4]>::try_from(v).unwrap_or([f64::NAN; 4]);
         SagEvaluator {
-            pulleys: robot.pulleys,
+            pulleys: robot.four_pulleys().unwrap_or([DVec3::NAN; 4]),
             weight: robot.cable.weight(robot.gravity),
-            tension_min: robot.cable_min(),
-            tension_max: robot.cable_max(),
+            tension_min: four(robot.cable_min()),
+            tension_max: four(robot.cable_max()),
             forces: LoadCase::ALL.map(|c| super::required_force(robot, c.acceleration(a))),
         }
     }

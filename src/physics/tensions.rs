@@ -157,12 +157,16 @@ pub enum Degenerate {
     AtPulley(usize),
     /// rank J < 3 (e.g. all cables horizontal at pulley height).
     RankDeficient,
+    /// The rig has this many cables, not four: its tensions are no line
+    /// t_d + λn ([`super::many_cables`] solves them).
+    CableCount(usize),
 }
 
 /// Solve the tensions of the robot at `x` accelerating at `acceleration`
 /// (eqs. 4–6).
 pub fn solve(robot: &Robot, x: DVec3, acceleration: DVec3) -> Result<TensionSolution, Degenerate> {
-    let structure = StructureMatrix::at(&robot.pulleys, x).ok_or_else(|| {
+    let pulleys = robot.four_pulleys().ok_or(Degenerate::CableCount(robot.cables()))?;
+    let structure = StructureMatrix::at(&pulleys, x).ok_or_else(|| {
         let i = robot.pulleys.iter().position(|b| b.distance(x) == 0.0).unwrap_or(0);
         Degenerate::AtPulley(i)
     })?;

@@ -29,8 +29,8 @@ pub struct ViewParams {
     pub origin: [f32; 4],
     /// Direction toward the light (xyz, unit).
     pub light: [f32; 4],
-    /// Pulley exit points (xyz), m.
-    pub pulleys: [[f32; 4]; 4],
+    /// Pulley exit points (xyz), m: the first `pulley_count`.
+    pub pulleys: [[f32; 4]; crate::physics::many_cables::MAX_CABLES],
     pub nx: u32,
     pub ny: u32,
     pub nz: u32,
@@ -44,7 +44,9 @@ pub struct ViewParams {
     pub z_color_max: f32,
     /// Half-extent of the ground drawn around the rig, m.
     pub ground_margin: f32,
-    pub _pad: [u32; 2],
+    /// How many of `pulleys` the rig has.
+    pub pulley_count: u32,
+    pub _pad: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<ViewParams>().is_multiple_of(16));
@@ -82,7 +84,8 @@ impl ViewParams {
             up: v4(up, 0.0),
             origin: v4(s.grid.origin, s.grid.spacing),
             light: v4(light, 0.0),
-            pulleys: s.robot.pulleys.map(|b| v4(b, 0.0)),
+            pulleys: std::array::from_fn(|i| s.robot.pulleys.get(i).map_or([0.0; 4], |b| v4(*b, 0.0))),
+            pulley_count: s.robot.pulleys.len() as u32,
             nx: s.grid.nx as u32,
             ny: s.grid.ny as u32,
             nz: s.grid.nz as u32,
@@ -93,7 +96,7 @@ impl ViewParams {
             pulley_radius: (extent * 0.01) as f32,
             z_color_max: hi.z as f32,
             ground_margin: (extent * 0.08) as f32,
-            _pad: [0; 2],
+            _pad: 0,
         }
     }
 }
@@ -124,10 +127,15 @@ impl ViewParams {
         self.height as f64 / (2.0 * self.eye[3] as f64 * depth)
     }
 
+    /// The rig's pulleys (the first `pulley_count` of `pulleys`).
+    pub fn rig_pulleys(&self) -> &[[f32; 4]] {
+        &self.pulleys[..self.pulley_count as usize]
+    }
+
     /// The ground rectangle [`ground`] draws: x and y ranges, m.
     pub fn ground_extent(&self) -> ([f64; 2], [f64; 2]) {
         let (mut x, mut y) = ([f32::INFINITY, f32::NEG_INFINITY], [f32::INFINITY, f32::NEG_INFINITY]);
-        for b in &self.pulleys {
+        for b in self.rig_pulleys() {
             (x[0], x[1]) = (x[0].min(b[0]), x[1].max(b[0]));
             (y[0], y[1]) = (y[0].min(b[1]), y[1].max(b[1]));
         }
@@ -273,7 +281,7 @@ pub fn pixel(p: &ViewParams, volume: &[u32], lut: &[u32], px: u32, py: u32) -> [
             }
     };
     consider(march(p, volume, lut, eye, dir));
-    for b in p.pulleys {
+    for &b in p.rig_pulleys() {
         consider(mast(p, v3(b), eye, dir));
         consider(pulley(p, v3(b), eye, dir));
     }
@@ -395,8 +403,9 @@ fn ground(p: &ViewParams, eye: Vec3, dir: Vec3) -> Option<Hit> {
     }
     let t = -eye.z / dir.z;
     let q = eye + dir * t;
-    let (lo_x, lo_y) = (p.pulleys.iter().map(|b| b[0]).fold(f32::INFINITY, f32::min), p.pulleys.iter().map(|b| b[1]).fold(f32::INFINITY, f32::min));
-    let (hi_x, hi_y) = (p.pulleys.iter().map(|b| b[0]).fold(f32::NEG_INFINITY, f32::max), p.pulleys.iter().map(|b| b[1]).fold(f32::NEG_INFINITY, f32::max));
+    let pulleys = p.rig_pulleys();
+    let (lo_x, lo_y) = (pulleys.iter().map(|b| b[0]).fold(f32::INFINITY, f32::min), pulleys.iter().map(|b| b[1]).fold(f32::INFINITY, f32::min));
+    let (hi_x, hi_y) = (pulleys.iter().map(|b| b[0]).fold(f32::NEG_INFINITY, f32::max), pulleys.iter().map(|b| b[1]).fold(f32::NEG_INFINITY, f32::max));
     let m = p.ground_margin;
     if q.x < lo_x - m || q.x > hi_x + m || q.y < lo_y - m || q.y > hi_y + m {
         return None;
@@ -447,7 +456,7 @@ mod tests {
     #[test]
     fn the_guides_are_true_to_the_projection() {
         let p = table1_view();
-        for b in p.pulleys {
+        for &b in p.rig_pulleys() {
             let at = p.project(d3(b)).unwrap();
             let c = rendered(&p, at);
             assert!(c[0] > 2 * c[1] && c[1] == c[2], "pulley at {at:?} renders {c:?}");

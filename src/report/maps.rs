@@ -52,6 +52,9 @@ pub struct AccelerationFindings {
     /// How far inside the six-axis boundary the isotropic one lies, along
     /// lines from the rig's centre axis (bisection to 1 µm, f64).
     pub boundary_insets: Vec<BoundaryInset>,
+    /// The files written, in order (for the run's printout).
+    #[serde(skip)]
+    pub files: Vec<String>,
 }
 
 /// Write `isotropic_difference.png`, `isotropic_difference_top.png`, and
@@ -106,16 +109,21 @@ pub fn write_acceleration_maps(scenario: &Scenario, volume: &WorkspaceVolume, ma
         figures.push(("isotropic_volume_vs_a", isotropic::volume_figure(&layout, &findings)?));
         figures.push(("capability", capability::capability_figure(&layout, cap)?));
     }
-    if let Some(limit) = &maps.limit {
-        figures.push(("limits", capability::limits_figure(&layout, volume, limit)?));
+    match &maps.limit {
+        Some(limit) => figures.push(("limits", capability::limits_figure(&layout, volume, limit)?)),
+        // A rig of m ≠ 4 cables has no limit-code map: no old one stays.
+        None => ["limits.png", "limits.svg"].into_iter().for_each(|name| out.remove(name)),
     }
     if let Some(w) = &maps.winch {
         figures.push(("winch", winch::winch_figure(&layout, w)?));
     }
+    let mut findings = findings;
     for (name, fig) in &figures {
         write_figure(out, name, fig)?;
+        findings.files.push(format!("{name}.png"));
     }
     out.write_json("beyond.json", &findings)?;
+    findings.files.push("beyond.json".into());
     Ok(findings)
 }
 
@@ -138,6 +146,7 @@ impl AccelerationFindings {
             six_axis_only_by_height: c.six_axis_only_by_layer.iter().enumerate().map(|(k, n)| (g.node(0, 0, k).z, *n)).collect(),
             isotropic_by_acceleration,
             boundary_insets: isotropic::boundary_insets(scenario),
+            files: Vec::new(),
         }
     }
 }

@@ -158,9 +158,37 @@ pub(crate) const T_MAX_COLOR: RGBColor = RGBColor(118, 42, 160);
 /// Width of a limit line, px.
 pub(crate) const LIMIT_WIDTH: u32 = 2;
 
+/// Colours of cables 5 to 16 (rigs of more than four cables), after
+/// [`CABLE_COLORS`]: the rest of the same categorical palette.
+const MORE_CABLE_COLORS: [RGBColor; 12] = [
+    RGBColor(148, 103, 189),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(174, 199, 232),
+    RGBColor(255, 187, 120),
+    RGBColor(152, 223, 138),
+    RGBColor(255, 152, 150),
+    RGBColor(197, 176, 213),
+    RGBColor(196, 156, 148),
+    RGBColor(247, 182, 210),
+];
+
+/// Cable `c`'s colour and line width (0-based): the first four as
+/// [`CABLE_COLORS`] and [`CABLE_WIDTHS`], later ones 2 px in the palette's
+/// further colours.
+pub(crate) fn cable_style(c: usize) -> (RGBColor, u32) {
+    match (CABLE_COLORS.get(c), CABLE_WIDTHS.get(c)) {
+        (Some(color), Some(width)) => (*color, *width),
+        _ => (MORE_CABLE_COLORS[(c - CABLE_COLORS.len()) % MORE_CABLE_COLORS.len()], 2),
+    }
+}
+
 /// Cable `c`'s curve (0-based).
 pub(crate) fn cable_series(c: usize, points: Vec<(f64, f64)>) -> crate::render::figure::Series {
-    crate::render::figure::Series { label: format!("cable {}", c + 1), points, color: CABLE_COLORS[c], dashed: false, width: CABLE_WIDTHS[c] }
+    let (color, width) = cable_style(c);
+    crate::render::figure::Series { label: format!("cable {}", c + 1), points, color, dashed: false, width }
 }
 
 /// A horizontal dashed limit line over `x0..x1`.

@@ -2,7 +2,7 @@
 
 use plotters::style::RGBColor;
 
-use super::{CABLE_COLORS, CABLE_WIDTHS, LIMIT_WIDTH, T_MAX_COLOR, T_MIN_COLOR, limit_series, write_figure};
+use super::{LIMIT_WIDTH, T_MAX_COLOR, T_MIN_COLOR, limit_series, write_figure};
 use crate::error::Result;
 use crate::output::OutputDir;
 use crate::render::figure::{self, Panel, Series};
@@ -12,7 +12,7 @@ const GREY: RGBColor = RGBColor(60, 60, 60);
 /// The first infeasible sample: a colour no cable, limit or curve here has.
 const MARKER: RGBColor = RGBColor(220, 0, 170);
 /// |Ẍ| and its components, in colours apart from the cables' (the axes are
-/// not cables). The components nest like the cables (see [`CABLE_WIDTHS`]):
+/// not cables). The components nest like the cables (see [`super::CABLE_WIDTHS`]):
 /// a_x and a_y are both 0 on a vertical move, and |Ẍ| is |a_z| there.
 const ACCEL: [(&str, RGBColor, u32); 4] =
     [("|Ẍ|", RGBColor(90, 90, 90), 8), ("a_x", RGBColor(23, 190, 207), 6), ("a_y", RGBColor(188, 189, 34), 3), ("a_z", RGBColor(31, 60, 140), 2)];
@@ -57,9 +57,10 @@ pub fn write_path_figure(report: &PathReport, subtitle: &str, out: &OutputDir) -
         })
     };
     let mut tensions = Vec::new();
-    for cable in 0..4 {
-        let r = runs(report, |i| report.checks[i].tensions_n.map(|t| t[cable]));
-        tensions.extend(series(&format!("cable {}", cable + 1), r, CABLE_COLORS[cable], CABLE_WIDTHS[cable]));
+    for cable in 0..report.cables {
+        let r = runs(report, |i| report.checks[i].tensions_n.as_ref().map(|t| t[cable]));
+        let (color, width) = super::cable_style(cable);
+        tensions.extend(series(&format!("cable {}", cable + 1), r, color, width));
     }
     tensions.push(limit(format!("t_min = {} N", report.tension_min_n), report.tension_min_n, T_MIN_COLOR));
     tensions.push(limit(format!("t_max = {} N", report.tension_max_n), report.tension_max_n, T_MAX_COLOR));

@@ -205,14 +205,14 @@ fn transversal_figure(t: &Transversal, title_robot: &str, paper_transversal: &st
         y_label: "top height z (m)".into(),
         series: vec![Series { label: "top of the dynamic workspace".into(), points: along(&|p| p.top_m), color: RGBColor(40, 40, 40), dashed: false, width: 2 }],
     };
-    let mut tensions: Vec<Series> = (0..4).map(|c| cable_series(c, along(&|p| p.tensions_n[c]))).collect();
+    let mut tensions: Vec<Series> = (0..t.cables).map(|c| cable_series(c, along(&|p| p.tensions_n[c]))).collect();
     let (s0, s1) = (s.first().copied().unwrap_or(0.0), s.last().copied().unwrap_or(1.0));
     tensions.push(limit_series(format!("t_max = {} N", t.tension_max_n), t.tension_max_n, (s0, s1), T_MAX_COLOR));
     let tension_panel = Panel { x_label: x_label.clone(), y_label: "min 2-norm tension (N), binding case".into(), series: tensions };
     let lengths = Panel {
         x_label,
         y_label: "cable length (m)".into(),
-        series: (0..4).map(|c| cable_series(c, along(&|p| p.lengths_m[c]))).collect(),
+        series: (0..t.cables).map(|c| cable_series(c, along(&|p| p.lengths_m[c]))).collect(),
     };
     let f = t.finding;
     let title = format!(

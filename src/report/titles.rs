@@ -34,12 +34,13 @@ fn tensions(s: &Scenario) -> String {
 /// the grid. Explicit pulleys of unequal heights are swept by scaling
 /// ([`Rig::with_mast_height`]), and the title says so.
 pub(crate) fn title_without_height(s: &Scenario) -> String {
-    let rig = match s.rig {
+    let rig = match &s.rig {
         Rig::Square { mast_spacing, .. } => format!("{}{}", venue(s), mast_spacing.describe()),
         Rig::Pulleys(p) => {
             let unequal = p.iter().any(|q| (q.z - p[0].z).abs() > 1e-9);
             let how = if unequal { "masts scaled in proportion, the highest at H" } else { "masts of height H" };
-            format!("{}pulleys over {}, {how}", venue(s), crate::scenario::pulley_span(&p))
+            let count = if p.len() == 4 { String::new() } else { format!("{} ", p.len()) };
+            format!("{}{count}pulleys over {}, {how}", venue(s), crate::scenario::pulley_span(p))
         }
     };
     format!("{rig}, m = {} kg, {}{}, a = {} m/s²{}", s.robot.mass, tensions(s), cables(s), s.motion.acceleration, wind(s))

@@ -424,7 +424,7 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
                 kv.push(("six-axis nodes that fail some other direction".to_string(), format!("{} ({} m³)", thousands(n, 0), thousands(num(b, &["six_axis_only_m3"]).unwrap_or(f64::NAN), 1))));
             }
             page.key_values(&kv);
-            if let Some(c) = &m.capability {
+            if let Some(c) = m.capability.as_ref().filter(|c| !c.limits.is_empty()) {
                 let mut t = Table::new(["limits of the nearest facet", "nodes", "share of static"]);
                 for l in c.limits.iter().take(6) {
                     t.row([l.cables.clone(), thousands(l.nodes as f64, 0), format!("{:.1} %", 100.0 * l.nodes as f64 / m.counts.static_.max(1) as f64)]);

@@ -1,6 +1,6 @@
 //! Transversals of the top surface (paper Figs. 3c, 4, 5): along the median
 //! plane (y through the rig's centre) and the diagonal plane, the top of the
-//! dynamic workspace and, at each point of it, the four cable lengths and
+//! dynamic workspace and, at each point of it, the cable lengths and
 //! minimum 2-norm tensions of the load case that caps it.
 
 use glam::DVec3;
@@ -10,7 +10,7 @@ use super::Workspace;
 use super::top_surface::column_top;
 use crate::config::Scenario;
 use crate::load::LoadCase;
-use crate::physics::{self, PoseEvaluator, V3};
+use crate::physics::{self, PoseEvaluator};
 
 /// Which vertical plane.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -43,12 +43,12 @@ pub struct ProfilePoint {
     /// Top of the dynamic workspace (bisection), m.
     pub top_m: f64,
     /// Cable lengths at the top point, m.
-    pub lengths_m: [f64; 4],
+    pub lengths_m: Vec<f64>,
     /// The inertial case with the smallest capacity margin there: the one
     /// that caps the top surface.
     pub binding_case: &'static str,
     /// Its minimum 2-norm tensions, N.
-    pub tensions_n: [f64; 4],
+    pub tensions_n: Vec<f64>,
     /// 0-based index of the shortest cable and of the most loaded one (the
     /// first of equals: on the median, cables come in symmetric pairs).
     pub shortest_cable: usize,
@@ -76,6 +76,9 @@ pub struct Finding {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Transversal {
     pub line: Line,
+    /// The rig's cable count (the CSV's columns).
+    #[serde(skip)]
+    pub cables: usize,
     pub points: Vec<ProfilePoint>,
     pub finding: Finding,
     pub tension_max_n: f64,
@@ -105,14 +108,14 @@ pub fn compute(scenario: &Scenario, line: Line) -> Transversal {
         })
         .collect();
     let at_t_max: Vec<&ProfilePoint> =
-        points.iter().filter(|p| (0..4).any(|c| p.tensions_n[c] >= cable_max[c] * (1.0 - 1e-3))).collect();
+        points.iter().filter(|p| p.tensions_n.iter().zip(&cable_max).any(|(t, max)| *t >= max * (1.0 - 1e-3))).collect();
     let finding = Finding {
         points: points.len(),
         at_t_max: at_t_max.len(),
         shortest_at_t_max: at_t_max.iter().filter(|p| p.most_loaded_is_shortest).count(),
         shortest_most_loaded: points.iter().filter(|p| p.most_loaded_is_shortest).count(),
     };
-    Transversal { line, points, finding, tension_max_n: t_max }
+    Transversal { line, cables: scenario.robot.cables(), points, finding, tension_max_n: t_max }
 }
 
 fn profile_point(s: &Scenario, eval: &PoseEvaluator, x: DVec3, s_m: f64) -> Option<ProfilePoint> {
@@ -124,24 +127,33 @@ fn profile_point(s: &Scenario, eval: &PoseEvaluator, x: DVec3, s_m: f64) -> Opti
         let cases = LoadCase::ALL.map(|c| (c, pose.margin(sag.forces[c as usize])));
         let (binding, _) = cases.into_iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
         let states = sag.distribution(&pose, x, binding as usize)?;
-        return Some(point(s_m, x, states.map(|c| c.length), binding, states.map(|c| c.tension_pulley)));
+        return Some(point(s_m, x, states.map(|c| c.length).to_vec(), binding, states.map(|c| c.tension_pulley).to_vec()));
     }
-    let margins = eval.margins::<f64>(V3::from(x));
+    let margins = eval.margins_at(x);
     let binding = LoadCase::DYNAMIC.into_iter().min_by(|a, b| margins[*a as usize].total_cmp(&margins[*b as usize]))?;
     // With wind: the tensions under the wind that binds (the required force
     // grows by it, i.e. the external force loses it).
     let wind = eval.binding_wind(x, binding as usize);
+    if let Some(many) = &eval.many {
+        let lengths: Vec<f64> = s.robot.pulleys.iter().map(|b| b.distance(x)).collect();
+        let pose = many.facets(x)?;
+        let force = many.forces[binding as usize] + wind;
+        let (t_min, t_max) = (s.robot.cable_min(), s.robot.cable_max());
+        let tensions = crate::physics::many_cables::min_norm_tensions(&pose.u, &t_min, &t_max, force)?;
+        return Some(point(s_m, x, lengths, binding, tensions));
+    }
     let robot = if wind == DVec3::ZERO { s.robot.clone() } else { crate::geometry::Robot { external_force: s.robot.external_force - wind, ..s.robot.clone() } };
     let sol = physics::solve(&robot, x, binding.acceleration(s.motion.acceleration)).ok()?;
     let tensions = sol.min_norm_tensions()?;
-    Some(point(s_m, x, sol.structure.lengths, binding, tensions))
+    Some(point(s_m, x, sol.structure.lengths.to_vec(), binding, tensions.to_vec()))
 }
 
-fn point(s_m: f64, x: DVec3, lengths: [f64; 4], binding: LoadCase, tensions: [f64; 4]) -> ProfilePoint {
-    let argmin = |v: &[f64; 4]| (0..4).min_by(|a, b| v[*a].total_cmp(&v[*b])).unwrap_or(0);
+fn point(s_m: f64, x: DVec3, lengths: Vec<f64>, binding: LoadCase, tensions: Vec<f64>) -> ProfilePoint {
+    let argmin = |v: &[f64]| (0..v.len()).min_by(|a, b| v[*a].total_cmp(&v[*b])).unwrap_or(0);
     // First of the largest (max_by would take the last of equals).
-    let argmax = |v: &[f64; 4]| (0..4).rev().max_by(|a, b| v[*a].total_cmp(&v[*b])).unwrap_or(0);
+    let argmax = |v: &[f64]| (0..v.len()).rev().max_by(|a, b| v[*a].total_cmp(&v[*b])).unwrap_or(0);
     let (shortest, most_loaded) = (argmin(&lengths), argmax(&tensions));
+    let most_loaded_is_shortest = lengths[most_loaded] <= lengths[shortest] + 1e-9;
     ProfilePoint {
         s_m,
         x_m: x.x,
@@ -152,33 +164,27 @@ fn point(s_m: f64, x: DVec3, lengths: [f64; 4], binding: LoadCase, tensions: [f6
         tensions_n: tensions,
         shortest_cable: shortest,
         most_loaded_cable: most_loaded,
-        most_loaded_is_shortest: lengths[most_loaded] <= lengths[shortest] + 1e-9,
+        most_loaded_is_shortest,
     }
 }
 
 impl Transversal {
     pub fn to_csv(&self) -> String {
-        let mut out = String::from(
-            "s_m,x_m,y_m,top_m,L1_m,L2_m,L3_m,L4_m,binding_case,t1_n,t2_n,t3_n,t4_n,shortest_cable,most_loaded_cable\n",
-        );
+        let m = self.cables;
+        let columns = |f: &dyn Fn(usize) -> String| (1..=m).map(f).collect::<Vec<_>>().join(",");
+        let mut out = format!("s_m,x_m,y_m,top_m,{},binding_case,{},shortest_cable,most_loaded_cable\n", columns(&|i| format!("L{i}_m")), columns(&|i| format!("t{i}_n")));
         for p in &self.points {
-            let l = p.lengths_m;
-            let t = p.tensions_n;
+            let l: Vec<String> = p.lengths_m.iter().map(|v| format!("{v:.4}")).collect();
+            let t: Vec<String> = p.tensions_n.iter().map(|v| format!("{v:.3}")).collect();
             out.push_str(&format!(
-                "{:.4},{:.4},{:.4},{:.6},{:.4},{:.4},{:.4},{:.4},{},{:.3},{:.3},{:.3},{:.3},{},{}\n",
+                "{:.4},{:.4},{:.4},{:.6},{},{},{},{},{}\n",
                 p.s_m,
                 p.x_m,
                 p.y_m,
                 p.top_m,
-                l[0],
-                l[1],
-                l[2],
-                l[3],
+                l.join(","),
                 p.binding_case,
-                t[0],
-                t[1],
-                t[2],
-                t[3],
+                t.join(","),
                 p.shortest_cable + 1,
                 p.most_loaded_cable + 1
             ));

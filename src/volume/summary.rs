@@ -36,7 +36,7 @@ pub struct Summary {
     pub points_per_second: f64,
     pub cablespace_version: String,
     /// Pulley exit points B_1..B_4 as used (derived from H/B for square rigs), m.
-    pub pulleys_m: [[f64; 3]; 4],
+    pub pulleys_m: Vec<[f64; 3]>,
     /// The effective configuration the volume was computed from.
     pub config: Config,
     /// The capability map's figures, when computed.
@@ -165,7 +165,7 @@ impl Summary {
             elapsed_s,
             points_per_second: if elapsed_s > 0.0 { g.len() as f64 / elapsed_s } else { 0.0 },
             cablespace_version: env!("CARGO_PKG_VERSION").to_string(),
-            pulleys_m: scenario.robot.pulleys.map(|b| b.to_array()),
+            pulleys_m: scenario.robot.pulleys.iter().map(|b| b.to_array()).collect(),
             config: scenario.config(),
             capability: None,
             winch: None,
@@ -208,8 +208,8 @@ impl Summary {
             self.counts.set = Some(n);
             self.volume_m3.set = Some(n as f64 * cell);
         }
-        if let (Some(capability), Some(limit)) = (&maps.capability, &maps.limit) {
-            self.capability = Some(CapabilitySummary::of(volume, capability, limit));
+        if let Some(capability) = &maps.capability {
+            self.capability = Some(CapabilitySummary::of(volume, capability, maps.limit.as_deref()));
         }
         if let Some(winch) = &maps.winch {
             self.winch = WinchSummary::of(&volume.grid, winch, winch_load_cases(scenario, winch_cases), drive);
@@ -236,8 +236,9 @@ impl Summary {
 
 impl CapabilitySummary {
     /// The largest a_max and where, its median over the static workspace,
-    /// and the limit codes there.
-    pub fn of(volume: &WorkspaceVolume, capability: &[f32], limit: &[u8]) -> Self {
+    /// and the limit codes there (none without a limit map: rigs of m ≠ 4
+    /// cables).
+    pub fn of(volume: &WorkspaceVolume, capability: &[f32], limit: Option<&[u8]>) -> Self {
         let (best, at) = largest(capability);
         let in_static = |n: &usize| volume.data[*n] & STATIC_BIT != 0;
         let mut static_a: Vec<f32> = (0..volume.data.len()).filter(in_static).map(|n| capability[n]).collect();
@@ -246,7 +247,7 @@ impl CapabilitySummary {
             max_a_m_s2: best as f64,
             max_at_m: volume.grid.position(at).to_array(),
             median_a_m_s2: (!static_a.is_empty()).then(|| static_a[static_a.len() / 2] as f64),
-            limits: limit_shares((0..volume.data.len()).filter(in_static).map(|n| limit[n])),
+            limits: limit.map_or_else(Vec::new, |limit| limit_shares((0..volume.data.len()).filter(in_static).map(|n| limit[n]))),
         }
     }
 }

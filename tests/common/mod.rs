@@ -42,7 +42,7 @@ pub fn random_robot(rng: &mut StdRng) -> (Robot, Motion) {
     } else {
         DVec3::ZERO
     };
-    let robot = Robot { pulleys, mass, gravity, tension_min, tension_max, external_force, safety_factor: 1.0, winch_rating: tension_max, cable_limits: None, cable: cablespace::cables::CableModel::STRAIGHT };
+    let robot = Robot { pulleys: pulleys.to_vec(), mass, gravity, tension_min, tension_max, external_force, safety_factor: 1.0, winch_rating: tension_max, cable_limits: None, cable: cablespace::cables::CableModel::STRAIGHT };
     (robot, Motion::new(rng.random_range(0.0..10.0)))
 }
 

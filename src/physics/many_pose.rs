@@ -1,0 +1,144 @@
+//! All seven load cases at one pose of a rig with m ≠ 4 cables: the
+//! feasibility bits, capacity margins, capability, isotropic and set tests
+//! and winch sizing of [`super::pose::PoseEvaluator`], from the facet slabs
+//! and exact minimum-norm tensions of [`super::many_cables`].
+//!
+//! Four-cable rigs never come here: they keep the λ-interval kernel and its
+//! SIMD lanes, bit for bit. One pose at a time, in f64.
+
+use glam::DVec3;
+
+use super::capability::Capability;
+use super::many_cables::{Facets, Rig, Slab, min_norm_tensions, unit_vectors};
+use super::real::V3;
+
+/// Per-rig constants of an m-cable rig, for many poses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManyCableEvaluator {
+    pub rig: Rig,
+    /// Required cable force f (eq. 4) of each load case, in bit order.
+    pub forces: [DVec3; 7],
+    /// m·a, N.
+    pub inertial: f64,
+    /// The wind force F_w, N (0: none), in any horizontal direction.
+    pub wind: f64,
+}
+
+/// The facet slabs at one pose, eroded by the wind's disc.
+pub struct PoseFacets {
+    pub u: Vec<DVec3>,
+    pub facets: Facets,
+}
+
+impl ManyCableEvaluator {
+    /// The pose's unit vectors and slabs; `None` at a pulley. With wind each
+    /// slab's half-width shrinks by F_w·‖(q_x, q_y)‖: the disc of wind forces
+    /// {f + w : w horizontal, ‖w‖ ≤ F_w} lies in the slab exactly when its
+    /// centre lies in the eroded one (the disc's extent along q).
+    pub fn facets(&self, x: DVec3) -> Option<PoseFacets> {
+        let (u, _) = unit_vectors(self.rig.pulleys(), x)?;
+        let mut facets = Facets::new(&u, self.rig.t_min(), self.rig.t_max());
+        if self.wind != 0.0 {
+            for s in &mut facets.slabs {
+                s.half_width -= self.wind * (s.normal.x * s.normal.x + s.normal.y * s.normal.y).sqrt();
+            }
+        }
+        Some(PoseFacets { u, facets })
+    }
+
+    /// Capacity margin of each load case, N, in bit order; −∞ at a pulley
+    /// or where rank J < 3.
+    pub fn margins(&self, x: DVec3) -> [f64; 7] {
+        match self.facets(x) {
+            Some(p) => self.forces.map(|f| p.facets.margin(f)),
+            None => [f64::NEG_INFINITY; 7],
+        }
+    }
+
+    /// Feasibility bitmask (bit layout of [`crate::load::LoadCase`]): a case
+    /// is feasible when its margin is ≥ 0 (the test is exact).
+    pub fn mask(&self, x: DVec3) -> u8 {
+        self.margins(x).iter().enumerate().fold(0u8, |m, (b, d)| m | (((*d >= 0.0) as u8) << b))
+    }
+
+    /// Capability (static margin; no limit code: that map is four-cable
+    /// only, its code has room for four cables), the isotropic test and the
+    /// acceleration set at `x`.
+    pub fn beyond(&self, x: DVec3, set_offsets: &[V3<f64>]) -> super::pose::Beyond<f64> {
+        let Some(p) = self.facets(x).filter(|p| p.facets.full_rank) else {
+            return super::pose::Beyond {
+                capability: Capability { margin: f64::NEG_INFINITY, code: 0.0 },
+                isotropic: false,
+                in_set: false,
+            };
+        };
+        let f0 = self.forces[0];
+        let margin = p.facets.margin(f0);
+        let in_set = if set_offsets.is_empty() {
+            margin >= 0.0
+        } else {
+            set_offsets.iter().all(|o| p.facets.margin(f0 + DVec3::from(*o)) >= 0.0)
+        };
+        super::pose::Beyond { capability: Capability { margin, code: 0.0 }, isotropic: margin >= self.inertial, in_set }
+    }
+
+    /// The wind (N) that brings load case `case` nearest to a facet: F_w
+    /// along the horizontal part of the binding slab's outward normal (as
+    /// the four-cable [`super::pose::PoseEvaluator::binding_wind`]).
+    pub fn binding_wind(&self, x: DVec3, case: usize) -> DVec3 {
+        if self.wind == 0.0 {
+            return DVec3::ZERO;
+        }
+        let Some(p) = self.facets(x) else { return DVec3::ZERO };
+        let f = self.forces[case];
+        let Some(slab) = p.facets.binding(f) else { return DVec3::ZERO };
+        let q = slab.normal;
+        let horizontal = (q.x * q.x + q.y * q.y).sqrt();
+        if horizontal == 0.0 {
+            return DVec3::ZERO;
+        }
+        let sign = if q.dot(f) > slab.center { 1.0 } else { -1.0 };
+        DVec3::new(q.x, q.y, 0.0) * (sign * self.wind / horizontal)
+    }
+
+    /// The binding slab of load case `case` at `x` (with wind, of the
+    /// eroded slabs), its margin, N; `None` at a pulley or where rank J < 3.
+    pub fn binding(&self, x: DVec3, case: usize) -> Option<(Slab, f64)> {
+        let p = self.facets(x)?;
+        let f = self.forces[case];
+        p.facets.binding(f).map(|s| (*s, s.margin(f)))
+    }
+
+    /// Winch sizing at `x`: the largest minimum 2-norm tension any cable
+    /// needs over the static case, the six axis cases (when `axis`) and the
+    /// forces f_0 + offset, N, and that cable (0-based); `None` where one
+    /// of them is infeasible or rank J < 3. With wind: `None` where a case
+    /// fails the exact disc test, else the largest over the sampled wind
+    /// directions, as for four cables.
+    pub fn winch(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>], directions: &[[f64; 2]]) -> Option<(f64, usize)> {
+        let p = self.facets(x)?;
+        if !p.facets.full_rank {
+            return None;
+        }
+        let f0 = self.forces[0];
+        let cases = if axis { &self.forces[..] } else { &self.forces[..1] };
+        let forces: Vec<DVec3> = cases.iter().copied().chain(set_offsets.iter().map(|o| f0 + DVec3::from(*o))).collect();
+        if self.wind != 0.0 && forces.iter().any(|f| p.facets.margin(*f) < 0.0) {
+            return None;
+        }
+        let winds: Vec<DVec3> =
+            if self.wind == 0.0 { vec![DVec3::ZERO] } else { directions.iter().map(|d| DVec3::new(self.wind * d[0], self.wind * d[1], 0.0)).collect() };
+        let mut worst = (f64::NEG_INFINITY, 0);
+        for f in &forces {
+            for w in &winds {
+                let t = min_norm_tensions(&p.u, self.rig.t_min(), self.rig.t_max(), *f + *w)?;
+                for (cable, &ti) in t.iter().enumerate() {
+                    if ti > worst.0 {
+                        worst = (ti, cable);
+                    }
+                }
+            }
+        }
+        Some(worst)
+    }
+}

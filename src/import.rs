@@ -9,10 +9,11 @@
 //!   carries no force limits (WireX keeps them in its algorithm
 //!   configuration), so they are given on the command line.
 //!
-//! cablespace models a point-mass platform on four cables with one tension
-//! range; anything else (another cable count, platform attachment points
-//! that do not coincide, several moving links, per-cable limits) is refused
-//! with what the file has.
+//! cablespace models a point-mass platform on 3 to 16 cables, each with its
+//! own tension range (one number when they are all equal); anything else
+//! (platform attachment points that do not coincide, i.e. a rigid body, or
+//! several moving links, or another cable count) is refused with what the
+//! file has.
 //!
 //! The files are read as untrusted text. A DOCTYPE is accepted (every CASPR
 //! model file names its DTD; roxmltree never reads one), but entity
@@ -353,15 +354,17 @@ fn wirex(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Res
 }
 
 fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, mut notes: Vec<String>) -> Result<Imported> {
-    if cables.len() != 4 {
-        return Err(bad(path, format!("{} cables: cablespace models four-cable robots", cables.len())));
+    let (fewest, most) = (crate::physics::many_cables::MIN_CABLES, crate::physics::many_cables::MAX_CABLES);
+    if !(fewest..=most).contains(&cables.len()) {
+        return Err(bad(path, format!("{} cables: cablespace models rigs of {fewest} to {most} cables", cables.len())));
     }
     let p0 = cables[0].platform;
     if let Some(c) = cables.iter().find(|c| c.platform.distance(p0) > SAME_POINT_M) {
         return Err(bad(
             path,
             format!(
-                "the cables meet the platform at different points ({} at {:?}, {} at {:?}): cablespace models a point-mass platform",
+                "the cables meet the platform at different points ({} at {:?}, {} at {:?}): this is a rigid-body platform, whose orientation \
+                 and moments the cables also hold; cablespace models a point-mass platform (every cable at one point), so it cannot represent it",
                 cables[0].name,
                 p0.to_array(),
                 c.name,
@@ -372,33 +375,31 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
     if p0.length() > SAME_POINT_M {
         notes.push(format!("platform attachment point {:?} taken as the platform's position", p0.to_array()));
     }
-    let (tension_min, tension_max) = match (options.tension_min, options.tension_max) {
-        (Some(lo), Some(hi)) => {
-            notes.push(format!("tension limits [{lo}, {hi}] N from the command line"));
-            (lo, hi)
-        }
-        (lo, hi) => {
-            let range = |l: Option<(f64, f64)>| l.map_or("none".to_string(), |(a, b)| format!("[{a}, {b}] N"));
-            if cables.iter().all(|c| c.limits.is_none()) {
+    // Each cable's range: the command line's where given (for every cable),
+    // else the file's.
+    let mut limits = Vec::with_capacity(cables.len());
+    for c in &cables {
+        let (lo, hi) = match (options.tension_min, options.tension_max, c.limits) {
+            (Some(lo), Some(hi), _) => (lo, hi),
+            (lo, hi, Some((a, b))) => (lo.unwrap_or(a), hi.unwrap_or(b)),
+            (_, _, None) if cables.iter().all(|c| c.limits.is_none()) => {
                 return Err(incomplete(path, "no cable force limits in the file: give the tension range"));
             }
-            let first = &cables[0];
-            if let Some(other) = cables.iter().find(|c| c.limits != first.limits) {
-                return Err(incomplete(
-                    path,
-                    format!(
-                        "{} has force limits {} and {} has {}: cablespace uses one tension range for all four cables; give that range",
-                        first.name,
-                        range(first.limits),
-                        other.name,
-                        range(other.limits)
-                    ),
-                ));
-            }
-            let (a, b) = first.limits.unwrap_or((0.0, 0.0));
-            (lo.unwrap_or(a), hi.unwrap_or(b))
-        }
+            (_, _, None) => return Err(incomplete(path, format!("{} has no force limits in the file: give the tension range", c.name))),
+        };
+        limits.push((lo, hi));
+    }
+    if let (Some(lo), Some(hi)) = (options.tension_min, options.tension_max) {
+        notes.push(format!("tension limits [{lo}, {hi}] N from the command line"));
+    }
+    let limit = |pick: fn(&(f64, f64)) -> f64| -> crate::config::TensionLimit {
+        let v: Vec<f64> = limits.iter().map(pick).collect();
+        if v.iter().all(|x| *x == v[0]) { v[0].into() } else { crate::config::TensionLimit::PerCable(v) }
     };
+    let (tension_min, tension_max) = (limit(|l| l.0), limit(|l| l.1));
+    if matches!(tension_min, crate::config::TensionLimit::PerCable(_)) || matches!(tension_max, crate::config::TensionLimit::PerCable(_)) {
+        notes.push("the cables' force limits differ: each keeps its own (robot.tension_min / tension_max as arrays, in pulley order)".into());
+    }
     if cables.iter().all(|c| c.pulley.z <= SAME_POINT_M) {
         notes.push("all pulleys are at z ≤ 0: cablespace's grid starts at the ground z = 0 by default; set grid.z for this rig".into());
     }
@@ -418,11 +419,11 @@ fn finish(path: &Path, cables: Vec<Cable>, mass: f64, options: &ImportOptions, m
             mast_height: None,
             mast_spacing: None,
             centre: None,
-            pulleys: Some([0, 1, 2, 3].map(|i| cables[i].pulley.to_array())),
+            pulleys: Some(cables.iter().map(|c| c.pulley.to_array()).collect()),
             mass,
             gravity: 9.8,
-            tension_min: tension_min.into(),
-            tension_max: tension_max.into(),
+            tension_min,
+            tension_max,
             safety_factor: None,
             external_force: [0.0; 3],
         },

@@ -1,5 +1,6 @@
 //! Robot files from CASPR and WireX: the shipped samples import to the
-//! Table 1 robot, and what cablespace cannot represent is refused clearly.
+//! Table 1 robot, point-mass models of any cable count import with their
+//! own limits, and what cablespace cannot represent is refused clearly.
 
 mod common;
 
@@ -58,18 +59,34 @@ fn what_cablespace_cannot_represent_is_refused_with_what_the_file_has() {
         let e = import(path, options).unwrap_err().to_string();
         assert!(e.contains(needle), "expected `{needle}` in: {e}");
     };
-    // Six cables (a FAST-like rig).
+    // Six cables (a FAST-like rig) import as a six-pulley rig, in file order.
     let six: Vec<String> = (0..6).map(|i| cable(i, "0 0 0", 500.0)).collect();
-    expect(&caspr_file(dir.path(), &six), &ImportOptions::default(), "6 cables");
+    let imported = import(&caspr_file(dir.path(), &six), &ImportOptions::default()).unwrap();
+    let pulleys = imported.config.robot.pulleys.clone().unwrap();
+    assert_eq!(pulleys.len(), 6);
+    assert_eq!(pulleys[4], [0.0, 25.0, 12.0]);
+    assert_eq!(imported.config.validate().unwrap().robot.cables(), 6);
+    // Seventeen are more than a rig may have.
+    let many: Vec<String> = (0..17).map(|i| caspr_cable(&format!("c{i}"), &format!("{} {} 10", (i as f64).cos() * 20.0, (i as f64).sin() * 20.0), "0 0 0", 1.0, 500.0)).collect();
+    expect(&caspr_file(dir.path(), &many), &ImportOptions::default(), "17 cables: cablespace models rigs of 3 to 16 cables");
     // A platform with a size: attachments that do not meet.
     let spread: Vec<String> = (0..4).map(|i| cable(i, if i == 2 { "0.3 0 0" } else { "0 0 0" }, 500.0)).collect();
     expect(&caspr_file(dir.path(), &spread), &ImportOptions::default(), "point-mass platform");
-    // Per-cable limits.
+    expect(&caspr_file(dir.path(), &spread), &ImportOptions::default(), "rigid-body platform");
+    // Per-cable limits are kept, cable by cable.
     let mixed: Vec<String> = (0..4).map(|i| cable(i, "0 0 0", if i == 1 { 800.0 } else { 500.0 })).collect();
     let p = caspr_file(dir.path(), &mixed);
-    expect(&p, &ImportOptions::default(), "one tension range for all four cables");
-    // ... which one range on the command line resolves.
+    let imported = import(&p, &ImportOptions::default()).unwrap();
+    assert_eq!(imported.config.robot.tension_max, cablespace::config::TensionLimit::PerCable(vec![500.0, 800.0, 500.0, 500.0]));
+    assert!(imported.notes.iter().any(|n| n.contains("each keeps its own")), "{:?}", imported.notes);
+    assert_eq!(imported.config.validate().unwrap().robot.cable_max(), vec![500.0, 800.0, 500.0, 500.0]);
+    // ... and one range on the command line replaces them all.
     assert_eq!(import(&p, &limits()).unwrap().config.robot.tension_max, 980.0.into());
+    // A cable without limits when others have them.
+    let partial: Vec<String> = (0..4)
+        .map(|i| if i == 3 { format!("<cable_ideal name=\"cable 4\" attachment_reference=\"com\"><attachments><attachment><link>0</link><location>{}</location></attachment><attachment><link>1</link><location>0 0 0</location></attachment></attachments></cable_ideal>", corner[3]) } else { cable(i, "0 0 0", 500.0) })
+        .collect();
+    expect(&caspr_file(dir.path(), &partial), &ImportOptions::default(), "cable 4 has no force limits in the file");
     // A valid file imports with the bodies file's mass.
     let good: Vec<String> = (0..4).map(|i| cable(i, "0 0 0", 500.0)).collect();
     let imported = import(&caspr_file(dir.path(), &good), &ImportOptions::default()).unwrap();
@@ -182,8 +199,53 @@ fn caspr_point_mass_example_is_read_and_refused_for_being_planar() {
     let copy = dir.path().join("Example_point_XZ_cables.xml");
     std::fs::copy("assets/import/Example_point_XZ_bodies.xml", dir.path().join("Example_point_XZ_bodies.xml")).unwrap();
     std::fs::write(&copy, text.replace("default_cable_set=\"4_cables\"", "default_cable_set=\"3_cables\"")).unwrap();
+    // ... planar too (every pulley at y = 0): read as a three-cable rig and
+    // refused for the same reason.
     let e = import(&copy, &ImportOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("3 cables: cablespace models four-cable robots"), "{e}");
+    assert!(e.contains("the pulleys lie in one plane that contains the load's direction"), "{e}");
+}
+
+#[test]
+fn caspr_cogiro_is_refused_as_a_rigid_body_and_reads_as_eight_cables_at_a_point() {
+    // CASPR's CoGiRo, verbatim: eight cables to eight points of a rigid
+    // platform, which a point-mass model cannot represent.
+    let file = Path::new("assets/import/CoGiRo_cables.xml");
+    let e = import(file, &ImportOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("model file assets/import/CoGiRo_cables.xml cannot be imported"), "{e}");
+    assert!(e.contains("rigid-body platform") && e.contains("cable 1 at [0.5032, -0.4928, 0.0]"), "{e}");
+    // The same file with every platform attachment at the origin: an
+    // 8-cable point-mass rig of CoGiRo's pulleys, its 0–5000 N limits and
+    // its bodies file's 91.058 kg.
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(file).unwrap();
+    let mut point = String::new();
+    let mut link1 = false;
+    for line in text.lines() {
+        if line.contains("<link>1</link>") {
+            link1 = true;
+        } else if link1 && line.contains("<location>") {
+            point.push_str("          <location>0 0 0</location>\n");
+            link1 = false;
+            continue;
+        }
+        point.push_str(line);
+        point.push('\n');
+    }
+    let copy = dir.path().join("CoGiRo_cables.xml");
+    std::fs::write(&copy, point).unwrap();
+    std::fs::copy("assets/import/CoGiRo_bodies.xml", dir.path().join("CoGiRo_bodies.xml")).unwrap();
+    // t_min = 0 from the file: the platform hangs in the frame.
+    let imported = import(&copy, &ImportOptions::default()).unwrap();
+    let s = imported.config.validate().unwrap();
+    assert_eq!(s.robot.cables(), 8);
+    assert_eq!(s.robot.pulleys[0].to_array(), [-7.1775, -5.4361, 5.3911]);
+    assert_eq!(s.robot.pulleys[7].to_array(), [7.1608, -5.5342, 5.3973]);
+    assert_eq!((s.robot.mass, s.robot.tension_min, s.robot.tension_max), (91.058, 0.0, 5000.0));
+    // It evaluates: a platform of 91 kg under eight 5 kN cables holds most
+    // of the frame's volume below the pulleys.
+    let v = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
+    let held = v.data.iter().filter(|m| **m & 1 != 0).count();
+    assert!(held > v.data.len() / 4, "{held} of {}", v.data.len());
 }
 
 #[test]
@@ -211,12 +273,12 @@ fn entity_declarations_are_refused_fast() {
 #[test]
 fn import_errors_are_about_the_model_file() {
     let dir = tempfile::tempdir().unwrap();
-    let six: Vec<String> = (0..6).map(|i| caspr_cable(&format!("c{i}"), &format!("{i} 1 2"), "0 0 0", 1.0, 2.0)).collect();
-    let file = caspr_file(dir.path(), &six);
+    let two: Vec<String> = (0..2).map(|i| caspr_cable(&format!("c{i}"), &format!("{i} 1 2"), "0 0 0", 1.0, 2.0)).collect();
+    let file = caspr_file(dir.path(), &two);
     let e = import(&file, &ImportOptions::default()).unwrap_err();
     assert!(matches!(e, cablespace::Error::Import { .. }), "{e:?}");
     assert!(e.is_user_error());
-    assert_eq!(e.to_string(), format!("model file {} cannot be imported: 6 cables: cablespace models four-cable robots", file.display()));
+    assert_eq!(e.to_string(), format!("model file {} cannot be imported: 2 cables: cablespace models rigs of 3 to 16 cables", file.display()));
     let missing = dir.path().join("missing_cables.xml");
     let e = import(&missing, &ImportOptions::default()).unwrap_err().to_string();
     assert!(e.starts_with(&format!("model file {} cannot be imported: cannot read it", missing.display())), "{e}");

@@ -33,6 +33,11 @@ pub struct EvaluationPlan {
     pub options: EvalOptions,
     /// The bitmask and the margin, isotropic and capability maps.
     pub volume: Placement,
+    /// The isotropic and capability maps where they are not computed with
+    /// the volume (a rig of m ≠ 4 cables on the GPU: its kernel gives the
+    /// bitmask and the margin).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub maps: Option<Placement>,
     /// The acceleration-set map, when the scenario has a set.
     pub set: Option<Placement>,
     /// Winch sizing, when asked for.
@@ -60,10 +65,17 @@ impl EvaluationPlan {
             // A GPU engine that sends this scenario to the CPU says why.
             text = format!("{text} ({})", self.volume.why);
         }
+        if self.maps.is_some() {
+            text.push_str("; isotropic and capability maps: cpu f64");
+        }
         if let Some(set) = &self.set
             && set.device != self.volume.device
         {
-            text.push_str(&format!("; acceleration set ({} points > {}): cpu f64", self.set_points, gpu::MAX_SET_POINTS));
+            if self.maps.is_some() || set.why.starts_with("the m-cable kernel") {
+                text.push_str("; acceleration set: cpu f64");
+            } else {
+                text.push_str(&format!("; acceleration set ({} points > {}): cpu f64", self.set_points, gpu::MAX_SET_POINTS));
+            }
         }
         if let Some(w) = &self.winch
             && w.device != self.volume.device
@@ -77,6 +89,9 @@ impl EvaluationPlan {
     pub fn reasons(&self) -> Vec<String> {
         let placed = |p: &Placement| if p == &self.volume { format!("{}, with the volume", p.device) } else { format!("{} ({})", p.device, p.why) };
         let mut lines = vec![format!("volume and maps: {} ({})", self.volume.device, self.volume.why)];
+        if let Some(m) = &self.maps {
+            lines.push(format!("isotropic and capability maps: {} ({})", m.device, m.why));
+        }
         if let Some(s) = &self.set {
             lines.push(format!("acceleration set ({} points tested): {}", self.set_points, placed(s)));
         }
@@ -121,8 +136,13 @@ impl Engine {
                 None => Placement::gpu(self.chosen_because.clone()),
             },
         };
+        let many = scenario.robot.cables() != 4;
+        const MANY_KERNEL: &str = "the m-cable kernel computes the bitmask and the margin; the other maps come from the f64 CPU backend";
+        let maps = (volume.device == "gpu" && many && (options.isotropic || options.capability)).then(|| Placement::cpu(MANY_KERNEL));
         let set = (!scenario.motion.set.is_empty()).then(|| {
-            if volume.device == "gpu" && set_points > gpu::MAX_SET_POINTS {
+            if volume.device == "gpu" && many {
+                Placement::cpu(MANY_KERNEL)
+            } else if volume.device == "gpu" && set_points > gpu::MAX_SET_POINTS {
                 Placement::cpu(format!(
                     "{set_points} hull points are more than the {} the shader tests per node (longer sets came out wrong on lavapipe)",
                     gpu::MAX_SET_POINTS
@@ -141,6 +161,7 @@ impl Engine {
         Ok(EvaluationPlan {
             options,
             volume,
+            maps,
             set,
             winch,
             set_points,
@@ -158,6 +179,16 @@ impl Engine {
             // Heavy cables: the bitmask from the heavy-cable kernel (the
             // maps it cannot make are refused by the plan, sets by validation).
             (Device::Gpu(g), "gpu") if scenario.robot.cable.sags() => (g.run_sagging(scenario, progress)?, NodeMaps::default()),
+            // m ≠ 4 cables: the bitmask and the margin from the m-cable
+            // kernel, the isotropic bit, capability and set maps in f64.
+            (Device::Gpu(g), "gpu") if scenario.robot.cables() != 4 => {
+                let many = gpu::many_cables::ManyOptions { margin: options.margin, max_slab_points: options.max_slab_points };
+                let out = g.run_many_cables(scenario, many, progress)?;
+                let mut volume = out.volume;
+                let mut maps = cpu::maps_with_set(scenario, &EvalOptions { margin: false, ..options }, &plan.set_offsets, &mut volume, progress)?;
+                maps.margin = out.margin;
+                (volume, maps)
+            }
             (Device::Gpu(g), "gpu") => {
                 let gpu_options = gpu::GpuOptions {
                     margin: options.margin,

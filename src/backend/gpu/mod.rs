@@ -6,9 +6,14 @@
 //! - [`twin`]: the shader's inputs and outputs, and its CPU twin.
 //! - [`sagging`]: the heavy-cable pipeline (`shaders/sagging.wgsl`), and
 //!   [`sagging_twin`] its inputs, outputs and CPU twin.
+//! - [`many_cables`]: the pipeline of rigs with m ≠ 4 cables
+//!   (`shaders/many_cables.wgsl`), and [`many_cables_twin`] its inputs,
+//!   outputs and CPU twin.
 
 pub mod context;
 pub mod feasibility;
+pub mod many_cables;
+pub mod many_cables_twin;
 pub mod sagging;
 pub mod sagging_twin;
 pub mod twin;
@@ -65,6 +70,8 @@ pub struct GpuBackend {
     pipeline: feasibility::FeasibilityPipeline,
     /// The heavy-cable pipeline, compiled on first use ([`Self::run_sagging`]).
     sagging: std::sync::Mutex<Option<std::sync::Arc<sagging::SaggingPipeline>>>,
+    /// The m-cable pipeline, compiled on first use ([`Self::run_many_cables`]).
+    many_cables: std::sync::Mutex<Option<std::sync::Arc<many_cables::ManyCablePipeline>>>,
     /// Chosen by `--backend auto`: scenarios beyond the f32 range run on the
     /// CPU instead of failing.
     pub cpu_fallback: bool,
@@ -76,7 +83,7 @@ impl GpuBackend {
     pub fn open(name: Option<&str>) -> Result<Self> {
         let context = context::open(name)?;
         let pipeline = feasibility::FeasibilityPipeline::new(&context)?;
-        Ok(GpuBackend { context, pipeline, sagging: Default::default(), cpu_fallback: false })
+        Ok(GpuBackend { context, pipeline, sagging: Default::default(), many_cables: Default::default(), cpu_fallback: false })
     }
 
     pub fn run(&self, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {

@@ -1,0 +1,346 @@
+//! The m-cable compute pipeline (`shaders/many_cables.wgsl`, rigs of 3 to
+//! 16 cables other than four): slabs, dispatch and readback, in the
+//! conventions of [`super::feasibility`] (slabs of whole rows within the
+//! device's limits, two buffer sets alternating so the GPU computes slab
+//! s+1 while the host copies slab s, one progress tick a slab). One
+//! pipeline serves every cable count: m is a parameter and the shader's
+//! loops are bounded by it.
+//!
+//! [`twin_run`] is the same run with the shader's CPU twin
+//! ([`super::many_cables_twin::dispatch`]) in place of the GPU.
+
+use std::sync::Arc;
+
+use super::context::GpuContext;
+use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
+use super::many_cables_twin::{self, ManyBuffers, ManyCableParams, ManyOverrides};
+use crate::config::Scenario;
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+use crate::volume::{WorkspaceVolume, allocate_zeroed};
+
+const SHADER: &str = include_str!("../../../shaders/many_cables.wgsl");
+
+/// How to run the pipeline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ManyOptions {
+    /// Also write the dynamic capacity margin of every node.
+    pub margin: bool,
+    /// Cap on nodes per slab (tests force chunking with a small one).
+    pub max_slab_points: Option<u64>,
+}
+
+/// One slab's dispatch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ManyDispatch {
+    /// Grid index of the slab's first node.
+    pub first_node: u64,
+    /// Binding 0 for the slab.
+    pub params: ManyCableParams,
+    /// The `dispatch_workgroups(x, y, 1)` counts.
+    pub workgroups: [u32; 2],
+}
+
+/// Everything the shader got and wrote over a run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ManyRawRun {
+    pub overrides: ManyOverrides,
+    pub slabs: Vec<(ManyDispatch, ManyBuffers)>,
+}
+
+/// A run's host outputs: the bitmask and, when asked for, the dynamic
+/// margin (f32, N).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManyOutput {
+    pub volume: WorkspaceVolume,
+    pub margin: Option<Vec<f32>>,
+}
+
+fn prepare(scenario: &Scenario, options: ManyOptions, limits: &wgpu::Limits) -> Result<(SlabPlan, Vec<ManyDispatch>)> {
+    if scenario.robot.cable.sags() {
+        return Err(Error::Internal("the m-cable kernel was given sagging cables".into()));
+    }
+    let base = ManyCableParams::new(scenario)?;
+    let plan = plan_slabs(&scenario.grid, limits, options.margin, options.max_slab_points)?;
+    let dispatches = slab_cuts(&plan, scenario.grid.nx as u64, limits.max_compute_workgroups_per_dimension as u64)
+        .into_iter()
+        .map(|c| ManyDispatch { first_node: c.first_node, params: base.for_slab(c.first_row, c.points as u32, c.workgroups[0]), workgroups: c.workgroups })
+        .collect();
+    Ok((plan, dispatches))
+}
+
+fn allocate(scenario: &Scenario, options: ManyOptions) -> Result<ManyOutput> {
+    let volume = WorkspaceVolume::zeroed(scenario.grid)?;
+    let margin = if options.margin { Some(allocate_zeroed::<f32>(scenario.grid.len())?) } else { None };
+    Ok(ManyOutput { volume, margin })
+}
+
+/// Copy a slab's words into the host outputs.
+fn read_slab(masks: &[u8], margins: Option<&[f32]>, dispatch: &ManyDispatch, out: &mut ManyOutput) {
+    let first = dispatch.first_node as usize;
+    let n = dispatch.params.points as usize;
+    out.volume.data[first..first + n].copy_from_slice(&masks[..n]);
+    if let (Some(m), Some(dst)) = (margins, out.margin.as_mut()) {
+        dst[first..first + n].copy_from_slice(&m[..n]);
+    }
+}
+
+/// The CPU twin of [`ManyCablePipeline::run`] on a device with `limits`.
+pub fn twin_run(scenario: &Scenario, options: ManyOptions, limits: &wgpu::Limits) -> Result<(ManyOutput, ManyRawRun)> {
+    let (_, dispatches) = prepare(scenario, options, limits)?;
+    let overrides = ManyOverrides { margin: options.margin };
+    let mut out = allocate(scenario, options)?;
+    let mut raw = ManyRawRun { overrides, slabs: Vec::new() };
+    for d in dispatches {
+        let buffers = many_cables_twin::dispatch_slab(&d.params, overrides, d.workgroups);
+        read_slab(bytemuck::cast_slice(&buffers.masks), overrides.margin.then_some(&buffers.margins[..]), &d, &mut out);
+        raw.slabs.push((d, buffers));
+    }
+    Ok((out, raw))
+}
+
+/// The compiled pipelines, one per override value, compiled on first use.
+pub struct ManyCablePipeline {
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    pipelines: super::context::PipelineCache<ManyOverrides>,
+}
+
+struct Slot {
+    uniform: wgpu::Buffer,
+    masks: wgpu::Buffer,
+    masks_staging: wgpu::Buffer,
+    margins: wgpu::Buffer,
+    margins_staging: Option<wgpu::Buffer>,
+    bind_group: wgpu::BindGroup,
+}
+
+struct InFlight {
+    slot: usize,
+    dispatch: ManyDispatch,
+    submission: wgpu::SubmissionIndex,
+}
+
+impl ManyCablePipeline {
+    pub fn new(ctx: &GpuContext) -> Result<Self> {
+        let device = &ctx.device;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("many_cables.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("many cables"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<ManyCableParams>() as u64),
+                    },
+                    count: None,
+                },
+                storage(1),
+                storage(2),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("many cables"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        ctx.check("compiling the m-cable shader")?;
+        Ok(ManyCablePipeline { layout, pipeline_layout, module, pipelines: super::context::PipelineCache::new("m-cable") })
+    }
+
+    fn pipeline(&self, ctx: &GpuContext, overrides: ManyOverrides) -> Result<wgpu::ComputePipeline> {
+        self.pipelines.get(ctx, &self.pipeline_layout, &self.module, &overrides, &overrides.constants())
+    }
+
+    fn slot(&self, ctx: &GpuContext, slab_points: u64, overrides: ManyOverrides) -> Slot {
+        let device = &ctx.device;
+        let buffer = |label, size, usage| device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
+        let uniform = buffer("many-cable params", std::mem::size_of::<ManyCableParams>() as u64, wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST);
+        let [mask_words, margin_words] = ManyBuffers::binding_words(slab_points, overrides);
+        let masks = buffer("many-cable masks", mask_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
+        let masks_staging = buffer("many-cable masks staging", mask_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
+        // Off, the margins are a 16-byte placeholder to bind.
+        let margins = buffer("many-cable margins", margin_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
+        let margins_staging =
+            overrides.margin.then(|| buffer("many-cable margins staging", margin_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST));
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("many cables"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: masks.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: margins.as_entire_binding() },
+            ],
+        });
+        Slot { uniform, masks, masks_staging, margins, margins_staging, bind_group }
+    }
+
+    /// Evaluate the scenario's grid; with `keep`, also return every slab's
+    /// dispatch and readback.
+    pub fn run(&self, ctx: &GpuContext, scenario: &Scenario, options: ManyOptions, progress: &dyn Progress, keep: bool) -> Result<(ManyOutput, ManyRawRun)> {
+        let (plan, dispatches) = prepare(scenario, options, &ctx.limits)?;
+        let overrides = ManyOverrides { margin: options.margin };
+        let mut volume = allocate(scenario, options)?;
+        let mut raw = ManyRawRun { overrides, slabs: Vec::new() };
+        if dispatches.is_empty() {
+            return Ok((volume, raw));
+        }
+        let pipeline = self.pipeline(ctx, overrides)?;
+        let slots = [self.slot(ctx, plan.slab_points, overrides), self.slot(ctx, plan.slab_points, overrides)];
+        ctx.check("allocating slab buffers")?;
+        progress.set_length(plan.slabs);
+        let mut kept = keep.then_some(&mut raw.slabs);
+        let mut pending: Option<InFlight> = None;
+        for (slab, dispatch) in dispatches.iter().enumerate() {
+            let slot_index = slab % 2;
+            let slot = &slots[slot_index];
+            let points = dispatch.params.points as u64;
+            ctx.queue.write_buffer(&slot.uniform, 0, bytemuck::bytes_of(&dispatch.params));
+            let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("many-cable slab") });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("many cables"), timestamp_writes: None });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &slot.bind_group, &[]);
+                pass.dispatch_workgroups(dispatch.workgroups[0], dispatch.workgroups[1], 1);
+            }
+            encoder.copy_buffer_to_buffer(&slot.masks, 0, &slot.masks_staging, 0, points.div_ceil(4) * 4);
+            if let Some(staging) = &slot.margins_staging {
+                encoder.copy_buffer_to_buffer(&slot.margins, 0, staging, 0, points * 4);
+            }
+            let submission = ctx.queue.submit([encoder.finish()]);
+            // While this slab computes, copy out the previous one.
+            if let Some(done) = pending.take() {
+                read_back(ctx, &slots[done.slot], &done, &mut volume, kept.as_deref_mut())?;
+                progress.inc(1);
+            }
+            pending = Some(InFlight { slot: slot_index, dispatch: *dispatch, submission });
+        }
+        if let Some(done) = pending.take() {
+            read_back(ctx, &slots[done.slot], &done, &mut volume, kept)?;
+            progress.inc(1);
+        }
+        ctx.check("evaluating the m-cable rig's grid")?;
+        Ok((volume, raw))
+    }
+}
+
+/// Map a slot's staging buffers once its submission is done, copy the
+/// masks into the volume and, when `kept`, keep the slab's words.
+fn read_back(ctx: &GpuContext, slot: &Slot, slab: &InFlight, volume: &mut ManyOutput, kept: Option<&mut Vec<(ManyDispatch, ManyBuffers)>>) -> Result<()> {
+    let n = slab.dispatch.params.points as u64;
+    let mask_bytes = n.div_ceil(4) * 4;
+    let margins_bytes = n * 4;
+    ctx.map_read(&slot.masks_staging, mask_bytes, slab.submission.clone())?;
+    if let Some(p) = &slot.margins_staging {
+        ctx.map_read(p, margins_bytes, slab.submission.clone())?;
+    }
+    {
+        let masks = slot.masks_staging.slice(..mask_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
+        let margins: Option<Vec<f32>> = match &slot.margins_staging {
+            Some(p) => {
+                let bytes = p.slice(..margins_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
+                Some(bytes.chunks_exact(4).map(|w| f32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect())
+            }
+            None => None,
+        };
+        read_slab(&masks, margins.as_deref(), &slab.dispatch, volume);
+        if let Some(kept) = kept {
+            let words = |b: &[u8]| b.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect::<Vec<u32>>();
+            kept.push((slab.dispatch, ManyBuffers { masks: words(&masks), margins: margins.unwrap_or_default() }));
+        }
+    }
+    slot.masks_staging.unmap();
+    if let Some(p) = &slot.margins_staging {
+        p.unmap();
+    }
+    Ok(())
+}
+
+impl super::GpuBackend {
+    /// The m-cable pipeline, compiled on first use (four-cable runs never
+    /// pay for it).
+    fn many_cable_pipeline(&self) -> Result<Arc<ManyCablePipeline>> {
+        let mut slot = self.many_cables.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(p) = slot.as_ref() {
+            return Ok(p.clone());
+        }
+        let p = Arc::new(ManyCablePipeline::new(&self.context)?);
+        *slot = Some(p.clone());
+        Ok(p)
+    }
+
+    /// The feasibility bitmask (and, with `options.margin`, the dynamic
+    /// margin) of a rig of m ≠ 4 cables, in f32 on the GPU.
+    pub fn run_many_cables(&self, scenario: &Scenario, options: ManyOptions, progress: &dyn Progress) -> Result<ManyOutput> {
+        Ok(self.many_cable_pipeline()?.run(&self.context, scenario, options, progress, false)?.0)
+    }
+
+    /// [`Self::run_many_cables`], also returning everything the shader got
+    /// and wrote, slab by slab: what tests hold against the twin.
+    pub fn run_many_cables_raw(&self, scenario: &Scenario, options: ManyOptions, progress: &dyn Progress) -> Result<(ManyOutput, ManyRawRun)> {
+        self.many_cable_pipeline()?.run(&self.context, scenario, options, progress, true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::backend::gpu::twin::WORKGROUP;
+
+    /// A five-cable rig on a 13 × 11 × 5 grid: rows of 13 nodes, so slabs
+    /// end inside packed mask words and inside workgroups.
+    fn scenario() -> Scenario {
+        let text = "[robot]\npulleys = [[20, 0, 12], [6, 19, 11], [-16, 12, 13], [-16, -12, 12], [6, -19, 11]]\nmass = 20\ntension_min = 10\ntension_max = 1500\n[motion]\nacceleration = 2\n[grid]\nspacing = 3\n";
+        let mut s = crate::config::load(crate::config::Source::Text { name: "five", text }, &[]).unwrap();
+        s.grid = crate::geometry::Grid { nx: 13, ny: 11, nz: 5, spacing: 3.0, origin: glam::DVec3::new(-18.0, -15.0, 0.0) };
+        s
+    }
+
+    #[test]
+    fn twin_runs_cut_into_slabs_equal_one_dispatch_word_for_word() {
+        let s = scenario();
+        let wide = wgpu::Limits::default();
+        let with_margin = ManyOptions { margin: true, max_slab_points: None };
+        let (whole, whole_raw) = twin_run(&s, with_margin, &wide).unwrap();
+        assert_eq!(whole_raw.slabs.len(), 1);
+        let held = whole.volume.data.iter().filter(|m| **m & 1 != 0).count();
+        assert!(held > 100 && held < s.grid.len(), "{held}");
+        let narrow = wgpu::Limits { max_compute_workgroups_per_dimension: 1, ..Default::default() };
+        for (limits, cap) in [(&wide, Some(13 * 3)), (&wide, Some(100)), (&wide, Some(301)), (&narrow, Some(600))] {
+            let (out, raw) = twin_run(&s, ManyOptions { max_slab_points: cap, ..with_margin }, limits).unwrap();
+            assert!(raw.slabs.len() > 1);
+            let mut next = 0;
+            for (d, b) in &raw.slabs {
+                let (first, n) = (d.first_node as usize, d.params.points as usize);
+                assert_eq!(first, next);
+                next += n;
+                let [gx, gy] = d.workgroups.map(u64::from);
+                assert!(gx <= limits.max_compute_workgroups_per_dimension as u64 && gx * gy * WORKGROUP as u64 >= n as u64);
+                for node in 0..n {
+                    assert_eq!(b.mask(node), whole_raw.slabs[0].1.mask(first + node));
+                    assert_eq!(b.margins[node].to_bits(), whole_raw.slabs[0].1.margins[first + node].to_bits());
+                }
+            }
+            assert_eq!(next, s.grid.len());
+            assert_eq!(out.volume.data, whole.volume.data);
+            assert_eq!(out.margin.as_ref().map(|m| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>()), whole.margin.as_ref().map(|m| m.iter().map(|v| v.to_bits()).collect()));
+        }
+        // Without the margin the masks are the same and no margin is read.
+        let (plain, raw) = twin_run(&s, ManyOptions::default(), &wide).unwrap();
+        assert_eq!(plain.volume.data, whole.volume.data);
+        assert!(plain.margin.is_none() && raw.slabs[0].1.margins.is_empty());
+    }
+}

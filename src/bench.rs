@@ -47,7 +47,7 @@ pub struct BenchReport {
     /// Heavy cables against straight ones on one grid, when asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sagging: Option<SagBench>,
-    /// The m-cable core over m (`--cables`), when asked for.
+    /// The backends over cable counts m (`--cables`), when asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cables: Option<CablesBench>,
 }
@@ -248,31 +248,39 @@ impl CaseCounts {
 pub struct CablesRow {
     pub cables: usize,
     pub pulleys_m: Vec<[f64; 3]>,
-    /// Best wall time of the whole grid, all cores, s.
-    pub seconds: f64,
-    pub points_per_second: f64,
-    /// points/s against the same code at m = 4 (when 4 is in the list).
-    pub vs_m4: Option<f64>,
+    /// The CPU backend as a run uses it (m = 4: the four-cable SIMD kernel;
+    /// otherwise the m-cable facets), all cores: best wall time, s.
+    pub cpu_seconds: f64,
+    pub cpu_points_per_second: f64,
+    /// CPU points/s against m = 4 (when 4 is in the list).
+    pub cpu_vs_m4: Option<f64>,
+    /// The GPU backend (m = 4: the four-cable kernel; otherwise the m-cable
+    /// kernel), dispatch and readback, when there is an adapter.
+    pub gpu_seconds: Option<f64>,
+    pub gpu_points_per_second: Option<f64>,
+    pub gpu_vs_m4: Option<f64>,
+    /// The CPU backend's counts, and the GPU's (f32 can differ within the
+    /// margin band; the table gives the difference).
     pub counts: CaseCounts,
+    pub gpu_counts: Option<CaseCounts>,
 }
 
-/// The m-cable CPU core (physics::many_cables) on one Table 1 grid for each
-/// m, with the four-cable CPU backend on the m = 4 ring rig for reference.
+/// The backends on one Table 1 grid for each m: rigs of m pulleys on the
+/// ring through Table 1's corners ([`ring_pulleys`]); also the general
+/// m-cable core run at m = 4 against the four-cable CPU kernel.
 #[derive(Debug, Clone, Serialize)]
 pub struct CablesBench {
-    pub note: String,
     pub threads: usize,
+    pub gpu: Option<String>,
     pub spacing_m: f64,
     pub points: usize,
     pub rows: Vec<CablesRow>,
-    /// The four-cable CPU backend (all cores) on the m = 4 ring rig, same
-    /// grid: its time and counts.
-    pub four_cable: Measurement,
-    pub four_cable_counts: CaseCounts,
-    /// m = 4 of the m-cable core against it: points/s ratio and whether
-    /// every count agrees.
-    pub m4_vs_four_cable: Option<f64>,
-    pub m4_counts_agree: Option<bool>,
+    /// The m-cable core (physics::many_cables) on the m = 4 ring rig: what
+    /// the four-cable kernel saves, and a check that both count alike.
+    pub general_core_m4: Measurement,
+    /// Its points/s over the four-cable CPU kernel's.
+    pub general_core_m4_vs_four_cable: f64,
+    pub general_core_m4_counts_agree: bool,
 }
 
 /// The bitmasks of every node of `scenario`'s grid by the m-cable core, for
@@ -300,85 +308,123 @@ pub fn many_cable_masks(scenario: &Scenario, pulleys: &[glam::DVec3]) -> Result<
     Ok(out)
 }
 
-/// Time the m-cable core for each m of `cables` (3..=16, checked by the
-/// caller) on the Table 1 grid of about `size` nodes.
-pub fn run_cables(cables: &[usize], size: f64, repeats: usize) -> Result<CablesBench> {
+/// The Table 1 scenario of the grid `base` on the ring rig of `m` cables.
+fn ring_scenario(base: &Scenario, m: usize) -> Scenario {
+    let mut s = base.clone();
+    s.robot.pulleys = ring_pulleys(m);
+    s
+}
+
+/// Time the CPU and (when `gpu`) GPU backends for each m of `cables`
+/// (3..=16, checked by the caller) on the Table 1 grid of about `size`
+/// nodes, all in this one run.
+pub fn run_cables(cables: &[usize], size: f64, repeats: usize, gpu: Option<&gpu::GpuBackend>) -> Result<CablesBench> {
     let hidden = crate::progress::Silent;
-    let scenario = spacing_for(size)?;
-    let points = scenario.grid.len();
+    let base = spacing_for(size)?;
+    let points = base.grid.len();
     let threads = rayon::current_num_threads();
-    let mut four = scenario.clone();
-    let ring4 = ring_pulleys(4);
-    four.robot.pulleys = ring4.clone();
-    let mut four_counts = None;
-    let four_s = best_of(repeats, || {
-        let v = cpu::evaluate(&four, &hidden)?;
-        four_counts = Some(CaseCounts::of_masks(&v.data));
-        Ok(())
-    })?;
-    let four_cable = measurement(&format!("cpu backend (four-cable), {threads} threads"), points, four_s, None);
-    let four_cable_counts = four_counts.expect("best_of runs at least once");
     let mut rows = Vec::new();
     for &m in cables {
-        let pulleys = ring_pulleys(m);
+        let s = ring_scenario(&base, m);
         let mut counts = None;
-        let seconds = best_of(repeats, || {
-            counts = Some(CaseCounts::of_masks(&many_cable_masks(&scenario, &pulleys)?));
+        let cpu_seconds = best_of(repeats, || {
+            counts = Some(CaseCounts::of_masks(&cpu::evaluate(&s, &hidden)?.data));
             Ok(())
         })?;
+        let (mut gpu_seconds, mut gpu_counts) = (None, None);
+        if let Some(g) = gpu {
+            let mut c = None;
+            let seconds = best_of(repeats, || {
+                let masks = if m == 4 {
+                    g.run(&s, gpu::GpuOptions::default(), &hidden)?.volume.data
+                } else {
+                    g.run_many_cables(&s, gpu::many_cables::ManyOptions::default(), &hidden)?.volume.data
+                };
+                c = Some(CaseCounts::of_masks(&masks));
+                Ok(())
+            })?;
+            gpu_seconds = Some(seconds);
+            gpu_counts = c;
+        }
         rows.push(CablesRow {
             cables: m,
-            pulleys_m: pulleys.iter().map(|p| p.to_array()).collect(),
-            seconds,
-            points_per_second: points as f64 / seconds,
-            vs_m4: None,
+            pulleys_m: s.robot.pulleys.iter().map(|p| p.to_array()).collect(),
+            cpu_seconds,
+            cpu_points_per_second: points as f64 / cpu_seconds,
+            cpu_vs_m4: None,
+            gpu_seconds,
+            gpu_points_per_second: gpu_seconds.map(|t| points as f64 / t),
+            gpu_vs_m4: None,
             counts: counts.expect("best_of runs at least once"),
+            gpu_counts,
         });
     }
-    let m4 = rows.iter().find(|r| r.cables == 4).map(|r| (r.points_per_second, r.counts));
+    let m4 = rows.iter().find(|r| r.cables == 4).map(|r| (r.cpu_points_per_second, r.gpu_points_per_second));
     for r in &mut rows {
-        r.vs_m4 = m4.map(|(p, _)| r.points_per_second / p);
+        r.cpu_vs_m4 = m4.map(|(c, _)| r.cpu_points_per_second / c);
+        r.gpu_vs_m4 = m4.and_then(|(_, g)| Some(r.gpu_points_per_second? / g?));
     }
+    // The general core at m = 4 against the four-cable kernel.
+    let four = ring_scenario(&base, 4);
+    let (mut general, mut kernel) = (None, None);
+    let general_s = best_of(repeats, || {
+        general = Some(CaseCounts::of_masks(&many_cable_masks(&four, &four.robot.pulleys)?));
+        Ok(())
+    })?;
+    let kernel_s = best_of(repeats, || {
+        kernel = Some(CaseCounts::of_masks(&cpu::evaluate(&four, &hidden)?.data));
+        Ok(())
+    })?;
     Ok(CablesBench {
-        note: "CPU groundwork path (physics::many_cables, f64, scalar); no GPU kernel for m ≠ 4 yet".into(),
         threads,
-        spacing_m: scenario.grid.spacing,
+        gpu: gpu.map(|g| g.describe()),
+        spacing_m: base.grid.spacing,
         points,
         rows,
-        m4_vs_four_cable: m4.map(|(p, _)| p / four_cable.points_per_second),
-        m4_counts_agree: m4.map(|(_, c)| c == four_cable_counts),
-        four_cable,
-        four_cable_counts,
+        general_core_m4: measurement(&format!("m-cable core at m = 4, {threads} threads"), points, general_s, None),
+        general_core_m4_vs_four_cable: kernel_s / general_s,
+        general_core_m4_counts_agree: general == kernel,
     })
 }
 
 impl CablesBench {
-    /// A Markdown table: one row per m, then the four-cable backend.
+    /// A Markdown table: one row per m.
     pub fn to_markdown(&self) -> String {
         let mut t = format!(
-            "m cables (groundwork, CPU only): {}. Rigs of m pulleys evenly on the ring through Table 1's corners, alternately 16 m and 14 m high; Table 1's mass, limits and a; Table 1 grid at {:.4} m ({} points, 7 cases each), {} threads:\n\n",
-            self.note, self.spacing_m, self.points, self.threads
+            "Rigs of m cables: m pulleys evenly on the ring through Table 1's corners, alternately 16 m and 14 m high; Table 1's mass, limits and a; \
+             Table 1 grid at {:.4} m ({} points, 7 cases each). CPU: {} threads (m = 4 the four-cable SIMD kernel, otherwise the m-cable facets); \
+             GPU: {} (m = 4 the four-cable kernel, otherwise the m-cable kernel), dispatch and readback:\n\n",
+            self.spacing_m,
+            self.points,
+            self.threads,
+            self.gpu.as_deref().unwrap_or("none")
         );
-        t.push_str("| m | time (s) | points/s | vs m = 4 | static | dynamic | per case (static, +x, -x, +y, -y, +z, -z) |\n|---|---|---|---|---|---|---|\n");
-        let opt = |v: Option<f64>| v.map_or_else(|| "–".into(), |v| format!("{v:.3}×"));
-        let cases = |c: &CaseCounts| c.per_case.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ");
+        t.push_str("| m | CPU points/s | CPU vs m = 4 | GPU points/s | GPU vs m = 4 | static | dynamic | GPU counts |\n|---|---|---|---|---|---|---|---|\n");
+        let ratio = |v: Option<f64>| v.map_or_else(|| "–".into(), |v| format!("{v:.3}×"));
+        let rate = |v: Option<f64>| v.map_or_else(|| "–".into(), |v| format!("{v:.3e}"));
         for r in &self.rows {
+            let agree = match &r.gpu_counts {
+                None => "–".to_string(),
+                Some(c) if *c == r.counts => "equal".to_string(),
+                Some(c) => format!("dynamic {:+}", c.dynamic as i64 - r.counts.dynamic as i64),
+            };
             t.push_str(&format!(
-                "| {} | {:.4} | {:.3e} | {} | {} | {} | {} |\n",
-                r.cables, r.seconds, r.points_per_second, opt(r.vs_m4), r.counts.static_nodes, r.counts.dynamic, cases(&r.counts)
+                "| {} | {:.3e} | {} | {} | {} | {} | {} | {agree} |\n",
+                r.cables,
+                r.cpu_points_per_second,
+                ratio(r.cpu_vs_m4),
+                rate(r.gpu_points_per_second),
+                ratio(r.gpu_vs_m4),
+                r.counts.static_nodes,
+                r.counts.dynamic
             ));
         }
-        let c = &self.four_cable_counts;
         t.push_str(&format!(
-            "| 4, {} | {:.4} | {:.3e} | – | {} | {} | {} |\n",
-            self.four_cable.backend, self.four_cable.seconds, self.four_cable.points_per_second, c.static_nodes, c.dynamic, cases(c)
+            "\nThe m-cable core at m = 4: {:.3e} points/s, {:.3}× the four-cable CPU kernel on the same rig and grid; counts {}\n",
+            self.general_core_m4.points_per_second,
+            self.general_core_m4_vs_four_cable,
+            if self.general_core_m4_counts_agree { "agree in every case" } else { "DIFFER" }
         ));
-        if let (Some(ratio), Some(agree)) = (self.m4_vs_four_cable, self.m4_counts_agree) {
-            t.push_str(&format!(
-                "\nm = 4: the m-cable core runs at {ratio:.3}× the four-cable CPU backend on the same rig and grid; counts {}\n",
-                if agree { "agree in every case" } else { "DIFFER" }
-            ));
-        }
         t
     }
 }

@@ -1,7 +1,7 @@
-//! `cablespace bench --cables`: the m-cable core (physics::many_cables) runs
-//! for each m on a tiny grid, prints a row per m, and at m = 4 counts the
-//! same feasible nodes per case as `cablespace volume` (the four-cable
-//! backend) on the same rig and grid. No timing assertions.
+//! `cablespace bench --cables`: the backends run for each m on a tiny grid,
+//! a row per m; each row's counts equal `cablespace volume` on the same
+//! ring rig and grid, and the general m-cable core agrees with the
+//! four-cable kernel at m = 4. No timing assertions.
 
 use assert_cmd::Command;
 use serde_json::Value;
@@ -23,55 +23,56 @@ fn bench_cables_rows_and_the_m4_counts_equal_volume_on_the_same_grid() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.contains("CPU groundwork path") && text.contains("no GPU kernel for m ≠ 4 yet"), "{text}");
-    for m in ["| 3 |", "| 4 |", "| 4, cpu backend (four-cable)"] {
+    for m in ["| 3 |", "| 4 |"] {
         assert!(text.contains(m), "no row {m}:\n{text}");
     }
-    assert!(text.contains("counts agree in every case"), "{text}");
+    assert!(text.contains("The m-cable core at m = 4") && text.contains("counts agree in every case"), "{text}");
 
     let report: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let c = &report["cables"];
     let rows = c["rows"].as_array().unwrap();
     assert_eq!(rows.iter().map(|r| r["cables"].as_u64().unwrap()).collect::<Vec<_>>(), [3, 4]);
-    assert_eq!(c["m4_counts_agree"], true);
+    assert_eq!(c["general_core_m4_counts_agree"], true);
+    assert_eq!(rows[0]["cpu_vs_m4"].as_f64().map(|r| r > 0.0), Some(true));
     let m4 = &rows[1];
     let points = c["points"].as_u64().unwrap();
     assert!(m4["counts"]["static"].as_u64().unwrap() > 0 && m4["counts"]["dynamic"].as_u64().unwrap() > 0);
     assert!(m4["counts"]["static"].as_u64().unwrap() < points);
 
-    // `cablespace volume` on the m = 4 ring rig and the same Table 1 grid.
-    let pulleys: Vec<String> = m4["pulleys_m"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| format!("[{}]", p.as_array().unwrap().iter().map(|v| format!("{:?}", v.as_f64().unwrap())).collect::<Vec<_>>().join(", ")))
-        .collect();
-    let spacing = c["spacing_m"].as_f64().unwrap();
-    let vol = dir.path().join("vol");
-    // Table 1 (assets/table1.toml) with the ring's pulleys instead of H/B.
-    let config = dir.path().join("ring4.toml");
-    std::fs::write(
-        &config,
-        format!(
-            "[robot]\npulleys = [{}]\nmass = 26.5\ngravity = 9.8\ntension_min = 10.0\ntension_max = 980.0\n\n[motion]\nacceleration = 2.0\n\n[grid]\nspacing = {spacing:?}\nx = [-25.0, 25.0]\ny = [-25.0, 25.0]\nz = [0.0, 15.0]\n",
-            pulleys.join(", ")
-        ),
-    )
-    .unwrap();
-    let mut cmd = cablespace();
-    cmd.args(["volume", "--backend", "cpu", "-c"]).arg(&config).arg("-o").arg(&vol);
-    let out = cmd.output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let summary: Value = serde_json::from_str(&std::fs::read_to_string(vol.join("summary.json")).unwrap()).unwrap();
-    let g = &summary["grid"];
-    assert_eq!(g["nx"].as_u64().unwrap() * g["ny"].as_u64().unwrap() * g["nz"].as_u64().unwrap(), points);
-    let counts = &summary["counts"];
-    let cases = ["static", "+x", "-x", "+y", "-y", "+z", "-z"];
-    let per_case: Vec<u64> = m4["counts"]["per_case"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
-    assert_eq!(per_case, cases.iter().map(|k| counts[*k].as_u64().unwrap()).collect::<Vec<_>>());
-    assert_eq!(m4["counts"]["static"], counts["static"]);
-    assert_eq!(m4["counts"]["dynamic"], counts["dynamic"]);
-    assert_eq!(c["four_cable_counts"]["dynamic"], counts["dynamic"]);
+    // `cablespace volume` on each ring rig and the same Table 1 grid.
+    for row in rows {
+        let pulleys: Vec<String> = row["pulleys_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| format!("[{}]", p.as_array().unwrap().iter().map(|v| format!("{:?}", v.as_f64().unwrap())).collect::<Vec<_>>().join(", ")))
+            .collect();
+        let spacing = c["spacing_m"].as_f64().unwrap();
+        let vol = dir.path().join(format!("vol{}", pulleys.len()));
+        // Table 1 (assets/table1.toml) with the ring's pulleys instead of H/B.
+        let config = dir.path().join("ring.toml");
+        std::fs::write(
+            &config,
+            format!(
+                "[robot]\npulleys = [{}]\nmass = 26.5\ngravity = 9.8\ntension_min = 10.0\ntension_max = 980.0\n\n[motion]\nacceleration = 2.0\n\n[grid]\nspacing = {spacing:?}\nx = [-25.0, 25.0]\ny = [-25.0, 25.0]\nz = [0.0, 15.0]\n",
+                pulleys.join(", ")
+            ),
+        )
+        .unwrap();
+        let mut cmd = cablespace();
+        cmd.args(["volume", "--backend", "cpu", "-c"]).arg(&config).arg("-o").arg(&vol);
+        let out = cmd.output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let summary: Value = serde_json::from_str(&std::fs::read_to_string(vol.join("summary.json")).unwrap()).unwrap();
+        let g = &summary["grid"];
+        assert_eq!(g["nx"].as_u64().unwrap() * g["ny"].as_u64().unwrap() * g["nz"].as_u64().unwrap(), points);
+        let counts = &summary["counts"];
+        let cases = ["static", "+x", "-x", "+y", "-y", "+z", "-z"];
+        let per_case: Vec<u64> = row["counts"]["per_case"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+        assert_eq!(per_case, cases.iter().map(|k| counts[*k].as_u64().unwrap()).collect::<Vec<_>>());
+        assert_eq!(row["counts"]["static"], counts["static"]);
+        assert_eq!(row["counts"]["dynamic"], counts["dynamic"]);
+    }
 }
 
 #[test]

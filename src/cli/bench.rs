@@ -28,7 +28,7 @@ pub struct BenchArgs {
     /// Grid size (nodes) of the sagging-cable benchmark: Table 1 with 0.05 kg/m cables against straight ones on the same grid, CPU and GPU (0: skip it).
     #[arg(long, value_name = "NODES", default_value_t = 2e4)]
     pub sag_size: f64,
-    /// Also time the m-cable CPU core (physics::many_cables, the groundwork of rigs with any number of cables) for each m in LIST (3 to 16, comma-separated) on the smallest --sizes grid, against the four-cable CPU backend.
+    /// Also time rigs of m cables for each m in LIST (3 to 16, comma-separated) on the smallest --sizes grid: the CPU and GPU backends, each against m = 4, and the general m-cable core against the four-cable CPU kernel.
     #[arg(long, value_name = "LIST")]
     pub cables: Option<String>,
     /// Also write the results as JSON.
@@ -69,7 +69,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
     }
     if let Some(list) = &cables {
         let smallest = args.sizes.iter().copied().reduce(f64::min).unwrap_or(1e5);
-        report.cables = Some(cablespace::bench::run_cables(list, smallest, args.repeat as usize)?);
+        report.cables = Some(cablespace::bench::run_cables(list, smallest, args.repeat as usize, gpu)?);
     }
     bar.finish_and_clear();
     let mut t = String::new();
@@ -95,11 +95,6 @@ pub fn run(args: &BenchArgs, quiet: bool) -> Result<()> {
     if let Some(c) = &report.cables {
         writeln!(t)?;
         t.push_str(&c.to_markdown());
-        // The bench's own CPU row (Table 1's square rig) on the same grid.
-        let row = report.sizes.iter().find(|s| s.points == c.points).and_then(|s| s.measurements.iter().find(|m| m.backend.starts_with("cpu,") && !m.backend.ends_with("1 thread")));
-        if let (Some(row), Some(m4)) = (row, c.rows.iter().find(|r| r.cables == 4)) {
-            writeln!(t, "m = 4 against the bench's own row above ({}, Table 1's square rig, same grid): {:.3}×", row.backend, m4.points_per_second / row.points_per_second)?;
-        }
     }
     // The table first: a failing JSON write must not lose the measurements.
     emit(&t)?;

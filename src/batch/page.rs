@@ -94,7 +94,11 @@ pub fn study_page(study: &Study, csv_text: &str, plot: &StudyPlot, figure: &Figu
 
     page.section("figure", "Results against the swept keys");
     let svg = figure.svg_document();
-    let x = if plot.x == super::plot::VARIANT { "the variant's index".to_string() } else { key_label(&plot.x) };
+    let x = match plot.x.as_str() {
+        super::plot::VARIANT => "the variant's index".to_string(),
+        super::plot::CABLES => "the cable count (entries of robot.pulleys)".to_string(),
+        key => key_label(key),
+    };
     let caption = format!("The main results of results.csv against {x}, one panel per result");
     page.figures(&[Image { bytes: svg.as_bytes(), mime: "image/svg+xml", caption: &caption, file: Some("study.svg") }]);
 

@@ -36,6 +36,8 @@ pub const COVERAGE_PANEL: &str = "coverage_z*_dynamic_m2";
 
 /// The x axis: a swept key, or `variant` (the index).
 pub const VARIANT: &str = "variant";
+/// The x axis of a study whose variants are rigs of different cable counts.
+pub const CABLES: &str = "cables";
 
 /// The figure's numbers (`study_series.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -152,8 +154,15 @@ pub fn study_plot(keys: &[String], csv_text: &str) -> Result<StudyPlot> {
                 _ => Some(k),
             })
     });
+    // Rigs given by their pulleys alone: the cable count is the x axis
+    // when it tells every variant apart (the redundancy study).
+    let counts: Option<Vec<f64>> = (x_key.is_none() && keys.len() == 1 && keys[0] == "robot.pulleys")
+        .then(|| key_columns[0].iter().map(|v| serde_json::from_str::<Vec<serde_json::Value>>(v).ok().map(|a| a.len() as f64)).collect::<Option<Vec<f64>>>())
+        .flatten()
+        .filter(|c| c.iter().enumerate().all(|(i, a)| c[..i].iter().all(|b| b != a)));
     // Each row's line (by the other keys' values) and x.
     let (x_name, lines): (String, Vec<(String, f64)>) = match x_key {
+        _ if counts.is_some() => (CABLES.to_string(), counts.clone().unwrap_or_default().into_iter().map(|c| (String::new(), c)).collect()),
         Some(k) => {
             let lines = (0..variants.len())
                 .map(|row| {
@@ -193,7 +202,7 @@ pub fn study_plot(keys: &[String], csv_text: &str) -> Result<StudyPlot> {
                     .filter_map(|row| Some(PlotPoint { variant: variants[row], x: lines[row].1, y: number(cells[row])? * scale }))
                     .collect();
                 points.sort_by(|a, b| a.x.total_cmp(&b.x));
-                PlotSeries { label: if names.len() == 1 && x_key.is_some() { String::new() } else { name.to_string() }, column: None, points }
+                PlotSeries { label: if names.len() == 1 && (x_key.is_some() || counts.is_some()) { String::new() } else { name.to_string() }, column: None, points }
             })
             .collect();
         if series.iter().any(|s| !s.points.is_empty()) {
@@ -236,7 +245,11 @@ fn color(i: usize, n: usize) -> RGBColor {
 
 /// The figure of `plot`, titled with the study's name and what it is.
 pub fn study_figure(plot: &StudyPlot, name: &str, description: &str) -> Result<Figure> {
-    let x_label = if plot.x == VARIANT { "variant (index in results.csv)".to_string() } else { key_label(&plot.x) };
+    let x_label = match plot.x.as_str() {
+        VARIANT => "variant (index in results.csv)".to_string(),
+        CABLES => "cables (entries of robot.pulleys)".to_string(),
+        key => key_label(key),
+    };
     let panels: Vec<Panel> = plot
         .panels
         .iter()
@@ -335,6 +348,23 @@ mod tests {
         assert_eq!(line.panels[1].series[0].points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(), [(10.0, 90.25), (40.0, 50.0)]);
         let fig = study_figure(&plot, "t", "").unwrap();
         assert!(fig.svg_document().contains("variant 4: robot.mass = 40 kg"));
+    }
+
+    /// Rigs given by their pulleys plot against their cable count; equal
+    /// counts fall back to the variant index.
+    #[test]
+    fn rigs_of_different_cable_counts_plot_against_the_count() {
+        let csv = "variant,hash,robot.pulleys,static_m3,dynamic_m3,dynamic_static_ratio,backend\n\
+            0,a,\"[[1,1,5],[-1,1,5],[-1,-1,5],[1,-1,5]]\",10,8,0.8,cpu\n\
+            1,b,\"[[1,1,5],[0,1,5],[-1,1,5],[-1,-1,5],[0,-1,5],[1,-1,5]]\",11,9,0.82,cpu\n\
+            2,c,\"[[1,0,5],[-1,1,5],[-1,-1,5]]\",7,5,0.71,cpu\n";
+        let plot = study_plot(&["robot.pulleys".into()], csv).unwrap();
+        assert_eq!(plot.x, CABLES);
+        assert_eq!(plot.panels[0].series.len(), 1);
+        assert_eq!(plot.panels[0].series[0].points.iter().map(|p| (p.variant, p.x, p.y)).collect::<Vec<_>>(), [(2, 3.0, 7.0), (0, 4.0, 10.0), (1, 6.0, 11.0)]);
+        assert!(study_figure(&plot, "r", "").unwrap().svg_document().contains("cables (entries of robot.pulleys)"));
+        let same = csv.replace("[[1,0,5],[-1,1,5],[-1,-1,5]]", "[[2,2,5],[-2,2,5],[-2,-2,5],[2,-2,5]]");
+        assert_eq!(study_plot(&["robot.pulleys".into()], &same).unwrap().x, VARIANT);
     }
 
     /// The x axis names the key's unit, an unknown key as it is; the

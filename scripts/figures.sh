@@ -32,4 +32,20 @@ for f in sag_top_surface sag_footprint sag_volume; do
   cp "$tmp/sag/$f.png" "docs/figures/$f.png"
 done
 cp "$tmp/sag/sag.json" docs/figures/sag.json
+# Rigs of other cable counts (docs/rigs.md): the shipped 3- and 8-cable rigs,
+# and the redundancy study of the Table 1 site with 4, 6 and 8 cables.
+./target/release/cablespace run --config assets/rigs/indoor-3-cable.toml --quiet --out "$tmp/indoor"
+for f in view3d coverage transversal_median; do
+  cp "$tmp/indoor/$f.png" "docs/figures/indoor_3_cable_$f.png"
+done
+./target/release/cablespace run --config assets/rigs/heavy-lift-8-cable.toml --quiet --out "$tmp/heavy"
+for f in view3d coverage transversal_median; do
+  cp "$tmp/heavy/$f.png" "docs/figures/heavy_lift_8_cable_$f.png"
+done
+./target/release/cablespace batch assets/studies/redundancy.toml --quiet --out "$tmp/redundancy"
+cp "$tmp/redundancy/study.png" docs/figures/redundancy_study.png
+./target/release/cablespace compare assets/table1.toml assets/rigs/table1-8-cables.toml --names "4 cables,8 cables" --quiet --out "$tmp/redundancy-compare"
+cp "$tmp/redundancy-compare/difference_layers.png" docs/figures/redundancy_difference_layers.png
+cp "$tmp/redundancy-compare/difference_section.png" docs/figures/redundancy_difference_section.png
+cp "$tmp/redundancy-compare/compare.json" docs/figures/redundancy_compare.json
 echo "wrote docs/figures/"

@@ -1,13 +1,13 @@
-//! Point-mass rigs with any number of cables m, 3 ≤ m ≤ 16 (the groundwork
-//! of rigs beyond four cables), in f64 on the CPU: the cable geometry (eqs. 1–2), the required
-//! force (eq. 4), the hyperplane-shifting test and capacity margin (section
-//! 2, generalised to m generators) and the minimum 2-norm tensions (an exact
-//! least-distance QP). docs/model.md, "Any number of cables (groundwork)".
+//! Point-mass rigs with any number of cables m, 3 ≤ m ≤ 16, in f64: the
+//! cable geometry (eqs. 1–2), the required force (eq. 4), the
+//! hyperplane-shifting test and capacity margin (section 2, generalised to
+//! m generators) and the minimum 2-norm tensions (an exact least-distance
+//! QP). docs/model.md, "Any number of cables".
 //!
-//! No command, backend or configuration uses this module yet; the
-//! four-cable code ([`super::zonotope`], [`super::tensions`],
-//! [`super::pose`]) is untouched and `tests/many_cables.rs` holds this
-//! module against it at m = 4.
+//! Rigs of m ≠ 4 cables run on it ([`super::many_pose`]); four-cable rigs
+//! keep their own code ([`super::zonotope`], [`super::tensions`],
+//! [`super::pose`]), and `tests/many_cables.rs` holds this module against
+//! it at m = 4.
 
 use glam::DVec3;
 

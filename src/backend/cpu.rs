@@ -202,13 +202,6 @@ fn fill_row(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8
         }
         return;
     }
-    if let Some(many) = &eval.many {
-        // m ≠ 4 cables: one pose at a time over the m(m−1)/2 facet slabs.
-        for (i, m) in out.iter_mut().enumerate() {
-            *m = many.mask(grid.node(i, j, k));
-        }
-        return;
-    }
     #[cfg(target_arch = "x86_64")]
     {
         match simd_level() {

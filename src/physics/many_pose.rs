@@ -4,13 +4,17 @@
 //! and exact minimum-norm tensions of [`super::many_cables`].
 //!
 //! Four-cable rigs never come here: they keep the λ-interval kernel and its
-//! SIMD lanes, bit for bit. One pose at a time, in f64.
+//! SIMD lanes, bit for bit. The bitmask of a grid row runs on f64 lanes
+//! ([`ManyCableEvaluator::lane_masks`], the CPU backend's SIMD row kernel);
+//! everything else one pose at a time.
 
 use glam::DVec3;
 
 use super::capability::Capability;
-use super::many_cables::{Facets, Rig, Slab, min_norm_tensions, unit_vectors};
-use super::real::V3;
+use super::many_cables::{Facets, MAX_CABLES, Rig, Slab, min_norm_tensions, unit_vectors};
+use super::real::{LaneVector, V3};
+use super::structure::RANK_EPS;
+use super::zonotope::PAIR_EPS_SQ;
 
 /// Per-rig constants of an m-cable rig, for many poses.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,6 +63,62 @@ impl ManyCableEvaluator {
     /// is feasible when its margin is ≥ 0 (the test is exact).
     pub fn mask(&self, x: DVec3) -> u8 {
         self.margins(x).iter().enumerate().fold(0u8, |m, (b, d)| m | (((*d >= 0.0) as u8) << b))
+    }
+
+    /// [`Self::mask`] of `N` poses at once, one per lane: the operations of
+    /// [`unit_vectors`], [`Facets::new`] (with the wind's erosion) and
+    /// [`Facets::margin`] in the same order on every lane, so each lane's
+    /// mask is the scalar one bit for bit (a slab a lane does not span, or a
+    /// lane at a pulley, is masked out as the scalar path skips it).
+    #[inline(always)]
+    pub fn lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {
+        let m = self.rig.cables().min(MAX_CABLES);
+        let (one, zero) = (T::splat(1.0), T::zero());
+        let mut defined = one.greater(zero);
+        let mut u = [V3::new(zero, zero, zero); MAX_CABLES];
+        for (i, ui) in u.iter_mut().enumerate().take(m) {
+            let l = V3::splat_from(V3::from(self.rig.pulleys()[i])) - x;
+            let length = l.length();
+            defined = defined & length.greater(zero);
+            *ui = l.scale(one / length);
+        }
+        let forces = self.forces.map(|f| V3::splat_from(V3::from(f)));
+        let (t_min, t_max) = (self.rig.t_min(), self.rig.t_max());
+        let mut margin = [T::splat(f64::INFINITY); 7];
+        let mut full_rank = zero.greater(zero);
+        for a in 0..m {
+            for b in a + 1..m {
+                let q = u[a].cross(u[b]);
+                let norm_sq = q.dot(q);
+                let spans = norm_sq.greater(T::splat(PAIR_EPS_SQ));
+                let (mut center, mut half_width) = (zero, zero);
+                for (k, uk) in u.iter().enumerate().take(m) {
+                    if k == a || k == b {
+                        continue;
+                    }
+                    let p = q.dot(*uk);
+                    full_rank = full_rank | (spans & p.abs().greater(T::splat(RANK_EPS)));
+                    center = center + p * T::splat((t_min[k] + t_max[k]) * 0.5);
+                    half_width = half_width + p.abs() * T::splat((t_max[k] - t_min[k]) * 0.5);
+                }
+                if self.wind != 0.0 {
+                    half_width = half_width - T::splat(self.wind) * (q.x * q.x + q.y * q.y).sqrt();
+                }
+                let inv_norm = one / norm_sq.sqrt();
+                for (c, mc) in margin.iter_mut().enumerate() {
+                    let d = (half_width - (q.dot(forces[c]) - center).abs()) * inv_norm;
+                    *mc = T::select(spans & d.less(*mc), d, *mc);
+                }
+            }
+        }
+        let valid = defined & full_rank;
+        let mut masks = [0u8; N];
+        for (bit, mc) in margin.iter().enumerate() {
+            for (lane, ok) in T::mask_lanes(valid & mc.greater_eq(zero)).into_iter().enumerate() {
+                masks[lane] |= (ok as u8) << bit;
+            }
+        }
+        masks
     }
 
     /// Capability (static margin; no limit code: that map is four-cable
@@ -140,5 +200,56 @@ impl ManyCableEvaluator {
             }
         }
         Some(worst)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+    use rand::{RngExt, SeedableRng};
+
+    use super::*;
+    use crate::physics::{F64xN, LANES};
+
+    /// The lanes give each pose the scalar mask, bit for bit, on random rigs
+    /// of 3 to 16 cables with and without wind, poses at pulleys included.
+    #[test]
+    fn lane_masks_equal_the_scalar_masks() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+        let mut held = 0;
+        for m in (3..=16).chain([3, 5, 8]) {
+            let pulleys: Vec<DVec3> = (0..m)
+                .map(|i| {
+                    let th = std::f64::consts::TAU * (i as f64 + rng.random_range(-0.3..0.3)) / m as f64;
+                    DVec3::new(30.0 * th.cos(), 22.0 * th.sin(), rng.random_range(10.0..20.0))
+                })
+                .collect();
+            let lo: Vec<f64> = (0..m).map(|_| rng.random_range(0.0..30.0)).collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + rng.random_range(200.0..1500.0)).collect();
+            let mass: f64 = rng.random_range(5.0..40.0);
+            let a = rng.random_range(0.0..3.0);
+            let forces = crate::load::LoadCase::ALL.map(|c| super::super::many_cables::required_force(mass, 9.8, c.acceleration(a), DVec3::ZERO));
+            let wind = if m % 3 == 0 { rng.random_range(0.0..40.0) } else { 0.0 };
+            let eval = ManyCableEvaluator { rig: Rig::new(pulleys.clone(), lo, hi).unwrap(), forces, inertial: mass * a, wind };
+            for step in 0..200 {
+                let xs: [DVec3; LANES] = std::array::from_fn(|l| {
+                    if step == 0 && l == 1 {
+                        pulleys[2]
+                    } else {
+                        DVec3::new(rng.random_range(-32.0..32.0), rng.random_range(-24.0..24.0), rng.random_range(0.0..20.0))
+                    }
+                });
+                let lanes = eval.lane_masks::<LANES, F64xN>(V3::new(
+                    F64xN::from_lanes(xs.map(|p| p.x)),
+                    F64xN::from_lanes(xs.map(|p| p.y)),
+                    F64xN::from_lanes(xs.map(|p| p.z)),
+                ));
+                for (l, p) in xs.iter().enumerate() {
+                    assert_eq!(lanes[l], eval.mask(*p), "{m} cables at {p}");
+                    held += (lanes[l] & 1) as usize;
+                }
+            }
+        }
+        assert!(held > 1000, "{held}");
     }
 }

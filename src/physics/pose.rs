@@ -17,9 +17,10 @@ use crate::load::LoadCase;
 /// Per-robot constants for evaluating many poses.
 ///
 /// Four-cable rigs run the λ-interval kernel below (generic over lanes);
-/// rigs of any other cable count go to [`Self::many`], one pose at a time,
-/// through the f64 entry points [`Self::mask`], [`Self::margins_at`],
-/// [`Self::beyond_at`], [`Self::winch`] and [`Self::binding_wind`] (the
+/// rigs of any other cable count go to [`Self::many`]: their bitmask on
+/// lanes through [`Self::lane_masks`], the rest one pose at a time through
+/// the f64 entry points [`Self::mask`], [`Self::margins_at`],
+/// [`Self::beyond_at`], [`Self::winch`] and [`Self::binding_wind`] (the other
 /// lane-generic methods are four-cable only).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseEvaluator {
@@ -137,9 +138,12 @@ impl PoseEvaluator {
         (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
     }
 
-    /// Bitmasks of `N` poses at once, one per lane.
+    /// Bitmasks of `N` poses at once, one per lane (any cable count).
     #[inline(always)]
     pub fn lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {
+        if let Some(many) = &self.many {
+            return many.lane_masks::<N, T>(x);
+        }
         let f = self.feasibility::<T>(x);
         let mut masks = [0u8; N];
         for (bit, case) in f.iter().enumerate() {

@@ -153,6 +153,23 @@ impl OutputDir {
     /// (`import -o robot.toml`, `bench --json FILE`). A path that is a
     /// directory, or has no file name, is an error.
     pub fn for_file(path: &Path) -> Result<(Self, String)> {
+        // A link is written through (the file it names is replaced, not the
+        // link); a pipe or device cannot be replaced whole and is refused.
+        let resolved;
+        let path = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() => {
+                resolved = std::fs::canonicalize(path).map_err(|e| Error::output(path, e))?;
+                resolved.as_path()
+            }
+            _ => path,
+        };
+        if let Ok(m) = std::fs::metadata(path)
+            && !m.is_file()
+            && !m.is_dir()
+        {
+            let e = io::Error::other("is not a regular file (a pipe or a device): cablespace writes a file whole, renaming a finished one into place");
+            return Err(Error::output(path, e));
+        }
         let Some(name) = path.file_name().map(|n| n.to_string_lossy().to_string()).filter(|_| !path.is_dir()) else {
             let e = io::Error::new(io::ErrorKind::IsADirectory, "needs a file name, not a directory");
             return Err(Error::output(path, e));
@@ -421,6 +438,28 @@ mod tests {
         assert!(header.contains("'shape': (2, 3, 4"), "{header}");
         assert!(header.contains("'fortran_order': False"), "{header}");
         assert_eq!(&buf[buf.len() - 24..], &[7u8; 24]);
+    }
+
+    /// A named output file that is a link is written through it (the link
+    /// stays, its target gets the new bytes); a pipe or a device is refused
+    /// (`import -o /dev/stdout` once replaced the system's link as root).
+    #[test]
+    fn an_output_file_through_a_link_is_written_to_its_target_and_devices_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real");
+        std::fs::create_dir(&real).unwrap();
+        std::fs::write(real.join("rig.toml"), "old").unwrap();
+        let link = dir.path().join("link.toml");
+        std::os::unix::fs::symlink(real.join("rig.toml"), &link).unwrap();
+        let (out, name) = OutputDir::for_file(&link).unwrap();
+        assert_eq!(name, "rig.toml");
+        out.write(&name, b"new").unwrap();
+        out.commit(None).unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read_to_string(real.join("rig.toml")).unwrap(), "new");
+        let e = OutputDir::for_file(Path::new("/dev/null")).unwrap_err();
+        let cause = std::error::Error::source(&e).map(|c| c.to_string()).unwrap_or_default();
+        assert!(e.to_string().contains("/dev/null") && cause.contains("not a regular file"), "{e}: {cause}");
     }
 
     #[test]

@@ -116,7 +116,12 @@ impl Trajectory {
         loop {
             let more = reader.read_record(&mut record);
             let line = reader.position().line();
-            if !more.map_err(|e| bad(format!("line {line}: {e}")))? {
+            // The csv error names the record's own line; the reader has moved past it.
+            let more = more.map_err(|e| match e.position() {
+                Some(p) => bad(format!("line {}: {}", p.line(), csv_error_text(&e))),
+                None => bad(format!("line {line}: {e}")),
+            })?;
+            if !more {
                 break;
             }
             let line = record.position().map_or(line, |p| p.line());
@@ -341,6 +346,17 @@ fn infeasible_windows(checks: &[SampleCheck]) -> Vec<InfeasibleWindow> {
         }
     }
     windows
+}
+
+/// A csv error without its own "CSV error: record … (line …)" preamble, whose
+/// line the caller gives.
+fn csv_error_text(e: &csv::Error) -> String {
+    match e.kind() {
+        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+            format!("{len} fields where the header and the rows above have {expected_len}")
+        }
+        _ => e.to_string(),
+    }
 }
 
 /// Check one pose under one platform acceleration: the λ-interval solver

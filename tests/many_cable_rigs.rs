@@ -214,4 +214,12 @@ fn what_an_m_cable_rig_cannot_have_is_refused_with_exit_2() {
         assert!(stderr.contains(needle), "{what}: {stderr}");
         assert!(!dir.path().join("o").exists(), "{what}: an output directory was left");
     }
+    // `sag` compares heavy cables with straight ones: four-cable rigs only.
+    let config = dir.path().join("rig.toml");
+    std::fs::write(&config, three).unwrap();
+    let out = cablespace().args(["sag", "--config"]).arg(&config).arg("--out").arg(dir.path().join("s")).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("heavy cables are modelled for four-cable rigs; this rig has 3 pulleys") && !stderr.contains("hint:"), "{stderr}");
+    assert!(!dir.path().join("s").exists());
 }

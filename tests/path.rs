@@ -66,6 +66,8 @@ fn check_path_refuses_non_physical_magnitudes_naming_line_and_column() {
         // Steps so short that second differences overflow (1 m over 1e-300 s): refused
         // before they are computed, without printing 300 digits.
         ("t,x,y,z\n0,0,0,5\n1e-300,1,0,5\n2e-300,0,0,5\n".into(), vec!["line 3: t = 1e-300 s is only 1e-300 s", "at least 1e-6 s"]),
+        // A short row is named by its own line, not the one after it.
+        ("t,x,y,z\n0,0,0,5\n0.5,0,0\n1,0,0,5\n".into(), vec!["line 3: 3 fields where the header and the rows above have 4"]),
         // Finite, but far beyond any rig's acceleration: a jump of 1 m in 1 ms.
         ("t,x,y,z\n0,0,0,5\n0.001,0,0,5\n0.002,0,1,5\n0.003,0,1,5\n".into(), vec!["line 3: the acceleration ay = 1.000e6 m/s² by finite differences (of lines 2 to 4)", "|ay| ≤ 1e4 m/s²"]),
     ] {

@@ -113,7 +113,7 @@ pub struct DesignArgs {
     #[arg(long, value_name = "KEY", value_parser = clap::builder::PossibleValuesParser::new(Parameter::ALL.map(|p| p.key())))]
     pub vary: String,
     /// The values searched, LO:HI (default: mast height from the box's top to twice the rig's width; t_max above t_min up to the
-    /// configuration's cap, 10⁷× the load's force scale; mass up to what four vertical cables at t_max lift).
+    /// configuration's cap, 10⁷× the load's force scale; mass up to what the rig's cables, all vertical at t_max, lift).
     #[arg(long, value_name = "LO:HI", allow_hyphen_values = true)]
     pub range: Option<String>,
     /// Node spacing of the sampled check, m: every node of the box at this spacing (or just below, both ends included) must be inside.

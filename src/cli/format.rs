@@ -97,15 +97,16 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
     }
     if let Some(cap) = &summary.capability {
         let top: Vec<String> = cap.limits.iter().take(2).map(|l| format!("{} ({} nodes)", l.cables, l.nodes)).collect();
+        // Rigs of m ≠ 4 cables have no limit-code map to count.
+        let limits = if top.is_empty() { String::new() } else { format!("; most common limits: {}", top.join("; ")) };
         let _ = writeln!(
             t,
-            "capability a_max: median {} m/s² over the static workspace, largest {:.3} m/s² at ({:.2}, {:.2}, {:.2}); most common limits: {}",
+            "capability a_max: median {} m/s² over the static workspace, largest {:.3} m/s² at ({:.2}, {:.2}, {:.2}){limits}",
             cap.median_a_m_s2.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into()),
             cap.max_a_m_s2,
             cap.max_at_m[0],
             cap.max_at_m[1],
             cap.max_at_m[2],
-            top.join("; ")
         );
     }
     if let Some(w) = &summary.winch {

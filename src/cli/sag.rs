@@ -37,6 +37,13 @@ pub struct SagArgs {
 
 pub fn run(args: &SagArgs, quiet: bool) -> Result<()> {
     let base = args.scenario.load()?;
+    if base.robot.cables() != 4 {
+        return Err(cablespace::Error::Range(format!(
+            "cablespace sag compares heavy cables with straight ones, and heavy cables are modelled for four-cable rigs; this rig has {} pulleys",
+            base.robot.cables()
+        ))
+        .into());
+    }
     let configured = base.robot.cable.linear_density;
     let rho = args.density.unwrap_or(if configured > 0.0 { configured } else { 0.05 });
     if !(rho.is_finite() && rho > 0.0) {

@@ -157,7 +157,7 @@ impl Config {
                         t_min[i],
                         rating[i],
                         safety_factor,
-                        num(working[i])
+                        num((working[i] * 100.0).round() / 100.0)
                     )
                 }));
             }

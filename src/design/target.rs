@@ -132,7 +132,10 @@ impl Parameter {
                 match self {
                     Parameter::TensionMax if base.robot.cable_limits.is_some() => {
                         return Err(invalid(
-                            "robot.tension_max is one number for all cables here, and this rig has per-cable limits: vary a rig with one range".into(),
+                            format!(
+                                "--vary robot.tension_max searches one t_max for all cables, and this rig gives each cable its own ({}): give one robot.tension_max to search, or scale the per-cable values yourself",
+                                base.robot.describe_tensions_with("t ∈")
+                            ),
                         ));
                     }
                     Parameter::TensionMax => c.robot.tension_max = v.into(),
@@ -418,7 +421,12 @@ impl Check<'_> {
         let case = failing.min_by(|a, b| a.margin_n.unwrap_or(f64::NEG_INFINITY).total_cmp(&b.margin_n.unwrap_or(f64::NEG_INFINITY)));
         let (load_case, limit, margin) = match case {
             Some(c) if report.degenerate.is_none() => {
-                let limit = if c.limit_misses.is_empty() {
+                // Rigs of m ≠ 4 cables report no closest tensions: their
+                // miss is the margin's.
+                let outside = c.margin_n.filter(|m| *m < -1e-6 * s.robot.tension_max);
+                let limit = if let (true, Some(m)) = (c.limit_misses.is_empty(), outside) {
+                    format!("the required force lies {:.2} N outside the forces the cables can supply", -m)
+                } else if c.limit_misses.is_empty() {
                     "at a tension limit (within rounding)".to_string()
                 } else {
                     c.limit_misses.iter().map(|m| format!("cable {} at {} by {:.2} N", m.cable, m.limit, m.by_n)).collect::<Vec<_>>().join("; ")
@@ -561,7 +569,7 @@ fn default_range(base: &Scenario, parameter: Parameter, target: &TargetBox) -> R
         }
         // Above t_min, up to the validity cap of the configuration.
         Parameter::TensionMax => [r.tension_min, MAX_TENSION_RATIO * r.force_scale(base.motion.acceleration)],
-        // Up to the mass four vertical cables at t_max could lift at +z:
+        // Up to the mass m vertical cables at t_max could lift at +z:
         // heavier is outside at every node.
         Parameter::Mass => {
             let lift = r.gravity + base.motion.acceleration;
@@ -570,7 +578,7 @@ fn default_range(base: &Scenario, parameter: Parameter, target: &TargetBox) -> R
                     "robot.mass does not enter the loads with robot.gravity = 0 and motion.acceleration = 0: every payload gives the same workspace".into(),
                 ));
             }
-            [0.0, (4.0 * r.tension_max + r.external_force.length()) / lift]
+            [0.0, (r.cables() as f64 * r.tension_max + r.external_force.length()) / lift]
         }
     })
 }

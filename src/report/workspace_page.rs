@@ -402,7 +402,7 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
                 ]);
             }
             page.table(&t);
-            page.note("Side: the footprint's width through the rig's centre (where the footprint is a near-rectangle, area / bounding box ≥ 0.99); '–' where it is not.");
+            page.note("Side: the footprint's width along x through the rig's centre (the side of a near-rectangular footprint, area / bounding box ≥ 0.99; of another shape, its chord there); '–' where the centre is outside the footprint.");
         }
         self.figures(page, &[("footprints.png", "Ground footprints (z = 0) for a range of mast heights"), ("footprint_vs_height.png", "Footprint area and side against mast height")]);
     }

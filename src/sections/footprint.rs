@@ -87,7 +87,9 @@ pub fn ground_footprint(ground: &Scenario, engine: &crate::backend::Engine) -> R
     let ev = engine.evaluate(ground, crate::backend::EvalOptions::default(), &crate::progress::Silent)?;
     let masks = ev.volume.data;
     let row = FootprintRow {
-        h_m: ground.rig.mast_height(),
+        // To the nanometre: masts scaled to h put the highest pulley at
+        // top·h/top, which can miss h by one rounding (3.5999999999999996).
+        h_m: (ground.rig.mast_height() * 1e9).round() / 1e9,
         dynamic: metrics(ground, &masks, Workspace::Dynamic),
         static_: metrics(ground, &masks, Workspace::Static),
     };

@@ -80,7 +80,8 @@ pub struct CapabilitySummary {
     /// Median a_max over the static workspace, m/s².
     pub median_a_m_s2: Option<f64>,
     /// The limit codes over the static workspace: which cables are at which
-    /// limit on the nearest facet, and on how many nodes, most frequent first.
+    /// limit on the nearest facet, and on how many nodes, most frequent first
+    /// (empty for rigs of m ≠ 4 cables: the code has room for four).
     pub limits: Vec<LimitShare>,
 }
 

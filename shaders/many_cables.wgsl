@@ -56,6 +56,10 @@ struct Params {
 @group(0) @binding(2) var<storage, read_write> margins: array<f32>;
 
 override WRITE_MARGIN: bool = false;
+// 0: the cable count is `params.cables` (one pipeline for every m); 3..16:
+// the pipeline is specialised to that count (its loops have constant
+// bounds), and `params.cables` must equal it.
+override FIXED_CABLES: u32 = 0u;
 
 const WORKGROUP: u32 = 256u;
 const PACKED_WORDS: u32 = 64u; // WORKGROUP / 4
@@ -91,7 +95,7 @@ struct NodeResult {
 // `many_cables_twin::node`.
 fn node(x: vec3<f32>) -> NodeResult {
     let inf = bitcast<f32>(0x7f800000u);
-    let m = min(params.cables, MAX_CABLES);
+    let m = min(select(params.cables, FIXED_CABLES, FIXED_CABLES != 0u), MAX_CABLES);
     var r: NodeResult;
     r.mask = 0u;
     r.dynamic_margin = -inf;

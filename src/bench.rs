@@ -259,6 +259,10 @@ pub struct CablesRow {
     pub gpu_seconds: Option<f64>,
     pub gpu_points_per_second: Option<f64>,
     pub gpu_vs_m4: Option<f64>,
+    /// The m-cable kernel as one pipeline for every m (the cable count read
+    /// from the parameters) instead of one compiled for this m, as runs
+    /// use; `None` at m = 4 and without a GPU.
+    pub gpu_one_for_all_points_per_second: Option<f64>,
     /// The CPU backend's counts, and the GPU's (f32 can differ within the
     /// margin band; the table gives the difference).
     pub counts: CaseCounts,
@@ -331,20 +335,26 @@ pub fn run_cables(cables: &[usize], size: f64, repeats: usize, gpu: Option<&gpu:
             counts = Some(CaseCounts::of_masks(&cpu::evaluate(&s, &hidden)?.data));
             Ok(())
         })?;
-        let (mut gpu_seconds, mut gpu_counts) = (None, None);
+        let (mut gpu_seconds, mut gpu_counts, mut one_for_all) = (None, None, None);
         if let Some(g) = gpu {
             let mut c = None;
             let seconds = best_of(repeats, || {
                 let masks = if m == 4 {
                     g.run(&s, gpu::GpuOptions::default(), &hidden)?.volume.data
                 } else {
-                    g.run_many_cables(&s, gpu::many_cables::ManyOptions::default(), &hidden)?.volume.data
+                    // As a run does it: the pipeline compiled for this m.
+                    g.run_many_cables(&s, gpu::many_cables::ManyOptions { specialised: true, ..Default::default() }, &hidden)?.volume.data
                 };
                 c = Some(CaseCounts::of_masks(&masks));
                 Ok(())
             })?;
             gpu_seconds = Some(seconds);
             gpu_counts = c;
+            if m != 4 {
+                let general = gpu::many_cables::ManyOptions::default();
+                let t = best_of(repeats, || Ok(g.run_many_cables(&s, general, &hidden)?.volume.data.len()))?;
+                one_for_all = Some(points as f64 / t);
+            }
         }
         rows.push(CablesRow {
             cables: m,
@@ -355,6 +365,7 @@ pub fn run_cables(cables: &[usize], size: f64, repeats: usize, gpu: Option<&gpu:
             gpu_seconds,
             gpu_points_per_second: gpu_seconds.map(|t| points as f64 / t),
             gpu_vs_m4: None,
+            gpu_one_for_all_points_per_second: one_for_all,
             counts: counts.expect("best_of runs at least once"),
             gpu_counts,
         });
@@ -393,13 +404,13 @@ impl CablesBench {
         let mut t = format!(
             "Rigs of m cables: m pulleys evenly on the ring through Table 1's corners, alternately 16 m and 14 m high; Table 1's mass, limits and a; \
              Table 1 grid at {:.4} m ({} points, 7 cases each). CPU: {} threads (m = 4 the four-cable SIMD kernel, otherwise the m-cable facets); \
-             GPU: {} (m = 4 the four-cable kernel, otherwise the m-cable kernel), dispatch and readback:\n\n",
+             GPU: {} (m = 4 the four-cable kernel, otherwise the m-cable kernel compiled for that m; also as one pipeline for every m), dispatch and readback:\n\n",
             self.spacing_m,
             self.points,
             self.threads,
             self.gpu.as_deref().unwrap_or("none")
         );
-        t.push_str("| m | CPU points/s | CPU vs m = 4 | GPU points/s | GPU vs m = 4 | static | dynamic | GPU counts |\n|---|---|---|---|---|---|---|---|\n");
+        t.push_str("| m | CPU points/s | CPU vs m = 4 | GPU points/s | GPU vs m = 4 | GPU, one pipeline for all m | static | dynamic | GPU counts |\n|---|---|---|---|---|---|---|---|---|\n");
         let ratio = |v: Option<f64>| v.map_or_else(|| "–".into(), |v| format!("{v:.3}×"));
         let rate = |v: Option<f64>| v.map_or_else(|| "–".into(), |v| format!("{v:.3e}"));
         for r in &self.rows {
@@ -409,12 +420,13 @@ impl CablesBench {
                 Some(c) => format!("dynamic {:+}", c.dynamic as i64 - r.counts.dynamic as i64),
             };
             t.push_str(&format!(
-                "| {} | {:.3e} | {} | {} | {} | {} | {} | {agree} |\n",
+                "| {} | {:.3e} | {} | {} | {} | {} | {} | {} | {agree} |\n",
                 r.cables,
                 r.cpu_points_per_second,
                 ratio(r.cpu_vs_m4),
                 rate(r.gpu_points_per_second),
                 ratio(r.gpu_vs_m4),
+                rate(r.gpu_one_for_all_points_per_second),
                 r.counts.static_nodes,
                 r.counts.dynamic
             ));

@@ -64,13 +64,26 @@ fn random_rigs_of_3_to_16_cables_match_the_twin_bit_for_bit_and_the_f64_referenc
     let g = common::gpu();
     let mut rng = common::rng(41);
     let (mut nodes, mut differ) = (0usize, 0usize);
-    for (index, m) in [3, 5, 6, 7, 8, 12, 16, 3, 6, 8].into_iter().enumerate() {
+    // Every cable count from 3 to 16 but four (the four-cable kernel's), and
+    // a few again; every other rig also on the pipeline of the one-for-all
+    // kind against the one specialised to its count: the same words.
+    for (index, m) in (3..=16).filter(|m| *m != 4).chain([3, 6, 8]).enumerate() {
         let s = random_rig(&mut rng, m, index);
         let what = format!("rig {index} ({m} cables{})", if s.motion.wind.is_some() { ", wind" } else { "" });
-        let options = ManyOptions { margin: true, max_slab_points: Some(1500) };
+        let options = ManyOptions { margin: true, max_slab_points: Some(1500), specialised: true };
         let (out, raw) = g.run_many_cables_raw(&s, options, &ProgressBar::hidden()).unwrap();
         assert!(raw.slabs.len() > 1, "{what}: slabs");
         assert_twin_matches(&s, options, &raw, &what);
+        assert_eq!(raw.overrides.fixed_cables, m as u32);
+        if index % 2 == 1 {
+            let general = ManyOptions { specialised: false, ..options };
+            let (_, raw_general) = g.run_many_cables_raw(&s, general, &ProgressBar::hidden()).unwrap();
+            assert_eq!(raw_general.overrides.fixed_cables, 0);
+            for ((_, a), (_, b)) in raw_general.slabs.iter().zip(&raw.slabs) {
+                assert_eq!(a.masks, b.masks, "{what}: the one-for-all pipeline writes other masks");
+                assert_eq!(a.margins.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.margins.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "{what}: other margins");
+            }
+        }
         // The f32 masks against the f64 reference: equal except within
         // 1e-4·t_max of a facet (the f32 rounding of the projections).
         let reference = cpu::evaluate(&s, &ProgressBar::hidden()).unwrap();
@@ -108,7 +121,7 @@ fn the_plan_runs_m_cable_rigs_on_the_gpu_kernel_and_the_other_maps_in_f64() {
     // The bitmask is the kernel's (bit 7 set from the f64 isotropic test),
     // the maps the CPU backend's.
     let Some(gpu) = engine.gpu_backend() else { unreachable!() };
-    let kernel = gpu.run_many_cables(&s, ManyOptions { margin: true, max_slab_points: None }, &ProgressBar::hidden()).unwrap();
+    let kernel = gpu.run_many_cables(&s, ManyOptions { margin: true, ..Default::default() }, &ProgressBar::hidden()).unwrap();
     let mut cpu_volume = kernel.volume.clone();
     let cpu_maps = cpu::maps(&s, &EvalOptions { margin: false, ..options }, &mut cpu_volume, &ProgressBar::hidden()).unwrap();
     assert_eq!(e.volume.data, cpu_volume.data);

@@ -182,7 +182,9 @@ impl Engine {
             // m ≠ 4 cables: the bitmask and the margin from the m-cable
             // kernel, the isotropic bit, capability and set maps in f64.
             (Device::Gpu(g), "gpu") if scenario.robot.cables() != 4 => {
-                let many = gpu::many_cables::ManyOptions { margin: options.margin, max_slab_points: options.max_slab_points };
+                // A pipeline compiled for the rig's cable count: 1.25–1.6× the
+                // one-for-all pipeline on lavapipe for m ≥ 6 (docs/model.md).
+                let many = gpu::many_cables::ManyOptions { margin: options.margin, max_slab_points: options.max_slab_points, specialised: true };
                 let out = g.run_many_cables(scenario, many, progress)?;
                 let mut volume = out.volume;
                 let mut maps = cpu::maps_with_set(scenario, &EvalOptions { margin: false, ..options }, &plan.set_offsets, &mut volume, progress)?;

@@ -2,9 +2,11 @@
 //! 16 cables other than four): slabs, dispatch and readback, in the
 //! conventions of [`super::feasibility`] (slabs of whole rows within the
 //! device's limits, two buffer sets alternating so the GPU computes slab
-//! s+1 while the host copies slab s, one progress tick a slab). One
-//! pipeline serves every cable count: m is a parameter and the shader's
-//! loops are bounded by it.
+//! s+1 while the host copies slab s, one progress tick a slab). The shader
+//! bounds its loops by the cable count: read from the parameters (one
+//! pipeline for every m) or fixed by an override constant (a pipeline per
+//! m, compiled on first use: what runs use, 1.25–1.6× faster on lavapipe
+//! for m ≥ 6).
 //!
 //! [`twin_run`] is the same run with the shader's CPU twin
 //! ([`super::many_cables_twin::dispatch`]) in place of the GPU.
@@ -26,6 +28,10 @@ const SHADER: &str = include_str!("../../../shaders/many_cables.wgsl");
 pub struct ManyOptions {
     /// Also write the dynamic capacity margin of every node.
     pub margin: bool,
+    /// Compile a pipeline for this rig's cable count (constant loop
+    /// bounds; what runs use) instead of the one pipeline for every m
+    /// (`bench --cables` compares them); the words are the same.
+    pub specialised: bool,
     /// Cap on nodes per slab (tests force chunking with a small one).
     pub max_slab_points: Option<u64>,
 }
@@ -69,6 +75,10 @@ fn prepare(scenario: &Scenario, options: ManyOptions, limits: &wgpu::Limits) -> 
     Ok((plan, dispatches))
 }
 
+fn overrides_of(scenario: &Scenario, options: ManyOptions) -> ManyOverrides {
+    ManyOverrides { margin: options.margin, fixed_cables: if options.specialised { scenario.robot.cables() as u32 } else { 0 } }
+}
+
 fn allocate(scenario: &Scenario, options: ManyOptions) -> Result<ManyOutput> {
     let volume = WorkspaceVolume::zeroed(scenario.grid)?;
     let margin = if options.margin { Some(allocate_zeroed::<f32>(scenario.grid.len())?) } else { None };
@@ -88,7 +98,7 @@ fn read_slab(masks: &[u8], margins: Option<&[f32]>, dispatch: &ManyDispatch, out
 /// The CPU twin of [`ManyCablePipeline::run`] on a device with `limits`.
 pub fn twin_run(scenario: &Scenario, options: ManyOptions, limits: &wgpu::Limits) -> Result<(ManyOutput, ManyRawRun)> {
     let (_, dispatches) = prepare(scenario, options, limits)?;
-    let overrides = ManyOverrides { margin: options.margin };
+    let overrides = overrides_of(scenario, options);
     let mut out = allocate(scenario, options)?;
     let mut raw = ManyRawRun { overrides, slabs: Vec::new() };
     for d in dispatches {
@@ -192,7 +202,7 @@ impl ManyCablePipeline {
     /// dispatch and readback.
     pub fn run(&self, ctx: &GpuContext, scenario: &Scenario, options: ManyOptions, progress: &dyn Progress, keep: bool) -> Result<(ManyOutput, ManyRawRun)> {
         let (plan, dispatches) = prepare(scenario, options, &ctx.limits)?;
-        let overrides = ManyOverrides { margin: options.margin };
+        let overrides = overrides_of(scenario, options);
         let mut volume = allocate(scenario, options)?;
         let mut raw = ManyRawRun { overrides, slabs: Vec::new() };
         if dispatches.is_empty() {
@@ -313,7 +323,7 @@ mod tests {
     fn twin_runs_cut_into_slabs_equal_one_dispatch_word_for_word() {
         let s = scenario();
         let wide = wgpu::Limits::default();
-        let with_margin = ManyOptions { margin: true, max_slab_points: None };
+        let with_margin = ManyOptions { margin: true, ..Default::default() };
         let (whole, whole_raw) = twin_run(&s, with_margin, &wide).unwrap();
         assert_eq!(whole_raw.slabs.len(), 1);
         let held = whole.volume.data.iter().filter(|m| **m & 1 != 0).count();

@@ -95,16 +95,21 @@ impl ManyCableParams {
     }
 }
 
-/// The override constant: whether the dynamic margin is written.
+/// The override constants: whether the dynamic margin is written, and
+/// whether the pipeline is specialised to one cable count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct ManyOverrides {
     /// WRITE_MARGIN: the dynamic margin into binding 2.
     pub margin: bool,
+    /// FIXED_CABLES: 0 for one pipeline over every m (the cable count read
+    /// from the parameters), else the m this pipeline is compiled for (its
+    /// loop bounds constant). The same words either way.
+    pub fixed_cables: u32,
 }
 
 impl ManyOverrides {
-    pub fn constants(&self) -> [(&'static str, f64); 1] {
-        [("WRITE_MARGIN", if self.margin { 1.0 } else { 0.0 })]
+    pub fn constants(&self) -> [(&'static str, f64); 2] {
+        [("WRITE_MARGIN", if self.margin { 1.0 } else { 0.0 }), ("FIXED_CABLES", self.fixed_cables as f64)]
     }
 }
 

@@ -270,35 +270,18 @@ fn inspect_many(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseReport> 
         })
         .collect::<Vec<_>>();
     let f0 = many.forces[0];
-    let binding = pose.as_ref().and_then(|p| p.facets.binding(f0).map(|s| (*s, p)));
-    let capability = binding.map(|(s, _)| s.margin(f0));
+    let capability = pose.as_ref().map(|p| many.capability(p, f0)).filter(|(m, _)| m.is_finite());
+    let binding = pose.as_ref().and_then(|p| p.facets.binding(f0).copied());
     Ok(PoseReport {
         position_m: x.to_array(),
         above_pulleys: x.z >= robot.pulley_bounds().1.z,
         cable_lengths_m: lengths,
         degenerate,
         cases,
-        capability_m_s2: capability.map(|c| c / robot.mass),
-        limiting_cables: binding.map(|(s, p)| {
-            // On the facet of pair (a, b) on q's side, the other cables with
-            // qᵀu_k > 0 are at t_max and those with qᵀu_k < 0 at t_min; on
-            // the opposite facet the reverse.
-            let upper = s.normal.dot(f0) > s.center;
-            let mut at_max = Vec::new();
-            let mut at_min = Vec::new();
-            for (k, u) in p.u.iter().enumerate().filter(|(k, _)| *k != s.pair.0 && *k != s.pair.1) {
-                let q = s.normal.dot(*u);
-                if (q > 0.0) == upper && q != 0.0 {
-                    at_max.push(format!("cable {} at t_max", k + 1));
-                } else if q != 0.0 {
-                    at_min.push(format!("cable {} at t_min", k + 1));
-                }
-            }
-            at_max.extend(at_min);
-            if at_max.is_empty() { "none".into() } else { at_max.join(", ") }
-        }),
-        isotropic: capability.map(|c| c >= robot.mass * motion.acceleration),
-        weakest_direction: binding.map(|(s, _)| {
+        capability_m_s2: capability.map(|(c, _)| c / robot.mass),
+        limiting_cables: capability.map(|(_, code)| code.describe()),
+        isotropic: capability.map(|(c, _)| c >= robot.mass * motion.acceleration),
+        weakest_direction: binding.map(|s| {
             let sign = if s.normal.dot(f0) > s.center { 1.0 } else { -1.0 };
             (s.normal * (s.inv_norm * sign)).to_array()
         }),

@@ -439,7 +439,7 @@ pub fn check_sample_many(robot: &Robot, wind: f64, index: usize, s: &Sample) -> 
         }
         worst
     });
-    let limit = pose.as_ref().and_then(|p| p.facets.binding(f)).map(|b| format!("nearest facet: cables {} and {} free, the others at a limit", b.pair.0 + 1, b.pair.1 + 1));
+    let limit = pose.as_ref().map(|p| eval.capability(p, f).1.describe());
     let reason = if feasible {
         None
     } else if pose.is_none() {

@@ -183,12 +183,25 @@ fn the_shipped_three_and_eight_cable_rigs_run_and_report_their_cables() {
     let dir = tempfile::tempdir().unwrap();
     for (rig, m) in [("assets/rigs/indoor-3-cable.toml", 3), ("assets/rigs/heavy-lift-8-cable.toml", 8)] {
         let out = dir.path().join(format!("{m}"));
-        let run = cablespace().args(["volume", "--config", rig, "--set", "grid.spacing=2", "--out"]).arg(&out).output().unwrap();
+        let run = cablespace().args(["volume", "--capability", "--config", rig, "--set", "grid.spacing=2", "--out"]).arg(&out).output().unwrap();
         assert!(run.status.success(), "{rig}: {}", String::from_utf8_lossy(&run.stderr));
         let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
         assert_eq!(summary["pulleys_m"].as_array().unwrap().len(), m, "{rig}");
         let dynamic = summary["counts"]["dynamic"].as_u64().unwrap();
         assert!(dynamic > 0, "{rig}");
+        // The limits of the nearest facet: up to m − 2 cables named per code
+        // (fewer where a cable lies in the facet's plane, as on the rig's
+        // symmetry planes), none beyond cable m, shares summing to the
+        // static workspace.
+        let limits = summary["capability"]["limits"].as_array().unwrap();
+        assert!(!limits.is_empty(), "{rig}");
+        let total: u64 = limits.iter().map(|l| l["nodes"].as_u64().unwrap()).sum();
+        assert_eq!(total, summary["counts"]["static"].as_u64().unwrap(), "{rig}");
+        for l in limits {
+            let named = l["cables"].as_str().unwrap();
+            assert!(named.matches("cable ").count() <= m - 2 && !named.contains(&format!("cable {} ", m + 1)), "{rig}: {named}");
+        }
+        assert!(limits.iter().any(|l| l["cables"].as_str().unwrap().matches("cable ").count() == m - 2), "{rig}");
         // `tensions` lists one column per cable.
         let text = String::from_utf8(cablespace().args(["tensions", "--config", rig, "--at", "0,0,4"]).output().unwrap().stdout).unwrap();
         assert!(text.contains(&format!("t{m} N")) && !text.contains(&format!("t{} N", m + 1)), "{text}");

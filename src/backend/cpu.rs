@@ -47,8 +47,9 @@ pub fn maps_with_set(scenario: &Scenario, options: &EvalOptions, offsets: &[V3<f
     let mut maps = NodeMaps {
         margin: if wanted(options.margin) { Some(allocate_zeroed::<f32>(grid.len())?) } else { None },
         capability: if wanted(options.capability) { Some(allocate_zeroed::<f32>(grid.len())?) } else { None },
-        // The limit code has room for four cables: other rigs have none.
+        // The limit code has room for four cables; other rigs take 32 bits.
         limit: if wanted(options.capability) && scenario.robot.cables() == 4 { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
+        cables_at_limits: if wanted(options.capability) && scenario.robot.cables() != 4 { Some(allocate_zeroed::<u32>(grid.len())?) } else { None },
         set: if wanted(with_set) { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
         winch: None,
     };
@@ -80,6 +81,9 @@ pub fn maps_with_set(scenario: &Scenario, options: &EvalOptions, offsets: &[V3<f
                 if let Some(l) = out.limit.as_deref_mut() {
                     l[i] = b.capability.code as u8;
                 }
+                if let Some(l) = out.cables_at_limits.as_deref_mut() {
+                    l[i] = b.capability.code as u32;
+                }
                 if let Some(s) = out.set.as_deref_mut() {
                     s[i] = b.in_set as u8;
                 }
@@ -96,6 +100,7 @@ struct RowOut<'a> {
     margin: Option<&'a mut [f32]>,
     capability: Option<&'a mut [f32]>,
     limit: Option<&'a mut [u8]>,
+    cables_at_limits: Option<&'a mut [u32]>,
     set: Option<&'a mut [u8]>,
 }
 
@@ -110,6 +115,7 @@ fn split_rows<'a>(mask: &'a mut [u8], maps: &'a mut NodeMaps, nx: usize) -> Vec<
     let mut margin = rows(&mut maps.margin, nx, n).into_iter();
     let mut capability = rows(&mut maps.capability, nx, n).into_iter();
     let mut limit = rows(&mut maps.limit, nx, n).into_iter();
+    let mut cables_at_limits = rows(&mut maps.cables_at_limits, nx, n).into_iter();
     let mut set = rows(&mut maps.set, nx, n).into_iter();
     mask.chunks_mut(nx.max(1))
         .map(|m| RowOut {
@@ -117,6 +123,7 @@ fn split_rows<'a>(mask: &'a mut [u8], maps: &'a mut NodeMaps, nx: usize) -> Vec<
             margin: margin.next().flatten(),
             capability: capability.next().flatten(),
             limit: limit.next().flatten(),
+            cables_at_limits: cables_at_limits.next().flatten(),
             set: set.next().flatten(),
         })
         .collect()

@@ -41,10 +41,40 @@ impl LimitCode {
 
     /// E.g. `cable 1 at t_max, cable 3 at t_min` (cables numbered from 1).
     pub fn describe(self) -> String {
-        let mut parts: Vec<String> = self.at_max().iter().map(|i| format!("cable {} at t_max", i + 1)).collect();
-        parts.extend(self.at_min().iter().map(|i| format!("cable {} at t_min", i + 1)));
-        if parts.is_empty() { "none (degenerate pose, or one that cannot hover)".into() } else { parts.join(", ") }
+        describe_limits(&self.at_max(), &self.at_min())
     }
+}
+
+/// [`LimitCode`] for a rig of m ≠ 4 cables (m ≤ 16): bit i set when cable
+/// i + 1 is at t_max, bit 16 + i when it is at t_min. A facet of pair (a, b)
+/// holds the m − 2 other cables at limits (those with qᵀu_k = 0 at
+/// neither) and leaves a and b free; 0 where rank J < 3 or the pose cannot
+/// hover.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub struct CablesAtLimits(pub u32);
+
+impl CablesAtLimits {
+    /// 0-based cables at t_max.
+    pub fn at_max(self) -> Vec<usize> {
+        (0..16).filter(|i| self.0 & (1 << i) != 0).collect()
+    }
+
+    /// 0-based cables at t_min.
+    pub fn at_min(self) -> Vec<usize> {
+        (0..16).filter(|i| self.0 & (1 << (16 + i)) != 0).collect()
+    }
+
+    /// As [`LimitCode::describe`].
+    pub fn describe(self) -> String {
+        describe_limits(&self.at_max(), &self.at_min())
+    }
+}
+
+/// `cable 1 at t_max, cable 3 at t_min` for 0-based cable lists.
+fn describe_limits(at_max: &[usize], at_min: &[usize]) -> String {
+    let mut parts: Vec<String> = at_max.iter().map(|i| format!("cable {} at t_max", i + 1)).collect();
+    parts.extend(at_min.iter().map(|i| format!("cable {} at t_min", i + 1)));
+    if parts.is_empty() { "none (degenerate pose, or one that cannot hover)".into() } else { parts.join(", ") }
 }
 
 /// The capability of one pose.

@@ -10,7 +10,7 @@
 
 use glam::DVec3;
 
-use super::capability::Capability;
+use super::capability::{CablesAtLimits, Capability};
 use super::many_cables::{Facets, MAX_CABLES, Rig, Slab, min_norm_tensions, unit_vectors};
 use super::real::{LaneVector, V3};
 use super::structure::RANK_EPS;
@@ -121,9 +121,40 @@ impl ManyCableEvaluator {
         masks
     }
 
-    /// Capability (static margin; no limit code: that map is four-cable
-    /// only, its code has room for four cables), the isotropic test and the
-    /// acceleration set at `x`.
+    /// The capacity margin of `force` and the [`CablesAtLimits`] code of the
+    /// facet that sets it (the first of equal ones in pair order, as the
+    /// four-cable code): on the facet of pair (a, b) on q's side the other
+    /// cables with qᵀu_k > 0 are at t_max and those with qᵀu_k < 0 at t_min,
+    /// on the opposite facet the reverse. The code is 0 where the margin is
+    /// negative (the pose cannot hold `force`) or rank J < 3.
+    pub fn capability(&self, p: &PoseFacets, force: DVec3) -> (f64, CablesAtLimits) {
+        if !p.facets.full_rank {
+            return (f64::NEG_INFINITY, CablesAtLimits(0));
+        }
+        let mut best: Option<(f64, &Slab)> = None;
+        for slab in &p.facets.slabs {
+            let d = slab.margin(force);
+            if best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, slab));
+            }
+        }
+        let Some((margin, slab)) = best else { return (f64::INFINITY, CablesAtLimits(0)) };
+        if !(margin >= 0.0) {
+            return (margin, CablesAtLimits(0));
+        }
+        let upper = slab.normal.dot(force) > slab.center;
+        let mut code = 0u32;
+        for (k, u) in p.u.iter().enumerate().filter(|(k, _)| *k != slab.pair.0 && *k != slab.pair.1) {
+            let q = slab.normal.dot(*u);
+            if q != 0.0 {
+                code |= if (q > 0.0) == upper { 1 << k } else { 1 << (16 + k) };
+            }
+        }
+        (margin, CablesAtLimits(code))
+    }
+
+    /// Capability (static margin and the [`CablesAtLimits`] code of its
+    /// facet), the isotropic test and the acceleration set at `x`.
     pub fn beyond(&self, x: DVec3, set_offsets: &[V3<f64>]) -> super::pose::Beyond<f64> {
         let Some(p) = self.facets(x).filter(|p| p.facets.full_rank) else {
             return super::pose::Beyond {
@@ -133,13 +164,13 @@ impl ManyCableEvaluator {
             };
         };
         let f0 = self.forces[0];
-        let margin = p.facets.margin(f0);
+        let (margin, code) = self.capability(&p, f0);
         let in_set = if set_offsets.is_empty() {
             margin >= 0.0
         } else {
             set_offsets.iter().all(|o| p.facets.margin(f0 + DVec3::from(*o)) >= 0.0)
         };
-        super::pose::Beyond { capability: Capability { margin, code: 0.0 }, isotropic: margin >= self.inertial, in_set }
+        super::pose::Beyond { capability: Capability { margin, code: code.0 as f64 }, isotropic: margin >= self.inertial, in_set }
     }
 
     /// The wind (N) that brings load case `case` nearest to a facet: F_w
@@ -210,6 +241,54 @@ mod tests {
 
     use super::*;
     use crate::physics::{F64xN, LANES};
+
+    /// Three cables: Z is the parallelepiped J·[t_min, t_max]; with
+    /// t = J⁻¹f (a matrix inverse, not the slabs), the face of cable k at
+    /// t_max lies (t_max,k − t_k)·|det J|/‖u_a × u_b‖ from f (a, b the
+    /// other two), at t_min (t_k − t_min,k)·… . The nearest face is the
+    /// capability's margin, and its cable and limit the code.
+    #[test]
+    fn three_cable_limit_codes_name_the_nearest_face_of_the_box() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let mut checked = 0;
+        for _ in 0..50 {
+            let pulleys: Vec<DVec3> = (0..3)
+                .map(|i| {
+                    let th = std::f64::consts::TAU * (i as f64 + rng.random_range(-0.2..0.2)) / 3.0;
+                    DVec3::new(20.0 * th.cos(), 20.0 * th.sin(), rng.random_range(8.0..15.0))
+                })
+                .collect();
+            let (lo, hi) = (vec![rng.random_range(0.0..20.0); 3], vec![rng.random_range(300.0..900.0); 3]);
+            let mass = rng.random_range(5.0..20.0);
+            let f0 = super::super::many_cables::required_force(mass, 9.8, DVec3::ZERO, DVec3::ZERO);
+            let eval = ManyCableEvaluator { rig: Rig::new(pulleys.clone(), lo.clone(), hi.clone()).unwrap(), forces: [f0; 7], inertial: 0.0, wind: 0.0 };
+            for _ in 0..40 {
+                let x = DVec3::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0), rng.random_range(0.0..6.0));
+                let Some(p) = eval.facets(x) else { continue };
+                let (margin, code) = eval.capability(&p, f0);
+                let j = glam::DMat3::from_cols(p.u[0], p.u[1], p.u[2]);
+                let t = j.inverse() * f0;
+                let det = j.determinant().abs();
+                let mut faces = Vec::new();
+                for k in 0..3 {
+                    let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+                    let scale = det / p.u[a].cross(p.u[b]).length();
+                    faces.push(((hi[k] - t[k]) * scale, k, true));
+                    faces.push(((t[k] - lo[k]) * scale, k, false));
+                }
+                let (d, k, at_max) = faces.into_iter().min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+                assert!((d - margin).abs() <= 1e-9 * hi[0], "at {x}: nearest face {d} N, capability {margin} N");
+                if margin > 1e-6 {
+                    let expected = if at_max { 1u32 << k } else { 1u32 << (16 + k) };
+                    assert_eq!(code.0, expected, "at {x}: {}", code.describe());
+                    checked += 1;
+                } else if margin < 0.0 {
+                    assert_eq!(code.0, 0);
+                }
+            }
+        }
+        assert!(checked > 500, "{checked}");
+    }
 
     /// The lanes give each pose the scalar mask, bit for bit, on random rigs
     /// of 3 to 16 cables with and without wind, poses at pulleys included.

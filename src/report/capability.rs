@@ -4,11 +4,11 @@
 
 use super::maps::{FieldStyle, SectionLayout};
 use crate::error::Result;
-use crate::physics::capability::LimitCode;
+use crate::physics::capability::{CablesAtLimits, LimitCode};
 use crate::render::figure::Figure;
 use crate::render::{BACKGROUND, Colormap};
 use crate::sections::Workspace;
-use crate::volume::{LimitShare, WorkspaceVolume, limit_shares};
+use crate::volume::{LimitShare, WorkspaceVolume, cable_limit_shares, limit_shares};
 
 /// Limit codes by frequency (tab10), then "other".
 const LIMIT_COLORS: [[u8; 4]; 8] = [
@@ -40,19 +40,37 @@ pub(super) fn capability_figure(layout: &SectionLayout, capability: &[f32]) -> R
 }
 
 /// The limit codes of the static workspace on the two planes, most frequent
-/// first.
-fn plane_limits(layout: &SectionLayout, volume: &WorkspaceVolume, limit: &[u8]) -> Vec<LimitShare> {
-    limit_shares(layout.planes.nodes(&layout.grid).filter(|n| Workspace::Static.contains(volume.data[*n])).map(|n| limit[n]))
+/// first: `code(n)` of node n, ranked by `shares`.
+fn plane_limits(layout: &SectionLayout, volume: &WorkspaceVolume, code: &dyn Fn(usize) -> u32, shares: fn(Vec<u32>) -> Vec<LimitShare>) -> Vec<LimitShare> {
+    shares(layout.planes.nodes(&layout.grid).filter(|n| Workspace::Static.contains(volume.data[*n])).map(code).collect())
 }
 
 /// The limit codes on the two planes, the most frequent in their own colours
-/// and the rest as "other" (`limits.png`).
+/// and the rest as "other" (`limits.png`): [`LimitCode`]s of a four-cable
+/// rig.
 pub(super) fn limits_figure(layout: &SectionLayout, volume: &WorkspaceVolume, limit: &[u8]) -> Result<Figure> {
-    let ranked = plane_limits(layout, volume, limit);
+    let ranked = plane_limits(layout, volume, &|n| limit[n] as u32, |c| limit_shares(c.into_iter().map(|v| v as u8)));
+    limits_figure_of(layout, volume, &|n| limit[n] as u32, &ranked, |code| {
+        let c = LimitCode(code as u8);
+        short_limit(&c.at_max(), &c.at_min())
+    })
+}
+
+/// [`limits_figure`] for a rig of m ≠ 4 cables: its [`CablesAtLimits`]
+/// codes.
+pub(super) fn cables_at_limits_figure(layout: &SectionLayout, volume: &WorkspaceVolume, codes: &[u32]) -> Result<Figure> {
+    let ranked = plane_limits(layout, volume, &|n| codes[n], cable_limit_shares);
+    limits_figure_of(layout, volume, &|n| codes[n], &ranked, |code| {
+        let c = CablesAtLimits(code);
+        short_limit(&c.at_max(), &c.at_min())
+    })
+}
+
+fn limits_figure_of(layout: &SectionLayout, volume: &WorkspaceVolume, code: &dyn Fn(usize) -> u32, ranked: &[LimitShare], label: impl Fn(u32) -> String) -> Result<Figure> {
     let shown = ranked.len().min(LIMIT_COLORS.len() - 1);
-    let rank_of = |code: u8| ranked.iter().position(|s| s.code == code).map_or(shown, |r| r.min(shown)) as f32;
-    let field = |n: usize| if Workspace::Static.contains(volume.data[n]) { rank_of(limit[n]) } else { f32::NAN };
-    let labels: Vec<String> = ranked[..shown].iter().map(|s| short_limit(LimitCode(s.code))).collect();
+    let rank_of = |c: u32| ranked.iter().position(|s| s.code == c).map_or(shown, |r| r.min(shown)) as f32;
+    let field = |n: usize| if Workspace::Static.contains(volume.data[n]) { rank_of(code(n)) } else { f32::NAN };
+    let labels: Vec<String> = ranked[..shown].iter().map(|s| label(s.code)).collect();
     let mut legend: Vec<([u8; 4], &str)> = labels.iter().enumerate().map(|(r, l)| (LIMIT_COLORS[r], l.as_str())).collect();
     if ranked.len() > shown {
         legend.push((LIMIT_COLORS[shown], "other"));
@@ -70,9 +88,9 @@ pub(super) fn limits_figure(layout: &SectionLayout, volume: &WorkspaceVolume, li
     layout.figure(&field, &style)
 }
 
-/// `cables 1↑ 3↓`: cables at t_max (↑) and t_min (↓).
-fn short_limit(code: LimitCode) -> String {
-    let mut parts: Vec<String> = code.at_max().iter().map(|i| format!("{}↑", i + 1)).collect();
-    parts.extend(code.at_min().iter().map(|i| format!("{}↓", i + 1)));
+/// `cables 1↑ 3↓`: cables at t_max (↑) and t_min (↓), 0-based lists.
+fn short_limit(at_max: &[usize], at_min: &[usize]) -> String {
+    let mut parts: Vec<String> = at_max.iter().map(|i| format!("{}↑", i + 1)).collect();
+    parts.extend(at_min.iter().map(|i| format!("{}↓", i + 1)));
     format!("cables {}", parts.join(" "))
 }

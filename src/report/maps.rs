@@ -109,10 +109,10 @@ pub fn write_acceleration_maps(scenario: &Scenario, volume: &WorkspaceVolume, ma
         figures.push(("isotropic_volume_vs_a", isotropic::volume_figure(&layout, &findings)?));
         figures.push(("capability", capability::capability_figure(&layout, cap)?));
     }
-    match &maps.limit {
-        Some(limit) => figures.push(("limits", capability::limits_figure(&layout, volume, limit)?)),
-        // A rig of m ≠ 4 cables has no limit-code map: no old one stays.
-        None => ["limits.png", "limits.svg"].into_iter().for_each(|name| out.remove(name)),
+    match (&maps.limit, &maps.cables_at_limits) {
+        (Some(limit), _) => figures.push(("limits", capability::limits_figure(&layout, volume, limit)?)),
+        (None, Some(codes)) => figures.push(("limits", capability::cables_at_limits_figure(&layout, volume, codes)?)),
+        (None, None) => {}
     }
     if let Some(w) = &maps.winch {
         figures.push(("winch", winch::winch_figure(&layout, w)?));

@@ -12,7 +12,7 @@ pub mod budget;
 pub mod summary;
 
 pub use budget::{MemoryBudget, allocate_zeroed, check_memory, memory_budget};
-pub use summary::{CapabilitySummary, GridSummary, LimitShare, Summary, VolumesM3, WinchSummary, limit_shares};
+pub use summary::{CapabilitySummary, GridSummary, LimitShare, Summary, VolumesM3, WinchSummary, cable_limit_shares, limit_shares};
 
 /// One u8 per grid node, bit b set when the pose is feasible for
 /// `LoadCase::ALL[b]`; C order, shape (nz, ny, nx).
@@ -59,8 +59,12 @@ pub struct NodeMaps {
     /// every direction, m/s² (negative: the pose cannot even hover; −∞ where
     /// J is degenerate).
     pub capability: Option<Vec<f32>>,
-    /// [`crate::physics::capability::LimitCode`] of the nearest facet.
+    /// [`crate::physics::capability::LimitCode`] of the nearest facet
+    /// (four-cable rigs).
     pub limit: Option<Vec<u8>>,
+    /// [`crate::physics::capability::CablesAtLimits`] of the nearest facet
+    /// (rigs of m ≠ 4 cables, whose code needs 32 bits).
+    pub cables_at_limits: Option<Vec<u32>>,
     /// 1 where every acceleration of the configured set is sustained.
     pub set: Option<Vec<u8>>,
     /// Winch sizing: the largest minimum-2-norm tension any cable needs over

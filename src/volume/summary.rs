@@ -81,13 +81,14 @@ pub struct CapabilitySummary {
     pub median_a_m_s2: Option<f64>,
     /// The limit codes over the static workspace: which cables are at which
     /// limit on the nearest facet, and on how many nodes, most frequent first
-    /// (empty for rigs of m ≠ 4 cables: the code has room for four).
+    /// (for m ≠ 4 cables the codes of [`crate::physics::capability::CablesAtLimits`]).
     pub limits: Vec<LimitShare>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LimitShare {
-    pub code: u8,
+    /// [`LimitCode`] (four cables) or [`crate::physics::capability::CablesAtLimits`].
+    pub code: u32,
     pub cables: String,
     pub nodes: u64,
 }
@@ -210,7 +211,7 @@ impl Summary {
             self.volume_m3.set = Some(n as f64 * cell);
         }
         if let Some(capability) = &maps.capability {
-            self.capability = Some(CapabilitySummary::of(volume, capability, maps.limit.as_deref()));
+            self.capability = Some(CapabilitySummary::of(volume, capability, maps.limit.as_deref(), maps.cables_at_limits.as_deref()));
         }
         if let Some(winch) = &maps.winch {
             self.winch = WinchSummary::of(&volume.grid, winch, winch_load_cases(scenario, winch_cases), drive);
@@ -237,9 +238,9 @@ impl Summary {
 
 impl CapabilitySummary {
     /// The largest a_max and where, its median over the static workspace,
-    /// and the limit codes there (none without a limit map: rigs of m ≠ 4
-    /// cables).
-    pub fn of(volume: &WorkspaceVolume, capability: &[f32], limit: Option<&[u8]>) -> Self {
+    /// and the limit codes there (`limit` for four cables, `cables` for
+    /// other counts; none without either).
+    pub fn of(volume: &WorkspaceVolume, capability: &[f32], limit: Option<&[u8]>, cables: Option<&[u32]>) -> Self {
         let (best, at) = largest(capability);
         let in_static = |n: &usize| volume.data[*n] & STATIC_BIT != 0;
         let mut static_a: Vec<f32> = (0..volume.data.len()).filter(in_static).map(|n| capability[n]).collect();
@@ -248,7 +249,11 @@ impl CapabilitySummary {
             max_a_m_s2: best as f64,
             max_at_m: volume.grid.position(at).to_array(),
             median_a_m_s2: (!static_a.is_empty()).then(|| static_a[static_a.len() / 2] as f64),
-            limits: limit.map_or_else(Vec::new, |limit| limit_shares((0..volume.data.len()).filter(in_static).map(|n| limit[n]))),
+            limits: match (limit, cables) {
+                (Some(limit), _) => limit_shares((0..volume.data.len()).filter(in_static).map(|n| limit[n])),
+                (None, Some(c)) => cable_limit_shares((0..volume.data.len()).filter(in_static).map(|n| c[n])),
+                (None, None) => Vec::new(),
+            },
         }
     }
 }
@@ -262,7 +267,22 @@ pub fn limit_shares(codes: impl IntoIterator<Item = u8>) -> Vec<LimitShare> {
     }
     let mut shares: Vec<LimitShare> = (0..256)
         .filter(|c| counts[*c] > 0)
-        .map(|c| LimitShare { code: c as u8, cables: LimitCode(c as u8).describe(), nodes: counts[c] })
+        .map(|c| LimitShare { code: c as u32, cables: LimitCode(c as u8).describe(), nodes: counts[c] })
+        .collect();
+    shares.sort_by(|a, b| b.nodes.cmp(&a.nodes).then(a.code.cmp(&b.code)));
+    shares
+}
+
+/// [`limit_shares`] of [`crate::physics::capability::CablesAtLimits`] codes
+/// (rigs of m ≠ 4 cables).
+pub fn cable_limit_shares(codes: impl IntoIterator<Item = u32>) -> Vec<LimitShare> {
+    let mut counts: std::collections::HashMap<u32, u64> = std::collections::HashMap::new();
+    for code in codes {
+        *counts.entry(code).or_default() += 1;
+    }
+    let mut shares: Vec<LimitShare> = counts
+        .into_iter()
+        .map(|(code, nodes)| LimitShare { code, cables: crate::physics::capability::CablesAtLimits(code).describe(), nodes })
         .collect();
     shares.sort_by(|a, b| b.nodes.cmp(&a.nodes).then(a.code.cmp(&b.code)));
     shares

@@ -175,6 +175,7 @@ fn allocate(grid: Grid, overrides: Overrides) -> Result<(WorkspaceVolume, NodeMa
         margin: zeroed_f32(overrides.margin)?,
         capability: zeroed_f32(overrides.capability)?,
         limit: zeroed_u8(overrides.capability)?,
+        cables_at_limits: None,
         set: zeroed_u8(overrides.set)?,
         winch: None,
     };

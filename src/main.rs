@@ -22,6 +22,13 @@ fn main() -> ExitCode {
     match cli::run(cli) {
         Ok(code) => code,
         Err(e) => {
+            // An error caused by the interrupt handler's cleanup (an output
+            // directory removed under us): the handler is about to end the
+            // process with 130; let it, rather than exit 2 with a
+            // misleading message.
+            while cablespace::output::interrupted() {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
             eprintln!("error: {e:#}");
             if let Some(hint) = cli::hint(&e) {
                 eprintln!("hint: {hint}");

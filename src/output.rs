@@ -43,6 +43,17 @@ pub fn cleanup_pending() {
     cleanup(&mut pending());
 }
 
+/// Set by the interrupt handler before it removes anything: an error the
+/// main thread meets after that (a directory it just made is gone) is the
+/// interrupt's doing, and the process must end with the handler's 130.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether an interrupt is being handled: the handler is removing partial
+/// outputs and about to end the process with status 130.
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+}
+
 /// On Ctrl-C or SIGTERM, remove partial outputs and exit with status 130.
 ///
 /// The handler runs on its own thread (ctrlc's), never in signal context.
@@ -57,6 +68,7 @@ pub fn cleanup_pending() {
 /// `_exit` runs no code of any library: the kernel ends the process.
 pub fn install_interrupt_cleanup() {
     let _ = ctrlc::set_handler(|| {
+        INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst);
         let mut p = pending();
         cleanup(&mut p);
         // One write(2) of a short message: no buffering to flush later.

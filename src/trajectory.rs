@@ -400,29 +400,20 @@ pub fn check_sample(robot: &Robot, index: usize, s: &Sample) -> SampleCheck {
 
 /// [`check_sample`] (and [`check_sample_in_wind`] with `wind` > 0 N) for a
 /// rig of m ≠ 4 cables: the m-cable facets decide (eroded by the wind's
-/// disc) and give the margin and the limiting cables' pair; the tensions
-/// are the exact minimum 2-norm ones (with wind, each cable's largest over
-/// the sampled directions, as for four cables).
+/// disc) and give the margin and the cables at a limit on the nearest
+/// facet; the tensions are the exact minimum 2-norm ones (with wind, each
+/// cable's largest over the sampled directions, as for four cables). A
+/// four-cable rig gets [`check_sample`].
 pub fn check_sample_many(robot: &Robot, wind: f64, index: usize, s: &Sample) -> SampleCheck {
     use crate::physics::many_cables::min_norm_tensions;
     let f = required_force(robot, s.acceleration);
     let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
-    let Ok(rig) = crate::physics::many_cables::Rig::new(robot.pulleys.clone(), t_min.clone(), t_max.clone()) else {
-        return SampleCheck {
-            index,
-            t_s: s.t,
-            position_m: s.position.to_array(),
-            acceleration_m_s2: s.acceleration.to_array(),
-            feasible: false,
-            reason: Some("the rig is not a valid m-cable rig".into()),
-            tensions_n: None,
-            margin_n: None,
-            margin_m_s2: None,
-            limit: None,
-            arc_lengths_m: None,
-        };
+    let Some(mut eval) = crate::physics::PoseEvaluator::new(robot, &crate::geometry::Motion::new(0.0)).many else {
+        return check_sample(robot, index, s);
     };
-    let eval = crate::physics::many_pose::ManyCableEvaluator { rig, forces: [f; 7], inertial: 0.0, wind };
+    // This sample's one required force, and the wind's disc around it.
+    eval.forces = [f; 7];
+    eval.wind = wind;
     let pose = eval.facets(s.position).filter(|p| p.facets.full_rank);
     let margin = pose.as_ref().map(|p| p.facets.margin(f));
     let feasible = margin.is_some_and(|m| m >= 0.0);

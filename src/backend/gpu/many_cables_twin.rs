@@ -10,9 +10,8 @@
 //! `tests/gpu_many_cables.rs` holds a GPU's words against it bit for bit.
 
 use bytemuck::{Pod, Zeroable};
-use rayon::prelude::*;
 
-use super::twin::{PACKED_WORDS, WORKGROUP, divmod};
+use super::twin::{dispatch_workgroups, divmod};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
 use crate::physics::many_cables::MAX_CABLES;
@@ -232,42 +231,19 @@ fn evaluate(p: &ManyCableParams, local: u32) -> (u8, f32) {
     node(p, [i as f32 * p.spacing, j as f32 * p.spacing, k as f32 * p.spacing])
 }
 
-/// The CPU twin of one `dispatch_workgroups(workgroups[0], workgroups[1], 1)`.
+/// The CPU twin of one `dispatch_workgroups(workgroups[0], workgroups[1], 1)`
+/// ([`super::twin::dispatch_workgroups`]).
 pub fn dispatch(params: &ManyCableParams, overrides: ManyOverrides, workgroups: [u32; 2], buffers: &mut ManyBuffers) {
-    let groups: Vec<u32> =
-        (0..workgroups[1]).flat_map(|y| (0..workgroups[0]).map(move |x| y.wrapping_mul(params.groups_x).wrapping_add(x))).collect();
-    type Results = (u32, Vec<(u32, u8, f32)>);
-    let evaluated: Vec<Results> = groups
-        .par_iter()
-        .map(|&group| {
-            let results = (0..WORKGROUP)
-                .filter_map(|lid| {
-                    let local = group.wrapping_mul(WORKGROUP).wrapping_add(lid);
-                    (local < params.points).then(|| {
-                        let (m, d) = evaluate(params, local);
-                        (lid, m, d)
-                    })
-                })
-                .collect();
-            (group, results)
-        })
-        .collect();
-    for (group, results) in &evaluated {
-        let mut node_masks = [0u32; WORKGROUP as usize];
-        for &(lid, m, d) in results {
-            node_masks[lid as usize] = m as u32;
-            if overrides.margin {
-                buffers.margins[group.wrapping_mul(WORKGROUP).wrapping_add(lid) as usize] = d;
-            }
+    let ManyBuffers { masks, margins } = buffers;
+    let store = |local: u32, d: f32| {
+        if overrides.margin {
+            margins[local as usize] = d;
         }
-        for lid in 0..PACKED_WORDS {
-            let word = group.wrapping_mul(PACKED_WORDS).wrapping_add(lid);
-            if word.wrapping_mul(4) < params.points {
-                let m = &node_masks[(lid * 4) as usize..][..4];
-                buffers.masks[word as usize] = m[0] | (m[1] << 8) | (m[2] << 16) | (m[3] << 24);
-            }
-        }
-    }
+    };
+    dispatch_workgroups(params.groups_x, params.points, workgroups, |local| {
+        let (m, d) = evaluate(params, local);
+        (m as u32, d)
+    }, store, masks);
 }
 
 /// [`dispatch`] into bindings of exactly the slab's size, as the host reads
@@ -281,6 +257,7 @@ pub fn dispatch_slab(params: &ManyCableParams, overrides: ManyOverrides, workgro
 
 #[cfg(test)]
 mod tests {
+    use super::super::twin::{PACKED_WORDS, WORKGROUP};
     use super::*;
 
     const SHADER: &str = include_str!("../../../shaders/many_cables.wgsl");

@@ -34,9 +34,8 @@
 //! so.
 
 use bytemuck::{Pod, Zeroable};
-use rayon::prelude::*;
 
-use super::twin::{PACKED_WORDS, WORKGROUP, divmod};
+use super::twin::divmod;
 use crate::config::Scenario;
 use crate::physics::sagging::SagEvaluator;
 
@@ -1021,49 +1020,21 @@ fn evaluate(p: &SaggingParams, local: u32) -> (u8, Probe) {
     node(p, [i as f32 * p.spacing, j as f32 * p.spacing, k as f32 * p.spacing])
 }
 
-/// One workgroup up to its barrier: its number and, for each invocation
-/// with a node, (local invocation index, mask, probe).
-type WorkgroupResults = (u32, Vec<(u32, u8, Probe)>);
-
 /// The CPU twin of one `dispatch_workgroups(workgroups[0], workgroups[1], 1)`
 /// of `shaders/sagging.wgsl`: it writes into `buffers` what the shader
-/// writes, word for word (the workgroup → node arithmetic and the packing
-/// of [`super::twin::dispatch`]).
+/// writes, word for word ([`super::twin::dispatch_workgroups`]).
 pub fn dispatch(params: &SaggingParams, overrides: SagOverrides, workgroups: [u32; 2], buffers: &mut SagBuffers) {
-    let groups: Vec<u32> =
-        (0..workgroups[1]).flat_map(|y| (0..workgroups[0]).map(move |x| y.wrapping_mul(params.groups_x).wrapping_add(x))).collect();
-    let evaluated: Vec<WorkgroupResults> = groups
-        .par_iter()
-        .map(|&group| {
-            let results = (0..WORKGROUP)
-                .filter_map(|lid| {
-                    let local = group.wrapping_mul(WORKGROUP).wrapping_add(lid);
-                    (local < params.points).then(|| {
-                        let (m, probe) = evaluate(params, local);
-                        (lid, m, probe)
-                    })
-                })
-                .collect();
-            (group, results)
-        })
-        .collect();
-    for (group, results) in &evaluated {
-        let mut node_masks = [0u32; WORKGROUP as usize];
-        for &(lid, m, probe) in results {
-            node_masks[lid as usize] = m as u32;
-            if overrides.probe {
-                let n = (group.wrapping_mul(WORKGROUP).wrapping_add(lid)) as usize * PROBE_WORDS;
-                buffers.probe[n..n + PROBE_WORDS].copy_from_slice(&probe.words());
-            }
+    let SagBuffers { masks, probe } = buffers;
+    let store = |local: u32, p: Probe| {
+        if overrides.probe {
+            let n = local as usize * PROBE_WORDS;
+            probe[n..n + PROBE_WORDS].copy_from_slice(&p.words());
         }
-        for lid in 0..PACKED_WORDS {
-            let word = group.wrapping_mul(PACKED_WORDS).wrapping_add(lid);
-            if word.wrapping_mul(4) < params.points {
-                let m = &node_masks[(lid * 4) as usize..][..4];
-                buffers.masks[word as usize] = m[0] | (m[1] << 8) | (m[2] << 16) | (m[3] << 24);
-            }
-        }
-    }
+    };
+    super::twin::dispatch_workgroups(params.groups_x, params.points, workgroups, |local| {
+        let (m, p) = evaluate(params, local);
+        (m as u32, p)
+    }, store, masks);
 }
 
 /// [`dispatch`] into bindings of exactly the slab's size, returned as the

@@ -372,66 +372,80 @@ impl<'a> Kernel<'a> {
     }
 }
 
-/// One workgroup up to its barrier: each invocation's results, and
-/// `node_masks` (0 for invocations past the slab).
-struct Workgroup {
-    group: u32,
-    node_masks: [u32; WORKGROUP as usize],
-    results: Vec<(u32, NodeResult)>,
+/// The workgroup → node arithmetic and mask packing every shader here
+/// shares, on the CPU: workgroup (x, y) of `dispatch_workgroups(workgroups[0],
+/// workgroups[1], 1)` is group y·groups_x + x and invocation `lid` of it
+/// node local = group·256 + lid of the slab; invocations with local <
+/// points evaluate their node (`evaluate(local)`: its mask and the rest of
+/// its result, workgroups in parallel as on a GPU) and `store` the rest into
+/// the other bindings; after the barrier the first 64 invocations pack four
+/// node masks a word (0 past the slab) into the words of `masks` below
+/// ⌈points/4⌉. A store outside a buffer panics (on a GPU it would be clamped
+/// or dropped).
+pub fn dispatch_workgroups<R: Send>(
+    groups_x: u32,
+    points: u32,
+    workgroups: [u32; 2],
+    evaluate: impl Fn(u32) -> (u32, R) + Sync,
+    mut store: impl FnMut(u32, R),
+    masks: &mut [u32],
+) {
+    let groups: Vec<u32> = (0..workgroups[1]).flat_map(|y| (0..workgroups[0]).map(move |x| y.wrapping_mul(groups_x).wrapping_add(x))).collect();
+    // Up to the barrier, every workgroup on its own.
+    type Evaluated<R> = (u32, [u32; WORKGROUP as usize], Vec<(u32, R)>);
+    let evaluated: Vec<Evaluated<R>> = groups
+        .par_iter()
+        .map(|&group| {
+            let mut node_masks = [0u32; WORKGROUP as usize];
+            let mut results = Vec::new();
+            for lid in 0..WORKGROUP {
+                let local = group.wrapping_mul(WORKGROUP).wrapping_add(lid);
+                if local < points {
+                    let (mask, r) = evaluate(local);
+                    node_masks[lid as usize] = mask;
+                    results.push((local, r));
+                }
+            }
+            (group, node_masks, results)
+        })
+        .collect();
+    for (group, node_masks, results) in evaluated {
+        for (local, r) in results {
+            store(local, r);
+        }
+        for lid in 0..PACKED_WORDS {
+            let word = group.wrapping_mul(PACKED_WORDS).wrapping_add(lid);
+            if word.wrapping_mul(4) < points {
+                let m = &node_masks[(lid * 4) as usize..][..4];
+                masks[word as usize] = m[0] | (m[1] << 8) | (m[2] << 16) | (m[3] << 24);
+            }
+        }
+    }
 }
 
 /// The CPU twin of one `dispatch_workgroups(workgroups[0], workgroups[1], 1)`
 /// of `shaders/feasibility.wgsl`, specialised by `overrides`, with `params`
 /// bound at 0, `buffers` at 1–4 and `set_offsets` at 5: it writes into
-/// `buffers` what the shader writes, word for word.
-///
-/// Workgroup (x, y) is group y·groups_x + x and invocation `lid` of it node
-/// local = group·256 + lid of the slab; invocations with local < points
-/// evaluate their node and store its outputs; after the barrier the first 64
-/// invocations pack four node masks a word (0 past the slab) into the words
-/// below ⌈points/4⌉. A store outside a buffer panics (on a GPU it would be
-/// clamped or dropped).
+/// `buffers` what the shader writes, word for word ([`dispatch_workgroups`]).
 pub fn dispatch(params: &FeasibilityParams, set_offsets: &[[f32; 4]], overrides: Overrides, workgroups: [u32; 2], buffers: &mut SlabBuffers) {
     let kernel = Kernel::new(params, set_offsets, overrides);
-    let groups: Vec<u32> =
-        (0..workgroups[1]).flat_map(|y| (0..workgroups[0]).map(move |x| y.wrapping_mul(params.groups_x).wrapping_add(x))).collect();
-    // Up to the barrier, every workgroup on its own (in parallel, as on a GPU).
-    let evaluated: Vec<Workgroup> = groups
-        .par_iter()
-        .map(|&group| {
-            let mut wg = Workgroup { group, node_masks: [0; WORKGROUP as usize], results: Vec::new() };
-            for lid in 0..WORKGROUP {
-                let local = group.wrapping_mul(WORKGROUP).wrapping_add(lid);
-                if local < params.points {
-                    let r = kernel.evaluate(local);
-                    wg.node_masks[lid as usize] = r.mask;
-                    wg.results.push((local, r));
-                }
-            }
-            wg
-        })
-        .collect();
-    for wg in &evaluated {
-        for &(local, r) in &wg.results {
-            let n = local as usize;
-            if overrides.margin {
-                buffers.margins[n] = r.dynamic_margin;
-            }
-            if overrides.capability {
-                buffers.capability[n] = r.static_margin;
-            }
-            if overrides.aux() {
-                buffers.aux[n] = r.aux;
-            }
+    let SlabBuffers { masks, margins, capability, aux } = buffers;
+    let store = |local: u32, r: NodeResult| {
+        let n = local as usize;
+        if overrides.margin {
+            margins[n] = r.dynamic_margin;
         }
-        for lid in 0..PACKED_WORDS {
-            let word = wg.group.wrapping_mul(PACKED_WORDS).wrapping_add(lid);
-            if word.wrapping_mul(4) < params.points {
-                let m = &wg.node_masks[(lid * 4) as usize..][..4];
-                buffers.masks[word as usize] = m[0] | (m[1] << 8) | (m[2] << 16) | (m[3] << 24);
-            }
+        if overrides.capability {
+            capability[n] = r.static_margin;
         }
-    }
+        if overrides.aux() {
+            aux[n] = r.aux;
+        }
+    };
+    dispatch_workgroups(params.groups_x, params.points, workgroups, |local| {
+        let r = kernel.evaluate(local);
+        (r.mask, r)
+    }, store, masks);
 }
 
 /// [`dispatch`] into bindings of exactly the slab's size, returned as the

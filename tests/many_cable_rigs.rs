@@ -179,6 +179,75 @@ fn tensions_json(config: &Path, x: DVec3) -> Value {
 }
 
 #[test]
+fn check_path_on_a_six_cable_rig_agrees_with_a_linear_program_at_every_sample() {
+    // A move across a random six-cable rig at 0.4 of the lowest pulley's
+    // height, its accelerations given (so the check and the LP see the same
+    // ones): a sine in x and y and a vertical bob.
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = StdRng::seed_from_u64(77);
+    let rig = random_rig(&mut rng, 6, true);
+    let (toml, _, _, _) = rig.toml(9);
+    let config = dir.path().join("rig.toml");
+    std::fs::write(&config, &toml).unwrap();
+    let z0 = rig.pulleys.iter().map(|p| p.z).fold(f64::INFINITY, f64::min) * 0.4;
+    let r = rig.pulleys.iter().map(|p| p.truncate().length()).fold(f64::INFINITY, f64::min);
+    let mut csv = String::from("t,x,y,z,ax,ay,az\n");
+    for k in 0..=200 {
+        let t = k as f64 * 0.05;
+        let (x, y, z) = (r * (0.9 * (t / 10.0) - 0.45) * 2.0, 0.3 * r * (0.7 * t).sin(), z0 + 0.5 * (1.3 * t).sin());
+        let (ax, ay, az) = (0.0, -0.3 * r * 0.49 * (0.7 * t).sin(), -0.5 * 1.69 * (1.3 * t).sin());
+        csv.push_str(&format!("{t},{x},{y},{z},{ax},{ay},{az}\n"));
+    }
+    let path = dir.path().join("move.csv");
+    std::fs::write(&path, &csv).unwrap();
+    let out = dir.path().join("out");
+    let run = cablespace().args(["check-path", "--config"]).arg(&config).arg(&path).arg("--out").arg(&out).output().unwrap();
+    assert!(matches!(run.status.code(), Some(0) | Some(1)), "{}", String::from_utf8_lossy(&run.stderr));
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(out.join("path_check.json")).unwrap()).unwrap();
+    let samples: Vec<Value> = report["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| json!({"x": c["position_m"], "a": c["acceleration_m_s2"], "feasible": c["feasible"], "t": c["tensions_n"]}))
+        .collect();
+    let held = samples.iter().filter(|c| c["feasible"] == json!(true)).count();
+    let input = json!([{
+        "pulleys": rig.pulleys.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+        "lo": rig.lo, "hi": rig.hi, "mass": rig.mass, "gravity": 9.8, "acceleration": rig.acceleration,
+        "grid": {"nx": 0, "ny": 0, "nz": 0, "spacing": 1.0, "origin": [0.0, 0.0, 0.0]},
+        "workspace": dir.path().join("none.npy"),
+        "path": samples,
+    }]);
+    let (input_file, output) = (dir.path().join("rigs.json"), dir.path().join("checked.json"));
+    std::fs::write(&input_file, serde_json::to_string(&input).unwrap()).unwrap();
+    // An empty grid: only the path is checked (an empty workspace file).
+    write_empty_npy(&dir.path().join("none.npy"));
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/many_cable_rigs_check.py");
+    let run = Command::new(python()).arg(script).arg(&input_file).arg(&output).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let checked: Vec<Value> = serde_json::from_str(&std::fs::read_to_string(&output).unwrap()).unwrap();
+    let p = &checked[0]["path"];
+    println!("check-path, 6 cables: {} samples ({held} held): {} agree with HiGHS, {} in the band; tensions within {:e} of the largest limit", p["samples"], p["agree"], p["band"], p["tension_error"].as_f64().unwrap_or(f64::NAN));
+    assert_eq!(p["samples"], json!(201));
+    assert!(p["disagree"].as_array().unwrap().is_empty(), "{}", p["disagree"]);
+    assert!(p["tension_error"].as_f64().unwrap() <= 1e-9, "{}", p["tension_error"]);
+    assert!(held > 20 && held < 201, "{held} of 201 held: the move should cross the boundary");
+}
+
+/// A numpy file of shape (0, 0, 0), u1.
+fn write_empty_npy(path: &Path) {
+    let header = "{'descr': '|u1', 'fortran_order': False, 'shape': (0, 0, 0), }";
+    let pad = 64 - (10 + header.len() + 1) % 64;
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    let len = (header.len() + pad + 1) as u16;
+    bytes.extend_from_slice(&len.to_le_bytes());
+    bytes.extend_from_slice(header.as_bytes());
+    bytes.extend(std::iter::repeat_n(b' ', pad));
+    bytes.push(b'\n');
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
 fn the_shipped_three_and_eight_cable_rigs_run_and_report_their_cables() {
     let dir = tempfile::tempdir().unwrap();
     for (rig, m) in [("assets/rigs/indoor-3-cable.toml", 3), ("assets/rigs/heavy-lift-8-cable.toml", 8)] {

@@ -93,6 +93,26 @@ def check_rig(r):
         q = qp_by_cells(J, f, lo, hi, s)
         tensions.append(None if q is None else q.tolist())
     out["tensions"] = tensions
+    # A camera move's samples (check-path): its verdict and tensions at each
+    # sample's position and acceleration.
+    path = {"samples": 0, "agree": 0, "band": 0, "disagree": [], "tension_error": 0.0}
+    for p in r.get("path", []):
+        x, acc = np.array(p["x"], dtype=float), np.array(p["a"], dtype=float)
+        J = unit_vectors(pulleys, x)
+        f = mass * acc + np.array([0.0, 0.0, mass * gravity])
+        delta = None if J is None or np.linalg.matrix_rank(J) < 3 else slack(J, f, lo, hi, s)
+        path["samples"] += 1
+        if delta is not None and abs(delta) <= 1e-9 * s:
+            path["band"] += 1
+        elif (delta is not None and delta >= 0) == p["feasible"]:
+            path["agree"] += 1
+        else:
+            path["disagree"].append({"x": p["x"], "feasible": p["feasible"], "delta": delta})
+        if p["feasible"] and p.get("t") is not None:
+            q = qp_by_cells(J, f, lo, hi, s)
+            if q is not None:
+                path["tension_error"] = max(path["tension_error"], float(np.abs(np.array(p["t"]) - q).max()) / s)
+    out["path"] = path
     return out
 
 

@@ -192,14 +192,6 @@ impl ManyCableEvaluator {
         DVec3::new(q.x, q.y, 0.0) * (sign * self.wind / horizontal)
     }
 
-    /// The binding slab of load case `case` at `x` (with wind, of the
-    /// eroded slabs), its margin, N; `None` at a pulley or where rank J < 3.
-    pub fn binding(&self, x: DVec3, case: usize) -> Option<(Slab, f64)> {
-        let p = self.facets(x)?;
-        let f = self.forces[case];
-        p.facets.binding(f).map(|s| (*s, s.margin(f)))
-    }
-
     /// Winch sizing at `x`: the largest minimum 2-norm tension any cable
     /// needs over the static case, the six axis cases (when `axis`) and the
     /// forces f_0 + offset, N, and that cable (0-based); `None` where one

@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use super::context::GpuContext;
 use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
+use super::mask_pipeline::{MaskPipeline, SlabJob, SlotSize};
 use super::many_cables_twin::{self, ManyBuffers, ManyCableParams, ManyOverrides};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
@@ -109,93 +110,18 @@ pub fn twin_run(scenario: &Scenario, options: ManyOptions, limits: &wgpu::Limits
     Ok((out, raw))
 }
 
-/// The compiled pipelines, one per override value, compiled on first use.
+/// The compiled shader and its pipelines, one per override value (the
+/// margin on or off, each cable count when specialised), compiled on first
+/// use.
 pub struct ManyCablePipeline {
-    layout: wgpu::BindGroupLayout,
-    pipeline_layout: wgpu::PipelineLayout,
-    module: wgpu::ShaderModule,
+    base: MaskPipeline,
     pipelines: super::context::PipelineCache<ManyOverrides>,
-}
-
-struct Slot {
-    uniform: wgpu::Buffer,
-    masks: wgpu::Buffer,
-    masks_staging: wgpu::Buffer,
-    margins: wgpu::Buffer,
-    margins_staging: Option<wgpu::Buffer>,
-    bind_group: wgpu::BindGroup,
-}
-
-struct InFlight {
-    slot: usize,
-    dispatch: ManyDispatch,
-    submission: wgpu::SubmissionIndex,
 }
 
 impl ManyCablePipeline {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let device = &ctx.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("many_cables.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let storage = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None },
-            count: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("many cables"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<ManyCableParams>() as u64),
-                    },
-                    count: None,
-                },
-                storage(1),
-                storage(2),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("many cables"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        ctx.check("compiling the m-cable shader")?;
-        Ok(ManyCablePipeline { layout, pipeline_layout, module, pipelines: super::context::PipelineCache::new("m-cable") })
-    }
-
-    fn pipeline(&self, ctx: &GpuContext, overrides: ManyOverrides) -> Result<wgpu::ComputePipeline> {
-        self.pipelines.get(ctx, &self.pipeline_layout, &self.module, &overrides, &overrides.constants())
-    }
-
-    fn slot(&self, ctx: &GpuContext, slab_points: u64, overrides: ManyOverrides) -> Slot {
-        let device = &ctx.device;
-        let buffer = |label, size, usage| device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
-        let uniform = buffer("many-cable params", std::mem::size_of::<ManyCableParams>() as u64, wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST);
-        let [mask_words, margin_words] = ManyBuffers::binding_words(slab_points, overrides);
-        let masks = buffer("many-cable masks", mask_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let masks_staging = buffer("many-cable masks staging", mask_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
-        // Off, the margins are a 16-byte placeholder to bind.
-        let margins = buffer("many-cable margins", margin_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let margins_staging =
-            overrides.margin.then(|| buffer("many-cable margins staging", margin_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST));
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("many cables"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: masks.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: margins.as_entire_binding() },
-            ],
-        });
-        Slot { uniform, masks, masks_staging, margins, margins_staging, bind_group }
+        let base = MaskPipeline::new(ctx, "many_cables.wgsl", SHADER, std::mem::size_of::<ManyCableParams>() as u64, "m-cable")?;
+        Ok(ManyCablePipeline { base, pipelines: super::context::PipelineCache::new("m-cable") })
     }
 
     /// Evaluate the scenario's grid; with `keep`, also return every slab's
@@ -203,80 +129,26 @@ impl ManyCablePipeline {
     pub fn run(&self, ctx: &GpuContext, scenario: &Scenario, options: ManyOptions, progress: &dyn Progress, keep: bool) -> Result<(ManyOutput, ManyRawRun)> {
         let (plan, dispatches) = prepare(scenario, options, &ctx.limits)?;
         let overrides = overrides_of(scenario, options);
-        let mut volume = allocate(scenario, options)?;
+        let mut out = allocate(scenario, options)?;
         let mut raw = ManyRawRun { overrides, slabs: Vec::new() };
         if dispatches.is_empty() {
-            return Ok((volume, raw));
+            return Ok((out, raw));
         }
-        let pipeline = self.pipeline(ctx, overrides)?;
-        let slots = [self.slot(ctx, plan.slab_points, overrides), self.slot(ctx, plan.slab_points, overrides)];
-        ctx.check("allocating slab buffers")?;
-        progress.set_length(plan.slabs);
-        let mut kept = keep.then_some(&mut raw.slabs);
-        let mut pending: Option<InFlight> = None;
-        for (slab, dispatch) in dispatches.iter().enumerate() {
-            let slot_index = slab % 2;
-            let slot = &slots[slot_index];
-            let points = dispatch.params.points as u64;
-            ctx.queue.write_buffer(&slot.uniform, 0, bytemuck::bytes_of(&dispatch.params));
-            let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("many-cable slab") });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("many cables"), timestamp_writes: None });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &slot.bind_group, &[]);
-                pass.dispatch_workgroups(dispatch.workgroups[0], dispatch.workgroups[1], 1);
+        let pipeline = self.base.pipeline(ctx, &self.pipelines, &overrides, &overrides.constants())?;
+        let jobs: Vec<SlabJob<'_>> =
+            dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points as u64 }).collect();
+        self.base.run(ctx, &pipeline, SlotSize { slab_points: plan.slab_points, extra_words: overrides.margin as u64 }, &jobs, progress, |i, masks, margin_bytes| {
+            let margins: Option<Vec<f32>> = margin_bytes.map(|b| b.chunks_exact(4).map(|w| f32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect());
+            read_slab(masks, margins.as_deref(), &dispatches[i], &mut out);
+            if keep {
+                let words = masks.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+                raw.slabs.push((dispatches[i], ManyBuffers { masks: words, margins: margins.unwrap_or_default() }));
             }
-            encoder.copy_buffer_to_buffer(&slot.masks, 0, &slot.masks_staging, 0, points.div_ceil(4) * 4);
-            if let Some(staging) = &slot.margins_staging {
-                encoder.copy_buffer_to_buffer(&slot.margins, 0, staging, 0, points * 4);
-            }
-            let submission = ctx.queue.submit([encoder.finish()]);
-            // While this slab computes, copy out the previous one.
-            if let Some(done) = pending.take() {
-                read_back(ctx, &slots[done.slot], &done, &mut volume, kept.as_deref_mut())?;
-                progress.inc(1);
-            }
-            pending = Some(InFlight { slot: slot_index, dispatch: *dispatch, submission });
-        }
-        if let Some(done) = pending.take() {
-            read_back(ctx, &slots[done.slot], &done, &mut volume, kept)?;
-            progress.inc(1);
-        }
+            Ok(())
+        })?;
         ctx.check("evaluating the m-cable rig's grid")?;
-        Ok((volume, raw))
+        Ok((out, raw))
     }
-}
-
-/// Map a slot's staging buffers once its submission is done, copy the
-/// masks into the volume and, when `kept`, keep the slab's words.
-fn read_back(ctx: &GpuContext, slot: &Slot, slab: &InFlight, volume: &mut ManyOutput, kept: Option<&mut Vec<(ManyDispatch, ManyBuffers)>>) -> Result<()> {
-    let n = slab.dispatch.params.points as u64;
-    let mask_bytes = n.div_ceil(4) * 4;
-    let margins_bytes = n * 4;
-    ctx.map_read(&slot.masks_staging, mask_bytes, slab.submission.clone())?;
-    if let Some(p) = &slot.margins_staging {
-        ctx.map_read(p, margins_bytes, slab.submission.clone())?;
-    }
-    {
-        let masks = slot.masks_staging.slice(..mask_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
-        let margins: Option<Vec<f32>> = match &slot.margins_staging {
-            Some(p) => {
-                let bytes = p.slice(..margins_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
-                Some(bytes.chunks_exact(4).map(|w| f32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect())
-            }
-            None => None,
-        };
-        read_slab(&masks, margins.as_deref(), &slab.dispatch, volume);
-        if let Some(kept) = kept {
-            let words = |b: &[u8]| b.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect::<Vec<u32>>();
-            kept.push((slab.dispatch, ManyBuffers { masks: words(&masks), margins: margins.unwrap_or_default() }));
-        }
-    }
-    slot.masks_staging.unmap();
-    if let Some(p) = &slot.margins_staging {
-        p.unmap();
-    }
-    Ok(())
 }
 
 impl super::GpuBackend {

@@ -6,6 +6,8 @@
 //! - [`twin`]: the shader's inputs and outputs, and its CPU twin.
 //! - [`sagging`]: the heavy-cable pipeline (`shaders/sagging.wgsl`), and
 //!   [`sagging_twin`] its inputs, outputs and CPU twin.
+//! - [`mask_pipeline`]: the host side the heavy-cable and m-cable pipelines share
+//!   (buffers, the double-buffered slab loop, readback).
 //! - [`many_cables`]: the pipeline of rigs with m ≠ 4 cables
 //!   (`shaders/many_cables.wgsl`), and [`many_cables_twin`] its inputs,
 //!   outputs and CPU twin.
@@ -14,6 +16,7 @@ pub mod context;
 pub mod feasibility;
 pub mod many_cables;
 pub mod many_cables_twin;
+pub mod mask_pipeline;
 pub mod sagging;
 pub mod sagging_twin;
 pub mod twin;

@@ -12,6 +12,7 @@ use std::sync::Arc;
 
 use super::context::GpuContext;
 use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
+use super::mask_pipeline::{MaskPipeline, SlabJob, SlotSize};
 use super::sagging_twin::{self, PROBE_WORDS, SagBuffers, SagOverrides, SaggingParams};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
@@ -103,93 +104,22 @@ pub fn twin_run(scenario: &Scenario, options: SagOptions, limits: &wgpu::Limits)
     Ok((volume, raw))
 }
 
-/// The compiled pipelines, one per override value, compiled on first use.
+/// The compiled shader and its pipelines, one per override value, compiled
+/// on first use.
 pub struct SaggingPipeline {
-    layout: wgpu::BindGroupLayout,
-    pipeline_layout: wgpu::PipelineLayout,
-    module: wgpu::ShaderModule,
+    base: MaskPipeline,
     pipelines: super::context::PipelineCache<SagOverrides>,
 }
 
-struct Slot {
-    uniform: wgpu::Buffer,
-    masks: wgpu::Buffer,
-    masks_staging: wgpu::Buffer,
-    probe: wgpu::Buffer,
-    probe_staging: Option<wgpu::Buffer>,
-    bind_group: wgpu::BindGroup,
-}
-
-struct InFlight {
-    slot: usize,
-    dispatch: SagDispatch,
-    submission: wgpu::SubmissionIndex,
+/// Little-endian bytes as words.
+fn words(b: &[u8]) -> Vec<u32> {
+    b.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect()
 }
 
 impl SaggingPipeline {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let device = &ctx.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("sagging.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let storage = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None },
-            count: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sagging"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<SaggingParams>() as u64),
-                    },
-                    count: None,
-                },
-                storage(1),
-                storage(2),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("sagging"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        ctx.check("compiling the heavy-cable shader")?;
-        Ok(SaggingPipeline { layout, pipeline_layout, module, pipelines: super::context::PipelineCache::new("heavy-cable") })
-    }
-
-    fn pipeline(&self, ctx: &GpuContext, overrides: SagOverrides) -> Result<wgpu::ComputePipeline> {
-        self.pipelines.get(ctx, &self.pipeline_layout, &self.module, &overrides, &overrides.constants())
-    }
-
-    fn slot(&self, ctx: &GpuContext, slab_points: u64, overrides: SagOverrides) -> Slot {
-        let device = &ctx.device;
-        let buffer = |label, size, usage| device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
-        let uniform = buffer("sagging params", std::mem::size_of::<SaggingParams>() as u64, wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST);
-        let [mask_words, probe_words] = SagBuffers::binding_words(slab_points, overrides);
-        let masks = buffer("sagging masks", mask_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let masks_staging = buffer("sagging masks staging", mask_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
-        // Off, the probe is a 16-byte placeholder to bind.
-        let probe = buffer("sagging probe", probe_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let probe_staging =
-            overrides.probe.then(|| buffer("sagging probe staging", probe_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST));
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sagging"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: masks.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: probe.as_entire_binding() },
-            ],
-        });
-        Slot { uniform, masks, masks_staging, probe, probe_staging, bind_group }
+        let base = MaskPipeline::new(ctx, "sagging.wgsl", SHADER, std::mem::size_of::<SaggingParams>() as u64, "heavy-cable")?;
+        Ok(SaggingPipeline { base, pipelines: super::context::PipelineCache::new("heavy-cable") })
     }
 
     /// Evaluate the scenario's grid; with `keep`, also return every slab's
@@ -202,72 +132,20 @@ impl SaggingPipeline {
         if dispatches.is_empty() {
             return Ok((volume, raw));
         }
-        let pipeline = self.pipeline(ctx, overrides)?;
-        let slots = [self.slot(ctx, plan.slab_points, overrides), self.slot(ctx, plan.slab_points, overrides)];
-        ctx.check("allocating slab buffers")?;
-        progress.set_length(plan.slabs);
-        let mut kept = keep.then_some(&mut raw.slabs);
-        let mut pending: Option<InFlight> = None;
-        for (slab, dispatch) in dispatches.iter().enumerate() {
-            let slot_index = slab % 2;
-            let slot = &slots[slot_index];
-            let points = dispatch.params.points as u64;
-            ctx.queue.write_buffer(&slot.uniform, 0, bytemuck::bytes_of(&dispatch.params));
-            let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sagging slab") });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sagging"), timestamp_writes: None });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &slot.bind_group, &[]);
-                pass.dispatch_workgroups(dispatch.workgroups[0], dispatch.workgroups[1], 1);
+        let pipeline = self.base.pipeline(ctx, &self.pipelines, &overrides, &overrides.constants())?;
+        let jobs: Vec<SlabJob<'_>> =
+            dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points as u64 }).collect();
+        let probe_words = if overrides.probe { PROBE_WORDS as u64 } else { 0 };
+        self.base.run(ctx, &pipeline, SlotSize { slab_points: plan.slab_points, extra_words: probe_words }, &jobs, progress, |i, masks, probe| {
+            read_slab(masks, &dispatches[i], &mut volume);
+            if keep {
+                raw.slabs.push((dispatches[i], SagBuffers { masks: words(masks), probe: probe.map(words).unwrap_or_default() }));
             }
-            encoder.copy_buffer_to_buffer(&slot.masks, 0, &slot.masks_staging, 0, points.div_ceil(4) * 4);
-            if let Some(staging) = &slot.probe_staging {
-                encoder.copy_buffer_to_buffer(&slot.probe, 0, staging, 0, points * 4 * PROBE_WORDS as u64);
-            }
-            let submission = ctx.queue.submit([encoder.finish()]);
-            // While this slab computes, copy out the previous one.
-            if let Some(done) = pending.take() {
-                read_back(ctx, &slots[done.slot], &done, &mut volume, kept.as_deref_mut())?;
-                progress.inc(1);
-            }
-            pending = Some(InFlight { slot: slot_index, dispatch: *dispatch, submission });
-        }
-        if let Some(done) = pending.take() {
-            read_back(ctx, &slots[done.slot], &done, &mut volume, kept)?;
-            progress.inc(1);
-        }
+            Ok(())
+        })?;
         ctx.check("evaluating the grid with heavy cables")?;
         Ok((volume, raw))
     }
-}
-
-/// Map a slot's staging buffers once its submission is done, copy the
-/// masks into the volume and, when `kept`, keep the slab's words.
-fn read_back(ctx: &GpuContext, slot: &Slot, slab: &InFlight, volume: &mut WorkspaceVolume, kept: Option<&mut Vec<(SagDispatch, SagBuffers)>>) -> Result<()> {
-    let n = slab.dispatch.params.points as u64;
-    let mask_bytes = n.div_ceil(4) * 4;
-    let probe_bytes = n * 4 * PROBE_WORDS as u64;
-    ctx.map_read(&slot.masks_staging, mask_bytes, slab.submission.clone())?;
-    if let Some(p) = &slot.probe_staging {
-        ctx.map_read(p, probe_bytes, slab.submission.clone())?;
-    }
-    {
-        let masks = slot.masks_staging.slice(..mask_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
-        read_slab(&masks, &slab.dispatch, volume);
-        if let Some(kept) = kept {
-            let words = |b: &[u8]| b.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect::<Vec<u32>>();
-            let probe = match &slot.probe_staging {
-                Some(p) => words(&p.slice(..probe_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?),
-                None => Vec::new(),
-            };
-            kept.push((slab.dispatch, SagBuffers { masks: words(&masks), probe }));
-        }
-    }
-    slot.masks_staging.unmap();
-    if let Some(p) = &slot.probe_staging {
-        p.unmap();
-    }
-    Ok(())
 }
 
 impl super::GpuBackend {

@@ -29,10 +29,10 @@ pub enum Error {
     #[error("bad override `{raw}`: {message}")]
     Override { raw: String, message: String },
 
-    #[error(
-        "the grid is too large: {nodes} nodes need {needed} of memory for the volume, but only {available} {by}; use a coarser spacing or smaller grid bounds"
-    )]
-    GridTooLarge { nodes: usize, needed: Bytes, available: Bytes, by: &'static str },
+    /// `what` names the grid (the volume, a coverage section, the footprint
+    /// sweep's ground grid), `fix` the key or flag that sets its size.
+    #[error("the grid is too large: {nodes} nodes need {needed} of memory for {what}, but only {available} {by}; {fix}")]
+    GridTooLarge { nodes: usize, needed: Bytes, available: Bytes, by: &'static str, what: String, fix: String },
 
     #[error("cannot write output {path}")]
     Output { path: PathBuf, source: std::io::Error },
@@ -48,6 +48,11 @@ pub enum Error {
     /// Standard output is unwritable (e.g. redirected to a full disk).
     #[error("cannot write to standard output")]
     Stdout(#[source] std::io::Error),
+
+    /// Standard error is unwritable: a note or warning the user should see
+    /// cannot be shown, so the command stops before it commits anything.
+    #[error("cannot write to standard error")]
+    Stderr(#[source] std::io::Error),
 
     #[error("no GPU adapter found; {0}. The CPU backend needs none")]
     NoGpuAdapter(String),

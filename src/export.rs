@@ -152,8 +152,13 @@ fn write_nrrd(w: &mut impl Write, g: &Grid, name: &str, values: Values) -> io::R
 /// (nz, ny, nx), u8), refusing a file of another shape or type.
 pub fn read_mask_npy(path: &std::path::Path, grid: &Grid) -> Result<Vec<u8>, String> {
     let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-    let file = std::fs::File::open(path).map_err(|e| format!("cannot read {name}: {e}"))?;
-    let npy = npyz::NpyFile::new(io::BufReader::new(file)).map_err(|e| format!("{name} is not an .npy file: {e}"))?;
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    read_mask_npy_bytes(&name, &bytes, grid)
+}
+
+/// [`read_mask_npy`] of a file's bytes (`name` for messages).
+pub fn read_mask_npy_bytes(name: &str, bytes: &[u8], grid: &Grid) -> Result<Vec<u8>, String> {
+    let npy = npyz::NpyFile::new(bytes).map_err(|e| format!("{name} is not an .npy file: {e}"))?;
     let want = [grid.nz as u64, grid.ny as u64, grid.nx as u64];
     if npy.shape() != want || npy.order() != npyz::Order::C {
         return Err(format!("{name} has shape {:?}, not the summary's grid (nz, ny, nx) = {want:?} in C order", npy.shape()));

@@ -324,7 +324,31 @@ fn caspr(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Res
 }
 
 fn wirex(path: &Path, doc: &roxmltree::Document, options: &ImportOptions) -> Result<Imported> {
-    let robot = doc.descendants().find(|n| n.has_tag_name("robot")).ok_or_else(|| bad(path, "no <robot> in the .wcrfx"))?;
+    let robots: Vec<_> = doc.descendants().filter(|n| n.has_tag_name("robot")).collect();
+    let robot = match robots[..] {
+        [] => return Err(bad(path, "no <robot> in the .wcrfx")),
+        [r] => r,
+        _ => return Err(bad(path, format!("{} <robot> elements: a .wcrfx for cablespace holds one robot (split the file, one robot each)", robots.len()))),
+    };
+    // A point-mass platform has three translational degrees of freedom.
+    match robot.attribute("motionpattern") {
+        None | Some("3T") => {}
+        Some(other) => {
+            return Err(bad(
+                path,
+                format!(
+                    "motionpattern=\"{other}\": cablespace models a point-mass platform that translates in 3-D (motionpattern=\"3T\"); \
+                     a pattern with rotations (R) or fewer translations is another robot, whose workspace this model does not describe"
+                ),
+            ));
+        }
+    }
+    for tag in ["geometry", "platform"] {
+        let n = robot.children().filter(|c| c.has_tag_name(tag)).count();
+        if n > 1 {
+            return Err(bad(path, format!("the robot has {n} <{tag}> elements: a point-mass robot has one (which one is meant cannot be guessed)")));
+        }
+    }
     let attr_point = |n: roxmltree::Node, what: &str| -> Result<DVec3> {
         let c = |a: &str| n.attribute(a).ok_or_else(|| bad(path, format!("{what} lacks `{a}`"))).and_then(|v| number(path, what, v));
         Ok(DVec3::new(c("x")?, c("y")?, c("z")?))

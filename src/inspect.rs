@@ -59,7 +59,8 @@ pub struct CableForce {
     /// The cable's length between platform and pulley (what a controller
     /// commands), m.
     pub length_m: f64,
-    /// The largest sag below the chord, m.
+    /// The largest distance of the cable from its chord, square to it, m
+    /// ([`crate::physics::catenary::Catenary::offset_from_chord`]).
     pub sag_m: f64,
 }
 
@@ -299,6 +300,12 @@ fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepor
     if chords.iter().any(|l| !l.is_finite()) {
         return Err(Error::Pose(format!("the pose ({}, {}, {}) is too far from the rig for its cable lengths to be represented", x.x, x.y, x.z)));
     }
+    if x.z < 0.0 {
+        return Err(Error::Pose(format!(
+            "the pose ({}, {}, {}) is below the ground z = 0, where heavy cables may not hang (give a height z ≥ 0)",
+            x.x, x.y, x.z
+        )));
+    }
     let eval = SagEvaluator::new(robot, motion);
     let pose = eval.pose(x);
     let describe = |i: usize, why: CableLimit| match why {
@@ -358,7 +365,7 @@ fn inspect_sagging(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseRepor
                 cables: states.map(|s| {
                     (0..4)
                         .map(|i| {
-                            let sag = if pose.cables[i].vertical.is_some() { 0.0 } else { pose.cables[i].catenary.sag(s[i].horizontal) };
+                            let sag = if pose.cables[i].vertical.is_some() { 0.0 } else { pose.cables[i].catenary.offset_from_chord(s[i].horizontal) };
                             CableForce::sagging(i + 1, &s[i], sag)
                         })
                         .collect()

@@ -29,9 +29,13 @@ fn main() -> ExitCode {
             while cablespace::output::interrupted() {
                 std::thread::sleep(std::time::Duration::from_millis(50));
             }
-            eprintln!("error: {e:#}");
+            // Never a panic: with standard error unwritable the exit code
+            // is all that is left to say it.
+            use std::io::Write as _;
+            let mut err = std::io::stderr().lock();
+            let _ = writeln!(err, "error: {e:#}");
             if let Some(hint) = cli::hint(&e) {
-                eprintln!("hint: {hint}");
+                let _ = writeln!(err, "hint: {hint}");
             }
             if cli::is_user_error(&e) { ExitCode::from(2) } else { ExitCode::FAILURE }
         }

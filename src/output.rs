@@ -107,6 +107,10 @@ pub struct OutputDir {
     staged: std::cell::RefCell<Vec<(tempfile::TempPath, PathBuf)>>,
     /// Files to delete at `commit` (superseded outputs).
     removals: std::cell::RefCell<Vec<PathBuf>>,
+    /// The completion markers of subdirectories absorbed into this commit
+    /// ([`Self::absorb`]): moved aside first and placed after every other
+    /// file, before this directory's own marker.
+    inner_markers: Vec<PathBuf>,
 }
 
 impl OutputDir {
@@ -191,7 +195,28 @@ impl OutputDir {
     }
 
     fn new(path: PathBuf, created: Vec<PathBuf>) -> Self {
-        OutputDir { path, created, staged: Default::default(), removals: Default::default() }
+        OutputDir { path, created, staged: Default::default(), removals: Default::default(), inner_markers: Vec::new() }
+    }
+
+    /// The subdirectory `name`, prepared (created if missing, checked
+    /// writable), for files that are to commit with this directory's: stage
+    /// into it, then hand it to [`Self::absorb`]. Until this directory's
+    /// commit nothing in the subdirectory changes.
+    pub fn subdir(&self, name: &str) -> Result<OutputDir> {
+        OutputDir::prepare(self.path.join(name))
+    }
+
+    /// Take over everything `child` (a [`Self::subdir`]) has staged, the
+    /// files it removes and the directories it created: this directory's
+    /// [`Self::commit`] places them all, or none. The child's `marker` goes
+    /// in after every other file and before this directory's own marker.
+    pub fn absorb(&mut self, mut child: OutputDir, marker: Option<&str>) {
+        let marker = marker.map(|m| child.path.join(m));
+        self.staged.get_mut().extend(child.staged.take());
+        self.removals.get_mut().extend(child.removals.take());
+        self.inner_markers.extend(std::mem::take(&mut child.inner_markers));
+        self.inner_markers.extend(marker);
+        self.created.append(&mut child.created);
     }
 
     pub fn path(&self) -> &Path {
@@ -277,14 +302,22 @@ impl OutputDir {
     pub fn commit(self, marker: Option<&str>) -> Result<Vec<PathBuf>> {
         let marker = marker.map(|m| self.path.join(m));
         let mut staged = self.staged.take();
-        if let Some(m) = &marker {
-            let (last, mut rest): (Vec<_>, Vec<_>) = staged.into_iter().partition(|(_, t)| t == m);
-            rest.extend(last);
-            staged = rest;
-        }
-        // Old files to move aside: the marker first, then the removals and
-        // the targets of the new files.
+        // Order: every other file, the absorbed subdirectories' markers,
+        // this directory's marker.
+        let (inner, rest): (Vec<_>, Vec<_>) = staged.into_iter().partition(|(_, t)| self.inner_markers.contains(t));
+        let (last, mut rest): (Vec<_>, Vec<_>) = rest.into_iter().partition(|(_, t)| marker.as_ref() == Some(t));
+        rest.extend(inner);
+        rest.extend(last);
+        staged = rest;
+        // Old files to move aside: the markers first (so an old one never
+        // vouches for new files), then the removals and the targets of the
+        // new files.
         let mut old: Vec<PathBuf> = marker.iter().cloned().collect();
+        for m in &self.inner_markers {
+            if !old.contains(m) {
+                old.push(m.clone());
+            }
+        }
         for path in self.removals.take().into_iter().chain(staged.iter().map(|(_, t)| t.clone())) {
             if !old.contains(&path) {
                 old.push(path);
@@ -416,6 +449,15 @@ impl ResultFiles for OutputDir {
 impl ResultFiles for Path {
     fn read(&self, name: &str) -> Option<Vec<u8>> {
         std::fs::read(self.join(name)).ok()
+    }
+    fn location(&self) -> &Path {
+        self
+    }
+}
+
+impl ResultFiles for PathBuf {
+    fn read(&self, name: &str) -> Option<Vec<u8>> {
+        self.as_path().read(name)
     }
     fn location(&self) -> &Path {
         self

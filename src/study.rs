@@ -244,6 +244,14 @@ pub fn load_with(path: &Path, extra: &[Override]) -> Result<Study> {
         (None, Some(list)) => variant_rows(path, list)?,
         (None, None) => (Vec::new(), vec![Vec::new()]),
     };
+    // A --set of a key the study varies would be silently overruled by
+    // every variant: refused, naming it.
+    if let Some(o) = extra.iter().find(|o| keys.contains(&o.key())) {
+        return Err(invalid(
+            path,
+            format!("--set {}: the study varies {} itself, so every variant would overrule it; drop the --set or change the study's values", o.key(), o.key()),
+        ));
+    }
     let mut variants = Vec::with_capacity(rows.len());
     for (index, inputs) in rows.into_iter().enumerate() {
         let mut overrides = base_overrides.clone();

@@ -30,6 +30,9 @@ pub struct Trajectory {
     pub samples: Vec<Sample>,
     /// Whether the file gave the accelerations (else finite differences).
     pub accelerations_given: bool,
+    /// Columns of the file's header that are not read (not t, x, y, z,
+    /// ax, ay, az): said to the user, who may have meant one of those.
+    pub ignored_columns: Vec<String>,
 }
 
 /// Most samples a move may have: 200,000 (e.g. a 33-minute move at 100 Hz).
@@ -63,7 +66,8 @@ const COLUMNS: [&str; 7] = ["t", "x", "y", "z", "ax", "ay", "az"];
 
 impl Trajectory {
     /// Read a CSV with a header naming `t,x,y,z` and optionally `ax,ay,az`
-    /// (any order, case-insensitive, other columns ignored; none of these
+    /// (any order, case-insensitive; other columns are not read and are
+    /// listed in `ignored_columns`; none of these
     /// named twice). Times must increase strictly; without accelerations at
     /// least three samples are needed, a step of at least [`MIN_FD_STEP_S`],
     /// and the finite-difference accelerations must be within
@@ -201,7 +205,8 @@ impl Trajectory {
                 s.acceleration = a;
             }
         }
-        Ok(Trajectory { samples, accelerations_given: given })
+        let ignored_columns = header.iter().filter(|h| !COLUMNS.contains(&h.as_str())).cloned().collect();
+        Ok(Trajectory { samples, accelerations_given: given, ignored_columns })
     }
 }
 

@@ -107,6 +107,13 @@ impl WindSection {
                 return Err(Invalid(format!("{key} = {} must not be negative", num(v))));
             }
         }
+        for (key, v, range, unit, covers) in [
+            ("wind.speed", self.speed, (0.0, 100.0), "m/s", "0 to 100 m/s; a hurricane blows 70"),
+            ("wind.drag_area", self.drag_area, (0.0, 1e3), "m²", "0 to 1000 m² of platform"),
+            ("wind.air_density", self.air_density, (0.0, 10.0), "kg/m³", "air at sea level is 1.225"),
+        ] {
+            crate::config::validate::within_physical(key, v, range, unit, covers)?;
+        }
         if self.air_density == 0.0 {
             return Err(Invalid("wind.air_density = 0 must be positive (air at sea level: 1.225 kg/m³)".into()));
         }

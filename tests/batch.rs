@@ -413,20 +413,27 @@ fn the_size_check_counts_the_maps_a_study_asks_for() {
     assert_eq!(rows(&fits).len(), 2);
 }
 
-/// `batch --set` changes every variant's base; a swept key keeps its swept
-/// values.
+/// `batch --set` changes every variant's base; a --set of a swept key is
+/// refused (every variant would overrule it, so it would be ignored).
 #[test]
 fn batch_set_overrides_the_base_of_every_variant() {
     let dir = tempfile::tempdir().unwrap();
     let study = dir.path().join("s.toml");
     std::fs::write(&study, "[study]\nname = \"s\"\n[sweep]\n\"robot.mass\" = [20, 30]\n").unwrap();
     let out = dir.path().join("o");
-    ok(&["batch", study.to_str().unwrap(), "--backend", "cpu", "-q", "--set", "grid.spacing=2", "--set", "robot.mass=99", "--out", out.to_str().unwrap()]);
+    for bad in ["robot.mass=99", "robot.mass=-1"] {
+        let o = cablespace(&["batch", study.to_str().unwrap(), "--backend", "cpu", "-q", "--set", "grid.spacing=2", "--set", bad, "--out", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains("--set robot.mass: the study varies robot.mass"), "{stderr}");
+        assert!(!out.exists());
+    }
+    ok(&["batch", study.to_str().unwrap(), "--backend", "cpu", "-q", "--set", "grid.spacing=2", "--out", out.to_str().unwrap()]);
     let rows = rows(&out);
     assert_eq!(rows.len(), 2);
     for (row, mass) in rows.iter().zip([20.0, 30.0]) {
         assert_eq!(row["config"]["grid"]["spacing"].as_f64(), Some(2.0));
-        assert_eq!(row["config"]["robot"]["mass"].as_f64(), Some(mass), "the swept key keeps its value");
+        assert_eq!(row["config"]["robot"]["mass"].as_f64(), Some(mass));
         assert_eq!(row["grid"]["spacing_m"].as_f64(), Some(2.0));
     }
     // A bad override is refused before any directory exists.

@@ -248,6 +248,10 @@ fn cable_shape_integrated_from_its_tension_lands_on_the_pulley() {
             let sag_tol = 1e-6 * span.max(rise.abs()).max(sag) + 1e-9;
             worst_sag = worst_sag.max((cat.sag(h) - sag).abs() / span.max(rise.abs()).max(sag));
             assert!((cat.sag(h) - sag).abs() <= sag_tol, "{ctx}: sag {} vs integrated {sag}", cat.sag(h));
+            // Square to the chord (what `tensions` reports as sag_m): the
+            // integrated point's distance from the chord's line.
+            let square = sag / (1.0 + (rise / span).powi(2)).sqrt();
+            assert!((cat.offset_from_chord(h) - square).abs() <= sag_tol, "{ctx}: offset {} vs integrated {square}", cat.offset_from_chord(h));
             // The lowest point's depth below the platform, at s* = −V/w where
             // the tension turns horizontal (inside the cable), by integration.
             let s_low = -s.vertical / w;
@@ -1189,7 +1193,8 @@ fn light_cables_converge_to_the_straight_bitmask() {
     assert!(cablespace::physics::PoseEvaluator::new(&zero.robot, &zero.motion).sag.is_none(), "density 0 takes the straight code path");
     assert_eq!(cpu::evaluate(&zero, &ProgressBar::hidden()).unwrap().data, straight, "density 0 is the straight code bit for bit");
     let mut counts = Vec::new();
-    for rho in ["1e-2", "1e-3", "1e-5", "1e-7"] {
+    // Down to the lightest cable modelled (10⁻⁵ N/m: 1.02·10⁻⁶ kg/m here).
+    for rho in ["1e-2", "1e-3", "1e-5", "1.1e-6"] {
         let sag = volume(&["grid.spacing=2", &format!("cables.linear_density={rho}")]);
         assert_eq!(sag.len(), straight.len());
         let differ = sag.iter().zip(&straight).filter(|(a, b)| a != b).count();
@@ -1201,7 +1206,7 @@ fn light_cables_converge_to_the_straight_bitmask() {
         assert!(counts[k].1 <= counts[k - 1].1, "differing voxels do not decrease: {counts:?}");
     }
     assert!(counts[0].1 > counts[counts.len() - 1].1, "no convergence seen: {counts:?}");
-    assert_eq!(counts.last().unwrap().1, 0, "1e-7 kg/m differs from straight cables: {counts:?}");
+    assert_eq!(counts.last().unwrap().1, 0, "1.1e-6 kg/m differs from straight cables: {counts:?}");
 }
 
 // ---------------------------------------------------------------------------

@@ -260,7 +260,7 @@ fn check_path_holds_a_move_against_the_wind_from_every_direction() {
             Sample { t, position, acceleration }
         })
         .collect();
-    let trajectory = Trajectory { samples: samples.clone(), accelerations_given: true };
+    let trajectory = Trajectory { samples: samples.clone(), accelerations_given: true, ignored_columns: Vec::new() };
     let report = check_in_wind(&s.robot, Some(wind), &trajectory);
     assert_eq!(report.wind_n, Some(wind.force_n));
     let band = 1e-5 * wind.force_n + 1e-6 * s.robot.tension_max;

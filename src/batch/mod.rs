@@ -174,11 +174,12 @@ pub fn check(study: &Study) -> Result<()> {
         if study.outputs.contains(&Output::Footprint) || study.outputs.contains(&Output::Sections) {
             let ground = v.scenario.with_ground_grid(study.footprint_spacing).map_err(|e| name(v, e))?;
             let nodes = ground.grid.len();
-            crate::volume::check_memory(nodes, nodes as u64).map_err(|e| name(v, e))?;
+            crate::volume::check_memory_for(nodes, nodes as u64, "the ground footprint", "its grid is set by study.footprint_spacing: give a coarser one")
+                .map_err(|e| name(v, e))?;
         }
         if let Some(plan) = &v.coverage {
             for &z in &plan.heights {
-                crate::sections::coverage::checked_plane(&v.scenario, z, plan.spacing_m).map_err(|e| name(v, e))?;
+                crate::sections::coverage::checked_plane(&v.scenario, z, plan.spacing_m, "study.footprint_spacing").map_err(|e| name(v, e))?;
             }
         }
     }

@@ -19,7 +19,7 @@ pub struct BatchArgs {
     /// Output directory (default: results/<study name>).
     #[arg(long, short, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Override one config key of every variant's base, e.g. --set grid.spacing=0.25 (repeatable; a swept key keeps its swept values).
+    /// Override one config key of every variant's base, e.g. --set grid.spacing=0.25 (repeatable; a key the study varies is refused).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<cablespace::config::Override>,
     #[command(flatten)]
@@ -52,6 +52,12 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
     cablespace::batch::check(&study)?;
     let shard = args.shard.unwrap_or(cablespace::study::Shard::ALL);
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&study.name));
+    // Said before the directory exists: a batch commits each variant as it
+    // finishes (so that it resumes), and an unwritable standard output
+    // must stop it before the first.
+    if !quiet && args.plan.is_none() {
+        emit(&format!("study {}: {} variants into {}\n", study.name, study.variants.len(), dir.display()))?;
+    }
     let out = OutputDir::prepare(&dir)?;
     let lock = match cablespace::batch::lock(&dir, shard) {
         Ok(lock) => lock,

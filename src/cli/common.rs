@@ -130,6 +130,19 @@ pub(super) fn emit(text: &str) -> Result<()> {
     }
 }
 
+/// Write one line to standard error (a note, a warning, progress). A
+/// closed pipe is ignored; any other failure (`2>/dev/full`) fails the
+/// command with exit 2 before it commits anything: a run whose warnings
+/// nobody could see does not quietly leave results behind.
+pub(crate) fn note(line: impl std::fmt::Display) -> Result<()> {
+    let mut err = std::io::stderr().lock();
+    match writeln!(err, "{line}").and_then(|()| err.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(cablespace::Error::Stderr(e).into()),
+    }
+}
+
 /// Print the summary of a run that succeeded, then commit its outputs
 /// (`marker` last); or clean up after one that failed.
 ///
@@ -161,7 +174,7 @@ pub fn parse_failure(e: clap::Error) -> std::process::ExitCode {
     let printed = e.print().and_then(|()| std::io::stdout().flush());
     match printed {
         Err(io) if io.kind() != std::io::ErrorKind::BrokenPipe => {
-            eprintln!("error: cannot write to standard output: {io}");
+            let _ = writeln!(std::io::stderr(), "error: cannot write to standard output: {io}");
             std::process::ExitCode::from(2)
         }
         _ if informational => std::process::ExitCode::SUCCESS,
@@ -189,12 +202,12 @@ pub(super) fn select_engine(args: &EngineArgs, quiet: bool) -> Result<Engine> {
 
 pub(super) fn select_engine_for(choice: BackendChoice, adapter: Option<&str>, quiet: bool) -> Result<Engine> {
     if let (BackendChoice::Cpu, Some(a), false) = (choice, adapter, quiet) {
-        eprintln!("warning: --adapter {a} is ignored with --backend cpu");
+        note(format!("warning: --adapter {a} is ignored with --backend cpu"))?;
     }
     let engine = Engine::select(choice, adapter)?;
     // Say why when auto did not take the adapter one might expect.
     if choice == BackendChoice::Auto && matches!(engine.device, cablespace::backend::Device::Cpu) && !quiet {
-        eprintln!("note: using the CPU backend ({})", engine.chosen_because);
+        note(format!("note: using the CPU backend ({})", engine.chosen_because))?;
     }
     Ok(engine)
 }

@@ -11,7 +11,7 @@ use clap::{Args, Parser};
 use cablespace::output::OutputDir;
 use cablespace::report::compare::{self, Side};
 
-use super::common::{EngineArgs, ValueList, usage};
+use super::common::{EngineArgs, ValueList, finish, note, usage};
 use super::sections::RunArgs;
 
 #[derive(Debug, Args)]
@@ -76,6 +76,15 @@ fn heights_of(input: &Input) -> Result<Vec<f64>> {
     }
 }
 
+/// The directory name of a rig's run inside the comparison's directory:
+/// its name with anything that is not a letter, a digit, `-`, `_` or `.`
+/// replaced by `_` (names are labels and may hold any text).
+fn directory_name(name: &str) -> String {
+    let safe: String = name.chars().map(|c| if c.is_alphanumeric() || matches!(c, '-' | '_' | '.') { c } else { '_' }).collect();
+    let safe = safe.trim_start_matches('.').to_string();
+    if safe.is_empty() { "rig".to_string() } else { safe }
+}
+
 pub fn run(args: &CompareArgs, quiet: bool) -> Result<()> {
     let ((a, grid_a), (b, grid_b)) = (input(&args.a)?, input(&args.b)?);
     // The grids must line up before either rig is run.
@@ -89,51 +98,92 @@ pub fn run(args: &CompareArgs, quiet: bool) -> Result<()> {
             if a.is_empty() || b.is_empty() || a == b { ["A".to_string(), "B".to_string()] } else { [a, b] }
         }
     };
-    if names[0] == names[1] || names.iter().any(|n| n.is_empty() || n.contains(['/', '\\']) || n.starts_with('.')) {
-        return Err(usage(format!("--names {},{}: two different names, without slashes or a leading dot", names[0], names[1])));
+    if names[0] == names[1] || names.iter().any(|n| n.is_empty() || n.chars().count() > 80 || n.chars().any(char::is_control)) {
+        return Err(usage(format!("--names {},{}: two different names of 1 to 80 characters on one line", names[0], names[1])));
     }
-    let out = OutputDir::prepare(&args.out)?;
-    out.remove_stale_temporaries();
+    let mut dir_names = names.clone().map(|n| directory_name(&n));
+    if dir_names[0] == dir_names[1] {
+        dir_names = [format!("{}-a", dir_names[0]), format!("{}-b", dir_names[1])];
+    }
     let heights = heights_of(&inputs[0])?;
-    let mut dirs = Vec::new();
-    for (input, name) in inputs.iter().zip(&names) {
-        dirs.push(match input {
-            Input::Results(dir) => dir.clone(),
-            Input::Config(path) => {
-                let dir = args.out.join(name);
-                let mut run = DefaultRun::try_parse_from(["run"]).context("run's defaults")?.run;
-                run.scenario.config = Some(path.clone());
-                run.engine = args.engine.clone();
-                run.out = dir.clone();
-                if !heights.is_empty() {
-                    run.sweep.working_heights = Some(ValueList(heights.clone()));
+    // One transaction for the whole comparison: the runs of configs are
+    // staged in subdirectories and commit with the comparison's own files,
+    // so an interrupt or a failure anywhere leaves the directory as it was.
+    let mut out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
+    // Each side's results: committed before, or staged by its run now.
+    let mut runs: Vec<Option<OutputDir>> = Vec::new();
+    let staged = (|| -> Result<()> {
+        for (input, dir_name) in inputs.iter().zip(&dir_names) {
+            runs.push(match input {
+                Input::Results(_) => None,
+                Input::Config(path) => {
+                    let sub = out.subdir(dir_name)?;
+                    let mut run = DefaultRun::try_parse_from(["run"]).context("run's defaults")?.run;
+                    run.scenario.config = Some(path.clone());
+                    run.engine = args.engine.clone();
+                    run.out = sub.path().to_path_buf();
+                    if !heights.is_empty() {
+                        run.sweep.working_heights = Some(ValueList(heights.clone()));
+                    }
+                    if !quiet {
+                        note(format!("running {} → {}", path.display(), sub.path().display()))?;
+                    }
+                    let staged = super::sections::stage_main_job(&run, &sub, true).with_context(|| format!("running {}", path.display()));
+                    if let Err(e) = staged {
+                        sub.abandon();
+                        return Err(e);
+                    }
+                    Some(sub)
                 }
-                if !quiet {
-                    eprintln!("running {} → {}", path.display(), dir.display());
-                }
-                super::sections::run_main_job(&run, true).with_context(|| format!("running {}", path.display()))?;
-                dir
+            });
+        }
+        Ok(())
+    })();
+    let result = staged.and_then(|()| {
+        let side = |i: usize| -> Result<&dyn cablespace::output::ResultFiles> {
+            match (&runs[i], &inputs[i]) {
+                (Some(sub), _) => Ok(sub),
+                (None, Input::Results(dir)) => Ok(dir),
+                (None, Input::Config(path)) => Err(anyhow::anyhow!("{} was not run", path.display())),
             }
-        });
-    }
-    let result = compare::write_comparison(&Side { name: &names[0], dir: &dirs[0] }, &Side { name: &names[1], dir: &dirs[1] }, &out);
+        };
+        let (a, b) = (side(0)?, side(1)?);
+        Ok(compare::write_comparison(&Side { name: &names[0], files: a }, &Side { name: &names[1], files: b }, &out)?)
+    });
     let comparison = match result {
         Ok(c) => c,
         Err(e) => {
+            for sub in runs.into_iter().flatten() {
+                sub.abandon();
+            }
             out.abandon();
-            return Err(e.into());
+            return Err(e);
         }
     };
-    out.commit(Some("compare.json"))?;
-    if !quiet {
-        let d = &comparison.dynamic_workspace;
-        println!("{}: {}", names[0], comparison.a.rig);
-        println!("{}: {}", names[1], comparison.b.rig);
-        println!(
-            "dynamic workspace: {} {:.1} m³, {} {:.1} m³; {} only {} nodes ({:.1} m³), {} only {} nodes ({:.1} m³), both {}",
-            names[0], comparison.a.dynamic_m3, names[1], comparison.b.dynamic_m3, names[0], d.only_a_nodes, d.only_a_m3, names[1], d.only_b_nodes, d.only_b_m3, d.both_nodes
-        );
-        println!("wrote {} ({})", args.out.join(compare::COMPARE_PAGE).display(), comparison.files.join(", "));
+    for sub in runs.into_iter().flatten() {
+        out.absorb(sub, Some(super::sections::MAIN_JOB_MARKER));
     }
-    Ok(())
+    let d = &comparison.dynamic_workspace;
+    let text = format!(
+        "{}: {}\n{}: {}\ndynamic workspace: {} {:.1} m³, {} {:.1} m³; {} only {} nodes ({:.1} m³), {} only {} nodes ({:.1} m³), both {}\nwrote {} ({})\n",
+        names[0],
+        comparison.a.rig,
+        names[1],
+        comparison.b.rig,
+        names[0],
+        comparison.a.dynamic_m3,
+        names[1],
+        comparison.b.dynamic_m3,
+        names[0],
+        d.only_a_nodes,
+        d.only_a_m3,
+        names[1],
+        d.only_b_nodes,
+        d.only_b_m3,
+        d.both_nodes,
+        args.out.join(compare::COMPARE_PAGE).display(),
+        comparison.files.join(", ")
+    );
+    finish(out, Ok(text), "compare.json", quiet)
 }

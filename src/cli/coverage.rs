@@ -50,7 +50,7 @@ pub(super) fn plan(scenario: &cablespace::config::Scenario, heights: Option<&Val
     }
     let heights = coverage::heights_for(scenario, heights.map(|h| h.0.as_slice()))?;
     for z in &heights {
-        coverage::checked_plane(scenario, *z, spacing)?;
+        coverage::checked_plane(scenario, *z, spacing, flag)?;
     }
     Ok(CoveragePlan { heights, spacing })
 }

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use cablespace::config::{Rig, Scenario};
+use cablespace::config::{Rig, Scenario, num};
 use cablespace::geometry::{Motion, Robot};
 use cablespace::load::LoadCase;
 use cablespace::volume::Summary;
@@ -10,26 +10,27 @@ use cablespace::volume::Summary;
 /// One line describing the robot.
 pub fn describe_robot(rig: &Rig, robot: &Robot, motion: &Motion) -> String {
     let wind = motion.wind.map_or(String::new(), |w| format!("; {}", w.describe()));
-    format!("{}, a = {} m/s², g = {} m/s²{wind}", describe_rig(rig, robot), motion.acceleration, robot.gravity)
+    format!("{}, a = {} m/s², g = {} m/s²{wind}", describe_rig(rig, robot), num(motion.acceleration), num(robot.gravity))
 }
 
 /// The rig, mass and tension limits (no motion requirement).
 pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
     let rig = match rig {
         Rig::Square { mast_height, mast_spacing, centre } => {
-            let at = if *centre == [0.0, 0.0] { String::new() } else { format!(" centred at ({}, {})", centre[0], centre[1]) };
+            let at = if *centre == [0.0, 0.0] { String::new() } else { format!(" centred at ({}, {})", num(centre[0]), num(centre[1])) };
+            let h = num(*mast_height);
             match mast_spacing {
-                cablespace::config::MastSpacing::Square(b) => format!("square rig H = {mast_height} m, B = {b} m{at}"),
-                cablespace::config::MastSpacing::Rectangle([w, d]) => format!("rectangular rig {w} × {d} m{at}, H = {mast_height} m"),
+                cablespace::config::MastSpacing::Square(b) => format!("square rig H = {h} m, B = {} m{at}", num(*b)),
+                cablespace::config::MastSpacing::Rectangle([w, d]) => format!("rectangular rig {} × {} m{at}, H = {h} m", num(*w), num(*d)),
             }
         }
         Rig::Pulleys(_) => {
-            let p: Vec<String> = robot.pulleys.iter().map(|b| format!("({}, {}, {})", b.x, b.y, b.z)).collect();
+            let p: Vec<String> = robot.pulleys.iter().map(|b| format!("({}, {}, {})", num(b.x), num(b.y), num(b.z))).collect();
             format!("pulleys {}", p.join(" "))
         }
     };
     let cables = if robot.cable.sags() { format!(", {}", robot.cable.describe()) } else { String::new() };
-    format!("{rig}, m = {} kg, {}{cables}", robot.mass, robot.describe_tensions())
+    format!("{rig}, m = {} kg, {}{cables}", num(robot.mass), robot.describe_tensions())
 }
 
 /// Whether the scenario's rig, motion and grid bounds are the paper's Table 1
@@ -82,6 +83,12 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
     let per_case: Vec<String> =
         LoadCase::DYNAMIC.iter().map(|&case| format!("{} {}", case.label(), c.case(case))).collect();
     let _ = writeln!(t, "per load case:     {}", per_case.join(", "));
+    if c.dynamic == 0 {
+        // Said once here; the findings below leave out what an empty
+        // workspace has not got (a top surface, transversals, a layer).
+        let why = if c.static_ == 0 { "no node of the grid holds even the static load" } else { "no node of the grid holds all six axis cases" };
+        let _ = writeln!(t, "no dynamic workspace: {why} (`cablespace tensions --at X,Y,Z` says why at a pose)");
+    }
     let share = |n: u64| if c.static_ > 0 { format!("{:.2} % of static", 100.0 * n as f64 / c.static_ as f64) } else { "-".into() };
     if let (Some(n), Some(v)) = (c.isotropic, summary.volume_m3.isotropic) {
         let _ = writeln!(
@@ -189,6 +196,10 @@ pub(super) fn footprint_text(f: &cablespace::report::FootprintFindings, table1: 
 /// One line per working height: the dynamic section's area, extent, largest
 /// rectangle and the pitch it covers.
 pub(super) fn coverage_text(f: &cablespace::report::CoverageFindings) -> String {
+    if !f.rows.is_empty() && f.rows.iter().all(|r| r.dynamic.area_m2 == 0.0) {
+        let z: Vec<String> = f.rows.iter().map(|r| format!("{}", r.z_m)).collect();
+        return format!("coverage at working heights: no dynamic workspace at z = {} m\n", z.join(", "));
+    }
     let mut t = String::from("coverage at working heights (dynamic workspace; cells of s × s, edges ±s/2):\n");
     for r in &f.rows {
         let d = &r.dynamic;
@@ -216,6 +227,10 @@ pub(super) fn coverage_text(f: &cablespace::report::CoverageFindings) -> String 
 }
 
 pub(super) fn acceleration_maps_text(b: &cablespace::report::AccelerationFindings) -> String {
+    if b.six_axis_nodes == 0 {
+        // No dynamic workspace (said with the volume): nothing to compare.
+        return format!("wrote {}\n", b.files.join(", "));
+    }
     let ratio = b.isotropic_six_axis_ratio.map(|r| format!("{:.2} %", 100.0 * r)).unwrap_or_else(|| "-".into());
     let most = b.six_axis_only_by_height.iter().map(|(_, n)| *n).max().unwrap_or(0);
     let mut t = format!(
@@ -230,6 +245,15 @@ pub(super) fn acceleration_maps_text(b: &cablespace::report::AccelerationFinding
 pub(super) fn findings_text(f: &cablespace::report::Findings, table1: bool) -> String {
     let mut t = String::new();
     let ts = &f.top_surface;
+    if !ts.max_top_m.is_finite() {
+        // No dynamic workspace (said with the volume): no top surface and
+        // no transversal through it.
+        if let Some(fp) = &f.footprint {
+            t.push_str(&footprint_text(fp, table1));
+        }
+        let _ = writeln!(t, "rasters: {}", f.rasters);
+        return t;
+    }
     let _ = writeln!(
         t,
         "top surface (dynamic): centre {}, highest {:.2} m at ({}, {}){}",

@@ -88,7 +88,7 @@ pub enum Command {
 pub fn run(cli: Cli) -> Result<ExitCode> {
     if !cli.quiet {
         for w in cablespace::backend::environment_warnings() {
-            eprintln!("warning: {w}");
+            common::note(format!("warning: {w}"))?;
         }
     }
     let quiet = cli.quiet;

@@ -31,6 +31,13 @@ pub struct CheckPathArgs {
 pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
     let (rig, robot, motion) = args.scenario.load_rig()?;
     let move_ = Trajectory::read_csv(&args.path)?;
+    if !move_.ignored_columns.is_empty() && !quiet {
+        super::common::note(format!(
+            "warning: {}: column(s) {} not read (check-path reads t, x, y, z and ax, ay, az)",
+            args.path.display(),
+            move_.ignored_columns.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", ")
+        ))?;
+    }
     let out = OutputDir::prepare(&args.out)?;
     out.remove_stale_temporaries();
     let report = trajectory::check_in_wind(&robot, motion.wind, &move_);

@@ -24,9 +24,8 @@ pub fn run(args: &ReportArgs, quiet: bool) -> Result<()> {
     let page = cablespace::report::workspace_report(args.dir.as_path())?;
     let out = OutputDir::prepare(&args.dir)?;
     out.write(cablespace::report::REPORT_PAGE, page.as_bytes())?;
-    out.commit(None)?;
-    if !quiet {
-        println!("wrote {}", args.dir.join(cablespace::report::REPORT_PAGE).display());
-    }
-    Ok(())
+    // Said before the commit: an unwritable standard output fails the
+    // command with the page not written, as for every other command.
+    let text = format!("wrote {}\n", args.dir.join(cablespace::report::REPORT_PAGE).display());
+    super::common::finish(out, Ok(text), cablespace::report::REPORT_PAGE, quiet)
 }

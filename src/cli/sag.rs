@@ -61,6 +61,7 @@ pub fn run(args: &SagArgs, quiet: bool) -> Result<()> {
     }
     // Every scenario validated before any directory or work.
     let heavy = base.with_cable_density(rho)?;
+    heavy.check_cables_can_hang().map_err(|m| cablespace::Error::ConfigInvalid { origin: format!("--density {rho}"), message: m.0 })?;
     for d in &densities {
         heavy.with_cable_density(*d)?.with_ground_grid(args.footprint_spacing)?;
     }

@@ -101,6 +101,15 @@ impl SweepFlags {
             return Err(usage(format!("--footprint-spacing {footprint_spacing} must be a positive number of metres")));
         }
         let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(scenario), |h| h.0.clone());
+        // One ground grid at a time: refused here when it cannot fit.
+        let ground = scenario.with_ground_grid(footprint_spacing)?;
+        let (g, per_node) = (ground.grid, cablespace::backend::EvalOptions::default().bytes_per_node(&ground) + 4);
+        cablespace::volume::check_memory_for(
+            g.len(),
+            g.len() as u64 * per_node,
+            "the footprint sweep's ground grid",
+            &format!("its {} × {} nodes at {} m spacing are set by --footprint-spacing: give a coarser one", g.nx, g.ny, cablespace::config::num(footprint_spacing)),
+        )?;
         Ok(SectionOptions { heights, footprint_spacing })
     }
 
@@ -109,13 +118,35 @@ impl SweepFlags {
     }
 }
 
+impl RunArgs {
+    /// Every flag of the main job checked against the scenario.
+    fn plan(&self) -> Result<SectionsPlan> {
+        let volume = self.volume().plan(true)?;
+        let scenario = volume.scenario.clone();
+        let options = self.sweep.options(&scenario)?;
+        let coverage = self.sweep.coverage(&scenario)?;
+        Ok(SectionsPlan { volume: Some(volume), scenario, options, coverage })
+    }
+}
+
 /// `cablespace run`.
 pub fn run_main_job(args: &RunArgs, quiet: bool) -> Result<()> {
-    let volume = args.volume().plan(true)?;
-    let scenario = volume.scenario.clone();
-    let options = args.sweep.options(&scenario)?;
-    let coverage = args.sweep.coverage(&scenario)?;
-    execute(SectionsPlan { volume: Some(volume), scenario, options, coverage }, &args.engine, &args.out, quiet)
+    let plan = args.plan()?;
+    let out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
+    let result = stage_all(plan, &args.engine, &out, quiet);
+    finish(out, result, MAIN_JOB_MARKER, quiet)
+}
+
+/// The file whose presence says a main job's directory is complete.
+pub const MAIN_JOB_MARKER: &str = "summary.json";
+
+/// The main job staged into `out` (a directory that commits later, e.g.
+/// with a comparison's): its summary text.
+pub fn stage_main_job(args: &RunArgs, out: &OutputDir, quiet: bool) -> Result<String> {
+    let plan = args.plan()?;
+    out.remove_stale_temporaries();
+    stage_all(plan, &args.engine, out, quiet)
 }
 
 /// `cablespace sections`.
@@ -123,21 +154,23 @@ pub fn run(args: &SectionsArgs, quiet: bool) -> Result<()> {
     let scenario = args.scenario.load()?;
     let options = args.sweep.options(&scenario)?;
     let coverage = args.sweep.coverage(&scenario)?;
-    execute(SectionsPlan { volume: None, scenario, options, coverage }, &args.engine, &args.out, quiet)
+    let out = OutputDir::prepare(&args.out)?;
+    out.remove_stale_temporaries();
+    let result = stage_all(SectionsPlan { volume: None, scenario, options, coverage }, &args.engine, &out, quiet);
+    finish(out, result, "sections.json", quiet)
 }
 
-fn execute(plan: SectionsPlan, engine: &EngineArgs, out_dir: &std::path::Path, quiet: bool) -> Result<()> {
+/// Stage every file of the plan in `out`; the text to print.
+fn stage_all(plan: SectionsPlan, engine: &EngineArgs, out: &OutputDir, quiet: bool) -> Result<String> {
     let SectionsPlan { volume: volume_plan, scenario, options, coverage } = plan;
     let with_volume = volume_plan.is_some();
-    let out = OutputDir::prepare(out_dir)?;
-    out.remove_stale_temporaries();
-    let result = (|| -> Result<String> {
+    {
         let engine = select_engine(engine, quiet)?;
         let (mut text, volume, acceleration_maps) = match &volume_plan {
             // The main job computes every map too.
             Some(plan) => {
-                let (mut text, job) = stage(plan, &engine, &out, quiet)?;
-                text += &cablespace::mesh::write_models(&scenario, &job.evaluation.volume, job.summary.counts.isotropic.is_some(), &out)?.describe();
+                let (mut text, job) = stage(plan, &engine, out, quiet)?;
+                text += &cablespace::mesh::write_models(&scenario, &job.evaluation.volume, job.summary.counts.isotropic.is_some(), out)?.describe();
                 (text, job.evaluation.volume, Some(job.evaluation.maps))
             }
             None => {
@@ -148,30 +181,29 @@ fn execute(plan: SectionsPlan, engine: &EngineArgs, out_dir: &std::path::Path, q
             }
         };
         let bar = progress_bar(quiet, "sections");
-        let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, &out, &bar)?;
+        let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, out, &bar)?;
         bar.finish_and_clear();
         text.push_str(&findings_text(&findings, is_table1(&scenario)));
         let bar = progress_bar(quiet, "coverage");
-        let covered = cablespace::report::write_coverage(&scenario, &coverage.heights, coverage.spacing, &engine, &out, &bar)?;
+        let covered = cablespace::report::write_coverage(&scenario, &coverage.heights, coverage.spacing, &engine, out, &bar)?;
         bar.finish_and_clear();
         text.push_str(&coverage_text(&covered));
         if let Some(maps) = acceleration_maps.as_ref().filter(|_| scenario.robot.cable.sags()) {
             // Heavy cables: no isotropic or capability maps (not defined).
-            if let Some(name) = cablespace::report::write_winch_map(&scenario, &volume, maps, &engine, &out)? {
+            if let Some(name) = cablespace::report::write_winch_map(&scenario, &volume, maps, &engine, out)? {
                 writeln!(text, "wrote {name} (heavy cables: no isotropic or capability maps, docs/model.md)")?;
             }
         } else if let Some(maps) = &acceleration_maps {
-            let findings = cablespace::report::write_acceleration_maps(&scenario, &volume, maps, &engine, &out)?;
+            let findings = cablespace::report::write_acceleration_maps(&scenario, &volume, maps, &engine, out)?;
             text.push_str(&acceleration_maps_text(&findings));
         }
         writeln!(text, "wrote the section figures and data to {}", out.path().display())?;
         if with_volume {
             // Last: the page shows the files this run commits.
-            let page = cablespace::report::workspace_report(&out)?;
+            let page = cablespace::report::workspace_report(out)?;
             out.write(cablespace::report::REPORT_PAGE, page.as_bytes())?;
             writeln!(text, "wrote {} (open it in a browser: every figure is inside it)", out.path().join(cablespace::report::REPORT_PAGE).display())?;
         }
         Ok(text)
-    })();
-    finish(out, result, if with_volume { "summary.json" } else { "sections.json" }, quiet)
+    }
 }

@@ -149,6 +149,21 @@ impl VolumeArgs {
             winch_cases: maps.settings.winch_cases,
             ..Default::default()
         };
+        // The volume and its maps must fit in memory: refused here, before
+        // any directory or work (the backend checks again as it allocates).
+        let g = scenario.grid;
+        let fix = format!("its grid of {} × {} × {} nodes is set by grid.spacing = {} m and grid.x/y/z: use a coarser spacing or smaller bounds", g.nx, g.ny, g.nz, cablespace::config::num(g.spacing));
+        // The main job then builds the 3-D models on a padded f32 field, with
+        // 160 bytes a triangle (mesh::extract); the count is known only
+        // after the volume, so it is estimated here as a box's surface of
+        // two triangles per face of the grid, twice over (Table 1: 65,852
+        // against the 61,252 of its static model), and checked exactly
+        // again before the models are built.
+        let (nx, ny, nz) = (g.nx as u64, g.ny as u64, g.nz as u64);
+        let triangles = 4 * (nx * ny + ny * nz + nz * nx);
+        let models = if main_job { (nx + 2) * (ny + 2) * (nz + 2) * 4 + triangles * 160 } else { 0 };
+        let (what, needed) = if main_job { ("the volume and its 3-D models", g.len() as u64 * options.bytes_per_node(&scenario) + models) } else { ("the volume", g.len() as u64 * options.bytes_per_node(&scenario)) };
+        cablespace::volume::check_memory_for(g.len(), needed, what, &fix)?;
         Ok(VolumePlan { scenario, options, formats: self.files.format.0.clone(), drive: cablespace::job::WinchDrive { drum_radius_m: maps.settings.drum_radius, platform_speed_m_s: maps.settings.platform_speed } })
     }
 }

@@ -291,7 +291,7 @@ fn default_spacing() -> f64 {
 
 pub use crate::scenario::{Rig, Scenario};
 
-mod validate;
+pub(crate) mod validate;
 
 /// A configuration value that breaks one of the model's invariants (the
 /// message names the key); [`Error::ConfigInvalid`] adds where the
@@ -389,14 +389,18 @@ impl Source<'_> {
 /// Load, override and validate a configuration.
 pub fn load(source: Source<'_>, overrides: &[Override]) -> Result<Scenario, Error> {
     let (config, origin) = parse(source, overrides)?;
-    config.validate().map_err(|message| Error::ConfigInvalid { origin, message: message.0 })
+    let scenario = config.validate().map_err(|message| Error::ConfigInvalid { origin: origin.clone(), message: message.0 })?;
+    scenario.check_cables_can_hang().map_err(|message| Error::ConfigInvalid { origin, message: message.0 })?;
+    Ok(scenario)
 }
 
 /// Load and validate only the rig and motion (for single-pose commands, which
 /// need no grid).
 pub fn load_rig(source: Source<'_>, overrides: &[Override]) -> Result<(Rig, Robot, Motion), Error> {
     let (config, origin) = parse(source, overrides)?;
-    config.validate_rig().map_err(|message| Error::ConfigInvalid { origin, message: message.0 })
+    // The grid and site are checked too (a command that needs no grid still
+    // refuses a config that says grid.spacing = 0).
+    config.validate().map(|s| (s.rig, s.robot, s.motion)).map_err(|message| Error::ConfigInvalid { origin, message: message.0 })
 }
 
 /// Source text → TOML table → overrides → integers widened → typed config.
@@ -418,8 +422,25 @@ fn parse(source: Source<'_>, overrides: &[Override]) -> Result<(Config, String),
     }
     widen_integers(&mut table);
     let config = Config::deserialize(toml::Value::Table(table))
-        .map_err(|e| Error::ConfigSchema { origin: origin.clone(), message: one_line(&e.to_string()) })?;
+        .map_err(|e| Error::ConfigSchema { origin: origin.clone(), message: plain_schema_message(&one_line(&e.to_string())) })?;
     Ok((config, origin))
+}
+
+/// serde's message without the Rust type names it carries ("expected
+/// struct RobotSection in `robot`" reads "expected a table of keys
+/// ([robot] …) in `robot`").
+fn plain_schema_message(message: &str) -> String {
+    let mut out = String::new();
+    let mut rest = message;
+    while let Some(at) = rest.find("struct ") {
+        out.push_str(&rest[..at]);
+        let after = &rest[at + "struct ".len()..];
+        let end = after.find(|c: char| !c.is_alphanumeric()).unwrap_or(after.len());
+        out.push_str("a table of keys (a [section] or { key = value, … })");
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 fn one_line(s: &str) -> String {

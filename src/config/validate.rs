@@ -30,8 +30,12 @@ impl Config {
     pub fn validate(&self) -> Result<Scenario, Invalid> {
         let (rig, robot, motion) = self.validate_rig()?;
         let grid = self.grid.resolve(&robot)?;
-        if let Some(line) = cables_too_heavy(&robot, &grid) {
-            return Err(Invalid(line));
+        if robot.cable.sags() && grid.origin.z < 0.0 {
+            return Err(Invalid(format!(
+                "grid.z starts at {} m, below the ground z = 0, where heavy cables (cables.linear_density > 0) may not hang: \
+                 the platform flies above the ground (set grid.z = [0, …])",
+                num(grid.origin.z)
+            )));
         }
         let site = self.site.resolve(&robot)?;
         Ok(Scenario { rig, robot, motion, grid, grid_spec: self.grid.clone(), site, site_spec: self.site.clone() })
@@ -86,10 +90,15 @@ impl Config {
                 return Err(Invalid("the rig needs robot.mast_height and robot.mast_spacing (or robot.pulleys)".into()));
             }
         };
+        // The keys the pulleys come from, for the messages about them.
+        let from = match rig {
+            Rig::Square { .. } => " (from robot.mast_height, robot.mast_spacing and robot.centre)",
+            Rig::Pulleys(_) => " (robot.pulleys)",
+        };
         for (i, p) in pulleys.iter().enumerate() {
             if p.abs().max_element() > MAX_COORDINATE_M {
                 return Err(Invalid(format!(
-                    "pulley {} at ({}, {}, {}) m is more than {} m from the origin along an axis: cablespace resolves rigs up to 10 km",
+                    "pulley {} at ({}, {}, {}) m{from} is more than {} m from the origin along an axis: cablespace resolves rigs up to 10 km",
                     i + 1,
                     num(p.x),
                     num(p.y),
@@ -104,16 +113,20 @@ impl Config {
                 let d = pulleys[a].distance(pulleys[b]);
                 if d < MIN_PULLEY_DISTANCE {
                     return Err(Invalid(format!(
-                        "pulleys {} and {} coincide (at {:?}, {d:.3e} m apart): each cable needs its own pulley",
+                        "pulleys {} and {} coincide{from} (at ({}, {}, {}) m, {d:.3e} m apart): each cable needs its own pulley",
                         a + 1,
                         b + 1,
-                        pulleys[a].to_array()
+                        num(pulleys[a].x),
+                        num(pulleys[a].y),
+                        num(pulleys[a].z)
                     )));
                 }
             }
         }
         positive("robot.mass", r.mass)?;
         non_negative("robot.gravity", r.gravity)?;
+        within_physical("robot.mass", r.mass, MASS_KG, "kg", "1 g to 100 t: a camera platform, or a heavy-lift rig")?;
+        within_physical("robot.gravity", r.gravity, GRAVITY_M_S2, "m/s²", "0 (none) to 10 g; the Earth's is 9.81")?;
         let safety_factor = r.safety_factor.unwrap_or(1.0);
         let per_cable = r.tension_min.scalar().zip(r.tension_max.scalar()).is_none();
         for (name, limit) in [("tension_min", &r.tension_min), ("tension_max", &r.tension_max)] {
@@ -150,13 +163,13 @@ impl Config {
             if t_min[i] >= working[i] {
                 let (kmin, kmax) = (key("tension_min", &r.tension_min, i), key("tension_max", &r.tension_max, i));
                 return Err(Invalid(if safety_factor == 1.0 {
-                    format!("{kmin} ({}) must be less than {kmax} ({})", t_min[i], rating[i])
+                    format!("{kmin} ({}) must be less than {kmax} ({})", num(t_min[i]), num(rating[i]))
                 } else {
                     format!(
                         "{kmin} ({}) must be less than the working limit {kmax} / robot.safety_factor = {} / {} = {} N",
-                        t_min[i],
-                        rating[i],
-                        safety_factor,
+                        num(t_min[i]),
+                        num(rating[i]),
+                        num(safety_factor),
                         num((working[i] * 100.0).round() / 100.0)
                     )
                 }));
@@ -164,8 +177,10 @@ impl Config {
         }
         for (c, v) in r.external_force.iter().enumerate() {
             finite(&format!("robot.external_force[{c}]"), *v)?;
+            within_physical(&format!("robot.external_force[{c}]"), v.abs(), FORCE_N, "N", "up to 10⁷ N (a thousand tonnes) along each axis")?;
         }
         non_negative("motion.acceleration", self.motion.acceleration)?;
+        within_physical("motion.acceleration", self.motion.acceleration, ACCELERATION_M_S2, "m/s²", "0 to 1000 m/s² (100 g)")?;
         let set = self.motion.acceleration_set()?;
 
         let robot = Robot {
@@ -196,13 +211,20 @@ impl Config {
         for (i, &rating_i) in rating.iter().enumerate() {
             if rating_i > MAX_TENSION_RATIO * scale {
                 return Err(Invalid(format!(
-                    "{} = {} N is more than 10⁷× the load's force scale ({scale:.1} N, the larger of m·g + |external force|, m·a and t_min): \
+                    "{} = {} N is more than 10⁷× the load's force scale ({} N, the larger of m·g + |external force|, m·a and t_min): \
                      the margins and a_max would lose their precision against it; for a winch without a practical limit use tension_max = {} N, \
                      which gives the same workspace",
                     key("tension_max", &r.tension_max, i),
                     num(rating_i),
+                    num_rounded(scale, 1),
                     num((MAX_TENSION_RATIO * scale).floor())
                 )));
+            }
+        }
+        // After the relative rule, whose message gives the largest useful t_max.
+        for i in 0..m {
+            for (name, limit, v) in [("tension_min", &r.tension_min, t_min[i]), ("tension_max", &r.tension_max, rating[i])] {
+                within_physical(&key(name, limit, i), v, TENSION_N, "N", "up to 10¹⁰ N, beyond any winch")?;
             }
         }
         if let Some(line) = holds_no_pose(&robot) {
@@ -213,6 +235,26 @@ impl Config {
             None => None,
         };
         if robot.cable.sags() {
+            if let Some((i, p)) = robot.pulleys.iter().enumerate().find(|(_, p)| p.z <= 0.0) {
+                return Err(Invalid(format!(
+                    "pulley {} is at z = {} m, not above the ground z = 0, where heavy cables (cables.linear_density > 0) may not hang: \
+                     give every pulley a positive height",
+                    i + 1,
+                    num(p.z)
+                )));
+            }
+            let w = robot.cable.weight(robot.gravity);
+            if w < MIN_CABLE_WEIGHT_N_M {
+                return Err(Invalid(format!(
+                    "cables.linear_density = {} kg/m with robot.gravity = {} m/s² weighs {} N/m, below the {} N/m (about a 0.1 mm line) from which \
+                     cablespace models heavy cables: lighter cables sag less than the model's tolerance (10⁻⁷ of t_max), so their workspace is the \
+                     straight cables'; set cables.linear_density = 0",
+                    num(robot.cable.linear_density),
+                    num(robot.gravity),
+                    num_rounded(w, 3),
+                    num(MIN_CABLE_WEIGHT_N_M)
+                )));
+            }
             if robot.cables() != 4 {
                 return Err(Invalid(format!(
                     "cables.linear_density > 0 (sagging cables) is modelled for four-cable rigs; this rig has {} pulleys (drop [cables] to run it with straight cables)",
@@ -239,18 +281,21 @@ impl Config {
 }
 
 /// Why no pose of the grid can be held with heavy cables, when that follows
-/// from their weight alone: a cable of weight w per metre, rise h ≥ 0 and
-/// chord ℓ has a pulley-end tension of at least (w/2)·(h + ℓ) (its vertical
-/// part alone: docs/model.md). That bound falls as the platform rises (for
-/// the cables whose pulley is not below the platform), so the grid's top
-/// layer has the least of it: when at every node of that layer some cable's
-/// bound exceeds its t_max, no node of the grid can be held.
+/// from their weight alone: the least largest tension a cable of weight w
+/// per metre can have between the platform and its pulley
+/// ([`crate::physics::catenary::Catenary::horizontal_interval`]; w·h for a
+/// vertical one) exceeds its t_max. That least tension grows with the
+/// cable's rise at a given span (more cable hangs from the pulley), so the
+/// grid's top layer has the least of it: when at every node of that layer
+/// some cable cannot hold its own weight, no node of the grid can be held,
+/// and the run is refused before any work.
 fn cables_too_heavy(robot: &Robot, grid: &crate::geometry::Grid) -> Option<String> {
+    use crate::physics::catenary::Catenary;
     if !robot.cable.sags() || grid.is_empty() {
         return None;
     }
     let w = robot.cable.weight(robot.gravity);
-    let t_max = robot.cable_max();
+    let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
     let top = grid.nz - 1;
     let mut least: Option<(f64, usize)> = None;
     for j in 0..grid.ny {
@@ -259,13 +304,20 @@ fn cables_too_heavy(robot: &Robot, grid: &crate::geometry::Grid) -> Option<Strin
             // The cable that fails this node worst, relative to its t_max.
             let mut worst: Option<(f64, f64, usize)> = None;
             for (c, b) in robot.pulleys.iter().enumerate() {
-                let rise = b.z - x.z;
+                let (span, rise) = ((*b - x).truncate().length(), b.z - x.z);
                 if rise < 0.0 {
                     continue;
                 }
-                let bound = 0.5 * w * (rise + b.distance(x));
-                if bound > t_max[c] && worst.is_none_or(|(r, _, _)| bound / t_max[c] > r) {
-                    worst = Some((bound / t_max[c], bound, c));
+                let least_tension = if span < crate::physics::sagging::VERTICAL_SPAN {
+                    w * rise + t_min[c].max(0.0)
+                } else {
+                    match (Catenary { span, rise, weight: w }).horizontal_interval(t_min[c], t_max[c]) {
+                        Err(least) => least,
+                        Ok(_) => continue,
+                    }
+                };
+                if least_tension > t_max[c] && worst.is_none_or(|(r, _, _)| least_tension / t_max[c] > r) {
+                    worst = Some((least_tension / t_max[c], least_tension, c));
                 }
             }
             match worst {
@@ -281,7 +333,7 @@ fn cables_too_heavy(robot: &Robot, grid: &crate::geometry::Grid) -> Option<Strin
     let (bound, c) = least?;
     Some(format!(
         "cables.linear_density = {} kg/m is too heavy for this rig: at every node of the grid some cable would pull more than its t_max at the pulley \
-         just to hang there (the least such pull, cable {} at the grid's top, is at least {} N > {} N), so no pose can be held (lighter cable, a higher grid, or stronger winches)",
+         just to hang there (the least such pull, cable {} at the grid's top, is {} N > {} N), so no pose can be held (lighter cable, a higher grid, or stronger winches)",
         num(robot.cable.linear_density),
         c + 1,
         num((bound * 10.0).round() / 10.0),
@@ -325,6 +377,19 @@ fn holds_no_pose(robot: &Robot) -> Option<String> {
             if line { "any plane through that line" } else { "that plane" }
         )
     })
+}
+
+impl Scenario {
+    /// Refuse heavy cables that cannot hang anywhere on the grid
+    /// ([`cables_too_heavy`]): checked for the grid a user asked for (a
+    /// config loaded, the heavy rig of `sag`), not for the sections and
+    /// sweeps derived from it, which may well be empty.
+    pub fn check_cables_can_hang(&self) -> Result<(), Invalid> {
+        match cables_too_heavy(&self.robot, &self.grid) {
+            Some(line) => Err(Invalid(line)),
+            None => Ok(()),
+        }
+    }
 }
 
 impl MotionSection {
@@ -480,6 +545,41 @@ impl GridSection {
     }
 }
 
+
+/// The ranges of the physical inputs (lowest, highest). Beyond them no rig
+/// exists, and their products (weights, margins, wind forces) would
+/// overflow or lose every digit; inside them the f64 arithmetic holds its
+/// precision (`tests/input_limits.rs` sweeps every input from 10⁻³⁰⁰ to
+/// 10³⁰⁰).
+pub const MASS_KG: (f64, f64) = (1e-3, 1e5);
+pub const GRAVITY_M_S2: (f64, f64) = (0.0, 100.0);
+pub const ACCELERATION_M_S2: (f64, f64) = (0.0, 1e3);
+/// Each component of the external force, N.
+pub const FORCE_N: (f64, f64) = (0.0, 1e7);
+/// A tension limit (t_min, t_max, a winch rating), N.
+pub const TENSION_N: (f64, f64) = (0.0, 1e10);
+
+/// The lightest heavy cable, w = ρ·g in N/m: below it the sag is under the
+/// model's tolerance, and the catenary's w² terms would underflow (10⁻¹⁵⁵
+/// kg/m in f64, 10⁻³⁷ in the GPU's f32).
+pub const MIN_CABLE_WEIGHT_N_M: f64 = 1e-5;
+
+/// `v` to `digits` decimals, or in exponent form when that would read 0.
+fn num_rounded(v: f64, digits: i32) -> String {
+    let p = 10f64.powi(digits);
+    let r = (v * p).round() / p;
+    if r == 0.0 && v != 0.0 { format!("{v:.2e}") } else { num(r) }
+}
+
+/// `v` (already finite) within `range`, else a refusal naming the key, the
+/// range and what it covers.
+pub(crate) fn within_physical(key: &str, v: f64, range: (f64, f64), unit: &str, covers: &str) -> Result<(), Invalid> {
+    let (lo, hi) = range;
+    if v.is_nan() || v < lo || v > hi {
+        return Err(Invalid(format!("{key} = {} {unit} is outside [{}, {}] {unit} ({covers})", num(v), num(lo), num(hi))));
+    }
+    Ok(())
+}
 
 fn finite(key: &str, v: f64) -> Result<(), Invalid> {
     if v.is_finite() { Ok(()) } else { Err(Invalid(format!("{key} = {v} is not a finite number"))) }

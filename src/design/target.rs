@@ -424,10 +424,15 @@ impl Check<'_> {
                 // Rigs of m ≠ 4 cables report no closest tensions: their
                 // miss is the margin's.
                 let outside = c.margin_n.filter(|m| *m < -1e-6 * s.robot.tension_max);
-                let limit = if let (true, Some(m)) = (c.limit_misses.is_empty(), outside) {
+                let limit = if let Some(reason) = &c.reason {
+                    // Heavy cables say why themselves.
+                    reason.clone()
+                } else if let Some(why) = &report.cable_limit {
+                    why.clone()
+                } else if let (true, Some(m)) = (c.limit_misses.is_empty(), outside) {
                     format!("the required force lies {:.2} N outside the forces the cables can supply", -m)
                 } else if c.limit_misses.is_empty() {
-                    "at a tension limit (within rounding)".to_string()
+                    "its tensions sit on a limit, within rounding".to_string()
                 } else {
                     c.limit_misses.iter().map(|m| format!("cable {} at {} by {:.2} N", m.cable, m.limit, m.by_n)).collect::<Vec<_>>().join("; ")
                 };
@@ -800,7 +805,7 @@ pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
             let binding = f.check.binding(&f.scenario(best)?, f.value(best))?;
             let at = match &binding {
                 Some(b) => format!(
-                    ": at the best, {} = {} {} ({} of {} nodes outside), the worst node is ({}, {}, {}), {} fails with {}",
+                    ": at the best, {} = {} {} ({} of {} nodes outside), the worst node is ({}, {}, {}), where {} fails: {}",
                     p.key(),
                     b.value,
                     p.unit(),

@@ -10,7 +10,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::volume::{allocate_zeroed, check_memory};
+use crate::volume::{allocate_zeroed, check_memory_for};
 
 /// Lattice nodes before and after the nodes on each axis: one before, two
 /// after (surface nets make no faces in the last layer of cells, so the
@@ -213,7 +213,12 @@ impl SignedField {
         // triangles, their f64 copies and the manifold fix's edge list and
         // corner sets under 160 bytes a triangle.
         let triangles = triangle_count_of_values(&self.values, dims);
-        check_memory(self.values.len(), (self.values.len() as u64) * 4 + triangles * 160)?;
+        check_memory_for(
+            self.values.len(),
+            (self.values.len() as u64) * 4 + triangles * 160,
+            &format!("a 3-D model of {triangles} triangles"),
+            "the models' lattice is the volume's grid, set by grid.spacing: use a coarser spacing or smaller bounds",
+        )?;
         let shape = RuntimeShape::<u32, 3>::new(shape_dims);
         let mut buffer = SurfaceNetsBuffer::default();
         surface_nets(&self.values, &shape, [0; 3], shape_dims.map(|n| n - 1), &mut buffer);

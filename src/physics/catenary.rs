@@ -143,7 +143,16 @@ impl Catenary {
         Some(root(lo, hi, over, false))
     }
 
-    /// The largest sag of the cable below its chord, m.
+    /// The largest distance of the cable from its chord, measured square
+    /// to the chord, m: the vertical [`Self::sag`] times d/ℓ (both are
+    /// largest where the cable runs parallel to the chord). Unlike the
+    /// vertical sag it vanishes as the cable nears the vertical (a cable
+    /// 1 µm off its pulley's vertical read 1.03 m of vertical sag).
+    pub fn offset_from_chord(&self, h: f64) -> f64 {
+        self.sag(h) * self.span / hyp(self.span, self.rise)
+    }
+
+    /// The largest sag of the cable below its chord, measured vertically, m.
     pub fn sag(&self, h: f64) -> f64 {
         let c = h / self.weight;
         let v = self.vertical(h);

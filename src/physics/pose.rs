@@ -73,7 +73,13 @@ impl PoseEvaluator {
 
     /// Capacity margin of each load case at `x`, N, bit order, for any
     /// cable count ([`Self::margins`] for four cables).
+    /// With heavy cables each case's margin is the sagging model's
+    /// ([`super::sagging::SagPose::margin`]), not the straight cables'.
     pub fn margins_at(&self, x: DVec3) -> [f64; 7] {
+        if let Some(sag) = &self.sag {
+            let pose = sag.pose(x);
+            return std::array::from_fn(|c| pose.margin(sag.forces[c]));
+        }
         match &self.many {
             Some(many) => many.margins(x),
             None => self.margins::<f64>(x.into()),

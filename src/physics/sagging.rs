@@ -140,6 +140,11 @@ impl SagPose {
                     limit = Some((i, why));
                 }
             };
+            if x.z < 0.0 {
+                // The platform end itself is below the ground.
+                fail(CableLimit::Ground);
+                return cable;
+            }
             if span < VERTICAL_SPAN {
                 // Tension t_p at the platform, t_p + w·h at the pulley.
                 if rise <= 0.0 {
@@ -443,49 +448,69 @@ impl SagPose {
         at(0.5 * (a + b))
     }
 
-    /// Newton's method on the optimality conditions of min Σ c_i H_i²
-    /// (c_i = (ℓ_i/d_i)², so that H_i·ℓ_i/d_i is the straight cable's
-    /// tension) subject to (S3, S4), from the straight cable's minimum-norm
-    /// tensions `t`; `None` unless it converges inside the limits.
+    /// Newton's method on the optimality conditions of min Σ τ_i² subject
+    /// to (S3, S4), from the straight cable's minimum-norm tensions `t`;
+    /// `None` unless it converges inside the limits.
+    ///
+    /// τ_i = H_i·ℓ_i/d_i is the tension a straight cable would have with
+    /// the same horizontal force, so the start is exactly `t`, the horizontal
+    /// balance reads Σ τ_i·u_i,xy = f_xy with the straight unit vectors, and
+    /// a vertical cable is no special case (u_xy = 0, V = τ − w·h/2). In H the steep cables' weights (ℓ/d)² made the system
+    /// singular as a cable neared the vertical (a pose 10⁻⁴ m off a pulley's
+    /// vertical got another distribution than one right below it).
     fn least_norm(&self, f: DVec3, t: [f64; 4]) -> Option<[f64; 4]> {
-        if self.cables.iter().any(|c| c.vertical.is_some()) {
-            return None;
-        }
-        let cat = |i: usize| &self.cables[i].catenary;
-        let ratio: [f64; 4] = std::array::from_fn(|i| hyp(cat(i).span, cat(i).rise) / cat(i).span);
-        let c: [f64; 4] = ratio.map(|r| r * r);
-        let mut h: [f64; 4] = std::array::from_fn(|i| t[i] / ratio[i]);
-        // A basis (e1, e2) of the H that leave Σ H_i ĥ_i unchanged.
-        let d = self.cables.map(|c| c.dir);
-        let e1 = null_direction(d[1], d[2], d[3], 0);
-        let e2 = null_direction(d[0], d[2], d[3], 1);
-        let (e1, e2) = (e1?, e2?);
+        let cab = |i: usize| &self.cables[i];
+        // τ per unit H (∞ for a vertical cable, whose τ is V itself).
+        let ratio: [f64; 4] = std::array::from_fn(|i| {
+            let c = &cab(i).catenary;
+            if cab(i).vertical.is_some() { f64::INFINITY } else { hyp(c.span, c.rise) / c.span }
+        });
+        // A vertical cable's τ is its tension half way up, V + w·h/2: the
+        // limit of H·ℓ/d as d → 0 (V = H·h/d − w·L/2 + O(d²)), so that the
+        // distribution right below a pulley is the limit of those beside it.
+        let half_weight = |i: usize| 0.5 * cab(i).catenary.weight * cab(i).catenary.rise;
+        let value = |i: usize, tau: f64| if cab(i).vertical.is_some() { tau - half_weight(i) } else { cab(i).catenary.vertical(tau / ratio[i]) };
+        let slope = |i: usize, tau: f64| if cab(i).vertical.is_some() { 1.0 } else { cab(i).catenary.vertical_slope(tau / ratio[i]) / ratio[i] };
+        let (lo, hi): ([f64; 4], [f64; 4]) = (
+            std::array::from_fn(|i| cab(i).vertical.map_or(cab(i).lo * ratio[i], |v| v.0 + half_weight(i))),
+            std::array::from_fn(|i| cab(i).vertical.map_or(cab(i).hi * ratio[i], |v| v.1 + half_weight(i))),
+        );
+        // The straight unit vectors' horizontal parts, ĥ·d/ℓ.
+        let g: [DVec2; 4] = std::array::from_fn(|i| if cab(i).vertical.is_some() { DVec2::ZERO } else { cab(i).dir / ratio[i] });
+        let mut tau = t;
+        // A basis (e1, e2) of the τ that leave Σ τ_i·u_i,xy unchanged.
+        let e1 = null_direction(g[1], g[2], g[3], 0)?;
+        let e2 = null_direction(g[0], g[2], g[3], 1).or_else(|| null_direction(g[0], g[1], g[3], 2))?;
         let dot = |a: &[f64; 4], b: &[f64; 4]| (0..4).map(|i| a[i] * b[i]).sum::<f64>();
-        let slope = |h: &[f64; 4]| -> [f64; 4] { std::array::from_fn(|i| cat(i).vertical_slope(h[i])) };
-        let s0 = slope(&h);
-        let grad: [f64; 4] = std::array::from_fn(|i| 2.0 * c[i] * h[i]);
+        let s0: [f64; 4] = std::array::from_fn(|i| slope(i, tau[i]));
+        let grad: [f64; 4] = std::array::from_fn(|i| 2.0 * tau[i]);
         let g1 = [dot(&s0, &e1), dot(&s0, &e2)];
         let mut nu = (dot(&grad, &e1) * g1[0] + dot(&grad, &e2) * g1[1]) / (g1[0] * g1[0] + g1[1] * g1[1]).max(1e-300);
+        let scale = self.tolerance / TOLERANCE_REL;
         for _ in 0..40 {
-            if h.iter().any(|v| *v <= 0.0) {
+            if (0..4).any(|i| cab(i).vertical.is_none() && tau[i] <= 0.0) {
                 return None;
             }
-            let s = slope(&h);
+            let s: [f64; 4] = std::array::from_fn(|i| slope(i, tau[i]));
             let curv: [f64; 4] = std::array::from_fn(|i| {
-                let e = 1e-6 * h[i];
-                (cat(i).vertical_slope(h[i] + e) - cat(i).vertical_slope(h[i] - e)) / (2.0 * e)
+                if cab(i).vertical.is_some() {
+                    return 0.0;
+                }
+                let e = 1e-6 * tau[i];
+                (slope(i, tau[i] + e) - slope(i, tau[i] - e)) / (2.0 * e)
             });
-            let phi = (0..4).map(|i| cat(i).vertical(h[i])).sum::<f64>() - f.z;
+            let phi = (0..4).map(|i| value(i, tau[i])).sum::<f64>() - f.z;
             let r = [
-                (0..4).map(|i| (2.0 * c[i] * h[i] - nu * s[i]) * e1[i]).sum::<f64>(),
-                (0..4).map(|i| (2.0 * c[i] * h[i] - nu * s[i]) * e2[i]).sum::<f64>(),
+                (0..4).map(|i| (2.0 * tau[i] - nu * s[i]) * e1[i]).sum::<f64>(),
+                (0..4).map(|i| (2.0 * tau[i] - nu * s[i]) * e2[i]).sum::<f64>(),
                 phi,
             ];
-            if r[0].abs().max(r[1].abs()) < 1e-12 * self.tolerance / TOLERANCE_REL && phi.abs() < 1e-11 * (f.length() + self.tolerance / TOLERANCE_REL) {
-                let inside = (0..4).all(|i| h[i] >= self.cables[i].lo && h[i] <= self.cables[i].hi);
-                return inside.then_some(h);
+            if r[0].abs().max(r[1].abs()) < 1e-12 * scale && phi.abs() < 1e-11 * (f.length() + scale) {
+                let inside = (0..4).all(|i| tau[i] >= lo[i] && tau[i] <= hi[i]);
+                // Back to H; a vertical cable has none (its V is the rest of f_z).
+                return inside.then(|| std::array::from_fn(|i| if cab(i).vertical.is_some() { 0.0 } else { tau[i] / ratio[i] }));
             }
-            let k: [f64; 4] = std::array::from_fn(|i| 2.0 * c[i] - nu * curv[i]);
+            let k: [f64; 4] = std::array::from_fn(|i| 2.0 - nu * curv[i]);
             let kk = |a: &[f64; 4], b: &[f64; 4]| (0..4).map(|i| k[i] * a[i] * b[i]).sum::<f64>();
             let m = [
                 [kk(&e1, &e1), kk(&e1, &e2), -dot(&s, &e1)],
@@ -494,7 +519,7 @@ impl SagPose {
             ];
             let step = solve3(m, [-r[0], -r[1], -r[2]])?;
             for i in 0..4 {
-                h[i] += step[0] * e1[i] + step[1] * e2[i];
+                tau[i] += step[0] * e1[i] + step[1] * e2[i];
             }
             nu += step[2];
         }

@@ -19,7 +19,7 @@ use super::html::{HtmlPage, Image, Table, generator_footer};
 use super::workspace_page::{Results, decimal, num, thousands, trim};
 use crate::error::{Error, Result};
 use crate::geometry::Grid;
-use crate::output::OutputDir;
+use crate::output::{OutputDir, ResultFiles};
 use crate::render::colorize::{FieldImage, colorize_cpu};
 use crate::render::figure;
 use crate::render::{BACKGROUND, Colormap};
@@ -39,10 +39,11 @@ const BOTH: [u8; 4] = [150, 150, 150, 255];
 const ONLY_A: [u8; 4] = [230, 120, 20, 255];
 const ONLY_B: [u8; 4] = [40, 110, 200, 255];
 
-/// One side of the comparison: a results directory and its name.
+/// One side of the comparison: its results (a committed directory, or the
+/// files a run has staged for this comparison's commit) and its name.
 pub struct Side<'a> {
     pub name: &'a str,
-    pub dir: &'a Path,
+    pub files: &'a (dyn ResultFiles + 'a),
 }
 
 /// Nodes in one rig's workspace and not the other's, and in both.
@@ -105,7 +106,7 @@ pub struct SideSummary {
 
 struct Loaded<'a> {
     name: String,
-    results: Results<'a, Path>,
+    results: Results<'a, dyn ResultFiles + 'a>,
     mask: Vec<u8>,
 }
 
@@ -115,10 +116,11 @@ fn invalid(path: &Path, why: impl Into<String>) -> Error {
 
 impl<'a> Loaded<'a> {
     fn read(side: &Side<'a>) -> Result<Self> {
-        let results = Results::read(side.dir)?;
+        let results = Results::read(side.files)?;
         let grid = results.scenario.grid;
-        let bytes = side.dir.join("workspace.npy");
-        let mask = crate::export::read_mask_npy(&bytes, &grid).map_err(|why| invalid(side.dir, why))?;
+        let at = side.files.location();
+        let bytes = side.files.read("workspace.npy").ok_or_else(|| invalid(at, "no workspace.npy (the bitmask volume `cablespace run` writes)"))?;
+        let mask = crate::export::read_mask_npy_bytes("workspace.npy", &bytes, &grid).map_err(|why| invalid(at, why))?;
         Ok(Loaded { name: side.name.to_string(), results, mask })
     }
 
@@ -143,7 +145,7 @@ impl<'a> Loaded<'a> {
         });
         SideSummary {
             name: self.name.clone(),
-            results: r.files.to_path_buf(),
+            results: r.files.location().to_path_buf(),
             rig: super::titles::robot_title(&r.scenario),
             static_nodes: m.counts.static_,
             dynamic_nodes: m.counts.dynamic,

@@ -31,6 +31,25 @@ pub fn workspace_report(files: &(impl ResultFiles + ?Sized)) -> Result<String> {
     Ok(results.page().finish(&generator_footer()))
 }
 
+/// The figures a report page embeds, when the directory has them.
+const PAGE_FIGURES: [&str; 15] = [
+    "view3d.png",
+    "top_surface_static.png",
+    "top_surface_dynamic.png",
+    "top_surface_difference.png",
+    "transversal_median.png",
+    "transversal_diagonal.png",
+    "coverage.png",
+    "footprints.png",
+    "footprint_vs_height.png",
+    "capability.png",
+    "limits.png",
+    "isotropic_difference.png",
+    "isotropic_difference_top.png",
+    "isotropic_volume_vs_a.png",
+    "winch.png",
+];
+
 /// What a page reads from one results directory.
 pub(crate) struct Results<'a, F: ResultFiles + ?Sized> {
     pub files: &'a F,
@@ -52,12 +71,34 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
         let bytes = files.read("summary.json").ok_or_else(|| invalid(at, "no summary.json (write one with `cablespace run --out DIR` or `cablespace volume --out DIR`)"))?;
         let summary: Summary = serde_json::from_slice(&bytes).map_err(|e| invalid(at, format!("summary.json is not a cablespace summary: {e}")))?;
         let scenario = scenario_of(&summary, at)?;
+        let g = &summary.grid;
+        if (g.nx, g.ny, g.nz) != (scenario.grid.nx, scenario.grid.ny, scenario.grid.nz) || g.spacing_m != scenario.grid.spacing {
+            return Err(invalid(
+                at,
+                format!(
+                    "summary.json's grid ({} × {} × {} nodes at {} m) is not the grid of its own config ({} × {} × {} at {} m): the file was changed",
+                    g.nx, g.ny, g.nz, g.spacing_m, scenario.grid.nx, scenario.grid.ny, scenario.grid.nz, scenario.grid.spacing
+                ),
+            ));
+        }
         let json = |name: &str| -> Result<Option<Value>> {
             match files.read(name) {
                 None => Ok(None),
-                Some(b) => serde_json::from_slice(&b).map(Some).map_err(|e| invalid(at, format!("{name} is not JSON: {e}"))),
+                Some(b) => match serde_json::from_slice::<Value>(&b) {
+                    Ok(v) if v.is_object() => Ok(Some(v)),
+                    Ok(_) => Err(invalid(at, format!("{name} is not a cablespace {name} (not a JSON object)"))),
+                    Err(e) => Err(invalid(at, format!("{name} is not JSON: {e}"))),
+                },
             }
         };
+        // Every figure the page embeds must be the PNG its name says.
+        for name in PAGE_FIGURES {
+            if let Some(b) = files.read(name)
+                && !b.starts_with(b"\x89PNG\r\n\x1a\n")
+            {
+                return Err(invalid(at, format!("{name} is not a PNG image (rewrite the directory with `cablespace run --out DIR`)")));
+            }
+        }
         Ok(Results { files, summary, scenario, sections: json("sections.json")?, coverage: json("coverage.json")?, beyond: json("beyond.json")?, models: json("models.json")? })
     }
 

@@ -70,17 +70,28 @@ pub fn default_heights(s: &Scenario) -> Vec<f64> {
 /// [`default_heights`]; refused when more than [`MAX_HEIGHTS`], not finite or
 /// below the ground.
 pub fn heights_for(s: &Scenario, asked: Option<&[f64]>) -> Result<Vec<f64>> {
-    let heights = asked.map(<[f64]>::to_vec).or_else(|| s.site.working_heights.clone()).unwrap_or_else(|| default_heights(s));
+    // Which setting the heights came from, for the messages.
+    let (heights, from) = match (asked, &s.site.working_heights) {
+        (Some(h), _) => (h.to_vec(), "--working-heights (--heights for coverage)"),
+        (None, Some(h)) => (h.clone(), "site.working_heights"),
+        (None, None) => (default_heights(s), "the default working heights"),
+    };
     if heights.is_empty() || heights.len() > MAX_HEIGHTS {
-        return Err(Error::Range(format!("{} working heights: give 1 to {MAX_HEIGHTS}", heights.len())));
+        return Err(Error::Range(format!("{from}: {} working heights: give 1 to {MAX_HEIGHTS}", heights.len())));
     }
     if let Some(z) = heights.iter().find(|z| !z.is_finite()) {
-        return Err(Error::Range(format!("working height {z} is not a finite number of metres")));
+        return Err(Error::Range(format!("{from}: working height {z} is not a finite number of metres")));
     }
     // The ground is z = 0: a section below it would report coverage where
     // the platform cannot be.
     if let Some(z) = heights.iter().find(|z| **z < 0.0) {
-        return Err(Error::Range(format!("working height {z} m is below the ground (z = 0); working heights are heights above it")));
+        return Err(Error::Range(format!("{from}: working height {z} m is below the ground (z = 0); working heights are heights above it")));
+    }
+    // The same section twice is a slip (one row would repeat another).
+    for (i, z) in heights.iter().enumerate() {
+        if heights[..i].contains(z) {
+            return Err(Error::Range(format!("{from}: working height {z} m is listed twice; list each height once")));
+        }
     }
     Ok(heights)
 }
@@ -111,11 +122,13 @@ pub fn plane_scenario(base: &Scenario, z: f64, spacing: f64) -> Result<Scenario>
 /// The section of `base` at height `z`, refused (with the numbers) when it
 /// does not fit the memory budget: its bitmask, then per node its flag in
 /// [`measure`] and its value in the figure's field (an f32).
-pub fn checked_plane(base: &Scenario, z: f64, spacing: f64) -> Result<Scenario> {
+pub fn checked_plane(base: &Scenario, z: f64, spacing: f64, flag: &str) -> Result<Scenario> {
     let plane = plane_scenario(base, z, spacing)?;
     let nodes = plane.grid.len();
     let per_node = crate::backend::EvalOptions::default().bytes_per_node(&plane) + 1 + 4;
-    crate::volume::check_memory(nodes, (nodes as u64).saturating_mul(per_node))?;
+    let (g, what) = (&plane.grid, format!("the coverage section at z = {} m", crate::config::num(z)));
+    let fix = format!("its grid of {} × {} nodes at {} m spacing is set by {flag}: give a coarser one", g.nx, g.ny, crate::config::num(spacing));
+    crate::volume::check_memory_for(nodes, (nodes as u64).saturating_mul(per_node), &what, &fix)?;
     Ok(plane)
 }
 

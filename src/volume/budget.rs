@@ -6,9 +6,24 @@ use crate::error::{Bytes, Error, Result};
 /// Refuse `needed` bytes for a grid of `nodes` nodes when they exceed the
 /// memory budget, with the numbers.
 pub fn check_memory(nodes: usize, needed: u64) -> Result<()> {
+    check_memory_for(nodes, needed, "the volume", VOLUME_FIX)
+}
+
+const VOLUME_FIX: &str = "use a coarser grid.spacing or smaller grid bounds";
+
+/// [`check_memory`] for the grid `what` ("the coverage section at z = 5
+/// m"), whose size `fix` says how to change.
+pub fn check_memory_for(nodes: usize, needed: u64, what: &str, fix: &str) -> Result<()> {
     let budget = memory_budget()?;
     if budget.bytes.is_some_and(|available| needed > available) {
-        return Err(Error::GridTooLarge { nodes, needed: Bytes(needed), available: Bytes(budget.bytes.unwrap_or(0)), by: budget.source });
+        return Err(Error::GridTooLarge {
+            nodes,
+            needed: Bytes(needed),
+            available: Bytes(budget.bytes.unwrap_or(0)),
+            by: budget.source,
+            what: what.to_string(),
+            fix: fix.to_string(),
+        });
     }
     Ok(())
 }
@@ -20,7 +35,14 @@ pub fn allocate_zeroed<T: Default + Clone>(len: usize) -> Result<Vec<T>> {
     let mut v = Vec::new();
     v.try_reserve_exact(len).map_err(|_| {
         let available = memory_budget().ok().and_then(|b| b.bytes).unwrap_or(0);
-        Error::GridTooLarge { nodes: len, needed: Bytes(needed), available: Bytes(available), by: "is available on this machine" }
+        Error::GridTooLarge {
+            nodes: len,
+            needed: Bytes(needed),
+            available: Bytes(available),
+            by: "is available on this machine",
+            what: "the volume".into(),
+            fix: VOLUME_FIX.into(),
+        }
     })?;
     v.resize(len, T::default());
     Ok(v)

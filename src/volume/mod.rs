@@ -11,7 +11,7 @@ use crate::load::{LoadCase, in_dynamic};
 pub mod budget;
 pub mod summary;
 
-pub use budget::{MemoryBudget, allocate_zeroed, check_memory, memory_budget};
+pub use budget::{MemoryBudget, allocate_zeroed, check_memory, check_memory_for, memory_budget};
 pub use summary::{CapabilitySummary, GridSummary, LimitShare, Summary, VolumesM3, WinchSummary, cable_limit_shares, limit_shares};
 
 /// One u8 per grid node, bit b set when the pose is feasible for

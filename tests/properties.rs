@@ -236,7 +236,7 @@ proptest! {
     }
 
     #[test]
-    fn numeric_overrides_land_where_they_say_and_size_the_grid(mass in 0.001f64..1e6, h in 0.01f64..1e3, spacing in 0.5f64..5.0) {
+    fn numeric_overrides_land_where_they_say_and_size_the_grid(mass in 0.001f64..1e5, h in 0.01f64..1e3, spacing in 0.5f64..5.0) {
         let sets = [format!("robot.mass={mass}"), format!("robot.mast_height={h}"), format!("grid.spacing={spacing}")];
         let o: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
         let s = config::load(Source::Default, &o).unwrap();

@@ -398,9 +398,12 @@ pub fn load(source: Source<'_>, overrides: &[Override]) -> Result<Scenario, Erro
 /// need no grid).
 pub fn load_rig(source: Source<'_>, overrides: &[Override]) -> Result<(Rig, Robot, Motion), Error> {
     let (config, origin) = parse(source, overrides)?;
-    // The grid and site are checked too (a command that needs no grid still
-    // refuses a config that says grid.spacing = 0).
-    config.validate().map(|s| (s.rig, s.robot, s.motion)).map_err(|message| Error::ConfigInvalid { origin, message: message.0 })
+    // The grid's and site's values are checked too (a command that needs
+    // no grid still refuses a config that says grid.spacing = 0), not the
+    // grid's size, which such a command never allocates.
+    let rig = config.validate_rig().map_err(|message| Error::ConfigInvalid { origin: origin.clone(), message: message.0 })?;
+    config.validate_values_beyond_the_rig(&rig.1).map_err(|message| Error::ConfigInvalid { origin, message: message.0 })?;
+    Ok(rig)
 }
 
 /// Source text → TOML table → overrides → integers widened → typed config.

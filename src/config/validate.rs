@@ -41,6 +41,24 @@ impl Config {
         Ok(Scenario { rig, robot, motion, grid, grid_spec: self.grid.clone(), site, site_spec: self.site.clone() })
     }
 
+    /// The grid's and the site's values (spacing, bounds, heights, outlines)
+    /// without resolving the grid's size: for commands that evaluate single
+    /// poses.
+    pub fn validate_values_beyond_the_rig(&self, robot: &Robot) -> Result<(), Invalid> {
+        let g = &self.grid;
+        positive("grid.spacing", g.spacing)?;
+        for (key, bounds) in [("grid.x", g.x), ("grid.y", g.y), ("grid.z", g.z)] {
+            if let Some([a, b]) = bounds {
+                finite(&format!("{key}[0]"), a)?;
+                finite(&format!("{key}[1]"), b)?;
+                if b < a {
+                    return Err(Invalid(format!("{key} = [{}, {}] is empty: the upper bound is below the lower one", num(a), num(b))));
+                }
+            }
+        }
+        self.site.resolve(robot).map(drop)
+    }
+
     /// Check the invariants of [`Robot`] and [`Motion`] (not the grid).
     pub fn validate_rig(&self) -> Result<(Rig, Robot, Motion), Invalid> {
         let r = &self.robot;

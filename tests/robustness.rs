@@ -110,11 +110,12 @@ fn every_command(dir: &Path, out: &Path) -> Vec<(&'static str, Vec<String>)> {
         ("footprint-sweep", s(&["footprint-sweep", "-c", &config, "--heights", "10,15", "--spacing", "1", "--out", &o])),
         ("report", s(&["report", &r])),
         ("compare", s(&["compare", &r, &r, "--names", "a,b", "--out", &o])),
+        ("compare configs", s(&["compare", &config, &config, "--names", "a,b", "--out", &o])),
         ("tensions", s(&["tensions", "--at", "0,0,5"])),
         ("config", s(&["config"])),
         ("info", s(&["info"])),
         ("bench", s(&["bench", "--sizes", "1e3", "--backend", "cpu", "--repeat", "1"])),
-        ("batch", s(&["batch", &study, "--backend", "cpu", "--out", &o])),
+        ("batch", s(&["batch", &study, "--out", &o])),
         ("merge", s(&["merge", &shards, "--out", &o])),
         ("import", s(&["import", "assets/import/spidercam.wcrfx", "--tension-min", "10", "--tension-max", "980", "-o", &format!("{o}.toml")])),
         ("check-path", s(&["check-path", &path, "-c", &config, "--out", &o])),
@@ -686,6 +687,17 @@ fn a_tampered_results_directory_is_refused_by_report_naming_the_file() {
         ("sections.json null", Box::new(|d: &Path| std::fs::write(d.join("sections.json"), b"null").unwrap()), "sections.json is not a cablespace sections.json"),
         ("spacing 0", Box::new(move |d: &Path| tamper_summary(d, &["grid", "spacing_m"], Value::from(0.0))), "summary.json's grid"),
         ("nx 1e9", Box::new(move |d: &Path| tamper_summary(d, &["grid", "nx"], Value::from(1_000_000_000u64))), "summary.json's grid"),
+        ("dynamic count", Box::new(move |d: &Path| tamper_summary(d, &["counts", "dynamic"], Value::from(999_999u64))), "but workspace.npy holds"),
+        ("negative volume", Box::new(move |d: &Path| tamper_summary(d, &["volume_m3", "static"], Value::from(-5.0))), "but workspace.npy holds"),
+        (
+            "truncated PNG",
+            Box::new(|d: &Path| {
+                let b = std::fs::read(d.join("coverage.png")).unwrap();
+                std::fs::write(d.join("coverage.png"), &b[..100]).unwrap()
+            }),
+            "coverage.png is not a PNG image",
+        ),
+        ("a bare PNG signature", Box::new(|d: &Path| std::fs::write(d.join("winch.png"), b"\x89PNG\r\n\x1a\n").unwrap()), "winch.png is not a PNG image"),
     ];
     for (what, tamper, needle) in cases {
         let d = copy(&what.replace(' ', "_"));

@@ -58,6 +58,9 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
     if !quiet && args.plan.is_none() {
         emit(&format!("study {}: {} variants into {}\n", study.name, study.variants.len(), dir.display()))?;
     }
+    // The engine (and its note on standard error) before the directory,
+    // which holds study.json as soon as the batch starts.
+    let engine = if args.plan.is_none() { Some(select_engine(&args.engine, quiet)?) } else { None };
     let out = OutputDir::prepare(&dir)?;
     let lock = match cablespace::batch::lock(&dir, shard) {
         Ok(lock) => lock,
@@ -90,7 +93,7 @@ pub fn run(args: &BatchArgs, quiet: bool) -> Result<()> {
     }
     let result = (|| -> Result<String> {
         cablespace::batch::write_index(&study, &dir, args.replace)?;
-        let engine = select_engine(&args.engine, quiet)?;
+        let engine = engine.ok_or_else(|| anyhow::anyhow!("no engine was selected"))?;
         let bar = if quiet { ProgressBar::hidden() } else { progress_bar(false, "variants") };
         if !quiet {
             bar.set_style(

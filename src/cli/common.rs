@@ -112,8 +112,10 @@ pub(super) fn parse_point(s: &str) -> Result<DVec3, String> {
         .split(',')
         .map(|p| p.trim().parse::<f64>().map_err(|_| format!("`{p}` is not a number")))
         .collect::<Result<_, _>>()?;
+    let limit = cablespace::config::MAX_COORDINATE_M;
     match v[..] {
-        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(DVec3::new(x, y, z)),
+        [x, y, z] if v.iter().all(|c| c.is_finite() && c.abs() <= limit) => Ok(DVec3::new(x, y, z)),
+        [_, _, _] if v.iter().all(|c| c.is_finite()) => Err("the point is too far from any rig: coordinates within 10 km (10000 m) of the origin".into()),
         [_, _, _] => Err("coordinates must be finite".into()),
         _ => Err(format!("expected three comma-separated numbers x,y,z, got {}", v.len())),
     }

@@ -118,6 +118,11 @@ pub fn run(args: &CompareArgs, quiet: bool) -> Result<()> {
             runs.push(match input {
                 Input::Results(_) => None,
                 Input::Config(path) => {
+                    // Said before the subdirectory exists (a note that cannot
+                    // be written must leave nothing behind).
+                    if !quiet {
+                        note(format!("running {} → {}", path.display(), args.out.join(dir_name).display()))?;
+                    }
                     let sub = out.subdir(dir_name)?;
                     let mut run = DefaultRun::try_parse_from(["run"]).context("run's defaults")?.run;
                     run.scenario.config = Some(path.clone());
@@ -125,9 +130,6 @@ pub fn run(args: &CompareArgs, quiet: bool) -> Result<()> {
                     run.out = sub.path().to_path_buf();
                     if !heights.is_empty() {
                         run.sweep.working_heights = Some(ValueList(heights.clone()));
-                    }
-                    if !quiet {
-                        note(format!("running {} → {}", path.display(), sub.path().display()))?;
                     }
                     let staged = super::sections::stage_main_job(&run, &sub, true).with_context(|| format!("running {}", path.display()));
                     if let Err(e) = staged {

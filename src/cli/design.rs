@@ -47,6 +47,17 @@ pub fn min_mast_height_cmd(args: &MinMastHeightArgs) -> Result<ExitCode> {
         .split_once(':')
         .and_then(|(a, b)| Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?)))
         .ok_or_else(|| usage(format!("--heights `{}` is not LOWEST:HIGHEST in metres, e.g. 0.5:40", args.heights)))?;
+    let limit = cablespace::config::MAX_COORDINATE_M;
+    if !(lo > 0.0 && hi <= limit && lo <= hi) {
+        return Err(usage(format!("--heights `{}`: give mast heights 0 < LOWEST ≤ HIGHEST ≤ {} m", args.heights, cablespace::config::num(limit))));
+    }
+    if !(args.footprint_side.is_finite() && args.footprint_side > 0.0 && args.footprint_side <= 2.0 * limit) {
+        return Err(usage(format!(
+            "--footprint-side {} must be a positive side of at most {} m",
+            cablespace::config::num(args.footprint_side),
+            cablespace::config::num(2.0 * limit)
+        )));
+    }
     let search = MastSearch { footprint_side_m: args.footprint_side, lowest_m: lo, highest_m: hi, step_m: args.step, tolerance_m: args.tolerance, spacing_m: 0.1 };
     let answer = min_mast_height(&scenario, &search)?;
     let found = answer.mast_height_m.is_some();

@@ -90,7 +90,7 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
         let _ = writeln!(t, "no dynamic workspace: {why} (`cablespace tensions --at X,Y,Z` says why at a pose)");
     }
     let share = |n: u64| if c.static_ > 0 { format!("{:.2} % of static", 100.0 * n as f64 / c.static_ as f64) } else { "-".into() };
-    if let (Some(n), Some(v)) = (c.isotropic, summary.volume_m3.isotropic) {
+    if let (Some(n), Some(v), true) = (c.isotropic, summary.volume_m3.isotropic, c.static_ > 0) {
         let _ = writeln!(
             t,
             "isotropic (|Ẍ| = {} m/s² in every direction): {n} nodes  {v:.1} m³  ({}; {} nodes of the six-axis workspace fail some other direction)",
@@ -102,7 +102,7 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
     if let (Some(n), Some(v)) = (c.set, summary.volume_m3.set) {
         let _ = writeln!(t, "acceleration set ({}): {n} nodes  {v:.1} m³  ({})", describe_set(&s.motion), share(n));
     }
-    if let Some(cap) = &summary.capability {
+    if let Some(cap) = summary.capability.as_ref().filter(|c| c.median_a_m_s2.is_some()) {
         let top: Vec<String> = cap.limits.iter().take(2).map(|l| format!("{} ({} nodes)", l.cables, l.nodes)).collect();
         // Rigs of m ≠ 4 cables have no limit-code map to count.
         let limits = if top.is_empty() { String::new() } else { format!("; most common limits: {}", top.join("; ")) };
@@ -166,6 +166,9 @@ pub(super) fn summary_text(s: &Scenario, summary: &Summary) -> String {
 
 pub(super) fn footprint_text(f: &cablespace::report::FootprintFindings, table1: bool) -> String {
     let o = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_else(|| "n/a".into());
+    if !f.rows.is_empty() && f.rows.iter().all(|r| r.dynamic.nodes == 0) {
+        return format!("ground footprint, dynamic: empty at all {} mast heights of the sweep\n", f.rows.len());
+    }
     if !table1 {
         // The paper's questions (sides at H = 4 and 15 m) are about its rig.
         let full: Vec<f64> = f.rows.iter().filter(|r| r.dynamic.bbox_fill.is_some_and(|v| v >= 0.99)).map(|r| r.h_m).collect();
@@ -263,7 +266,12 @@ pub(super) fn findings_text(f: &cablespace::report::Findings, table1: bool) -> S
         ts.max_top_at_m[1],
         // The symmetry question is a symmetric rig's (the mirrors x → −x and
         // y → −y, and x ↔ y on a square grid).
-        ts.max_asymmetry_m.map(|a| format!(", largest change under the rig's mirror symmetries {a:.2e} m")).unwrap_or_default()
+        ts.max_asymmetry_m
+            .map(|a| {
+                let a = if a == 0.0 || a >= 0.01 { format!("{a:.2}") } else { format!("{a:.2e}") };
+                format!(", largest change under the rig's mirror symmetries {a} m")
+            })
+            .unwrap_or_default()
     );
     for tr in &f.transversals {
         let cases: Vec<String> = tr.binding_cases.iter().map(|(c, n)| format!("{c} at {n}")).collect();

@@ -35,7 +35,8 @@ pub fn run(args: &TensionsArgs) -> Result<()> {
     }
     let mut t = String::new();
     writeln!(t, "robot: {}", describe_robot(&rig, &robot, &motion))?;
-    writeln!(t, "pose X = ({}, {}, {}) m", x.x, x.y, x.z)?;
+    let n = cablespace::config::num;
+    writeln!(t, "pose X = ({}, {}, {}) m", n(x.x), n(x.y), n(x.z))?;
     if robot.cable.sags() {
         sagging_text(&mut t, &report)?;
         return emit(&t);

@@ -195,7 +195,7 @@ impl Config {
         }
         for (c, v) in r.external_force.iter().enumerate() {
             finite(&format!("robot.external_force[{c}]"), *v)?;
-            within_physical(&format!("robot.external_force[{c}]"), v.abs(), FORCE_N, "N", "up to 10⁷ N (a thousand tonnes) along each axis")?;
+            within_physical(&format!("robot.external_force[{c}]"), *v, (-FORCE_N.1, FORCE_N.1), "N", "up to 10⁷ N (a thousand tonnes) either way along each axis")?;
         }
         non_negative("motion.acceleration", self.motion.acceleration)?;
         within_physical("motion.acceleration", self.motion.acceleration, ACCELERATION_M_S2, "m/s²", "0 to 1000 m/s² (100 g)")?;
@@ -298,64 +298,114 @@ impl Config {
     }
 }
 
-/// Why no pose of the grid can be held with heavy cables, when that follows
-/// from their weight alone: the least largest tension a cable of weight w
-/// per metre can have between the platform and its pulley
-/// ([`crate::physics::catenary::Catenary::horizontal_interval`]; w·h for a
-/// vertical one) exceeds its t_max. That least tension grows with the
-/// cable's rise at a given span (more cable hangs from the pulley), so the
-/// grid's top layer has the least of it: when at every node of that layer
-/// some cable cannot hold its own weight, no node of the grid can be held,
-/// and the run is refused before any work.
-fn cables_too_heavy(robot: &Robot, grid: &crate::geometry::Grid) -> Option<String> {
+/// Whether a cable of weight `w` per metre, horizontal span `span` and rise
+/// `rise` can hang between the platform and its pulley within `t_max`
+/// (its lowest tension ≥ `t_min`), and if not the least largest tension it
+/// would have there.
+fn least_hanging_tension(w: f64, span: f64, rise: f64, t_min: f64, t_max: f64) -> Option<f64> {
     use crate::physics::catenary::Catenary;
+    if span < crate::physics::sagging::VERTICAL_SPAN {
+        let least = w * rise.abs() + t_min.max(0.0);
+        return (least > t_max).then_some(least);
+    }
+    (Catenary { span, rise, weight: w }).horizontal_interval(t_min, t_max).err()
+}
+
+/// Why no pose of the grid can be held with heavy cables, when that follows
+/// from their weight alone: at every node some cable's least largest
+/// tension ([`crate::physics::catenary::Catenary::horizontal_interval`];
+/// w·|h| for a vertical one) exceeds its t_max.
+///
+/// That least tension is the same for a rise h and −h (the same catenary
+/// upside down) and grows with |h| at a given span (more cable hangs from
+/// the higher end), so in each column of the grid the heights at which a
+/// cable can hang are one run of layers around its pulley's height, found
+/// by bisection; the column holds no pose when the runs of its cables do
+/// not meet. The first column where they meet ends the check, so a
+/// density that leaves any node does not cost a scan of the grid.
+fn cables_too_heavy(robot: &Robot, grid: &crate::geometry::Grid) -> Option<String> {
+    use rayon::prelude::*;
     if !robot.cable.sags() || grid.is_empty() {
         return None;
     }
     let w = robot.cable.weight(robot.gravity);
     let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
-    let top = grid.nz - 1;
-    let mut least: Option<(f64, usize)> = None;
-    for j in 0..grid.ny {
-        for i in 0..grid.nx {
-            let x = grid.node(i, j, top);
-            // The cable that fails this node worst, relative to its t_max.
-            let mut worst: Option<(f64, f64, usize)> = None;
-            for (c, b) in robot.pulleys.iter().enumerate() {
-                let (span, rise) = ((*b - x).truncate().length(), b.z - x.z);
-                if rise < 0.0 {
-                    continue;
-                }
-                let least_tension = if span < crate::physics::sagging::VERTICAL_SPAN {
-                    w * rise + t_min[c].max(0.0)
-                } else {
-                    match (Catenary { span, rise, weight: w }).horizontal_interval(t_min[c], t_max[c]) {
-                        Err(least) => least,
-                        Ok(_) => continue,
-                    }
-                };
-                if least_tension > t_max[c] && worst.is_none_or(|(r, _, _)| least_tension / t_max[c] > r) {
-                    worst = Some((least_tension / t_max[c], least_tension, c));
-                }
+    let z = |k: usize| grid.node(0, 0, k).z;
+    let hangs = |c: usize, i: usize, j: usize, k: usize| {
+        let (x, b) = (grid.node(i, j, k), robot.pulleys[c]);
+        least_hanging_tension(w, (b - x).truncate().length(), b.z - x.z, t_min[c], t_max[c]).is_none()
+    };
+    // The layers of column (i, j) at which cable c hangs: an interval
+    // around the layer nearest its pulley (None: at no layer).
+    let run = |c: usize, i: usize, j: usize| -> Option<(usize, usize)> {
+        let target = ((robot.pulleys[c].z - grid.origin.z) / grid.spacing).round().clamp(0.0, (grid.nz - 1) as f64) as usize;
+        let best = [target.saturating_sub(1), target, (target + 1).min(grid.nz - 1)]
+            .into_iter()
+            .min_by(|a, b| (z(*a) - robot.pulleys[c].z).abs().total_cmp(&(z(*b) - robot.pulleys[c].z).abs()))
+            .unwrap_or(target);
+        if !hangs(c, i, j, best) {
+            return None;
+        }
+        // Largest layer ≥ best that hangs, smallest ≤ best (monotone in |h|).
+        let (mut lo, mut hi) = (best, grid.nz - 1);
+        while lo < hi {
+            let mid = (lo + hi).div_ceil(2);
+            if hangs(c, i, j, mid) { lo = mid } else { hi = mid - 1 }
+        }
+        let top = lo;
+        let (mut lo, mut hi) = (0, best);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if hangs(c, i, j, mid) { hi = mid } else { lo = mid + 1 }
+        }
+        Some((lo, top))
+    };
+    let column_holds = |n: usize| {
+        let (i, j) = (n % grid.nx, n / grid.nx);
+        let (mut lo, mut hi) = (0, grid.nz - 1);
+        for c in 0..robot.pulleys.len() {
+            match run(c, i, j) {
+                Some((a, b)) => (lo, hi) = (lo.max(a), hi.min(b)),
+                None => return false,
             }
-            match worst {
-                None => return None,
-                Some((_, bound, c)) => {
-                    if least.is_none_or(|(l, _)| bound < l) {
-                        least = Some((bound, c));
-                    }
-                }
+            if lo > hi {
+                return false;
             }
         }
+        true
+    };
+    // The middle column first: where a rig most likely holds something.
+    let (mi, mj) = (grid.nx / 2, grid.ny / 2);
+    if column_holds(mj * grid.nx + mi) || (0..grid.nx * grid.ny).into_par_iter().any(column_holds) {
+        return None;
     }
-    let (bound, c) = least?;
+    // An example for the message: the middle column at the layer nearest
+    // the pulleys' mean height, and its cable that fails worst there.
+    let mean_z = robot.pulleys.iter().map(|p| p.z).sum::<f64>() / robot.pulleys.len() as f64;
+    let k = ((mean_z - grid.origin.z) / grid.spacing).round().clamp(0.0, (grid.nz - 1) as f64) as usize;
+    let x = grid.node(mi, mj, k);
+    let worst = (0..robot.pulleys.len())
+        .filter_map(|c| {
+            let b = robot.pulleys[c];
+            least_hanging_tension(w, (b - x).truncate().length(), b.z - x.z, t_min[c], t_max[c]).map(|t| (t / t_max[c], t, c))
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    let example = match worst {
+        Some((_, t, c)) => format!(
+            "; at ({}, {}, {}), for one, cable {} needs at least {} N > {} N",
+            num((x.x * 100.0).round() / 100.0),
+            num((x.y * 100.0).round() / 100.0),
+            num((x.z * 100.0).round() / 100.0),
+            c + 1,
+            num((t * 10.0).round() / 10.0),
+            num(t_max[c])
+        ),
+        None => String::new(),
+    };
     Some(format!(
         "cables.linear_density = {} kg/m is too heavy for this rig: at every node of the grid some cable would pull more than its t_max at the pulley \
-         just to hang there (the least such pull, cable {} at the grid's top, is {} N > {} N), so no pose can be held (lighter cable, a higher grid, or stronger winches)",
-        num(robot.cable.linear_density),
-        c + 1,
-        num((bound * 10.0).round() / 10.0),
-        num(t_max[c])
+         just to hang there, so no pose can be held{example} (lighter cable, a grid nearer the pulleys' heights, or stronger winches)",
+        num(robot.cable.linear_density)
     ))
 }
 

@@ -184,6 +184,10 @@ impl std::str::FromStr for TargetBox {
             if lo > hi {
                 return Err(bad(format!("the {name} range {lo}:{hi} is empty (LO > HI)")));
             }
+            let limit = crate::config::MAX_COORDINATE_M;
+            if lo.abs().max(hi.abs()) > limit {
+                return Err(bad(format!("the {name} range reaches beyond {} m: cablespace resolves rigs up to 10 km", crate::config::num(limit))));
+            }
             axes[axis] = [lo, hi];
         }
         Ok(TargetBox { x: axes[0], y: axes[1], z: axes[2] })

@@ -31,6 +31,14 @@ pub fn workspace_report(files: &(impl ResultFiles + ?Sized)) -> Result<String> {
     Ok(results.page().finish(&generator_footer()))
 }
 
+/// Decode a PNG whole (header, every chunk, the image data): a truncated or
+/// forged file fails here, not as a broken image on the page.
+fn check_png(bytes: &[u8]) -> Result<(), String> {
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().map_err(|e| e.to_string())?;
+    let mut buf = vec![0; reader.output_buffer_size().ok_or("no image size")?];
+    reader.next_frame(&mut buf).map(drop).map_err(|e| e.to_string())
+}
+
 /// The figures a report page embeds, when the directory has them.
 const PAGE_FIGURES: [&str; 15] = [
     "view3d.png",
@@ -91,12 +99,31 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
                 },
             }
         };
-        // Every figure the page embeds must be the PNG its name says.
+        // Every figure the page embeds must be the PNG its name says, whole.
         for name in PAGE_FIGURES {
             if let Some(b) = files.read(name)
-                && !b.starts_with(b"\x89PNG\r\n\x1a\n")
+                && let Err(why) = check_png(&b)
             {
-                return Err(invalid(at, format!("{name} is not a PNG image (rewrite the directory with `cablespace run --out DIR`)")));
+                return Err(invalid(at, format!("{name} is not a PNG image ({why}; rewrite the directory with `cablespace run --out DIR`)")));
+            }
+        }
+        // The counts and volumes the page states are the bitmask's.
+        if let Some(bytes) = files.read("workspace.npy") {
+            let mask = crate::export::read_mask_npy_bytes("workspace.npy", &bytes, &scenario.grid).map_err(|why| invalid(at, why))?;
+            let count = |w: crate::sections::Workspace| mask.iter().filter(|m| w.contains(**m)).count() as u64;
+            let (st, dy) = (count(crate::sections::Workspace::Static), count(crate::sections::Workspace::Dynamic));
+            let cell = scenario.grid.cell_volume();
+            let c = &summary.counts;
+            let v = &summary.volume_m3;
+            let off = |stated: f64, nodes: u64| (stated - nodes as f64 * cell).abs() > 1e-9 * (nodes as f64 * cell).max(cell);
+            if c.static_ != st || c.dynamic != dy || off(v.static_, st) || off(v.dynamic, dy) {
+                return Err(invalid(
+                    at,
+                    format!(
+                        "summary.json says {} static and {} dynamic nodes ({} and {} m³), but workspace.npy holds {st} and {dy} ({} and {} m³): the files do not belong together",
+                        c.static_, c.dynamic, v.static_, v.dynamic, st as f64 * cell, dy as f64 * cell
+                    ),
+                ));
             }
         }
         Ok(Results { files, summary, scenario, sections: json("sections.json")?, coverage: json("coverage.json")?, beyond: json("beyond.json")?, models: json("models.json")? })

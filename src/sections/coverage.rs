@@ -87,6 +87,9 @@ pub fn heights_for(s: &Scenario, asked: Option<&[f64]>) -> Result<Vec<f64>> {
     if let Some(z) = heights.iter().find(|z| **z < 0.0) {
         return Err(Error::Range(format!("{from}: working height {z} m is below the ground (z = 0); working heights are heights above it")));
     }
+    if let Some(z) = heights.iter().find(|z| z.abs() > crate::config::MAX_COORDINATE_M) {
+        return Err(Error::Range(format!("{from}: working height {} m is beyond 10 km", crate::config::num(*z))));
+    }
     // The same section twice is a slip (one row would repeat another).
     for (i, z) in heights.iter().enumerate() {
         if heights[..i].contains(z) {

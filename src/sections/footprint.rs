@@ -62,8 +62,20 @@ pub fn check_sweep_heights(heights: &[f64]) -> Result<()> {
             heights.len()
         )));
     }
+    // A mast of 10⁻³⁰⁰ m is a slip, not a rig (the grid would be one layer
+    // at the ground); the upper end is the configuration's 10 km.
+    if let Some(h) = heights.iter().find(|h| !(h.is_finite() && **h >= MIN_SWEEP_HEIGHT_M)) {
+        return Err(Error::Range(format!(
+            "footprint sweep: a mast height of {} m; give heights of at least {} m",
+            crate::config::num(*h),
+            crate::config::num(MIN_SWEEP_HEIGHT_M)
+        )));
+    }
     Ok(())
 }
+
+/// The lowest mast height of a footprint sweep, m.
+pub const MIN_SWEEP_HEIGHT_M: f64 = 0.01;
 
 /// The ground-level scenario of the rig with masts of height `h`
 /// ([`Scenario::with_mast_height`]): the same robot and motion, a 2-D grid

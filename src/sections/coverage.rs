@@ -70,9 +70,15 @@ pub fn default_heights(s: &Scenario) -> Vec<f64> {
 /// [`default_heights`]; refused when more than [`MAX_HEIGHTS`], not finite or
 /// below the ground.
 pub fn heights_for(s: &Scenario, asked: Option<&[f64]>) -> Result<Vec<f64>> {
+    heights_from(s, asked, "--working-heights (--heights for coverage)")
+}
+
+/// [`heights_for`] with the name of the setting that asked for them
+/// (`study.working_heights`), for the messages.
+pub fn heights_from(s: &Scenario, asked: Option<&[f64]>, asked_by: &str) -> Result<Vec<f64>> {
     // Which setting the heights came from, for the messages.
     let (heights, from) = match (asked, &s.site.working_heights) {
-        (Some(h), _) => (h.to_vec(), "--working-heights (--heights for coverage)"),
+        (Some(h), _) => (h.to_vec(), asked_by),
         (None, Some(h)) => (h.clone(), "site.working_heights"),
         (None, None) => (default_heights(s), "the default working heights"),
     };

@@ -249,6 +249,52 @@ fn a_compare_that_fails_or_is_interrupted_leaves_its_directory_as_it_was() {
     assert!(outcomes.get("interrupted").copied().unwrap_or(0) >= 4, "too few compares were interrupted mid-way: {outcomes:?}");
 }
 
+/// Interrupt `args` (which write `dir`, already holding a finished run) at
+/// `trials` random times: an interrupted run (exit 130) leaves `dir`
+/// byte for byte as it was, a finished one leaves no temporary file.
+fn interrupt_leaves_the_directory(name: &str, args: &[&str], dir: &Path, trials: usize, seed: u64) -> BTreeMap<&'static str, usize> {
+    let mut outcomes = BTreeMap::<&'static str, usize>::new();
+    let mut state = seed;
+    for _ in 0..trials {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let delay = std::time::Duration::from_millis(100 + state % 1500);
+        let before = tree(dir);
+        let child = command(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+        std::thread::sleep(delay);
+        // SAFETY: kill(2) on our own child's pid.
+        unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+        let done = child.wait_with_output().unwrap();
+        match done.status.code() {
+            Some(130) => {
+                *outcomes.entry("interrupted").or_default() += 1;
+                assert_eq!(tree(dir), before, "{name} interrupted after {delay:?} changed its directory");
+            }
+            Some(0) => *outcomes.entry("finished").or_default() += 1,
+            other => panic!("{name} interrupted after {delay:?}: exit {other:?}: {}", stderr(&done)),
+        }
+        assert!(!tree(dir).keys().any(|k| k.to_string_lossy().ends_with(".tmp")), "{name}: a temporary file was left");
+    }
+    outcomes
+}
+
+#[test]
+fn an_interrupted_run_or_sag_leaves_the_previous_results_as_they_were() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = table1_at(dir.path(), "rig.toml", "[cables]\nlinear_density = 0.05\n");
+    for (name, extra, seed) in [("run", vec!["run", "--footprint-spacing", "1"], 0x9e37_79b9_u64), ("sag", vec!["sag", "--densities", "0,0.05,0.1", "--footprint-spacing", "2"], 0x85eb_ca6b)] {
+        let out = dir.path().join(name);
+        let o = out.to_str().unwrap();
+        let mut args = extra.clone();
+        args.extend(["-c", rig.as_str(), "--backend", "cpu", "-q", "--out", o]);
+        ok(&cablespace(&args), name);
+        let outcomes = interrupt_leaves_the_directory(name, &args, &out, 8, seed);
+        println!("{name} interrupts: {outcomes:?}");
+        assert!(outcomes.get("interrupted").copied().unwrap_or(0) >= 3, "{name}: too few interrupted mid-way: {outcomes:?}");
+    }
+}
+
 /// Names are labels: any text on one line, while the directories of the
 /// runs get safe names.
 #[test]

@@ -44,10 +44,13 @@ impl SweepArgs {
             return Err(usage(format!("--spacing {spacing} must be a positive number of metres")));
         }
         let heights = self.heights.as_ref().map_or_else(|| cablespace::sections::footprint::default_heights(&scenario), |h| h.0.clone());
-        cablespace::sections::footprint::check_sweep_heights(&heights)?;
+        // The count first; then each height's rig (it names what is wrong
+        // with the rig itself, e.g. pulleys on the ground); then the bounds.
+        cablespace::sections::footprint::check_sweep_count(&heights)?;
         for h in &heights {
             cablespace::sections::footprint::ground_scenario(&scenario, *h, spacing)?;
         }
+        cablespace::sections::footprint::check_sweep_heights(&heights)?;
         Ok(SweepPlan { scenario, heights, spacing })
     }
 }

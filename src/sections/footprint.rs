@@ -54,21 +54,26 @@ pub fn default_heights(s: &Scenario) -> Vec<f64> {
     (0..29).map(|k| ((h / 15.0 + k as f64 * (h - h / 15.0) / 28.0) * 100.0).round() / 100.0).collect()
 }
 
-/// Refuse a sweep of more heights than [`MAX_SWEEP_HEIGHTS`].
+/// Refuse a sweep of more heights than [`MAX_SWEEP_HEIGHTS`], or a height
+/// below [`MIN_SWEEP_HEIGHT_M`].
 pub fn check_sweep_heights(heights: &[f64]) -> Result<()> {
+    check_sweep_count(heights)?;
+    // A mast of 10⁻³⁰⁰ m is a slip, not a rig (the grid would be one layer
+    // at the ground); the upper end is the configuration's 10 km.
+    if let Some(h) = heights.iter().find(|h| !(h.is_finite() && **h >= MIN_SWEEP_HEIGHT_M)) {
+        let what = if *h > 0.0 { "is below" } else { "must be positive and at least" };
+        return Err(Error::Range(format!("footprint sweep: mast_height = {} {what} {} m", crate::config::num(*h), crate::config::num(MIN_SWEEP_HEIGHT_M))));
+    }
+    Ok(())
+}
+
+/// Refuse a sweep of more heights than [`MAX_SWEEP_HEIGHTS`] (before any
+/// height is looked at: a range like `1:1e6:1` is refused at once).
+pub fn check_sweep_count(heights: &[f64]) -> Result<()> {
     if heights.len() > MAX_SWEEP_HEIGHTS {
         return Err(Error::Range(format!(
             "the footprint sweep has {} mast heights, more than the {MAX_SWEEP_HEIGHTS} one sweep takes: use a larger step (e.g. 1:15:0.01 is 1,401 heights)",
             heights.len()
-        )));
-    }
-    // A mast of 10⁻³⁰⁰ m is a slip, not a rig (the grid would be one layer
-    // at the ground); the upper end is the configuration's 10 km.
-    if let Some(h) = heights.iter().find(|h| !(h.is_finite() && **h >= MIN_SWEEP_HEIGHT_M)) {
-        return Err(Error::Range(format!(
-            "footprint sweep: a mast height of {} m; give heights of at least {} m",
-            crate::config::num(*h),
-            crate::config::num(MIN_SWEEP_HEIGHT_M)
         )));
     }
     Ok(())

@@ -5,6 +5,9 @@
 //! [`OutputDir::commit`] renames them all into place (the completion marker,
 //! e.g. `summary.json`, last). A run that fails or is interrupted before the
 //! commit leaves the directory as it was: the old files, or nothing.
+//! A command that writes several directories as one result (`compare`,
+//! with the runs it makes) stages each in an [`OutputDir::subdir`] and
+//! [`OutputDir::absorb`]s it, so that one commit places them all.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};

@@ -164,46 +164,44 @@ pub fn run(args: &SectionsArgs, quiet: bool) -> Result<()> {
 fn stage_all(plan: SectionsPlan, engine: &EngineArgs, out: &OutputDir, quiet: bool) -> Result<String> {
     let SectionsPlan { volume: volume_plan, scenario, options, coverage } = plan;
     let with_volume = volume_plan.is_some();
-    {
-        let engine = select_engine(engine, quiet)?;
-        let (mut text, volume, acceleration_maps) = match &volume_plan {
-            // The main job computes every map too.
-            Some(plan) => {
-                let (mut text, job) = stage(plan, &engine, out, quiet)?;
-                text += &cablespace::mesh::write_models(&scenario, &job.evaluation.volume, job.summary.counts.isotropic.is_some(), out)?.describe();
-                (text, job.evaluation.volume, Some(job.evaluation.maps))
-            }
-            None => {
-                let bar = progress_bar(quiet, "workspace");
-                let ev = engine.evaluate(&scenario, EvalOptions::default(), &bar)?;
-                bar.finish_and_clear();
-                (String::new(), ev.volume, None)
-            }
-        };
-        let bar = progress_bar(quiet, "sections");
-        let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, out, &bar)?;
-        bar.finish_and_clear();
-        text.push_str(&findings_text(&findings, is_table1(&scenario)));
-        let bar = progress_bar(quiet, "coverage");
-        let covered = cablespace::report::write_coverage(&scenario, &coverage.heights, coverage.spacing, &engine, out, &bar)?;
-        bar.finish_and_clear();
-        text.push_str(&coverage_text(&covered));
-        if let Some(maps) = acceleration_maps.as_ref().filter(|_| scenario.robot.cable.sags()) {
-            // Heavy cables: no isotropic or capability maps (not defined).
-            if let Some(name) = cablespace::report::write_winch_map(&scenario, &volume, maps, &engine, out)? {
-                writeln!(text, "wrote {name} (heavy cables: no isotropic or capability maps, docs/model.md)")?;
-            }
-        } else if let Some(maps) = &acceleration_maps {
-            let findings = cablespace::report::write_acceleration_maps(&scenario, &volume, maps, &engine, out)?;
-            text.push_str(&acceleration_maps_text(&findings));
+    let engine = select_engine(engine, quiet)?;
+    let (mut text, volume, acceleration_maps) = match &volume_plan {
+        // The main job computes every map too.
+        Some(plan) => {
+            let (mut text, job) = stage(plan, &engine, out, quiet)?;
+            text += &cablespace::mesh::write_models(&scenario, &job.evaluation.volume, job.summary.counts.isotropic.is_some(), out)?.describe();
+            (text, job.evaluation.volume, Some(job.evaluation.maps))
         }
-        writeln!(text, "wrote the section figures and data to {}", out.path().display())?;
-        if with_volume {
-            // Last: the page shows the files this run commits.
-            let page = cablespace::report::workspace_report(out)?;
-            out.write(cablespace::report::REPORT_PAGE, page.as_bytes())?;
-            writeln!(text, "wrote {} (open it in a browser: every figure is inside it)", out.path().join(cablespace::report::REPORT_PAGE).display())?;
+        None => {
+            let bar = progress_bar(quiet, "workspace");
+            let ev = engine.evaluate(&scenario, EvalOptions::default(), &bar)?;
+            bar.finish_and_clear();
+            (String::new(), ev.volume, None)
         }
-        Ok(text)
+    };
+    let bar = progress_bar(quiet, "sections");
+    let findings = cablespace::report::write_sections(&scenario, &volume, &engine, &options, out, &bar)?;
+    bar.finish_and_clear();
+    text.push_str(&findings_text(&findings, is_table1(&scenario)));
+    let bar = progress_bar(quiet, "coverage");
+    let covered = cablespace::report::write_coverage(&scenario, &coverage.heights, coverage.spacing, &engine, out, &bar)?;
+    bar.finish_and_clear();
+    text.push_str(&coverage_text(&covered));
+    if let Some(maps) = acceleration_maps.as_ref().filter(|_| scenario.robot.cable.sags()) {
+        // Heavy cables: no isotropic or capability maps (not defined).
+        if let Some(name) = cablespace::report::write_winch_map(&scenario, &volume, maps, &engine, out)? {
+            writeln!(text, "wrote {name} (heavy cables: no isotropic or capability maps, docs/model.md)")?;
+        }
+    } else if let Some(maps) = &acceleration_maps {
+        let findings = cablespace::report::write_acceleration_maps(&scenario, &volume, maps, &engine, out)?;
+        text.push_str(&acceleration_maps_text(&findings));
     }
+    writeln!(text, "wrote the section figures and data to {}", out.path().display())?;
+    if with_volume {
+        // Last: the page shows the files this run commits.
+        let page = cablespace::report::workspace_report(out)?;
+        out.write(cablespace::report::REPORT_PAGE, page.as_bytes())?;
+        writeln!(text, "wrote {} (open it in a browser: every figure is inside it)", out.path().join(cablespace::report::REPORT_PAGE).display())?;
+    }
+    Ok(text)
 }

@@ -149,14 +149,8 @@ fn write_nrrd(w: &mut impl Write, g: &Grid, name: &str, values: Values) -> io::R
 }
 
 /// Read a workspace bitmask written as `.npy` for `grid` (C order, shape
-/// (nz, ny, nx), u8), refusing a file of another shape or type.
-pub fn read_mask_npy(path: &std::path::Path, grid: &Grid) -> Result<Vec<u8>, String> {
-    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {name}: {e}"))?;
-    read_mask_npy_bytes(&name, &bytes, grid)
-}
-
-/// [`read_mask_npy`] of a file's bytes (`name` for messages).
+/// (nz, ny, nx), u8) from the file's bytes, refusing a file of another
+/// shape or type (`name` for the messages).
 pub fn read_mask_npy_bytes(name: &str, bytes: &[u8], grid: &Grid) -> Result<Vec<u8>, String> {
     let npy = npyz::NpyFile::new(bytes).map_err(|e| format!("{name} is not an .npy file: {e}"))?;
     let want = [grid.nz as u64, grid.ny as u64, grid.nx as u64];

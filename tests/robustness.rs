@@ -12,6 +12,9 @@ use std::process::{Command, Output, Stdio};
 
 use serde_json::Value;
 
+mod common;
+use common::margin_by_faces;
+
 const BIN: &str = env!("CARGO_BIN_EXE_cablespace");
 
 fn command(args: &[&str]) -> Command {
@@ -599,39 +602,6 @@ fn check_answer(key: &str, v: f64, args: &[String], r: &Value, pose: [f64; 3]) {
     }
 }
 
-/// The capacity margin of force `f` at `x` from the zonotope's faces,
-/// written directly (as in tests/input_limits.rs): along each facet normal
-/// (pair a, b) the other cables reach [min, max](p·t_min, p·t_max).
-fn margin_by_faces(pulleys: &[[f64; 3]; 4], x: [f64; 3], f: [f64; 3], t_min: f64, t_max: f64) -> f64 {
-    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let cross = |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-    let u: Vec<[f64; 3]> = pulleys
-        .iter()
-        .map(|p| {
-            let d = sub(*p, x);
-            let l = dot(d, d).sqrt();
-            [d[0] / l, d[1] / l, d[2] / l]
-        })
-        .collect();
-    let mut margin = f64::INFINITY;
-    for a in 0..4 {
-        for b in a + 1..4 {
-            let q = cross(u[a], u[b]);
-            let norm = dot(q, q).sqrt();
-            let n = [q[0] / norm, q[1] / norm, q[2] / norm];
-            let (mut lower, mut upper) = (0.0, 0.0);
-            for k in (0..4).filter(|&k| k != a && k != b) {
-                let p = dot(n, u[k]);
-                lower += (p * t_min).min(p * t_max);
-                upper += (p * t_min).max(p * t_max);
-            }
-            let s = dot(n, f);
-            margin = margin.min((s - lower).min(upper - s));
-        }
-    }
-    margin
-}
 
 #[test]
 fn huge_physical_inputs_are_refused_with_their_range() {

@@ -116,11 +116,9 @@ fn invalid(path: &Path, why: impl Into<String>) -> Error {
 
 impl<'a> Loaded<'a> {
     fn read(side: &Side<'a>) -> Result<Self> {
-        let results = Results::read(side.files)?;
-        let grid = results.scenario.grid;
+        let mut results = Results::read(side.files)?;
         let at = side.files.location();
-        let bytes = side.files.read("workspace.npy").ok_or_else(|| invalid(at, "no workspace.npy (the bitmask volume `cablespace run` writes)"))?;
-        let mask = crate::export::read_mask_npy_bytes("workspace.npy", &bytes, &grid).map_err(|why| invalid(at, why))?;
+        let mask = results.mask.take().ok_or_else(|| invalid(at, "no workspace.npy (the bitmask volume `cablespace run` writes)"))?;
         Ok(Loaded { name: side.name.to_string(), results, mask })
     }
 

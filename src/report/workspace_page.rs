@@ -67,6 +67,9 @@ pub(crate) struct Results<'a, F: ResultFiles + ?Sized> {
     pub coverage: Option<Value>,
     pub beyond: Option<Value>,
     pub models: Option<Value>,
+    /// The bitmask of `workspace.npy`, read once and checked against the
+    /// summary's counts (`None` where the directory has no volume).
+    pub mask: Option<Vec<u8>>,
 }
 
 fn invalid(path: &Path, why: impl Into<String>) -> Error {
@@ -108,8 +111,11 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
             }
         }
         // The counts and volumes the page states are the bitmask's.
-        if let Some(bytes) = files.read("workspace.npy") {
-            let mask = crate::export::read_mask_npy_bytes("workspace.npy", &bytes, &scenario.grid).map_err(|why| invalid(at, why))?;
+        let mask = match files.read("workspace.npy") {
+            Some(bytes) => Some(crate::export::read_mask_npy_bytes("workspace.npy", &bytes, &scenario.grid).map_err(|why| invalid(at, why))?),
+            None => None,
+        };
+        if let Some(mask) = &mask {
             let count = |w: crate::sections::Workspace| mask.iter().filter(|m| w.contains(**m)).count() as u64;
             let (st, dy) = (count(crate::sections::Workspace::Static), count(crate::sections::Workspace::Dynamic));
             let cell = scenario.grid.cell_volume();
@@ -126,7 +132,7 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
                 ));
             }
         }
-        Ok(Results { files, summary, scenario, sections: json("sections.json")?, coverage: json("coverage.json")?, beyond: json("beyond.json")?, models: json("models.json")? })
+        Ok(Results { files, summary, scenario, sections: json("sections.json")?, coverage: json("coverage.json")?, beyond: json("beyond.json")?, models: json("models.json")?, mask })
     }
 
     /// A figure of the results, when the run wrote it.

@@ -89,3 +89,39 @@ pub fn gpu() -> cablespace::backend::gpu::GpuBackend {
     );
     g
 }
+
+/// The capacity margin of force `f` at pose `x` by the zonotope's faces
+/// written directly: along each facet normal n (pair a, b), the other cables
+/// contribute [min, max](p_k·t_min, p_k·t_max), and the margin is the least
+/// distance from n·f to a face. No centre/half-width subtraction, so t_max
+/// cannot swamp t_min however large it is.
+pub fn margin_by_faces(pulleys: &[[f64; 3]; 4], x: [f64; 3], f: [f64; 3], t_min: f64, t_max: f64) -> f64 {
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    let u: Vec<[f64; 3]> = pulleys
+        .iter()
+        .map(|p| {
+            let d = sub(*p, x);
+            let l = dot(d, d).sqrt();
+            [d[0] / l, d[1] / l, d[2] / l]
+        })
+        .collect();
+    let mut margin = f64::INFINITY;
+    for a in 0..4 {
+        for b in a + 1..4 {
+            let q = cross(u[a], u[b]);
+            let norm = dot(q, q).sqrt();
+            let n = [q[0] / norm, q[1] / norm, q[2] / norm];
+            let (mut lower, mut upper) = (0.0, 0.0);
+            for k in (0..4).filter(|&k| k != a && k != b) {
+                let p = dot(n, u[k]);
+                lower += (p * t_min).min(p * t_max);
+                upper += (p * t_min).max(p * t_max);
+            }
+            let s = dot(n, f);
+            margin = margin.min((s - lower).min(upper - s));
+        }
+    }
+    margin
+}

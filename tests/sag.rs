@@ -27,7 +27,7 @@ use cablespace::backend::cpu;
 use cablespace::cables::CableModel;
 use cablespace::geometry::{CableLimits, Motion, Robot};
 use cablespace::load::LoadCase;
-use cablespace::physics::catenary::Catenary;
+use cablespace::physics::catenary::{Admissible, Catenary};
 use cablespace::physics::required_force;
 use cablespace::physics::sagging::{SagEvaluator, SagPose, TOLERANCE_REL};
 use glam::{DVec2, DVec3};
@@ -855,8 +855,21 @@ fn brute_cables(rig: &Rig, x: DVec3, pose: &SagPose, tally: &mut Tally) -> Brute
                     tally.ground_floor += 1;
                 }
                 out[i] = mine;
-                if pose.limit.is_none() && (pose.cables[i].lo != a || pose.cables[i].hi != b) {
-                    tally.cable_disagree.push(format!("{}: SagPose has [{}, {}], its catenary [{a}, {b}]", ctx(), pose.cables[i].lo, pose.cables[i].hi));
+                // SagPose takes the one-pass `admissible` (Newton from the
+                // three bounds): the same interval as the two-step library
+                // path to 10⁻¹² (10⁻⁵ where the ground floor at z = 0 is the
+                // double root regula falsi stops short of), bit for bit the
+                // pose's.
+                let fast = match cat.admissible(t_min[i], t_max[i], room) {
+                    Admissible::Interval { lo, hi, .. } => Some((lo, hi)),
+                    _ => None,
+                };
+                let near = |(lo, hi): (f64, f64)| (a - lo).abs() <= if room > 0.0 { 1e-12 } else { 1e-5 } * hi && (b - hi).abs() <= 1e-12 * hi;
+                if !fast.is_some_and(near) {
+                    tally.cable_disagree.push(format!("{}: admissible {fast:?}, the two-step library [{a}, {b}]", ctx()));
+                }
+                if pose.limit.is_none() && fast != Some((pose.cables[i].lo, pose.cables[i].hi)) {
+                    tally.cable_disagree.push(format!("{}: SagPose has [{}, {}], its catenary {fast:?}", ctx(), pose.cables[i].lo, pose.cables[i].hi));
                 }
             }
             (expect, lib) => {

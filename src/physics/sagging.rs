@@ -19,7 +19,7 @@
 
 use glam::{DVec2, DVec3};
 
-use super::catenary::{CableState, Catenary, hyp};
+use super::catenary::{Admissible, CableState, Catenary, hyp};
 
 /// Decisions are exact outside this band around the extremes of Σ V_i,
 /// relative to the largest t_max (98 µN for Table 1).
@@ -59,6 +59,12 @@ pub struct SagCable {
     pub hi: f64,
     /// V(H)'s inflection in [lo, hi] (NaN until a branch and bound needs it).
     pub inflection: f64,
+    /// V′ at the inflection: the least slope of V on [lo, hi].
+    pub inflection_slope: f64,
+    /// V at `lo` and at `hi` (a vertical cable: the ends of its range), N:
+    /// V increases with H, so these bound it.
+    pub v_lo: f64,
+    pub v_hi: f64,
     /// A vertical cable (the platform right below its pulley) pulls
     /// straight up with any V in this range, N.
     pub vertical: Option<(f64, f64)>,
@@ -66,11 +72,20 @@ pub struct SagCable {
 
 impl SagCable {
     /// Upper (`sign` = 1) or lower (`sign` = −1) linear bound s·H + c of
-    /// sign·V on [a, b], which lies on one side of the inflection.
+    /// sign·V on [a, b].
+    ///
+    /// On one side of the inflection: a tangent where sign·V is concave,
+    /// the chord where it is convex. Across it: V′ is least at the
+    /// inflection (s₀ = V′(I)), so V(b) − s₀·(b − H) ≥ V(H) ≥ V(a) + s₀·(H − a);
+    /// nearly exact for a taut cable, whose V′ hardly changes.
     fn bound(&self, a: f64, b: f64, sign: f64) -> (f64, f64) {
         let c = &self.catenary;
         if b - a <= 1e-15 * b {
             return (0.0, sign * c.vertical(b));
+        }
+        if a < self.inflection && self.inflection < b {
+            let s = self.inflection_slope;
+            return if sign > 0.0 { (s, c.vertical(b) - s * b) } else { (-s, -(c.vertical(a) - s * a)) };
         }
         let concave = b <= self.inflection;
         // sign·V is concave where V is concave and sign = 1, or V convex and
@@ -113,6 +128,52 @@ pub struct SagPose {
     pub tolerance: f64,
 }
 
+/// The extremes of Σ V over P's vertices: (value, vertex) for the largest
+/// and the smallest.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VertexExtremes {
+    pub max: (f64, [f64; 4]),
+    pub min: (f64, [f64; 4]),
+}
+
+/// The vertices of P in a box: at most 6 pairs × 4 corners.
+#[derive(Debug, Clone, Copy)]
+struct Vertices {
+    h: [[f64; 4]; 24],
+    n: usize,
+}
+
+impl Vertices {
+    fn iter(&self) -> impl Iterator<Item = [f64; 4]> + '_ {
+        self.h[..self.n].iter().copied()
+    }
+}
+
+/// P's vertices for one horizontal force and what has been learnt of Σ V
+/// on them ([`SagPose::face`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Face {
+    fxy: DVec2,
+    vertices: Vertices,
+    /// Σ V at the vertices guessed to have the largest and the smallest.
+    guess: (f64, f64),
+    /// Σ V's extremes over every vertex, once needed.
+    extremes: Option<Option<VertexExtremes>>,
+}
+
+/// P's vertex candidates of the full box as linear functions of f_xy:
+/// with cables i, j at bounds, (S3) gives H_k = H_k⁰ + q_k·f_xy and
+/// H_l = H_l⁰ + q_l·f_xy, so each load case's vertices cost two dot
+/// products apiece ([`SagPose::vertex_basis`]).
+#[derive(Debug, Clone, Copy)]
+pub struct VertexBasis {
+    /// Per pair of [`PAIRS`]: q_k and q_l, or `None` where cables k and l
+    /// are parallel.
+    q: [Option<(DVec2, DVec2)>; 6],
+    /// Per pair and corner: H_k⁰, H_l⁰.
+    base: [[f64; 2]; 24],
+}
+
 /// A box of horizontal tensions.
 type HBox = ([f64; 4], [f64; 4]);
 
@@ -133,7 +194,7 @@ impl SagPose {
             let span = to.truncate().length();
             let rise = to.z;
             let catenary = Catenary { span: span.max(VERTICAL_SPAN), rise, weight };
-            let mut cable = SagCable { dir: DVec2::ZERO, catenary, lo: 0.0, hi: 0.0, inflection: 0.0, vertical: None };
+            let mut cable = SagCable { dir: DVec2::ZERO, catenary, lo: 0.0, hi: 0.0, inflection: 0.0, inflection_slope: 0.0, v_lo: 0.0, v_hi: 0.0, vertical: None };
             let mut fail = |why| {
                 failed[i] = Some(why);
                 if limit.is_none() {
@@ -153,24 +214,22 @@ impl SagPose {
                     fail(CableLimit::OwnWeight { least_tension: weight * rise + t_min[i].max(0.0) });
                 } else {
                     cable.vertical = Some((t_min[i].max(0.0), t_max[i] - weight * rise));
+                    (cable.v_lo, cable.v_hi) = (t_min[i].max(0.0), t_max[i] - weight * rise);
                 }
                 return cable;
             }
             cable.dir = to.truncate() / span;
-            match catenary.horizontal_interval(t_min[i], t_max[i]) {
-                Err(least) => fail(CableLimit::OwnWeight { least_tension: least }),
-                Ok(None) => fail(CableLimit::Slack),
-                // The cable may not dip below the ground z = 0 (nor below
-                // the platform where that stands lower).
-                Ok(Some((lo, hi))) => match catenary.clearance_floor(x.z.max(0.0), lo, hi) {
-                    None => fail(CableLimit::Ground),
-                    Some(floor) => {
-                    cable.lo = lo.max(floor);
-                    cable.hi = hi;
+            // The cable may not dip below the ground z = 0 (nor below the
+            // platform where that stands lower).
+            match catenary.admissible(t_min[i], t_max[i], x.z.max(0.0)) {
+                Admissible::OwnWeight { least_tension } => fail(CableLimit::OwnWeight { least_tension }),
+                Admissible::Slack => fail(CableLimit::Slack),
+                Admissible::Ground => fail(CableLimit::Ground),
+                Admissible::Interval { lo, hi, v_lo, v_hi } => {
+                    (cable.lo, cable.hi, cable.v_lo, cable.v_hi) = (lo, hi, v_lo, v_hi);
                     // Found when a branch and bound needs it.
                     cable.inflection = f64::NAN;
-                    }
-                },
+                }
             }
             cable
         });
@@ -187,35 +246,37 @@ impl SagPose {
     }
 
     /// The vertices of P ∩ `b`: two cables at bounds, the other two from (S3).
-    fn vertices(&self, b: &HBox, fxy: DVec2) -> impl Iterator<Item = [f64; 4]> + '_ {
+    fn vertices(&self, b: &HBox, fxy: DVec2) -> Vertices {
         let (lo, hi) = *b;
         let slack = 1e-12 * self.tolerance.max(1e-300) / TOLERANCE_REL;
-        PAIRS.iter().flat_map(move |&((i, j), (k, l))| {
-            (0..4).filter_map(move |corner| {
+        let mut out = Vertices { h: [[0.0; 4]; 24], n: 0 };
+        for &((i, j), (k, l)) in &PAIRS {
+            let (dk, dl) = (self.cables[k].dir, self.cables[l].dir);
+            let det = dk.perp_dot(dl);
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            for corner in 0..4 {
+                if corner & 1 == 1 && lo[i] == hi[i] || corner & 2 == 2 && lo[j] == hi[j] {
+                    continue;
+                }
                 let hi_i = if corner & 1 == 0 { lo[i] } else { hi[i] };
                 let hi_j = if corner & 2 == 0 { lo[j] } else { hi[j] };
-                if corner & 1 == 1 && lo[i] == hi[i] || corner & 2 == 2 && lo[j] == hi[j] {
-                    return None;
-                }
-                let (dk, dl) = (self.cables[k].dir, self.cables[l].dir);
-                let det = dk.perp_dot(dl);
-                if det.abs() < 1e-12 {
-                    return None;
-                }
                 let r = fxy - hi_i * self.cables[i].dir - hi_j * self.cables[j].dir;
                 let hk = r.perp_dot(dl) / det;
                 let hl = dk.perp_dot(r) / det;
                 if hk < lo[k] - slack || hk > hi[k] + slack || hl < lo[l] - slack || hl > hi[l] + slack {
-                    return None;
+                    continue;
                 }
-                let mut h = [0.0; 4];
+                let h = &mut out.h[out.n];
                 h[i] = hi_i;
                 h[j] = hi_j;
                 h[k] = hk.clamp(lo[k], hi[k]);
                 h[l] = hl.clamp(lo[l], hi[l]);
-                Some(h)
-            })
-        })
+                out.n += 1;
+            }
+        }
+        out
     }
 
     /// The largest value of the linear upper bound of sign·g over the box
@@ -229,6 +290,7 @@ impl SagPose {
             }
         });
         self.vertices(b, fxy)
+            .iter()
             .map(|h| ((0..4).map(|i| lines[i].0 * h[i] + lines[i].1).sum::<f64>(), h))
             .fold(None, |best: Option<(f64, [f64; 4])>, (v, h)| match best {
                 Some((bv, _)) if bv >= v => best,
@@ -236,24 +298,12 @@ impl SagPose {
             })
     }
 
-    /// The cable of `b` straddling its inflection, if any.
-    fn straddling(&self, b: &HBox) -> Option<usize> {
-        (0..4).find(|&i| {
-            let c = &self.cables[i];
-            c.vertical.is_none() && b.0[i] < c.inflection && c.inflection < b.1[i]
-        })
-    }
-
     /// Branch and bound over boxes for sign·g ≥ `target` on P: a point of P
     /// that reaches it (within the tolerance), or `None` when every box is
     /// bounded below it. With `target` = None, the largest sign·g found
     /// (within the tolerance of the true one) and where.
     fn search(&self, fxy: DVec2, sign: f64, target: Option<f64>) -> Option<(f64, [f64; 4])> {
-        let mut pose = *self;
-        for c in pose.cables.iter_mut().filter(|c| c.vertical.is_none()) {
-            c.inflection = c.catenary.inflection(c.lo, c.hi);
-        }
-        pose.search_with_inflections(fxy, sign, target)
+        self.with_inflections().search_with_inflections(fxy, sign, target)
     }
 
     fn search_with_inflections(&self, fxy: DVec2, sign: f64, target: Option<f64>) -> Option<(f64, [f64; 4])> {
@@ -262,14 +312,6 @@ impl SagPose {
         let mut visited = 0;
         while let Some(b) = stack.pop() {
             visited += 1;
-            if let Some(i) = self.straddling(&b) {
-                let (mut left, mut right) = (b, b);
-                left.1[i] = self.cables[i].inflection;
-                right.0[i] = self.cables[i].inflection;
-                stack.push(right);
-                stack.push(left);
-                continue;
-            }
             let Some((upper, h)) = self.bound_over(&b, fxy, sign) else { continue };
             let value = self.signed_sum(&h, sign);
             if best.is_none_or(|(v, _)| value > v) {
@@ -332,6 +374,218 @@ impl SagPose {
         self.witnesses(f).is_some()
     }
 
+    /// The largest and the smallest Σ V over the vertices of P for the
+    /// horizontal force `fxy`, each with its vertex; `None` where P is empty.
+    /// Two cables sit at bounds at a vertex, so only the other two's V is
+    /// evaluated.
+    pub fn vertex_extremes(&self, fxy: DVec2) -> Option<VertexExtremes> {
+        self.extremes_of(&self.vertices(&self.full_box(), fxy))
+    }
+
+    fn extremes_of(&self, vertices: &Vertices) -> Option<VertexExtremes> {
+        let mut ext: Option<VertexExtremes> = None;
+        for h in vertices.iter() {
+            let (up, down) = self.vertex_sums(&h);
+            match &mut ext {
+                None => ext = Some(VertexExtremes { max: (up, h), min: (down, h) }),
+                Some(e) => {
+                    if up > e.max.0 {
+                        e.max = (up, h);
+                    }
+                    if down < e.min.0 {
+                        e.min = (down, h);
+                    }
+                }
+            }
+        }
+        ext
+    }
+
+    /// Σ V at a vertex of the full box, reaching up and down (a vertical
+    /// cable pulls anywhere in its range).
+    #[inline]
+    fn vertex_sums(&self, h: &[f64; 4]) -> (f64, f64) {
+        let (mut up, mut down) = (0.0, 0.0);
+        for (i, c) in self.cables.iter().enumerate() {
+            let (u, d) = match c.vertical {
+                Some(_) => (c.v_hi, c.v_lo),
+                None if h[i] == c.lo => (c.v_lo, c.v_lo),
+                None if h[i] == c.hi => (c.v_hi, c.v_hi),
+                None => {
+                    let v = c.catenary.vertical(h[i]);
+                    (v, v)
+                }
+            };
+            up += u;
+            down += d;
+        }
+        (up, down)
+    }
+
+    /// The full box's vertex candidates for any f_xy.
+    pub fn vertex_basis(&self) -> VertexBasis {
+        let (lo, hi) = self.full_box();
+        let mut basis = VertexBasis { q: [None; 6], base: [[0.0; 2]; 24] };
+        for (p, &((i, j), (k, l))) in PAIRS.iter().enumerate() {
+            let (dk, dl) = (self.cables[k].dir, self.cables[l].dir);
+            let det = dk.perp_dot(dl);
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            basis.q[p] = Some((DVec2::new(dl.y, -dl.x) / det, DVec2::new(-dk.y, dk.x) / det));
+            for corner in 0..4 {
+                let hi_i = if corner & 1 == 0 { lo[i] } else { hi[i] };
+                let hi_j = if corner & 2 == 0 { lo[j] } else { hi[j] };
+                let r = -(hi_i * self.cables[i].dir + hi_j * self.cables[j].dir);
+                basis.base[4 * p + corner] = [r.perp_dot(dl) / det, dk.perp_dot(r) / det];
+            }
+        }
+        basis
+    }
+
+    /// The vertices of P (the full box) for `fxy`, from the basis.
+    fn vertices_from(&self, basis: &VertexBasis, fxy: DVec2) -> Vertices {
+        let (lo, hi) = self.full_box();
+        let slack = 1e-12 * self.tolerance.max(1e-300) / TOLERANCE_REL;
+        let mut out = Vertices { h: [[0.0; 4]; 24], n: 0 };
+        for (p, &((i, j), (k, l))) in PAIRS.iter().enumerate() {
+            let Some((qk, ql)) = basis.q[p] else { continue };
+            let (dk, dl) = (qk.dot(fxy), ql.dot(fxy));
+            for corner in 0..4 {
+                if corner & 1 == 1 && lo[i] == hi[i] || corner & 2 == 2 && lo[j] == hi[j] {
+                    continue;
+                }
+                let [k0, l0] = basis.base[4 * p + corner];
+                let (hk, hl) = (k0 + dk, l0 + dl);
+                if hk < lo[k] - slack || hk > hi[k] + slack || hl < lo[l] - slack || hl > hi[l] + slack {
+                    continue;
+                }
+                let h = &mut out.h[out.n];
+                h[i] = if corner & 1 == 0 { lo[i] } else { hi[i] };
+                h[j] = if corner & 2 == 0 { lo[j] } else { hi[j] };
+                h[k] = hk.clamp(lo[k], hi[k]);
+                h[l] = hl.clamp(lo[l], hi[l]);
+                out.n += 1;
+            }
+        }
+        out
+    }
+
+    /// Is f_z beyond Σ V_i(hi_i) or below Σ V_i(lo_i) where every V_i
+    /// increases with H_i, so that no point of the box reaches it? V′ =
+    /// (h/d)/S² + x²·d·S·S′/L > 0 for a cable rising to its pulley (h ≥ 0);
+    /// one falling to it (h < 0) may turn, and then this says nothing.
+    fn beyond_the_ends(&self, fz: f64) -> bool {
+        if self.cables.iter().any(|c| c.vertical.is_none() && c.catenary.rise < 0.0) {
+            return false;
+        }
+        fz > self.cables.iter().map(|c| c.v_hi).sum::<f64>() || fz < self.cables.iter().map(|c| c.v_lo).sum::<f64>()
+    }
+
+    /// P's vertices for the horizontal force `fxy`, with a guess at the
+    /// ones where Σ V is largest and smallest: each V replaced by its chord
+    /// on [lo, hi] (nearly exact for taut cables).
+    pub fn face(&self, basis: &VertexBasis, fxy: DVec2) -> Face {
+        let vertices = self.vertices_from(basis, fxy);
+        let slopes: [f64; 4] = std::array::from_fn(|i| {
+            let c = &self.cables[i];
+            if c.vertical.is_some() || c.hi <= c.lo { 0.0 } else { (c.v_hi - c.v_lo) / (c.hi - c.lo) }
+        });
+        // Σ V along the chords, less the constant Σ (V_i(lo_i) − s_i·lo_i).
+        let chord = |h: &[f64; 4]| -> f64 { (0..4).map(|i| slopes[i] * h[i]).sum() };
+        let (mut up, mut down) = (0, 0);
+        let (mut best_up, mut best_down) = (f64::NEG_INFINITY, f64::INFINITY);
+        for (k, h) in vertices.iter().enumerate() {
+            let e = chord(&h);
+            if e > best_up {
+                (best_up, up) = (e, k);
+            }
+            if e < best_down {
+                (best_down, down) = (e, k);
+            }
+        }
+        let sums = if vertices.n == 0 { (f64::NEG_INFINITY, f64::INFINITY) } else { (self.vertex_sums(&vertices.h[up]).0, self.vertex_sums(&vertices.h[down]).1) };
+        Face { fxy, vertices, guess: sums, extremes: None }
+    }
+
+    /// The decision for f_z on `face` from its vertices where they settle
+    /// it, as [`Self::vertex_decision`] decides from all of them, but with
+    /// Σ V first at the guessed vertices only: held where the guesses
+    /// already bracket f_z; not held where f_z lies beyond Σ V_i(hi_i) or
+    /// below Σ V_i(lo_i) or P is empty; else every vertex, then `None` where
+    /// only a branch and bound can tell.
+    pub fn face_decision(&self, face: &mut Face, fz: f64) -> Option<bool> {
+        if face.vertices.n == 0 {
+            return Some(false);
+        }
+        if self.beyond_the_ends(fz) {
+            return Some(false);
+        }
+        let (top, bottom) = (face.guess.0 >= fz, face.guess.1 <= fz);
+        if top && bottom {
+            return Some(true);
+        }
+        let e = *face.extremes.get_or_insert_with(|| self.extremes_of(&face.vertices));
+        self.vertex_decision(&e, fz)
+    }
+
+    /// The decision for f_z from the vertices alone, where they settle it:
+    /// held where f_z lies between their extremes, not held where f_z lies
+    /// beyond Σ V_i(hi_i) or below Σ V_i(lo_i) (each V_i increases with H_i,
+    /// so no point of the box does better); `None` where only a branch and
+    /// bound can tell.
+    pub fn vertex_decision(&self, ext: &Option<VertexExtremes>, fz: f64) -> Option<bool> {
+        let Some(e) = ext else { return Some(false) };
+        if fz <= e.max.0 && fz >= e.min.0 {
+            return Some(true);
+        }
+        if (fz > e.max.0 || fz < e.min.0) && self.beyond_the_ends(fz) {
+            return Some(false);
+        }
+        None
+    }
+
+    /// Is f_z beyond what Σ V can reach on `face`, by the linear bounds
+    /// V_i(hi_i) − s_i·(hi_i − H) ≥ V_i(H) ≥ V_i(lo_i) + s_i·(H − lo_i), s_i a
+    /// lower bound of V_i′ on [lo_i, hi_i] ([`Catenary::least_slope_on`]):
+    /// the bounds' extremes over P are at its vertices.
+    fn beyond_the_slope_bound(&self, face: &Face, slopes: &[f64; 4], fz: f64) -> bool {
+        let linear = |h: &[f64; 4]| (0..4).map(|i| slopes[i] * h[i]).sum::<f64>();
+        let vertices = face.vertices.iter();
+        if fz > face.guess.0 {
+            let top: f64 = self.cables.iter().zip(slopes).map(|(c, s)| c.v_hi - s * c.hi).sum();
+            top + vertices.map(|h| linear(&h)).fold(f64::NEG_INFINITY, f64::max) < fz
+        } else {
+            let bottom: f64 = self.cables.iter().zip(slopes).map(|(c, s)| c.v_lo - s * c.lo).sum();
+            bottom + vertices.map(|h| linear(&h)).fold(f64::INFINITY, f64::min) > fz
+        }
+    }
+
+    /// Each cable's inflection found, for the branch and bound.
+    pub fn with_inflections(&self) -> SagPose {
+        let mut pose = *self;
+        for c in pose.cables.iter_mut().filter(|c| c.vertical.is_none()) {
+            c.inflection = c.catenary.inflection(c.lo, c.hi);
+            // Less 10⁻⁹ of it: the inflection is found to 10⁻⁶ of H, where
+            // V′ is within 10⁻¹² of its least value.
+            c.inflection_slope = c.catenary.vertical_slope(c.inflection) * (1.0 - 1e-9);
+        }
+        pose
+    }
+
+    /// Is f held, for a pose [`Self::with_inflections`] and the vertex
+    /// extremes `ext` at f's horizontal part?
+    pub fn holds_beyond_the_vertices(&self, ext: &Option<VertexExtremes>, f: DVec3) -> bool {
+        let Some(e) = ext else { return false };
+        if f.z > e.max.0 {
+            self.search_with_inflections(f.truncate(), 1.0, Some(f.z)).is_some()
+        } else if f.z < e.min.0 {
+            self.search_with_inflections(f.truncate(), -1.0, Some(-f.z)).is_some()
+        } else {
+            true
+        }
+    }
+
     /// Two points of P, one with Σ V ≥ f_z and one with Σ V ≤ f_z (the
     /// proof that f is held), or `None` when it is not.
     fn witnesses(&self, f: DVec3) -> Option<([f64; 4], [f64; 4])> {
@@ -339,21 +593,9 @@ impl SagPose {
             return None;
         }
         let fxy = f.truncate();
-        let full = self.full_box();
-        let mut top: Option<(f64, [f64; 4])> = None;
-        let mut bottom: Option<(f64, [f64; 4])> = None;
-        for h in self.vertices(&full, fxy) {
-            let (up, down) = (self.signed_sum(&h, 1.0), -self.signed_sum(&h, -1.0));
-            if top.is_none_or(|(v, _)| up > v) {
-                top = Some((up, h));
-            }
-            if bottom.is_none_or(|(v, _)| down < v) {
-                bottom = Some((down, h));
-            }
-        }
-        let (top, bottom) = (top?, bottom?);
-        let top = if top.0 >= f.z { top.1 } else { self.search(fxy, 1.0, Some(f.z))?.1 };
-        let bottom = if bottom.0 <= f.z { bottom.1 } else { self.search(fxy, -1.0, Some(-f.z))?.1 };
+        let e = self.vertex_extremes(fxy)?;
+        let top = if e.max.0 >= f.z { e.max.1 } else { self.search(fxy, 1.0, Some(f.z))?.1 };
+        let bottom = if e.min.0 <= f.z { e.min.1 } else { self.search(fxy, -1.0, Some(-f.z))?.1 };
         Some((top, bottom))
     }
 
@@ -404,8 +646,15 @@ impl SagPose {
     /// that stays within the limits; otherwise the solution of (S3, S4) on
     /// the segment between the two points that prove f is held.
     pub fn distribution(&self, f: DVec3, straight: Option<[f64; 4]>) -> Option<[CableState; 4]> {
+        if self.limit.is_some() {
+            return None;
+        }
+        // A least-norm solution inside the limits proves f held by itself.
+        if let Some(h) = straight.and_then(|t| self.least_norm(f, t)) {
+            return Some(self.states(&h, f.z));
+        }
         let (top, bottom) = self.witnesses(f)?;
-        let h = straight.and_then(|t| self.least_norm(f, t).or_else(|| self.least_norm_at_a_limit(f, t))).unwrap_or_else(|| self.on_segment(f, top, bottom));
+        let h = straight.and_then(|t| self.least_norm_at_a_limit(f, t)).unwrap_or_else(|| self.on_segment(f, top, bottom));
         Some(self.states(&h, f.z))
     }
 
@@ -717,12 +966,62 @@ impl SagEvaluator {
     }
 
     /// Feasibility bitmask of pose `x` (bit layout of [`crate::load::LoadCase`]).
+    ///
+    /// The cables' intervals are found once for the seven cases, the
+    /// vertices once per distinct horizontal force (the static and the two
+    /// vertical cases share theirs), and the inflections and the branch and
+    /// bound only for the cases the vertices leave open.
     pub fn mask(&self, x: DVec3) -> u8 {
         let pose = self.pose(x);
         if pose.limit.is_some() {
             return 0;
         }
-        (0..7).fold(0u8, |m, b| m | ((pose.holds(self.forces[b]) as u8) << b))
+        let basis = pose.vertex_basis();
+        let mut faces: [Option<Face>; 5] = [None; 5];
+        let mut face_of = [0usize; 7];
+        let mut mask = 0u8;
+        let mut open = 0u8;
+        for (b, f) in self.forces.iter().enumerate() {
+            let fxy = f.truncate();
+            let k = match faces.iter().position(|g| g.is_some_and(|g| g.fxy == fxy)) {
+                Some(k) => k,
+                None => {
+                    let k = faces.iter().position(Option::is_none).unwrap_or(4);
+                    faces[k] = Some(pose.face(&basis, fxy));
+                    k
+                }
+            };
+            face_of[b] = k;
+            let face = faces[k].as_mut().expect("the face was just made");
+            match pose.face_decision(face, f.z) {
+                Some(held) => mask |= (held as u8) << b,
+                None => open |= 1 << b,
+            }
+        }
+        if open != 0 {
+            // A certificate without the inflections first: Σ V's linear
+            // bounds from the least slopes over the full box.
+            let slopes: [f64; 4] = std::array::from_fn(|i| {
+                let c = &pose.cables[i];
+                if c.vertical.is_some() { 0.0 } else { c.catenary.least_slope_on(c.lo, c.hi) }
+            });
+            for (b, f) in self.forces.iter().enumerate() {
+                if open >> b & 1 == 1
+                    && let Some(face) = &faces[face_of[b]]
+                    && pose.beyond_the_slope_bound(face, &slopes, f.z)
+                {
+                    open &= !(1 << b);
+                }
+            }
+        }
+        if open != 0 {
+            let pose = pose.with_inflections();
+            for (b, f) in self.forces.iter().enumerate().filter(|(b, _)| open >> b & 1 == 1) {
+                let e = faces[face_of[b]].and_then(|face| face.extremes).flatten();
+                mask |= (pose.holds_beyond_the_vertices(&e, *f) as u8) << b;
+            }
+        }
+        mask
     }
 }
 

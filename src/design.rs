@@ -213,4 +213,4 @@ impl SideFunction<'_> {
 }
 
 mod target;
-pub use target::{BoxNodes, Binding, DesignAnswer, DesignSearch, MAX_BOX_NODES, Margin, Parameter, TargetBox, design};
+pub use target::{BoxNodes, Binding, DesignAnswer, DesignSearch, DesignStep, MAX_BOX_NODES, Margin, Parameter, TargetBox, design};

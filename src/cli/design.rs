@@ -9,8 +9,8 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Args;
 
-use super::common::{usage, ScenarioArgs, emit};
-use cablespace::design::{DesignAnswer, DesignSearch, MastSearch, Parameter, TargetBox, design, min_mast_height};
+use super::common::{emit, note, usage, ScenarioArgs};
+use cablespace::design::{DesignAnswer, DesignSearch, DesignStep, MastSearch, Parameter, TargetBox, design, min_mast_height};
 
 #[derive(Debug, Args)]
 pub struct MinMastHeightArgs {
@@ -142,7 +142,7 @@ pub struct DesignArgs {
 }
 
 /// Exit status 0 with an answer, 1 when no value in the range covers the box.
-pub fn design_cmd(args: &DesignArgs) -> Result<ExitCode> {
+pub fn design_cmd(args: &DesignArgs, quiet: bool) -> Result<ExitCode> {
     let scenario = args.scenario.load()?;
     let parameter: Parameter = args.vary.parse().map_err(usage)?;
     let target: TargetBox = args.target.parse()?;
@@ -162,7 +162,23 @@ pub fn design_cmd(args: &DesignArgs) -> Result<ExitCode> {
         step: args.step,
         range,
     };
-    let answer = design(&scenario, &search)?;
+    // Each value on standard error as it is decided: a search over a large
+    // box takes a while, and the values show it closing in.
+    let failed_note = std::sync::Mutex::new(None);
+    let on_step = |step: &DesignStep| {
+        if quiet {
+            return;
+        }
+        let verdict = if step.inside { "covers the box" } else { "does not cover it" };
+        let line = format!("  {} = {} {}: {verdict} ({} evaluated, {:.1} s)", parameter.key(), cablespace::config::num(step.value), parameter.unit(), step.evaluation, step.seconds);
+        if let (Err(e), Ok(mut first)) = (note(line), failed_note.lock()) {
+            first.get_or_insert(e);
+        }
+    };
+    let answer = design(&scenario, &search, &on_step)?;
+    if let Some(e) = failed_note.into_inner().ok().flatten() {
+        return Err(e);
+    }
     // What the answer holds besides the box: the loads and, for explicit
     // pulleys scaled to a mast height, the pulleys it means.
     let loads = DesignLoads::of(&scenario, &answer, parameter)?;

@@ -111,7 +111,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Import(args) => ok(import::run(&args, quiet)),
         Command::CheckPath(args) => path::check_path(&args, quiet),
         Command::MinMastHeight(args) => design::min_mast_height_cmd(&args),
-        Command::Design(args) => design::design_cmd(&args),
+        Command::Design(args) => design::design_cmd(&args, quiet),
     }
 }
 

@@ -448,9 +448,22 @@ impl Check<'_> {
     }
 
     /// The smallest margin over every node.
+    ///
+    /// With heavy cables each node's margin costs a branch and bound; cheap
+    /// bounds first ([`PoseEvaluator::axis_margin_bounds_at`]) leave out
+    /// every node whose lower bound (less the margin's tolerance) lies above
+    /// the least upper bound: none of those can be the weakest.
     fn margin(&self, s: &Scenario) -> Margin {
         let e = Self::evaluator(s);
-        let (m, c, i) = (0..self.nodes.len())
+        let n = self.nodes.len();
+        let candidates: Vec<usize> = match (0..n).into_par_iter().map(|i| e.axis_margin_bounds_at(self.nodes.node(i))).collect::<Option<Vec<_>>>() {
+            None => (0..n).collect(),
+            Some(bounds) => {
+                let cut = bounds.iter().map(|b| b.1).fold(f64::INFINITY, f64::min);
+                (0..n).filter(|&i| bounds[i].0 - bounds[i].2 <= cut).collect()
+            }
+        };
+        let (m, c, i) = candidates
             .into_par_iter()
             .map(|i| {
                 let (m, c) = Self::weakest(&e, self.nodes.node(i));
@@ -461,6 +474,20 @@ impl Check<'_> {
     }
 }
 
+/// One value the search has evaluated, reported as soon as it is decided
+/// (the running account `design` prints).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignStep {
+    /// The parameter's value, in its unit.
+    pub value: f64,
+    /// Whether the box is inside the dynamic workspace at it.
+    pub inside: bool,
+    /// Values evaluated so far, this one included.
+    pub evaluation: usize,
+    /// Seconds since the search began.
+    pub seconds: f64,
+}
+
 /// The searched function: the box inside at the lattice value k·tolerance.
 struct Lattice<'a> {
     base: &'a Scenario,
@@ -469,6 +496,8 @@ struct Lattice<'a> {
     tolerance: f64,
     decimals: usize,
     evaluations: AtomicUsize,
+    on_step: &'a (dyn Fn(&DesignStep) + Sync),
+    started: std::time::Instant,
 }
 
 impl Lattice<'_> {
@@ -484,8 +513,10 @@ impl Lattice<'_> {
     }
 
     fn inside(&self, k: i64) -> Result<bool> {
-        self.evaluations.fetch_add(1, Ordering::Relaxed);
-        Ok(self.check.inside(&Check::evaluator(&self.scenario(k)?)))
+        let evaluation = self.evaluations.fetch_add(1, Ordering::Relaxed) + 1;
+        let inside = self.check.inside(&Check::evaluator(&self.scenario(k)?));
+        (self.on_step)(&DesignStep { value: self.value(k), inside, evaluation, seconds: self.started.elapsed().as_secs_f64() });
+        Ok(inside)
     }
 
     /// Bisect between a lattice point that is inside and one that is not,
@@ -594,7 +625,7 @@ fn default_range(base: &Scenario, parameter: Parameter, target: &TargetBox) -> R
 
 /// The lowest mast height, smallest t_max or largest payload whose dynamic
 /// workspace holds every sampled node of the target box (module docs).
-pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
+pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignStep) + Sync)) -> Result<DesignAnswer> {
     let p = search.parameter;
     let tol = search.tolerance;
     if !(tol.is_finite() && tol > 0.0) {
@@ -627,7 +658,16 @@ pub fn design(base: &Scenario, search: &DesignSearch) -> Result<DesignAnswer> {
     if p != Parameter::TensionMax && (k_hi - k_lo) / step_k > 1_000_000 {
         return Err(Error::Range(format!("the range {}:{} in steps of {step} {} has more than a million values; use a larger --step", range[0], range[1], p.unit())));
     }
-    let f = Lattice { base, parameter: p, check: Check { nodes: &nodes }, tolerance: tol, decimals: decimals_of(tol), evaluations: AtomicUsize::new(0) };
+    let f = Lattice {
+        base,
+        parameter: p,
+        check: Check { nodes: &nodes },
+        tolerance: tol,
+        decimals: decimals_of(tol),
+        evaluations: AtomicUsize::new(0),
+        on_step,
+        started: std::time::Instant::now(),
+    };
     // A value is valid where the configuration accepts it (t_max above
     // t_min, a positive mass or height).
     let valid = |k: i64| -> bool {

@@ -86,6 +86,18 @@ impl PoseEvaluator {
         }
     }
 
+    /// With heavy cables, bounds [lower, upper] of the least margin over
+    /// the six axis cases at `x` ([`super::sagging::SagPose::margin_bounds`])
+    /// and the tolerance of [`Self::margins_at`] below the true margin:
+    /// what lets a search for the weakest node skip most nodes' branch and
+    /// bound. `None` for straight cables, whose margins are closed-form.
+    pub fn axis_margin_bounds_at(&self, x: DVec3) -> Option<(f64, f64, f64)> {
+        let sag = self.sag.as_ref()?;
+        let pose = sag.pose(x);
+        let (lo, hi) = (1..7).map(|c| pose.margin_bounds(sag.forces[c])).fold((f64::INFINITY, f64::INFINITY), |a, b| (a.0.min(b.0), a.1.min(b.1)));
+        Some((lo, hi, pose.tolerance))
+    }
+
     /// [`Self::beyond`] at one pose, for any cable count.
     pub fn beyond_at(&self, x: DVec3, set_offsets: &[V3<f64>]) -> Beyond<f64> {
         match &self.many {

@@ -634,10 +634,39 @@ impl SagPose {
     /// where P is empty, else min(max_P ΣV − f_z, f_z − min_P ΣV).
     pub fn margin(&self, f: DVec3) -> f64 {
         let horizontal = self.horizontal_margin(f.truncate());
-        match self.vertical_range(f.truncate()) {
-            Some((lo, hi)) if horizontal >= 0.0 => (hi - f.z).min(f.z - lo),
-            _ => horizontal.min(-0.0),
+        if horizontal < 0.0 {
+            return horizontal.min(-0.0);
         }
+        match self.vertical_range(f.truncate()) {
+            Some((lo, hi)) => (hi - f.z).min(f.z - lo),
+            None => horizontal.min(-0.0),
+        }
+    }
+
+    /// Bounds [lower, upper] of the true [`Self::margin`] of `f` without a
+    /// branch and bound: Σ V's extremes over P lie between its vertex
+    /// extremes and the least-slope linear bounds; exact where P is empty
+    /// or the cables hold nothing. [`Self::margin`] itself is within
+    /// [`Self::tolerance`] below the true one.
+    pub fn margin_bounds(&self, f: DVec3) -> (f64, f64) {
+        let horizontal = self.horizontal_margin(f.truncate());
+        if horizontal < 0.0 {
+            let m = horizontal.min(-0.0);
+            return (m, m);
+        }
+        let face = self.face(&self.vertex_basis(), f.truncate());
+        let Some(e) = self.extremes_of(&face.vertices) else {
+            let m = self.margin(f);
+            return (m, m);
+        };
+        let slopes: [f64; 4] = std::array::from_fn(|i| {
+            let c = &self.cables[i];
+            if c.vertical.is_some() { 0.0 } else { c.catenary.least_slope_on(c.lo, c.hi) }
+        });
+        let linear = |h: &[f64; 4]| (0..4).map(|i| slopes[i] * h[i]).sum::<f64>();
+        let top: f64 = self.cables.iter().zip(slopes).map(|(c, s)| c.v_hi - s * c.hi).sum::<f64>() + face.vertices.iter().map(|h| linear(&h)).fold(f64::NEG_INFINITY, f64::max);
+        let bottom: f64 = self.cables.iter().zip(slopes).map(|(c, s)| c.v_lo - s * c.lo).sum::<f64>() + face.vertices.iter().map(|h| linear(&h)).fold(f64::INFINITY, f64::min);
+        ((e.max.0 - f.z).min(f.z - e.min.0), (top - f.z).min(f.z - bottom))
     }
 
     /// A tension distribution that holds `f`: each cable's state. The one

@@ -623,6 +623,124 @@ fn default_range(base: &Scenario, parameter: Parameter, target: &TargetBox) -> R
     })
 }
 
+/// Where a search ended: the answer and its neighbour outside the box
+/// (`None` at the range's end), or `None` where no value of the range
+/// covers it.
+type Found = Option<(i64, Option<i64>)>;
+
+/// The three searches of [`design`], one per parameter's monotony, over
+/// lattice indices k (value k·tolerance); `scanned` collects the values
+/// checked before any bisection (the failure's "best" is taken among them).
+impl Lattice<'_> {
+    /// The lowest mast height: scan up from `k_first` in steps of `step_k`
+    /// to the first value inside, then bisect back to the one before.
+    fn lowest_inside(&self, k_first: i64, k_hi: i64, step_k: i64, scanned: &mut Vec<i64>) -> Result<Found> {
+        let mut prev: Option<i64> = None;
+        let mut hit = None;
+        let mut k = k_first;
+        loop {
+            scanned.push(k);
+            if self.inside(k)? {
+                hit = Some(match prev {
+                    None => (k, None),
+                    Some(b) => {
+                        let (good, bad) = self.bisect(k, b)?;
+                        (good, Some(bad))
+                    }
+                });
+                break;
+            }
+            if k == k_hi {
+                break;
+            }
+            prev = Some(k);
+            k = (k + step_k).min(k_hi);
+        }
+        Ok(hit)
+    }
+
+    /// The smallest t_max (covering is monotone in it): from `start` (the
+    /// configured t_max, clamped to the range), doubled until the box is
+    /// inside; below an inside value, the range's first valid value, unless
+    /// that is inside too.
+    fn least_inside_from(&self, start: i64, k_first: i64, k_hi: i64, scanned: &mut Vec<i64>) -> Result<Found> {
+        let mut k = start;
+        let mut bad = None;
+        let good = loop {
+            scanned.push(k);
+            if self.inside(k)? {
+                break Some(k);
+            }
+            bad = Some(k);
+            if k == k_hi {
+                break None;
+            }
+            k = k.saturating_mul(2).min(k_hi);
+        };
+        Ok(match (good, bad) {
+            (None, _) => None,
+            (Some(g), Some(b)) => Some(self.bisect(g, b).map(|(g, b)| (g, Some(b)))?),
+            (Some(g), None) if g == k_first => Some((g, None)),
+            (Some(g), None) => {
+                scanned.push(k_first);
+                if self.inside(k_first)? { Some((k_first, None)) } else { Some(self.bisect(g, k_first).map(|(g, b)| (g, Some(b)))?) }
+            }
+        })
+    }
+
+    /// The largest payload: a feasible mass (the configured one `k_conf`,
+    /// else scanning down from the range's top), then bisect up to the top
+    /// of the interval of masses that cover the box.
+    fn largest_inside(&self, k_conf: i64, k_first: i64, k_hi: i64, step_k: i64, scanned: &mut Vec<i64>) -> Result<Found> {
+        let mut anchor = None;
+        let conf_checked = (k_first..=k_hi).contains(&k_conf);
+        if conf_checked {
+            scanned.push(k_conf);
+            if self.inside(k_conf)? {
+                anchor = Some((k_conf, None));
+            }
+        }
+        if anchor.is_none() {
+            let mut prev = None;
+            let mut k = k_hi;
+            loop {
+                if !(conf_checked && k == k_conf) {
+                    scanned.push(k);
+                    if self.inside(k)? {
+                        anchor = Some((k, prev));
+                        break;
+                    }
+                }
+                if k == k_first {
+                    break;
+                }
+                prev = Some(k);
+                k = (k - step_k).max(k_first);
+            }
+        }
+        Ok(match anchor {
+            None => None,
+            Some((a, above)) => {
+                let above = match above {
+                    Some(b) => Some(b),
+                    None if a < k_hi => {
+                        scanned.push(k_hi);
+                        if self.inside(k_hi)? { None } else { Some(k_hi) }
+                    }
+                    None => None,
+                };
+                match above {
+                    Some(b) => {
+                        let (good, bad) = self.bisect(a, b)?;
+                        Some((good, Some(bad)))
+                    }
+                    None => Some((k_hi, None)),
+                }
+            }
+        })
+    }
+}
+
 /// The lowest mast height, smallest t_max or largest payload whose dynamic
 /// workspace holds every sampled node of the target box (module docs).
 pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignStep) + Sync)) -> Result<DesignAnswer> {
@@ -682,108 +800,10 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
     let configured = p.value_in(base);
     let k_conf = (configured / tol).round() as i64;
     let mut scanned: Vec<i64> = Vec::new();
-    let found: Option<(i64, Option<i64>)> = match p {
-        Parameter::MastHeight => {
-            let mut prev: Option<i64> = None;
-            let mut hit = None;
-            let mut k = k_first;
-            loop {
-                scanned.push(k);
-                if f.inside(k)? {
-                    hit = Some(match prev {
-                        None => (k, None),
-                        Some(b) => {
-                            let (good, bad) = f.bisect(k, b)?;
-                            (good, Some(bad))
-                        }
-                    });
-                    break;
-                }
-                if k == k_hi {
-                    break;
-                }
-                prev = Some(k);
-                k = (k + step_k).min(k_hi);
-            }
-            hit
-        }
-        Parameter::TensionMax => {
-            // Bracket: from the configured t_max (clamped to the range),
-            // doubled until the box is inside; below an inside value, the
-            // range's first valid value, unless that is inside too.
-            let mut k = k_conf.clamp(k_first, k_hi);
-            let mut bad = None;
-            let good = loop {
-                scanned.push(k);
-                if f.inside(k)? {
-                    break Some(k);
-                }
-                bad = Some(k);
-                if k == k_hi {
-                    break None;
-                }
-                k = k.saturating_mul(2).min(k_hi);
-            };
-            match (good, bad) {
-                (None, _) => None,
-                (Some(g), Some(b)) => Some(f.bisect(g, b).map(|(g, b)| (g, Some(b)))?),
-                (Some(g), None) if g == k_first => Some((g, None)),
-                (Some(g), None) => {
-                    scanned.push(k_first);
-                    if f.inside(k_first)? { Some((k_first, None)) } else { Some(f.bisect(g, k_first).map(|(g, b)| (g, Some(b)))?) }
-                }
-            }
-        }
-        Parameter::Mass => {
-            // A feasible mass: the configured one, else scanning down from
-            // the range's top; then bisect up to the interval's top.
-            let mut anchor = None;
-            let conf_checked = (k_first..=k_hi).contains(&k_conf);
-            if conf_checked {
-                scanned.push(k_conf);
-                if f.inside(k_conf)? {
-                    anchor = Some((k_conf, None));
-                }
-            }
-            if anchor.is_none() {
-                let mut prev = None;
-                let mut k = k_hi;
-                loop {
-                    if !(conf_checked && k == k_conf) {
-                        scanned.push(k);
-                        if f.inside(k)? {
-                            anchor = Some((k, prev));
-                            break;
-                        }
-                    }
-                    if k == k_first {
-                        break;
-                    }
-                    prev = Some(k);
-                    k = (k - step_k).max(k_first);
-                }
-            }
-            match anchor {
-                None => None,
-                Some((a, above)) => {
-                    let above = match above {
-                        Some(b) => Some(b),
-                        None if a < k_hi => {
-                            scanned.push(k_hi);
-                            if f.inside(k_hi)? { None } else { Some(k_hi) }
-                        }
-                        None => None,
-                    };
-                    match above {
-                        Some(b) => {
-                            let (good, bad) = f.bisect(a, b)?;
-                            Some((good, Some(bad)))
-                        }
-                        None => Some((k_hi, None)),
-                    }
-                }
-            }
-        }
+    let found: Found = match p {
+        Parameter::MastHeight => f.lowest_inside(k_first, k_hi, step_k, &mut scanned)?,
+        Parameter::TensionMax => f.least_inside_from(k_conf.clamp(k_first, k_hi), k_first, k_hi, &mut scanned)?,
+        Parameter::Mass => f.largest_inside(k_conf, k_first, k_hi, step_k, &mut scanned)?,
     };
     // A default range as the lattice values it spans.
     let shown = if search.range.is_some() { range } else { [f.value(k_lo), f.value(k_hi)] };

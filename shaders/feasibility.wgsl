@@ -73,13 +73,6 @@ override ISOTROPIC: bool = false;
 override WRITE_CAPABILITY: bool = false;
 override WRITE_SET: bool = false;
 
-const WORKGROUP: u32 = 256u;
-const PACKED_WORDS: u32 = 64u; // WORKGROUP / 4
-
-// Each invocation's mask, packed into words by the first quarter of the
-// workgroup after a barrier (plain stores: no atomics needed).
-var<workgroup> node_masks: array<u32, 256>;
-
 fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
     return a.x * b.x + a.y * b.y + a.z * b.z;
 }
@@ -186,31 +179,9 @@ struct NodeResult {
     aux: u32,
 }
 
-// (n / d, n % d) for n < 2^24. Vector integer division is slow on CPU
-// adapters (lavapipe), so divide in f32: n is exact, and the product's
-// relative error of 2^-23 leaves the quotient at most one off (exact for
-// d = 1), which exact integer arithmetic then corrects.
-fn divmod(n: u32, d: u32, inv_d: f32) -> vec2<u32> {
-    let ni = i32(n);
-    let di = i32(d);
-    var q = i32(f32(ni) * inv_d);
-    var r = ni - q * di;
-    q = select(q, q - 1, r < 0);
-    r = select(r, r + di, r < 0);
-    q = select(q, q + 1, r >= di);
-    r = select(r, r - di, r >= di);
-    return vec2<u32>(u32(q), u32(r));
-}
-
 fn evaluate(local: u32) -> NodeResult {
-    // Slabs hold < 2^24 nodes, so `divmod` is exact here.
-    let row_i = divmod(local, params.nx, params.inv_nx);
-    let i = row_i.y;
-    let k_j = divmod(params.first_j + row_i.x, params.ny, params.inv_ny);
-    let j = k_j.y;
-    let k = params.first_k + k_j.x;
     // Node position relative to the grid origin.
-    let x = vec3<f32>(f32(i) * params.spacing, f32(j) * params.spacing, f32(k) * params.spacing);
+    let x = slab_position(local);
 
     // `StructureMatrix::at_unchecked`. Everything below is written out with
     // constant indices: per-invocation arrays with dynamic indices would
@@ -341,7 +312,7 @@ fn evaluate(local: u32) -> NodeResult {
 
 @compute @workgroup_size(256)
 fn main(@builtin(workgroup_id) group_id: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let group = group_id.y * params.groups_x + group_id.x;
+    let group = slab_group(group_id);
     let local = group * WORKGROUP + lid;
     var mask = 0u;
     if (local < params.points) {
@@ -357,11 +328,5 @@ fn main(@builtin(workgroup_id) group_id: vec3<u32>, @builtin(local_invocation_in
             aux[local] = r.aux;
         }
     }
-    node_masks[lid] = mask;
-    workgroupBarrier();
-    let word = group * PACKED_WORDS + lid;
-    if (lid < PACKED_WORDS && word * 4u < params.points) {
-        let b = lid * 4u;
-        masks[word] = node_masks[b] | (node_masks[b + 1u] << 8u) | (node_masks[b + 2u] << 16u) | (node_masks[b + 3u] << 24u);
-    }
+    store_masks(group, lid, mask);
 }

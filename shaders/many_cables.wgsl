@@ -61,11 +61,7 @@ override WRITE_MARGIN: bool = false;
 // bounds), and `params.cables` must equal it.
 override FIXED_CABLES: u32 = 0u;
 
-const WORKGROUP: u32 = 256u;
-const PACKED_WORDS: u32 = 64u; // WORKGROUP / 4
 const MAX_CABLES: u32 = 16u;
-
-var<workgroup> node_masks: array<u32, 256>;
 
 fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
     return a.x * b.x + a.y * b.y + a.z * b.z;
@@ -73,18 +69,6 @@ fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
 
 fn cross3(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
-}
-
-fn divmod(n: u32, d: u32, inv_d: f32) -> vec2<u32> {
-    let ni = i32(n);
-    let di = i32(d);
-    var q = i32(f32(ni) * inv_d);
-    var r = ni - q * di;
-    q = select(q, q - 1, r < 0);
-    r = select(r, r + di, r < 0);
-    q = select(q, q + 1, r >= di);
-    r = select(r, r - di, r >= di);
-    return vec2<u32>(u32(q), u32(r));
 }
 
 struct NodeResult {
@@ -159,17 +143,12 @@ fn node(x: vec3<f32>) -> NodeResult {
 }
 
 fn evaluate(local: u32) -> NodeResult {
-    let row_i = divmod(local, params.nx, params.inv_nx);
-    let i = row_i.y;
-    let k_j = divmod(params.first_j + row_i.x, params.ny, params.inv_ny);
-    let j = k_j.y;
-    let k = params.first_k + k_j.x;
-    return node(vec3<f32>(f32(i) * params.spacing, f32(j) * params.spacing, f32(k) * params.spacing));
+    return node(slab_position(local));
 }
 
 @compute @workgroup_size(256)
 fn main(@builtin(workgroup_id) group_id: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let group = group_id.y * params.groups_x + group_id.x;
+    let group = slab_group(group_id);
     let local = group * WORKGROUP + lid;
     var mask = 0u;
     if (local < params.points) {
@@ -179,11 +158,5 @@ fn main(@builtin(workgroup_id) group_id: vec3<u32>, @builtin(local_invocation_in
             margins[local] = r.dynamic_margin;
         }
     }
-    node_masks[lid] = mask;
-    workgroupBarrier();
-    let word = group * PACKED_WORDS + lid;
-    if (lid < PACKED_WORDS && word * 4u < params.points) {
-        let b = lid * 4u;
-        masks[word] = node_masks[b] | (node_masks[b + 1u] << 8u) | (node_masks[b + 2u] << 16u) | (node_masks[b + 3u] << 24u);
-    }
+    store_masks(group, lid, mask);
 }

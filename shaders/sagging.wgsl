@@ -72,8 +72,6 @@ struct Params {
 
 override WRITE_PROBE: bool = false;
 
-const WORKGROUP: u32 = 256u;
-const PACKED_WORDS: u32 = 64u; // WORKGROUP / 4
 
 // Fixed sizes (`sagging_twin::COUNTS`).
 const MAX_BOXES: u32 = 512u;
@@ -124,10 +122,6 @@ const FAIL_ABOVE: u32 = 1u;
 const FAIL_OWN_WEIGHT: u32 = 2u;
 const FAIL_SLACK: u32 = 3u;
 const FAIL_GROUND: u32 = 4u;
-
-// Each invocation's mask, packed into words by the first quarter of the
-// workgroup after a barrier.
-var<workgroup> node_masks: array<u32, 256>;
 
 // The four cables at this invocation's node, one vec4 a field.
 struct Cables {
@@ -823,19 +817,6 @@ fn holds(f: vec4<f32>) -> bool {
     return true;
 }
 
-// (n / d, n % d) for n < 2^24 (the feasibility shader's `divmod`).
-fn divmod(n: u32, d: u32, inv_d: f32) -> vec2<u32> {
-    let ni = i32(n);
-    let di = i32(d);
-    var q = i32(f32(ni) * inv_d);
-    var r = ni - q * di;
-    q = select(q, q - 1, r < 0);
-    r = select(r, r + di, r < 0);
-    q = select(q, q + 1, r >= di);
-    r = select(r, r - di, r >= di);
-    return vec2<u32>(u32(q), u32(r));
-}
-
 struct NodeResult {
     mask: u32,
     probe: vec4<u32>,
@@ -843,12 +824,7 @@ struct NodeResult {
 
 // `sagging_twin::node` at node `local` of the slab.
 fn evaluate(local: u32) -> NodeResult {
-    let row_i = divmod(local, params.nx, params.inv_nx);
-    let i = row_i.y;
-    let k_j = divmod(params.first_j + row_i.x, params.ny, params.inv_ny);
-    let j = k_j.y;
-    let k = params.first_k + k_j.x;
-    let x = vec3<f32>(f32(i) * params.spacing, f32(j) * params.spacing, f32(k) * params.spacing);
+    let x = slab_position(local);
     var r: NodeResult;
     r.mask = 0u;
     let pose = setup(x);
@@ -872,7 +848,7 @@ fn evaluate(local: u32) -> NodeResult {
 
 @compute @workgroup_size(256)
 fn main(@builtin(workgroup_id) group_id: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let group = group_id.y * params.groups_x + group_id.x;
+    let group = slab_group(group_id);
     let local = group * WORKGROUP + lid;
     var mask = 0u;
     if (local < params.points) {
@@ -886,11 +862,5 @@ fn main(@builtin(workgroup_id) group_id: vec3<u32>, @builtin(local_invocation_in
             probe[w + 3u] = r.probe.w;
         }
     }
-    node_masks[lid] = mask;
-    workgroupBarrier();
-    let word = group * PACKED_WORDS + lid;
-    if (lid < PACKED_WORDS && word * 4u < params.points) {
-        let b = lid * 4u;
-        masks[word] = node_masks[b] | (node_masks[b + 1u] << 8u) | (node_masks[b + 2u] << 16u) | (node_masks[b + 3u] << 24u);
-    }
+    store_masks(group, lid, mask);
 }

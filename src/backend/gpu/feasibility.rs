@@ -20,7 +20,7 @@ use crate::physics::V3;
 use crate::progress::Progress;
 use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
-const SHADER: &str = include_str!("../../../shaders/feasibility.wgsl");
+const SHADER: &str = super::shader_source!("feasibility.wgsl");
 
 /// Default largest slab, nodes: 64 MiB of margin or 16 MiB of masks per
 /// buffer, and enough slabs on big grids for a useful progress bar.

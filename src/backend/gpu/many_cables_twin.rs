@@ -55,7 +55,7 @@ impl ManyCableParams {
     /// the four-cable kernel takes.
     pub fn new(scenario: &Scenario) -> Result<Self> {
         let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
-        let many = eval.many.as_ref().ok_or_else(|| Error::Internal("the m-cable kernel was given a four-cable rig".into()))?;
+        let many = eval.many().ok_or_else(|| Error::Internal("the m-cable kernel was given a four-cable rig".into()))?;
         let o = scenario.grid.origin;
         let rig = &many.rig;
         let mut pulleys = [[0.0f32; 4]; MAX_CABLES];
@@ -260,7 +260,7 @@ mod tests {
     use super::super::twin::{PACKED_WORDS, WORKGROUP};
     use super::*;
 
-    const SHADER: &str = include_str!("../../../shaders/many_cables.wgsl");
+    const SHADER: &str = crate::backend::gpu::shader_source!("many_cables.wgsl");
 
     #[test]
     fn the_shader_has_the_twins_sizes() {

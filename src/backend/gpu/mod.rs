@@ -12,6 +12,15 @@
 //!   (`shaders/many_cables.wgsl`), and [`many_cables_twin`] its inputs,
 //!   outputs and CPU twin.
 
+/// A mask shader's source: `shaders/prelude.wgsl` (slab indexing, `divmod`,
+/// mask packing) joined in front of `shaders/<file>`.
+macro_rules! shader_source {
+    ($file:literal) => {
+        concat!(include_str!("../../../shaders/prelude.wgsl"), include_str!(concat!("../../../shaders/", $file)))
+    };
+}
+pub(crate) use shader_source;
+
 pub mod context;
 pub mod feasibility;
 pub mod many_cables;

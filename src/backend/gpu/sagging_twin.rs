@@ -1051,7 +1051,7 @@ mod tests {
     use super::*;
     use crate::config::{self, Source};
 
-    const SHADER: &str = include_str!("../../../shaders/sagging.wgsl");
+    const SHADER: &str = crate::backend::gpu::shader_source!("sagging.wgsl");
 
     /// The literal of `const NAME: TYPE = LITERAL;` in the shader.
     fn shader_literal(name: &str, ty: &str) -> Option<String> {

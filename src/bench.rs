@@ -291,13 +291,14 @@ pub struct CablesBench {
 /// the rig with `pulleys` and the scenario's mass, limits, acceleration and
 /// external force; rayon over rows as the CPU backend.
 pub fn many_cable_masks(scenario: &Scenario, pulleys: &[glam::DVec3]) -> Result<Vec<u8>> {
-    use crate::physics::many_cables::{Rig, required_force};
+    use crate::physics::dynamics::point_mass_force;
+    use crate::physics::many_cables::Rig;
     use rayon::prelude::*;
     let r = &scenario.robot;
     let m = pulleys.len();
     let rig = Rig::new(pulleys.to_vec(), vec![r.tension_min; m], vec![r.tension_max; m]).map_err(|e| Error::Internal(e.to_string()))?;
     let forces: Vec<glam::DVec3> =
-        LoadCase::ALL.iter().map(|c| required_force(r.mass, r.gravity, c.acceleration(scenario.motion.acceleration), r.external_force)).collect();
+        LoadCase::ALL.iter().map(|c| point_mass_force(r.mass, r.gravity, c.acceleration(scenario.motion.acceleration), r.external_force)).collect();
     let grid = scenario.grid;
     let mut out = crate::volume::allocate_zeroed::<u8>(grid.len())?;
     if grid.is_empty() {

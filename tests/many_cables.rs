@@ -7,8 +7,9 @@
 //! (scripts/test.sh makes one).
 
 use cablespace::geometry::{CableLimits, Robot};
-use cablespace::physics::many_cables::{Rig, required_force};
-use cablespace::physics::{StructureMatrix, Zonotope, dynamics, tensions};
+use cablespace::physics::dynamics::point_mass_force as required_force;
+use cablespace::physics::many_cables::Rig;
+use cablespace::physics::{StructureMatrix, Zonotope, tensions};
 use glam::DVec3;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -199,7 +200,6 @@ fn four_cables_equal_the_four_cable_code() {
         for _ in 0..250 {
             let (x, a) = random_pose(&mut rng, &c);
             let f = required_force(c.mass, 9.81, a, c.external);
-            assert_eq!(f, dynamics::required_force(&robot, a), "eq. 4 differs");
             let pose = rig.pose(x).unwrap();
             let verdict = pose.verdict(f);
             let j = StructureMatrix::at(&robot.four_pulleys().unwrap(), x).unwrap();

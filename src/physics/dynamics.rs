@@ -5,10 +5,17 @@ use glam::DVec3;
 use crate::geometry::Robot;
 
 /// Eq. (4): m Ẍ = J t + W_g + W_e, so the cables must supply
-/// f = m Ẍ − W_g − W_e for platform acceleration Ẍ (m/s²), in N.
+/// f = m Ẍ − W_g − W_e for platform acceleration Ẍ (m/s²), in N, with
+/// W_g = (0, 0, −m g).
+#[inline(always)]
+pub fn point_mass_force(mass: f64, gravity: f64, acceleration: DVec3, external: DVec3) -> DVec3 {
+    acceleration * mass - DVec3::new(0.0, 0.0, -mass * gravity) - external
+}
+
+/// Eq. (4) for `robot` ([`point_mass_force`]).
 #[inline(always)]
 pub fn required_force(robot: &Robot, acceleration: DVec3) -> DVec3 {
-    acceleration * robot.mass - robot.gravity_force() - robot.external_force
+    point_mass_force(robot.mass, robot.gravity, acceleration, robot.external_force)
 }
 
 #[cfg(test)]

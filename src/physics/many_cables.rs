@@ -88,13 +88,6 @@ impl Rig {
     }
 }
 
-/// Eq. (4) for a point mass: f = m Ẍ − W_g − W_e with W_g = (0, 0, −m g),
-/// in N; the same operations as [`super::dynamics::required_force`], so the
-/// same bits.
-pub fn required_force(mass: f64, gravity: f64, acceleration: DVec3, external: DVec3) -> DVec3 {
-    acceleration * mass - DVec3::new(0.0, 0.0, -mass * gravity) - external
-}
-
 /// Eqs. (1–2) for m cables: L_i = B_i − X, ‖L_i‖, and u_i = L_i/‖L_i‖ (the
 /// columns of the 3×m structure matrix J); `None` when some ‖L_i‖ = 0.
 pub fn unit_vectors(pulleys: &[DVec3], x: DVec3) -> Option<(Vec<DVec3>, Vec<f64>)> {

@@ -252,7 +252,7 @@ mod tests {
                 .collect();
             let (lo, hi) = (vec![rng.random_range(0.0..20.0); 3], vec![rng.random_range(300.0..900.0); 3]);
             let mass = rng.random_range(5.0..20.0);
-            let f0 = super::super::many_cables::required_force(mass, 9.8, DVec3::ZERO, DVec3::ZERO);
+            let f0 = super::super::dynamics::point_mass_force(mass, 9.8, DVec3::ZERO, DVec3::ZERO);
             let eval = ManyCableEvaluator { rig: Rig::new(pulleys.clone(), lo.clone(), hi.clone()).unwrap(), forces: [f0; 7], inertial: 0.0, wind: 0.0 };
             for _ in 0..40 {
                 let x = DVec3::new(rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0), rng.random_range(0.0..6.0));
@@ -299,7 +299,7 @@ mod tests {
             let hi: Vec<f64> = lo.iter().map(|l| l + rng.random_range(200.0..1500.0)).collect();
             let mass: f64 = rng.random_range(5.0..40.0);
             let a = rng.random_range(0.0..3.0);
-            let forces = crate::load::LoadCase::ALL.map(|c| super::super::many_cables::required_force(mass, 9.8, c.acceleration(a), DVec3::ZERO));
+            let forces = crate::load::LoadCase::ALL.map(|c| super::super::dynamics::point_mass_force(mass, 9.8, c.acceleration(a), DVec3::ZERO));
             let wind = if m % 3 == 0 { rng.random_range(0.0..40.0) } else { 0.0 };
             let eval = ManyCableEvaluator { rig: Rig::new(pulleys.clone(), lo, hi).unwrap(), forces, inertial: mass * a, wind };
             for step in 0..200 {

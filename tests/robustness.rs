@@ -252,17 +252,20 @@ fn a_compare_that_fails_or_is_interrupted_leaves_its_directory_as_it_was() {
     assert!(outcomes.get("interrupted").copied().unwrap_or(0) >= 4, "too few compares were interrupted mid-way: {outcomes:?}");
 }
 
-/// Interrupt `args` (which write `dir`, already holding a finished run) at
-/// `trials` random times: an interrupted run (exit 130) leaves `dir`
-/// byte for byte as it was, a finished one leaves no temporary file.
-fn interrupt_leaves_the_directory(name: &str, args: &[&str], dir: &Path, trials: usize, seed: u64) -> BTreeMap<&'static str, usize> {
+/// Interrupt `args` (which write `dir`, already holding a finished run that
+/// took `duration`) at `trials` random times within that duration: an
+/// interrupted run (exit 130) leaves `dir` byte for byte as it was, a
+/// finished one leaves no temporary file.
+fn interrupt_leaves_the_directory(name: &str, args: &[&str], dir: &Path, duration: std::time::Duration, trials: usize, seed: u64) -> BTreeMap<&'static str, usize> {
     let mut outcomes = BTreeMap::<&'static str, usize>::new();
     let mut state = seed;
     for _ in 0..trials {
         state ^= state << 13;
         state ^= state >> 7;
         state ^= state << 17;
-        let delay = std::time::Duration::from_millis(100 + state % 1500);
+        // Between 5 % and 95 % of a whole run: most trials land mid-way
+        // however fast the job has become.
+        let delay = duration.mul_f64(0.05 + 0.9 * (state % 1000) as f64 / 1000.0);
         let before = tree(dir);
         let child = command(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
         std::thread::sleep(delay);
@@ -291,8 +294,9 @@ fn an_interrupted_run_or_sag_leaves_the_previous_results_as_they_were() {
         let o = out.to_str().unwrap();
         let mut args = extra.clone();
         args.extend(["-c", rig.as_str(), "--backend", "cpu", "-q", "--out", o]);
+        let started = std::time::Instant::now();
         ok(&cablespace(&args), name);
-        let outcomes = interrupt_leaves_the_directory(name, &args, &out, 8, seed);
+        let outcomes = interrupt_leaves_the_directory(name, &args, &out, started.elapsed(), 8, seed);
         println!("{name} interrupts: {outcomes:?}");
         assert!(outcomes.get("interrupted").copied().unwrap_or(0) >= 3, "{name}: too few interrupted mid-way: {outcomes:?}");
     }

@@ -102,6 +102,12 @@ impl Robot {
         self.pulleys.len()
     }
 
+    /// The physics that decides this rig's poses. Validation refuses the
+    /// combinations no model covers ([`RigModel::classify`]).
+    pub fn model(&self) -> crate::physics::RigModel {
+        crate::physics::RigModel::classify(self.cables(), self.cable).expect("a validated robot has a model")
+    }
+
     /// The four pulleys of a four-cable rig, as the four-cable physics takes
     /// them; `None` for any other cable count.
     pub fn four_pulleys(&self) -> Option<[DVec3; 4]> {

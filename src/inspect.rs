@@ -6,7 +6,7 @@ use glam::DVec3;
 use crate::error::{Error, Result};
 use crate::geometry::{Motion, Robot};
 use crate::load::LoadCase;
-use crate::physics::{Degenerate, V3, Zonotope};
+use crate::physics::{Degenerate, RigModel, V3, Zonotope};
 
 /// One load case at the pose.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -141,11 +141,10 @@ pub struct PoseReport {
 /// the minimum 2-norm tensions (eq. 6) and the capacity margin; the
 /// capability a_max with its direction and limiting cables.
 pub fn inspect_pose(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseReport> {
-    if robot.cable.sags() {
-        return inspect_sagging(robot, motion, x);
-    }
-    let Some(pulleys) = robot.four_pulleys() else {
-        return inspect_many(robot, motion, x);
+    let pulleys = match robot.model() {
+        RigModel::FourHeavy => return inspect_sagging(robot, motion, x),
+        RigModel::ManyStraight => return inspect_many(robot, motion, x),
+        RigModel::FourStraight => robot.four_pulleys().expect("four cables"),
     };
     let lengths = crate::physics::structure::cable_lengths(&crate::physics::structure::cable_vectors(&pulleys.map(V3::from), x.into()));
     if lengths.iter().any(|l| !l.is_finite()) {
@@ -239,7 +238,7 @@ fn inspect_many(robot: &Robot, motion: &Motion, x: DVec3) -> Result<PoseReport> 
         return Err(Error::Pose(format!("the pose ({}, {}, {}) is too far from the rig for its cable lengths to be represented", x.x, x.y, x.z)));
     }
     let eval = crate::physics::PoseEvaluator::new(robot, motion);
-    let many = eval.many.as_ref().ok_or_else(|| Error::Internal("a four-cable rig in the m-cable report".into()))?;
+    let many = eval.many().ok_or_else(|| Error::Internal("a four-cable rig in the m-cable report".into()))?;
     let pose = many.facets(x).filter(|p| p.facets.full_rank);
     let degenerate = match (&pose, robot.pulleys.iter().position(|b| *b == x)) {
         (_, Some(i)) => Some(format!("the platform is at pulley {}", i + 1)),

@@ -40,12 +40,6 @@ fn cleanup(p: &mut Pending) {
     }
 }
 
-/// Remove every pending temporary file and empty directory this process
-/// created.
-pub fn cleanup_pending() {
-    cleanup(&mut pending());
-}
-
 /// Set by the interrupt handler before it removes anything: an error the
 /// main thread meets after that (a directory it just made is gone) is the
 /// interrupt's doing, and the process must end with the handler's 130.

@@ -357,7 +357,7 @@ fn working_heights(path: &Path, s: &StudySection) -> Result<Option<Vec<f64>>> {
 fn coverage_plan(scenario: &Scenario, heights: Option<&[f64]>, spacing: Option<f64>) -> Result<CoveragePlan> {
     use crate::sections::coverage;
     let heights = coverage::heights_from(scenario, heights, "study.working_heights")?;
-    let spacing_m = spacing.unwrap_or(if scenario.robot.cable.sags() { 0.5 } else { 0.1 });
+    let spacing_m = spacing.unwrap_or(scenario.robot.model().default_coverage_spacing());
     for z in &heights {
         coverage::plane_scenario(scenario, *z, spacing_m)?;
     }

@@ -413,7 +413,7 @@ pub fn check_sample_many(robot: &Robot, wind: f64, index: usize, s: &Sample) -> 
     use crate::physics::many_cables::min_norm_tensions;
     let f = required_force(robot, s.acceleration);
     let (t_min, t_max) = (robot.cable_min(), robot.cable_max());
-    let Some(mut eval) = crate::physics::PoseEvaluator::new(robot, &crate::geometry::Motion::new(0.0)).many else {
+    let crate::physics::pose::ModelPhysics::ManyStraight(mut eval) = crate::physics::PoseEvaluator::new(robot, &crate::geometry::Motion::new(0.0)).physics else {
         return check_sample(robot, index, s);
     };
     // This sample's one required force, and the wind's disc around it.
@@ -564,7 +564,7 @@ pub fn check(robot: &Robot, trajectory: &Trajectory) -> PathReport {
 
 /// [`check`] in a wind, when one blows.
 pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory: &Trajectory) -> PathReport {
-    let sag = robot.cable.sags().then(|| crate::physics::sagging::SagEvaluator::new_with_acceleration(robot, 0.0));
+    let sag = robot.model().is_heavy().then(|| crate::physics::sagging::SagEvaluator::new_with_acceleration(robot, 0.0));
     let checks: Vec<SampleCheck> = trajectory
         .samples
         .iter()

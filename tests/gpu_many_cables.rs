@@ -114,8 +114,8 @@ fn the_plan_runs_m_cable_rigs_on_the_gpu_kernel_and_the_other_maps_in_f64() {
     let engine = Engine::gpu(g);
     let options = EvalOptions { margin: true, isotropic: true, capability: true, ..Default::default() };
     let plan = engine.plan(&s, options).unwrap();
-    assert_eq!(plan.volume.device, "gpu");
-    assert_eq!(plan.maps.as_ref().map(|m| m.device), Some("cpu"));
+    assert_eq!(plan.volume.device, cablespace::backend::DeviceKind::Gpu);
+    assert_eq!(plan.maps.as_ref().map(|m| m.device), Some(cablespace::backend::DeviceKind::Cpu));
     assert!(plan.reasons().iter().any(|r| r.contains("the m-cable kernel computes the bitmask and the margin")), "{:?}", plan.reasons());
     let e = engine.run(&s, plan, &ProgressBar::hidden()).unwrap();
     // The bitmask is the kernel's (bit 7 set from the f64 isotropic test),

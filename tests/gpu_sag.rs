@@ -331,9 +331,9 @@ fn the_plan_runs_heavy_cables_on_the_gpu_kernel() {
     let engine = Engine::gpu(g);
     let winch = EvalOptions { winch: true, ..Default::default() };
     let plan = engine.plan(&s, winch).unwrap();
-    assert_eq!((plan.volume.device, plan.winch.as_ref().map(|w| w.device)), ("gpu", Some("cpu")), "{plan:?}");
+    assert_eq!((plan.volume.device, plan.winch.as_ref().map(|w| w.device)), (cablespace::backend::DeviceKind::Gpu, Some(cablespace::backend::DeviceKind::Cpu)), "{plan:?}");
     let run = engine.evaluate(&s, EvalOptions::default(), &ProgressBar::hidden()).unwrap();
-    assert_eq!(run.plan.volume.device, "gpu");
+    assert_eq!(run.plan.volume.device, cablespace::backend::DeviceKind::Gpu);
     assert_eq!(run.volume.data, direct.data, "the plan's GPU volume differs from run_sagging's");
     assert!(run.backend().starts_with("gpu (f32"), "{}", run.backend());
     for refused in [EvalOptions { margin: true, ..Default::default() }, EvalOptions { capability: true, ..Default::default() }] {

@@ -1203,7 +1203,7 @@ fn light_cables_converge_to_the_straight_bitmask() {
     let straight = volume(&["grid.spacing=2"]);
     let zero = common::table1(&["grid.spacing=2", "cables.linear_density=0.0"]);
     assert!(!zero.robot.cable.sags());
-    assert!(cablespace::physics::PoseEvaluator::new(&zero.robot, &zero.motion).sag.is_none(), "density 0 takes the straight code path");
+    assert!(cablespace::physics::PoseEvaluator::new(&zero.robot, &zero.motion).sag().is_none(), "density 0 takes the straight code path");
     assert_eq!(cpu::evaluate(&zero, &ProgressBar::hidden()).unwrap().data, straight, "density 0 is the straight code bit for bit");
     let mut counts = Vec::new();
     // Down to the lightest cable modelled (10⁻⁵ N/m: 1.02·10⁻⁶ kg/m here).

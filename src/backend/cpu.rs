@@ -18,7 +18,7 @@ use crate::physics::simd::{F64x4, F64x8};
 use crate::backend::EvalOptions;
 use crate::load::ISOTROPIC_BIT;
 use crate::physics::pose::{all_set_offsets, set_offsets};
-use crate::physics::{F64xN, LANES, LaneVector, PoseEvaluator, V3};
+use crate::physics::{F64xN, LANES, LaneVector, PoseEvaluator, RigModel, V3};
 use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
 /// Evaluate the scenario's grid into a bitmask volume on the current rayon
@@ -44,12 +44,14 @@ pub fn maps_with_set(scenario: &Scenario, options: &EvalOptions, offsets: &[V3<f
     let grid = scenario.grid;
     let with_set = !offsets.is_empty();
     let wanted = |on: bool| on && !grid.is_empty();
+    let model = scenario.robot.model();
     let mut maps = NodeMaps {
         margin: if wanted(options.margin) { Some(allocate_zeroed::<f32>(grid.len())?) } else { None },
         capability: if wanted(options.capability) { Some(allocate_zeroed::<f32>(grid.len())?) } else { None },
-        // The limit code has room for four cables; other rigs take 32 bits.
-        limit: if wanted(options.capability) && scenario.robot.cables() == 4 { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
-        cables_at_limits: if wanted(options.capability) && scenario.robot.cables() != 4 { Some(allocate_zeroed::<u32>(grid.len())?) } else { None },
+        // The limit code has room for four cables; other rigs take 32 bits
+        // (heavy cables have no capability map: the plan refuses it).
+        limit: if wanted(options.capability) && model == RigModel::FourStraight { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
+        cables_at_limits: if wanted(options.capability) && model == RigModel::ManyStraight { Some(allocate_zeroed::<u32>(grid.len())?) } else { None },
         set: if wanted(with_set) { Some(allocate_zeroed::<u8>(grid.len())?) } else { None },
         winch: None,
     };
@@ -202,7 +204,7 @@ pub fn describe() -> String {
 }
 
 fn fill_row(eval: &PoseEvaluator, grid: &Grid, j: usize, k: usize, out: &mut [u8]) {
-    if let Some(sag) = &eval.sag {
+    if let Some(sag) = eval.sag() {
         // Heavy cables: one pose at a time (a branch and bound per case).
         for (i, m) in out.iter_mut().enumerate() {
             *m = sag.mask(grid.node(i, j, k));

@@ -13,7 +13,7 @@ pub mod gpu;
 mod plan;
 
 pub use engine::{Device, Engine, environment_warnings};
-pub use plan::{EvaluationPlan, Placement};
+pub use plan::{DeviceKind, EvaluationPlan, Placement, Reason};
 
 
 use crate::config::Scenario;

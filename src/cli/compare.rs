@@ -131,7 +131,7 @@ pub fn run(args: &CompareArgs, quiet: bool) -> Result<()> {
                     if !heights.is_empty() {
                         run.sweep.working_heights = Some(ValueList(heights.clone()));
                     }
-                    let staged = super::sections::stage_main_job(&run, &sub, true).with_context(|| format!("running {}", path.display()));
+                    let staged = super::sections::stage_main_job(&run, &sub, quiet).with_context(|| format!("running {}", path.display()));
                     if let Err(e) = staged {
                         sub.abandon();
                         return Err(e);

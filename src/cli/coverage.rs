@@ -39,7 +39,7 @@ pub(super) struct CoveragePlan {
 /// or 0.5 m with heavy cables (each pose a branch and bound: at 0.1 m a
 /// footprint sweep takes minutes).
 pub(super) fn plane_spacing(scenario: &cablespace::config::Scenario, given: Option<f64>) -> f64 {
-    given.unwrap_or(if scenario.robot.cable.sags() { 0.5 } else { 0.1 })
+    given.unwrap_or(scenario.robot.model().default_coverage_spacing())
 }
 
 /// The heights and spacing of a coverage run on `scenario`, each plane's

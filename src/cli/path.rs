@@ -45,7 +45,7 @@ pub fn check_path(args: &CheckPathArgs, quiet: bool) -> Result<ExitCode> {
     // The venue's name, when the configuration names one, before the rig.
     let venue = plan_base.as_ref().ok().and_then(|s| s.site.name.as_ref()).map_or(String::new(), |n| format!("{n}: "));
     let mut wind = motion.wind.map_or(String::new(), |w| format!(", wind {} m/s (F_w = {:.1} N)", w.speed_m_s, w.force_n));
-    if robot.cable.sags() {
+    if robot.model().is_heavy() {
         wind = format!(", {}{wind}", robot.cable.describe());
     }
     let result = (|| -> Result<String> {

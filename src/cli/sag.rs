@@ -8,7 +8,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
+use cablespace::cables::CableModel;
 use cablespace::output::OutputDir;
+use cablespace::physics::RigModel;
 
 use super::common::{EngineArgs, ScenarioArgs, ValueList, finish, progress_bar, select_engine, usage};
 
@@ -37,7 +39,7 @@ pub struct SagArgs {
 
 pub fn run(args: &SagArgs, quiet: bool) -> Result<()> {
     let base = args.scenario.load()?;
-    if base.robot.cables() != 4 {
+    if RigModel::classify(base.robot.cables(), CableModel { linear_density: 0.05 }).is_err() {
         return Err(cablespace::Error::Range(format!(
             "cablespace sag compares heavy cables with straight ones, and heavy cables are modelled for four-cable rigs; this rig has {} pulleys",
             base.robot.cables()

@@ -187,7 +187,7 @@ fn stage_all(plan: SectionsPlan, engine: &EngineArgs, out: &OutputDir, quiet: bo
     let covered = cablespace::report::write_coverage(&scenario, &coverage.heights, coverage.spacing, &engine, out, &bar)?;
     bar.finish_and_clear();
     text.push_str(&coverage_text(&covered));
-    if let Some(maps) = acceleration_maps.as_ref().filter(|_| scenario.robot.cable.sags()) {
+    if let Some(maps) = acceleration_maps.as_ref().filter(|_| scenario.robot.model().is_heavy()) {
         // Heavy cables: no isotropic or capability maps (not defined).
         if let Some(name) = cablespace::report::write_winch_map(&scenario, &volume, maps, &engine, out)? {
             writeln!(text, "wrote {name} (heavy cables: no isotropic or capability maps, docs/model.md)")?;

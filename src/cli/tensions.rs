@@ -37,7 +37,7 @@ pub fn run(args: &TensionsArgs) -> Result<()> {
     writeln!(t, "robot: {}", describe_robot(&rig, &robot, &motion))?;
     let n = cablespace::config::num;
     writeln!(t, "pose X = ({}, {}, {}) m", n(x.x), n(x.y), n(x.z))?;
-    if robot.cable.sags() {
+    if robot.model().is_heavy() {
         sagging_text(&mut t, &report)?;
         return emit(&t);
     }

@@ -9,6 +9,7 @@ use clap::Args;
 
 use cablespace::backend::{EvalOptions, Engine};
 use cablespace::config::Scenario;
+use cablespace::physics::Feature;
 use cablespace::output::OutputDir;
 
 use super::common::{usage, EngineArgs, FormatList, ScenarioArgs, finish, progress_bar, select_engine, winch_cases_parser};
@@ -135,11 +136,13 @@ impl VolumeArgs {
         let mut scenario = self.scenario.load()?;
         self.maps.apply(&mut scenario)?;
         let mut maps = if main_job { MapArgs::all(&self.maps) } else { self.maps.clone() };
-        if main_job && scenario.robot.cable.sags() {
-            // Not defined for heavy cables (summary.json's cables.not_computed
-            // says why); asking for them by flag is refused by the plan.
-            maps.isotropic = false;
-            maps.capability = false;
+        if main_job {
+            // Maps the rig's model does not compute (summary.json's
+            // cables.not_computed says why); asking for them by flag is
+            // refused by the plan.
+            let model = scenario.robot.model();
+            maps.isotropic &= model.refusal(Feature::Isotropic).is_none();
+            maps.capability &= model.refusal(Feature::Capability).is_none();
         }
         let options = EvalOptions {
             margin: self.files.margin,

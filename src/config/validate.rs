@@ -8,6 +8,7 @@ use super::*;
 use crate::geometry::{CableLimits, Grid, Motion, Robot};
 use crate::load::AccelerationSet;
 use crate::physics::many_cables::{MAX_CABLES, MIN_CABLES};
+use crate::physics::{Feature, RigModel};
 
 impl Config {
     /// The value this configuration has at a dotted key (`robot.mass`), if
@@ -273,25 +274,11 @@ impl Config {
                     num(MIN_CABLE_WEIGHT_N_M)
                 )));
             }
-            if robot.cables() != 4 {
-                return Err(Invalid(format!(
-                    "cables.linear_density > 0 (sagging cables) is modelled for four-cable rigs; this rig has {} pulleys (drop [cables] to run it with straight cables)",
-                    robot.cables()
-                )));
-            }
-            if wind.is_some() {
-                return Err(Invalid(
-                    "[wind] with sagging cables (cables.linear_density > 0) is not modelled: the wind's disc of forces is certified by eroding a convex force set, \
-                     and heavy cables make the set of forces they can hold non-convex; drop one of the two"
-                        .into(),
-                ));
-            }
-            if !set.is_empty() {
-                return Err(Invalid(
-                    "motion.acceleration_box / acceleration_list with sagging cables (cables.linear_density > 0) is not modelled: a set is certified at its \
-                     hull's vertices only when the set of forces the cables can hold is convex, which heavy cables break; use the six axis cases"
-                        .into(),
-                ));
+        }
+        let model = RigModel::classify(robot.cables(), robot.cable).map_err(Invalid)?;
+        for (given, feature) in [(wind.is_some(), Feature::Wind), (!set.is_empty(), Feature::AccelerationSet)] {
+            if let Some(why) = model.refusal(feature).filter(|_| given) {
+                return Err(Invalid(format!("{} with sagging cables (cables.linear_density > 0) is not modelled: {why}", feature.describe())));
             }
         }
         Ok((rig, robot, Motion { acceleration: self.motion.acceleration, set, wind }))

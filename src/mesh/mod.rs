@@ -243,7 +243,7 @@ fn model(scenario: &Scenario, volume: &WorkspaceVolume, workspace: Workspace) ->
     let nodes = volume.data.iter().filter(|m| workspace.contains(**m)).count() as u64;
     let stride = stride_for([grid.nx, grid.ny, grid.nz], &contains, MAX_TRIANGLES);
     let lattice = |k: usize| [grid.nx, grid.ny, grid.nz].map(|n| (n - 1) / k + 1);
-    let straight = !scenario.robot.cable.sags();
+    let straight = !scenario.robot.model().is_heavy();
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
     let inside = |p: [usize; 3]| contains(p.map(|c| c * stride));
     let margin = |p: [usize; 3]| workspace.margin(&eval, grid.node(p[0] * stride, p[1] * stride, p[2] * stride));

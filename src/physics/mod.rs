@@ -12,6 +12,8 @@
 //! - [`pose`]: all seven load cases at one pose (the CPU backend's kernel).
 //! - [`many_cables`], [`many_pose`]: rigs of m ≠ 4 cables (facet slabs of m
 //!   generators, exact minimum-norm tensions, the seven cases at a pose).
+//! - [`model`]: which of those decides a rig's poses ([`RigModel`]), and
+//!   which outputs each computes.
 //! - [`real`]: the number types (f64, f64 lanes, f32) all of it runs on.
 
 pub mod capability;
@@ -19,6 +21,7 @@ pub mod catenary;
 pub mod dynamics;
 pub mod many_cables;
 pub mod many_pose;
+pub mod model;
 pub mod pose;
 pub mod real;
 pub mod sagging;
@@ -28,6 +31,7 @@ pub mod tensions;
 pub mod zonotope;
 
 pub use dynamics::required_force;
+pub use model::{Feature, RigModel};
 pub use pose::PoseEvaluator;
 pub use structure::{RANK_EPS, StructureMatrix};
 pub use tensions::{Degenerate, LambdaInterval, TensionSolution, solve};

@@ -7,6 +7,7 @@ use super::capability::{Capability, is_isotropic};
 use super::dynamics::required_force;
 use super::many_cables::Rig;
 use super::many_pose::ManyCableEvaluator;
+use super::model::RigModel;
 use super::real::{LaneVector, Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
 use super::tensions::{LambdaInterval, general_tensions, lambda_interval, lambda_interval_per_cable, particular_tensions};
@@ -14,14 +15,28 @@ use super::zonotope::Zonotope;
 use crate::geometry::{Motion, Robot};
 use crate::load::LoadCase;
 
+/// The physics of the rig's model ([`RigModel`]) with its per-rig constants:
+/// what [`PoseEvaluator`]'s entry points dispatch on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelPhysics {
+    /// Four straight cables: the λ-interval and zonotope code of
+    /// [`PoseEvaluator`] itself.
+    FourStraight,
+    /// m ≠ 4 straight cables: every decision goes to the m-cable facets.
+    ManyStraight(ManyCableEvaluator),
+    /// Four heavy cables: every decision goes to the sagging-cable model.
+    FourHeavy(super::sagging::SagEvaluator),
+}
+
 /// Per-robot constants for evaluating many poses.
 ///
-/// Four-cable rigs run the λ-interval kernel below (generic over lanes);
-/// rigs of any other cable count go to [`Self::many`]: their bitmask on
-/// lanes through [`Self::lane_masks`], the rest one pose at a time through
-/// the f64 entry points [`Self::mask`], [`Self::margins_at`],
-/// [`Self::beyond_at`], [`Self::winch`] and [`Self::binding_wind`] (the other
-/// lane-generic methods are four-cable only).
+/// Four straight cables run the λ-interval kernel below (generic over
+/// lanes); the other models go to their own physics ([`ModelPhysics`]):
+/// m-cable bitmasks on lanes through [`Self::lane_masks`], the rest one pose
+/// at a time through the f64 entry points [`Self::mask`],
+/// [`Self::margins_at`], [`Self::beyond_at`], [`Self::winch`] and
+/// [`Self::binding_wind`] (the other lane-generic methods are four-straight-
+/// cable only).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseEvaluator {
     /// The four pulleys; NaN for a rig of another cable count.
@@ -40,24 +55,26 @@ pub struct PoseEvaluator {
     /// ([`crate::wind`]); 0 without wind, and then every method runs the
     /// windless code.
     pub wind: f64,
-    /// Heavy cables ([`crate::cables`]): every decision goes to the
-    /// sagging-cable model; `None` for straight massless cables.
-    pub sag: Option<super::sagging::SagEvaluator>,
-    /// A rig of m ≠ 4 cables: every decision goes to the m-cable facets.
-    pub many: Option<ManyCableEvaluator>,
+    /// The rig model's own physics, where it is not the four straight
+    /// cables'.
+    pub physics: ModelPhysics,
 }
 
 impl PoseEvaluator {
     pub fn new(robot: &Robot, motion: &Motion) -> Self {
         let forces = LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)));
         let wind = crate::wind::force_of(motion.wind);
-        let many = robot.four_pulleys().is_none().then(|| ManyCableEvaluator {
-            // Validation guarantees 3..=16 finite pulleys and t_min ≤ t_max.
-            rig: Rig::new(robot.pulleys.clone(), robot.cable_min(), robot.cable_max()).expect("a validated rig"),
-            forces,
-            inertial: robot.mass * motion.acceleration,
-            wind,
-        });
+        let physics = match robot.model() {
+            RigModel::FourStraight => ModelPhysics::FourStraight,
+            RigModel::ManyStraight => ModelPhysics::ManyStraight(ManyCableEvaluator {
+                // Validation guarantees 3..=16 finite pulleys and t_min ≤ t_max.
+                rig: Rig::new(robot.pulleys.clone(), robot.cable_min(), robot.cable_max()).expect("a validated rig"),
+                forces,
+                inertial: robot.mass * motion.acceleration,
+                wind,
+            }),
+            RigModel::FourHeavy => ModelPhysics::FourHeavy(super::sagging::SagEvaluator::new(robot, motion)),
+        };
         PoseEvaluator {
             pulleys: robot.four_pulleys().unwrap_or([DVec3::NAN; 4]).map(V3::from),
             tension_min: robot.tension_min,
@@ -66,8 +83,23 @@ impl PoseEvaluator {
             forces: forces.map(V3::from),
             inertial: robot.mass * motion.acceleration,
             wind,
-            sag: robot.cable.sags().then(|| super::sagging::SagEvaluator::new(robot, motion)),
-            many,
+            physics,
+        }
+    }
+
+    /// The heavy-cable physics, for a rig of heavy cables.
+    pub fn sag(&self) -> Option<&super::sagging::SagEvaluator> {
+        match &self.physics {
+            ModelPhysics::FourHeavy(sag) => Some(sag),
+            _ => None,
+        }
+    }
+
+    /// The m-cable physics, for a rig of m ≠ 4 straight cables.
+    pub fn many(&self) -> Option<&ManyCableEvaluator> {
+        match &self.physics {
+            ModelPhysics::ManyStraight(many) => Some(many),
+            _ => None,
         }
     }
 
@@ -76,13 +108,13 @@ impl PoseEvaluator {
     /// With heavy cables each case's margin is the sagging model's
     /// ([`super::sagging::SagPose::margin`]), not the straight cables'.
     pub fn margins_at(&self, x: DVec3) -> [f64; 7] {
-        if let Some(sag) = &self.sag {
-            let pose = sag.pose(x);
-            return std::array::from_fn(|c| pose.margin(sag.forces[c]));
-        }
-        match &self.many {
-            Some(many) => many.margins(x),
-            None => self.margins::<f64>(x.into()),
+        match &self.physics {
+            ModelPhysics::FourHeavy(sag) => {
+                let pose = sag.pose(x);
+                std::array::from_fn(|c| pose.margin(sag.forces[c]))
+            }
+            ModelPhysics::ManyStraight(many) => many.margins(x),
+            ModelPhysics::FourStraight => self.margins::<f64>(x.into()),
         }
     }
 
@@ -92,7 +124,7 @@ impl PoseEvaluator {
     /// what lets a search for the weakest node skip most nodes' branch and
     /// bound. `None` for straight cables, whose margins are closed-form.
     pub fn axis_margin_bounds_at(&self, x: DVec3) -> Option<(f64, f64, f64)> {
-        let sag = self.sag.as_ref()?;
+        let sag = self.sag()?;
         let pose = sag.pose(x);
         let (lo, hi) = (1..7).map(|c| pose.margin_bounds(sag.forces[c])).fold((f64::INFINITY, f64::INFINITY), |a, b| (a.0.min(b.0), a.1.min(b.1)));
         Some((lo, hi, pose.tolerance))
@@ -100,9 +132,10 @@ impl PoseEvaluator {
 
     /// [`Self::beyond`] at one pose, for any cable count.
     pub fn beyond_at(&self, x: DVec3, set_offsets: &[V3<f64>]) -> Beyond<f64> {
-        match &self.many {
-            Some(many) => many.beyond(x, set_offsets),
-            None => self.beyond::<f64>(x.into(), set_offsets),
+        match &self.physics {
+            ModelPhysics::ManyStraight(many) => many.beyond(x, set_offsets),
+            // Heavy cables: the plan refuses these maps (RigModel::refusal).
+            ModelPhysics::FourStraight | ModelPhysics::FourHeavy(_) => self.beyond::<f64>(x.into(), set_offsets),
         }
     }
 
@@ -146,20 +179,20 @@ impl PoseEvaluator {
     /// Feasibility bitmask of pose `x` (bit layout of [`LoadCase`]).
     #[inline(always)]
     pub fn mask(&self, x: DVec3) -> u8 {
-        if let Some(sag) = &self.sag {
-            return sag.mask(x);
+        match &self.physics {
+            ModelPhysics::FourHeavy(sag) => sag.mask(x),
+            ModelPhysics::ManyStraight(many) => many.mask(x),
+            ModelPhysics::FourStraight => {
+                let f = self.feasibility::<f64>(x.into());
+                (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
+            }
         }
-        if let Some(many) = &self.many {
-            return many.mask(x);
-        }
-        let f = self.feasibility::<f64>(x.into());
-        (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
     }
 
     /// Bitmasks of `N` poses at once, one per lane (any cable count).
     #[inline(always)]
     pub fn lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {
-        if let Some(many) = &self.many {
+        if let ModelPhysics::ManyStraight(many) = &self.physics {
             return many.lane_masks::<N, T>(x);
         }
         let f = self.feasibility::<T>(x);
@@ -236,12 +269,11 @@ impl PoseEvaluator {
     /// [`crate::wind::winch_directions`] (a sampled worst: the tensions are
     /// not convex in the wind's direction).
     pub fn winch(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
-        if let Some(sag) = &self.sag {
+        match &self.physics {
             // Sets are refused with heavy cables (validation).
-            return sag.winch(x, axis);
-        }
-        if let Some(many) = &self.many {
-            return many.winch(x, axis, set_offsets, wind_directions());
+            ModelPhysics::FourHeavy(sag) => return sag.winch(x, axis),
+            ModelPhysics::ManyStraight(many) => return many.winch(x, axis, set_offsets, wind_directions()),
+            ModelPhysics::FourStraight => {}
         }
         if self.wind != 0.0 {
             return self.winch_in_wind(x, axis, set_offsets);
@@ -272,7 +304,7 @@ impl PoseEvaluator {
         if self.wind == 0.0 {
             return DVec3::ZERO;
         }
-        if let Some(many) = &self.many {
+        if let ModelPhysics::ManyStraight(many) = &self.physics {
             return many.binding_wind(x, case);
         }
         let (z, defined) = self.zonotope::<f64>(x.into());

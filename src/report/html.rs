@@ -159,11 +159,6 @@ impl HtmlPage {
         self
     }
 
-    pub fn subheading(&mut self, text: &str) -> &mut Self {
-        let _ = writeln!(self.body, "<h3>{}</h3>", escape(text));
-        self
-    }
-
     pub fn paragraph(&mut self, text: &str) -> &mut Self {
         let _ = writeln!(self.body, "<p>{}</p>", escape(text));
         self

@@ -119,7 +119,7 @@ pub fn compute(scenario: &Scenario, line: Line) -> Transversal {
 }
 
 fn profile_point(s: &Scenario, eval: &PoseEvaluator, x: DVec3, s_m: f64) -> Option<ProfilePoint> {
-    if let Some(sag) = &eval.sag {
+    if let Some(sag) = eval.sag() {
         // Heavy cables: the case of smallest margin (static included, which
         // the six no longer imply), its distribution's pulley-end tensions
         // and the cables' lengths along their catenaries.
@@ -134,7 +134,7 @@ fn profile_point(s: &Scenario, eval: &PoseEvaluator, x: DVec3, s_m: f64) -> Opti
     // With wind: the tensions under the wind that binds (the required force
     // grows by it, i.e. the external force loses it).
     let wind = eval.binding_wind(x, binding as usize);
-    if let Some(many) = &eval.many {
+    if let Some(many) = eval.many() {
         let lengths: Vec<f64> = s.robot.pulleys.iter().map(|b| b.distance(x)).collect();
         let pose = many.facets(x)?;
         let force = many.forces[binding as usize] + wind;

@@ -173,7 +173,7 @@ impl Summary {
             winch: None,
             plan: None,
             wind: scenario.motion.wind,
-            cables: scenario.robot.cable.sags().then(|| {
+            cables: scenario.robot.model().is_heavy().then(|| {
                 let r = &scenario.robot;
                 CablesSummary {
                     model: "inextensible catenary in each cable's vertical plane; t_max on the largest tension along the cable, t_min on the lowest".into(),
@@ -223,16 +223,12 @@ impl Summary {
     pub fn with_plan(mut self, plan: &crate::backend::EvaluationPlan) -> Self {
         self.plan = Some(plan.reasons());
         // The f32 heavy-cable kernel decides to its own, wider tolerance.
-        if plan.volume.device == "gpu"
+        if plan.volume.device == crate::backend::DeviceKind::Gpu
             && let Some(c) = self.cables.as_mut()
         {
             c.tolerance_n *= crate::backend::gpu::sagging_twin::TOLERANCE_REL / crate::physics::sagging::TOLERANCE_REL;
         }
         self
-    }
-
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).expect("summary serialises") + "\n"
     }
 }
 

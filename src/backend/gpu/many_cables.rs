@@ -22,7 +22,7 @@ use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::volume::{WorkspaceVolume, allocate_zeroed};
 
-const SHADER: &str = include_str!("../../../shaders/many_cables.wgsl");
+const SHADER: &str = super::shader_source!("many_cables.wgsl");
 
 /// How to run the pipeline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -64,8 +64,8 @@ pub struct ManyOutput {
 }
 
 fn prepare(scenario: &Scenario, options: ManyOptions, limits: &wgpu::Limits) -> Result<(SlabPlan, Vec<ManyDispatch>)> {
-    if scenario.robot.cable.sags() {
-        return Err(Error::Internal("the m-cable kernel was given sagging cables".into()));
+    if scenario.robot.model() != crate::physics::RigModel::ManyStraight {
+        return Err(Error::Internal("the m-cable kernel was given a rig of another model".into()));
     }
     let base = ManyCableParams::new(scenario)?;
     let plan = plan_slabs(&scenario.grid, limits, options.margin, options.max_slab_points)?;

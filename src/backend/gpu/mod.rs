@@ -84,9 +84,6 @@ pub struct GpuBackend {
     sagging: std::sync::Mutex<Option<std::sync::Arc<sagging::SaggingPipeline>>>,
     /// The m-cable pipeline, compiled on first use ([`Self::run_many_cables`]).
     many_cables: std::sync::Mutex<Option<std::sync::Arc<many_cables::ManyCablePipeline>>>,
-    /// Chosen by `--backend auto`: scenarios beyond the f32 range run on the
-    /// CPU instead of failing.
-    pub cpu_fallback: bool,
 }
 
 impl GpuBackend {
@@ -95,7 +92,7 @@ impl GpuBackend {
     pub fn open(name: Option<&str>) -> Result<Self> {
         let context = context::open(name)?;
         let pipeline = feasibility::FeasibilityPipeline::new(&context)?;
-        Ok(GpuBackend { context, pipeline, sagging: Default::default(), many_cables: Default::default(), cpu_fallback: false })
+        Ok(GpuBackend { context, pipeline, sagging: Default::default(), many_cables: Default::default() })
     }
 
     pub fn run(&self, scenario: &Scenario, options: GpuOptions, progress: &dyn Progress) -> Result<GpuOutput> {
@@ -127,7 +124,7 @@ impl GpuBackend {
 /// The straight-cable shader must never run a heavy-cable scenario (its
 /// forces are a zonotope's): those go to [`GpuBackend::run_sagging`].
 fn straight_cables(scenario: &Scenario) -> Result<()> {
-    if scenario.robot.cable.sags() {
+    if scenario.robot.model().is_heavy() {
         return Err(crate::error::Error::Internal(
             "the straight-cable shader was given sagging cables (cables.linear_density > 0); they run on the heavy-cable kernel".into(),
         ));

@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::volume::WorkspaceVolume;
 
-const SHADER: &str = include_str!("../../../shaders/sagging.wgsl");
+const SHADER: &str = super::shader_source!("sagging.wgsl");
 
 /// Default largest slab, nodes. A node costs the branch and bound, some
 /// 10⁴–10⁵ times the straight kernel's work: small slabs keep each dispatch
@@ -73,7 +73,7 @@ pub fn dispatches(plan: &SlabPlan, nx: u64, base: &SaggingParams, max_groups: u6
 }
 
 fn prepare(scenario: &Scenario, options: SagOptions, limits: &wgpu::Limits) -> Result<(SlabPlan, Vec<SagDispatch>)> {
-    if !scenario.robot.cable.sags() {
+    if scenario.robot.model() != crate::physics::RigModel::FourHeavy {
         return Err(Error::Internal("the heavy-cable kernel was given straight massless cables".into()));
     }
     let plan = plan(scenario, limits, options)?;

@@ -315,8 +315,7 @@ impl<'a> Kernel<'a> {
             forces,
             inertial,
             wind: params.wind_force as f64,
-            sag: None,
-            many: None,
+            physics: crate::physics::pose::ModelPhysics::FourStraight,
         };
         let count = params.set_count.max(1) as usize;
         let offsets = if overrides.set { set_offsets[..count].iter().map(|o| V3::new(o[0], o[1], o[2])).collect() } else { Vec::new() };

@@ -529,9 +529,12 @@ fn newton_root_in(inside: f64, outside: f64, start: f64, g: impl Fn(f64) -> (f64
     // w·d/1400 up to t_max), so that a bisection gains a factor each time.
     let middle = |a: f64, b: f64| if a > 0.0 && b > 0.0 && a.max(b) > 4.0 * a.min(b) { (a * b).sqrt() } else { 0.5 * (a + b) };
     let mut x = if start >= a.min(b) && start <= a.max(b) { start } else { middle(a, b) };
-    // Newton's steps must halve the bracket every three; else bisect (far
-    // from the root, in a cable's exponential regime, they crawl).
+    // Newton's steps must halve the bracket, or their own length, every
+    // three; else bisect (far from the root, in a cable's exponential
+    // regime, they crawl). Steps converging from one side leave the far end
+    // of the bracket where it was, so the bracket alone would bisect them.
     let mut width = (b - a).abs();
+    let mut step_then = f64::INFINITY;
     for step_count in 0..200 {
         let (gx, slope) = g(x);
         if gx <= 0.0 {
@@ -553,10 +556,11 @@ fn newton_root_in(inside: f64, outside: f64, start: f64, g: impl Fn(f64) -> (f64
         }
         if step_count % 3 == 2 {
             let now = (b - a).abs();
-            if now > 0.5 * width {
+            if now > 0.5 * width && step.abs() > 0.5 * step_then {
                 next = middle(a, b);
             }
             width = now;
+            step_then = step.abs();
         }
         x = if between(next, a, b) { next } else { middle(a, b) };
     }

@@ -79,7 +79,9 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     progress.set_length(6);
 
     // Top surfaces (Fig. 3b).
-    let top = TopSurface::compute(scenario);
+    // The CPU backend's bits are the evaluator's at each node; a GPU's f32
+    // bits may differ within its band, so those nodes are evaluated again.
+    let top = TopSurface::compute_from(scenario, matches!(engine.device, crate::backend::Device::Cpu).then_some(volume));
     out.write("top_surface.csv", top.to_csv().as_bytes())?;
     let viridis = Colormap::viridis();
     let (w, h) = FieldImage::size_for(g.nx, g.ny, 600);

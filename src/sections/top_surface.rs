@@ -8,6 +8,7 @@ use super::{Ray, Workspace};
 use crate::config::Scenario;
 use crate::geometry::Grid;
 use crate::physics::PoseEvaluator;
+use crate::volume::WorkspaceVolume;
 
 /// The top of a workspace above one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,8 +25,24 @@ pub struct ColumnTop {
 /// between it and the node above. `None` when the column holds no such node.
 pub fn column_top(eval: &PoseEvaluator, ws: Workspace, grid: &Grid, x: f64, y: f64) -> Option<ColumnTop> {
     let column = Ray { origin: DVec3::new(x, y, 0.0), dir: DVec3::Z };
+    column_top_over(eval, ws, grid, x, y, |k| ws.at(eval, column.at(grid.origin.z + k as f64 * grid.spacing)))
+}
+
+/// [`column_top`] over column (i, j) of `volume`, the f64 CPU backend's
+/// bitmask of `grid` (whose bits are `eval.mask` at the nodes): the scan
+/// reads the bits, only the bisection evaluates new poses.
+pub fn column_top_in(eval: &PoseEvaluator, ws: Workspace, volume: &WorkspaceVolume, i: usize, j: usize) -> Option<ColumnTop> {
+    let grid = &volume.grid;
+    let p = grid.node(i, j, 0);
+    column_top_over(eval, ws, grid, p.x, p.y, |k| ws.contains(volume.get(i, j, k)))
+}
+
+/// The scan of [`column_top`] with `node_inside(k)` deciding the grid's own
+/// node k of the column.
+fn column_top_over(eval: &PoseEvaluator, ws: Workspace, grid: &Grid, x: f64, y: f64, node_inside: impl Fn(usize) -> bool) -> Option<ColumnTop> {
+    let column = Ray { origin: DVec3::new(x, y, 0.0), dir: DVec3::Z };
     let height = |k: usize| grid.origin.z + k as f64 * grid.spacing;
-    let top = (0..grid.nz).rev().find(|&k| ws.at(eval, column.at(height(k))))?;
+    let top = (0..grid.nz).rev().find(|&k| node_inside(k))?;
     let voxel = height(top);
     let refined = if top + 1 < grid.nz { column.bisect(|p| ws.at(eval, p), voxel, height(top + 1)) } else { voxel };
     Some(ColumnTop { voxel_m: voxel, refined_m: refined })
@@ -44,14 +61,25 @@ pub type ColumnTopOrNone = Option<ColumnTop>;
 
 impl TopSurface {
     pub fn compute(scenario: &Scenario) -> TopSurface {
+        Self::compute_from(scenario, None)
+    }
+
+    /// [`Self::compute`], reading the grid's nodes from `known` where it is
+    /// the f64 CPU backend's bitmask of the scenario's grid (the same bits,
+    /// without evaluating them again).
+    pub fn compute_from(scenario: &Scenario, known: Option<&WorkspaceVolume>) -> TopSurface {
         let grid = scenario.grid;
+        let known = known.filter(|v| v.grid == grid);
         let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
         let columns = |ws: Workspace| -> Vec<ColumnTopOrNone> {
             (0..grid.nx * grid.ny)
                 .into_par_iter()
-                .map(|n| {
-                    let p = grid.position(n);
-                    column_top(&eval, ws, &grid, p.x, p.y)
+                .map(|n| match known {
+                    Some(volume) => column_top_in(&eval, ws, volume, n % grid.nx, n / grid.nx),
+                    None => {
+                        let p = grid.position(n);
+                        column_top(&eval, ws, &grid, p.x, p.y)
+                    }
                 })
                 .collect()
         };

@@ -189,6 +189,17 @@ impl PoseEvaluator {
         }
     }
 
+    /// Whether pose `x` holds every load case of `wanted`:
+    /// `mask(x) & wanted == wanted`, with heavy cables deciding only those
+    /// cases and stopping at the first that fails.
+    #[inline]
+    pub fn holds_all(&self, x: DVec3, wanted: u8) -> bool {
+        match &self.physics {
+            ModelPhysics::FourHeavy(sag) => sag.holds_all(x, wanted),
+            _ => self.mask(x) & wanted == wanted,
+        }
+    }
+
     /// Bitmasks of `N` poses at once, one per lane (any cable count).
     #[inline(always)]
     pub fn lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {

@@ -13,7 +13,7 @@ pub mod transversal;
 
 use glam::DVec3;
 
-use crate::load::{STATIC_BIT, in_dynamic};
+use crate::load::{DYNAMIC_WORKSPACE, STATIC_BIT, in_dynamic};
 use crate::physics::PoseEvaluator;
 
 /// Which workspace a section is taken of.
@@ -44,10 +44,19 @@ impl Workspace {
         }
     }
 
-    /// Whether pose `x` is in this workspace (f64 reference).
+    /// The load cases a pose must hold to be in this workspace.
+    pub fn cases(self) -> u8 {
+        match self {
+            Workspace::Static => STATIC_BIT,
+            Workspace::Dynamic => DYNAMIC_WORKSPACE,
+        }
+    }
+
+    /// Whether pose `x` is in this workspace (f64 reference): its
+    /// [`Self::cases`] only are decided.
     #[inline]
     pub fn at(self, eval: &PoseEvaluator, x: DVec3) -> bool {
-        self.contains(eval.mask(x))
+        eval.holds_all(x, self.cases())
     }
 }
 

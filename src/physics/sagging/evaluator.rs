@@ -47,6 +47,20 @@ impl SagEvaluator {
     /// vertical cases share theirs), and the inflections and the branch and
     /// bound only for the cases the vertices leave open.
     pub fn mask(&self, x: DVec3) -> u8 {
+        self.decide(x, 0x7f, false)
+    }
+
+    /// Whether pose `x` holds every load case of `wanted` (bit layout of
+    /// [`crate::load::LoadCase`]): [`Self::mask`]'s decisions of those cases
+    /// only, stopping at the first that fails (each case's decision is its
+    /// own, so the answer is `mask(x) & wanted == wanted` bit for bit).
+    pub fn holds_all(&self, x: DVec3, wanted: u8) -> bool {
+        self.decide(x, wanted, true) & wanted == wanted
+    }
+
+    /// The mask bits of the cases in `wanted`; with `stop`, returned at the
+    /// first of them found not held (later bits then left 0).
+    fn decide(&self, x: DVec3, wanted: u8, stop: bool) -> u8 {
         let pose = self.pose(x);
         if pose.limit.is_some() {
             return 0;
@@ -56,7 +70,7 @@ impl SagEvaluator {
         let mut face_of = [0usize; 7];
         let mut mask = 0u8;
         let mut open = 0u8;
-        for (b, f) in self.forces.iter().enumerate() {
+        for (b, f) in self.forces.iter().enumerate().filter(|(b, _)| wanted >> b & 1 == 1) {
             let fxy = f.truncate();
             let k = match faces.iter().position(|g| g.is_some_and(|g| g.fxy == fxy)) {
                 Some(k) => k,
@@ -69,6 +83,7 @@ impl SagEvaluator {
             face_of[b] = k;
             let face = faces[k].as_mut().expect("the face was just made");
             match pose.face_decision(face, f.z) {
+                Some(false) if stop => return mask,
                 Some(held) => mask |= (held as u8) << b,
                 None => open |= 1 << b,
             }
@@ -85,6 +100,9 @@ impl SagEvaluator {
                     && let Some(face) = &faces[face_of[b]]
                     && pose.beyond_the_slope_bound(face, &slopes, f.z)
                 {
+                    if stop {
+                        return mask;
+                    }
                     open &= !(1 << b);
                 }
             }
@@ -93,7 +111,11 @@ impl SagEvaluator {
             let pose = pose.with_inflections();
             for (b, f) in self.forces.iter().enumerate().filter(|(b, _)| open >> b & 1 == 1) {
                 let e = faces[face_of[b]].and_then(|face| face.extremes).flatten();
-                mask |= (pose.holds_beyond_the_vertices(&e, *f) as u8) << b;
+                let held = pose.holds_beyond_the_vertices(&e, *f);
+                if stop && !held {
+                    return mask;
+                }
+                mask |= (held as u8) << b;
             }
         }
         mask

@@ -606,7 +606,7 @@ pub fn check_in_wind(robot: &Robot, wind: Option<crate::wind::Wind>, trajectory:
             (!(same(&c.min) && same(&c.max))).then(|| c.min.iter().zip(&c.max).map(|(lo, hi)| [*lo, *hi]).collect())
         }),
         wind_n: wind.map(|w| w.force_n),
-        cable_linear_density_kg_m: robot.cable.sags().then_some(robot.cable.linear_density),
+        cable_linear_density_kg_m: robot.model().is_heavy().then_some(robot.cable.linear_density),
         checks,
     }
 }

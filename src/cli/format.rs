@@ -29,7 +29,7 @@ pub fn describe_rig(rig: &Rig, robot: &Robot) -> String {
             format!("pulleys {}", p.join(" "))
         }
     };
-    let cables = if robot.cable.sags() { format!(", {}", robot.cable.describe()) } else { String::new() };
+    let cables = if robot.model().is_heavy() { format!(", {}", robot.cable.describe()) } else { String::new() };
     format!("{rig}, m = {} kg, {}{cables}", num(robot.mass), robot.describe_tensions())
 }
 

@@ -16,7 +16,7 @@ pub(crate) fn robot_title(s: &Scenario) -> String {
 
 /// ", cables 0.05 kg/m (sagging)" for heavy cables, else nothing.
 fn cables(s: &Scenario) -> String {
-    if s.robot.cable.sags() { format!(", {}", s.robot.cable.describe()) } else { String::new() }
+    if s.robot.model().is_heavy() { format!(", {}", s.robot.cable.describe()) } else { String::new() }
 }
 
 /// ", wind 15 m/s (F_w = 82.7 N)" when a wind blows, else nothing.

@@ -1,0 +1,102 @@
+//! The rig parameters `design` varies: their keys, units, ranges and how a
+//! value is put into a scenario.
+
+use super::*;
+
+/// A rig parameter `design` varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Parameter {
+    /// `robot.mast_height`: the lowest H, m.
+    MastHeight,
+    /// `robot.tension_max`: the smallest t_max, N.
+    TensionMax,
+    /// `robot.mass`: the largest platform mass (payload), kg.
+    Mass,
+}
+
+impl Parameter {
+    pub const ALL: [Parameter; 3] = [Parameter::MastHeight, Parameter::TensionMax, Parameter::Mass];
+
+    /// The configuration key.
+    pub fn key(self) -> &'static str {
+        match self {
+            Parameter::MastHeight => "robot.mast_height",
+            Parameter::TensionMax => "robot.tension_max",
+            Parameter::Mass => "robot.mass",
+        }
+    }
+
+    pub fn unit(self) -> &'static str {
+        match self {
+            Parameter::MastHeight => "m",
+            Parameter::TensionMax => "N",
+            Parameter::Mass => "kg",
+        }
+    }
+
+    /// The default tolerance: 1 cm, 1 N, 0.1 kg.
+    pub fn default_tolerance(self) -> f64 {
+        match self {
+            Parameter::MastHeight => 0.01,
+            Parameter::TensionMax => 1.0,
+            Parameter::Mass => 0.1,
+        }
+    }
+
+    /// Whether the answer is the largest value (mass) rather than the smallest.
+    pub fn largest(self) -> bool {
+        self == Parameter::Mass
+    }
+
+    /// "lowest", "smallest" or "largest".
+    pub fn superlative(self) -> &'static str {
+        match self {
+            Parameter::MastHeight => "lowest",
+            Parameter::TensionMax => "smallest",
+            Parameter::Mass => "largest",
+        }
+    }
+
+    /// The parameter's value in a scenario.
+    pub fn value_in(self, s: &Scenario) -> f64 {
+        match self {
+            Parameter::MastHeight => s.rig.mast_height(),
+            // The rating, as configured (the working limit is it / safety factor).
+            Parameter::TensionMax => s.robot.winch_rating,
+            Parameter::Mass => s.robot.mass,
+        }
+    }
+
+    /// The scenario with this parameter at `v`, validated again as a whole.
+    pub fn scenario_at(self, base: &Scenario, v: f64) -> Result<Scenario> {
+        let invalid = |message: String| Error::ConfigInvalid { origin: format!("{} = {v} {}", self.key(), self.unit()), message };
+        match self {
+            Parameter::MastHeight => base.with_mast_height(v),
+            Parameter::TensionMax | Parameter::Mass => {
+                let mut c = base.config();
+                match self {
+                    Parameter::TensionMax if base.robot.cable_limits.is_some() => {
+                        return Err(invalid(
+                            format!(
+                                "--vary robot.tension_max searches one t_max for all cables, and this rig gives each cable its own ({}): give one robot.tension_max to search, or scale the per-cable values yourself",
+                                base.robot.describe_tensions_with("t ∈")
+                            ),
+                        ));
+                    }
+                    Parameter::TensionMax => c.robot.tension_max = v.into(),
+                    _ => c.robot.mass = v,
+                }
+                c.validate().map_err(|e| invalid(e.0))
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for Parameter {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Parameter::ALL.into_iter().find(|p| p.key() == s).ok_or_else(|| {
+            format!("`{s}` cannot be varied: use one of {}", Parameter::ALL.map(|p| p.key()).join(", "))
+        })
+    }
+}

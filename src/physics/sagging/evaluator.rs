@@ -61,7 +61,8 @@ impl SagEvaluator {
     /// The mask bits of the cases in `wanted`; with `stop`, returned at the
     /// first of them found not held (later bits then left 0).
     fn decide(&self, x: DVec3, wanted: u8, stop: bool) -> u8 {
-        let pose = self.pose(x);
+        // Any cable at a limit fails every case: the others are not needed.
+        let pose = SagPose::new_until_a_limit(&self.pulleys, x, self.weight, self.tension_min, self.tension_max);
         if pose.limit.is_some() {
             return 0;
         }
@@ -71,8 +72,15 @@ impl SagEvaluator {
         let mut mask = 0u8;
         let mut open = 0u8;
         for (b, f) in self.forces.iter().enumerate().filter(|(b, _)| wanted >> b & 1 == 1) {
+            if pose.beyond_the_ends(f.z) {
+                // Not held, as face_decision would find, without P's vertices.
+                if stop {
+                    return mask;
+                }
+                continue;
+            }
             let fxy = f.truncate();
-            let k = match faces.iter().position(|g| g.is_some_and(|g| g.fxy == fxy)) {
+            let k = match faces.iter().position(|g| g.as_ref().is_some_and(|g| g.fxy == fxy)) {
                 Some(k) => k,
                 None => {
                     let k = faces.iter().position(Option::is_none).unwrap_or(4);
@@ -110,7 +118,7 @@ impl SagEvaluator {
         if open != 0 {
             let pose = pose.with_inflections();
             for (b, f) in self.forces.iter().enumerate().filter(|(b, _)| open >> b & 1 == 1) {
-                let e = faces[face_of[b]].and_then(|face| face.extremes).flatten();
+                let e = faces[face_of[b]].as_ref().and_then(|face| face.extremes).flatten();
                 let held = pose.holds_beyond_the_vertices(&e, *f);
                 if stop && !held {
                     return mask;

@@ -193,6 +193,17 @@ impl SagPose {
     /// The cables of weight `weight` N/m from the platform at `x` to
     /// `pulleys`, with each cable's limits.
     pub fn new(pulleys: &[DVec3; 4], x: DVec3, weight: f64, t_min: [f64; 4], t_max: [f64; 4]) -> SagPose {
+        Self::build(pulleys, x, weight, t_min, t_max, false)
+    }
+
+    /// [`Self::new`] up to the first cable at a limit: its `limit` is
+    /// [`Self::new`]'s, the cables after it are left unset (for a decision
+    /// that fails every case there).
+    pub(super) fn new_until_a_limit(pulleys: &[DVec3; 4], x: DVec3, weight: f64, t_min: [f64; 4], t_max: [f64; 4]) -> SagPose {
+        Self::build(pulleys, x, weight, t_min, t_max, true)
+    }
+
+    fn build(pulleys: &[DVec3; 4], x: DVec3, weight: f64, t_min: [f64; 4], t_max: [f64; 4], until_a_limit: bool) -> SagPose {
         let mut failed = [None; 4];
         let mut limit = None;
         let scale = t_max.iter().fold(0f64, |a, b| a.max(*b));
@@ -202,6 +213,9 @@ impl SagPose {
             let rise = to.z;
             let catenary = Catenary { span: span.max(VERTICAL_SPAN), rise, weight };
             let mut cable = SagCable { dir: DVec2::ZERO, catenary, lo: 0.0, hi: 0.0, inflection: 0.0, inflection_slope: 0.0, v_lo: 0.0, v_hi: 0.0, vertical: None };
+            if until_a_limit && limit.is_some() {
+                return cable;
+            }
             let mut fail = |why| {
                 failed[i] = Some(why);
                 if limit.is_none() {

@@ -12,6 +12,7 @@
 use std::time::Instant;
 
 use super::context::GpuContext;
+use super::mask_pipeline::{Bindings, MaskPipeline, Output, SlabJob};
 use super::twin::{self, FeasibilityParams, Overrides, SlabBuffers, WORKGROUP};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
@@ -208,9 +209,7 @@ pub fn twin_run(scenario: &Scenario, options: GpuOptions, limits: &wgpu::Limits)
 
 /// The compiled pipelines: the common ones at start-up, others on first use.
 pub struct FeasibilityPipeline {
-    layout: wgpu::BindGroupLayout,
-    pipeline_layout: wgpu::PipelineLayout,
-    module: wgpu::ShaderModule,
+    base: MaskPipeline,
     pipelines: super::context::PipelineCache<Overrides>,
 }
 
@@ -230,72 +229,12 @@ pub struct GpuOutput {
     pub timings: GpuTimings,
 }
 
-/// A 4-byte-per-node output buffer and its staging copy (absent when off).
-struct WideOutput {
-    storage: wgpu::Buffer,
-    staging: Option<wgpu::Buffer>,
-}
-
-struct Slot {
-    uniform: wgpu::Buffer,
-    masks: wgpu::Buffer,
-    masks_staging: wgpu::Buffer,
-    margins: WideOutput,
-    capability: WideOutput,
-    aux: WideOutput,
-    bind_group: wgpu::BindGroup,
-}
-
-/// A slab submitted to the GPU whose results are not yet copied out.
-struct InFlight {
-    slot: usize,
-    dispatch: SlabDispatch,
-    submission: wgpu::SubmissionIndex,
-}
-
 impl FeasibilityPipeline {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let device = &ctx.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("feasibility.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("feasibility"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<FeasibilityParams>() as u64),
-                    },
-                    count: None,
-                },
-                storage(1, false),
-                storage(2, false),
-                storage(3, false),
-                storage(4, false),
-                storage(5, true),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("feasibility"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let compiled = FeasibilityPipeline { layout, pipeline_layout, module, pipelines: super::context::PipelineCache::new("feasibility") };
+        // Bindings 2–4: margins, static margins, aux words; 5: the set.
+        let bindings = Bindings { outputs: 3, inputs: 1 };
+        let base = MaskPipeline::new(ctx, "feasibility.wgsl", SHADER, std::mem::size_of::<FeasibilityParams>() as u64, bindings, "feasibility")?;
+        let compiled = FeasibilityPipeline { base, pipelines: super::context::PipelineCache::new("feasibility") };
         // The two pipelines every volume and section run uses.
         for margin in [false, true] {
             compiled.pipeline(ctx, Overrides { margin, ..Default::default() })?;
@@ -305,44 +244,7 @@ impl FeasibilityPipeline {
 
     /// The pipeline for `overrides`, compiled on first use.
     fn pipeline(&self, ctx: &GpuContext, overrides: Overrides) -> Result<wgpu::ComputePipeline> {
-        self.pipelines.get(ctx, &self.pipeline_layout, &self.module, &overrides, &overrides.constants())
-    }
-
-    fn slot(&self, ctx: &GpuContext, slab_points: u64, overrides: Overrides, set_offsets: &wgpu::Buffer) -> Slot {
-        let device = &ctx.device;
-        let buffer = |label, size, usage| {
-            device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
-        };
-        let uniform = buffer(
-            "params",
-            std::mem::size_of::<FeasibilityParams>() as u64,
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        );
-        // The twin's bindings have these sizes too.
-        let [mask_words, margin_words, capability_words, aux_words] = SlabBuffers::binding_words(slab_points, overrides);
-        let masks = buffer("masks", mask_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let masks_staging = buffer("masks staging", mask_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
-        // Outputs that are off get a 16-byte placeholder to bind.
-        let wide = |label: &'static str, words: u64, on: bool| WideOutput {
-            storage: buffer(label, words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC),
-            staging: on.then(|| buffer(label, words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST)),
-        };
-        let margins = wide("margins", margin_words, overrides.margin);
-        let capability = wide("capability", capability_words, overrides.capability);
-        let aux = wide("aux", aux_words, overrides.aux());
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("feasibility"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: masks.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: margins.storage.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: capability.storage.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: aux.storage.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: set_offsets.as_entire_binding() },
-            ],
-        });
-        Slot { uniform, masks, masks_staging, margins, capability, aux, bind_group }
+        self.base.pipeline(ctx, &self.pipelines, &overrides, &overrides.constants())
     }
 
     /// Evaluate the scenario's grid.
@@ -387,59 +289,20 @@ impl FeasibilityPipeline {
             mapped_at_creation: false,
         });
         ctx.queue.write_buffer(&set_buffer, 0, bytemuck::cast_slice(&raw.set_offsets));
-        let slots = [self.slot(ctx, plan.slab_points, overrides, &set_buffer), self.slot(ctx, plan.slab_points, overrides, &set_buffer)];
-        ctx.check("allocating slab buffers")?;
         let mass = scenario.robot.mass;
-        let mut kept = keep.then_some(&mut raw.slabs);
-        progress.set_length(plan.slabs);
-
+        let outputs = [overrides.margin, overrides.capability, overrides.aux()].map(|on| Output { words: 1, on });
+        let jobs: Vec<SlabJob<'_>> =
+            dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points as u64 }).collect();
         let t0 = Instant::now();
-        let mut pending: Option<InFlight> = None;
-        let mut last_submission = None;
-        for (slab, dispatch) in dispatches.iter().enumerate() {
-            let slot_index = slab % 2;
-            let slot = &slots[slot_index];
-            let points = dispatch.params.points as u64;
-            ctx.queue.write_buffer(&slot.uniform, 0, bytemuck::bytes_of(&dispatch.params));
-            let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("slab") });
-            {
-                let mut pass =
-                    encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("feasibility"), timestamp_writes: None });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &slot.bind_group, &[]);
-                pass.dispatch_workgroups(dispatch.workgroups[0], dispatch.workgroups[1], 1);
+        let slabs = &mut raw.slabs;
+        self.base.run(ctx, &pipeline, plan.slab_points, &outputs, &[&set_buffer], &jobs, progress, !options.skip_readback, |i, masks, outs| {
+            let bytes = SlabBytes { masks, margins: outs[0], capability: outs[1], aux: outs[2] };
+            read_slab(&bytes, &dispatches[i], mass, &mut volume, &mut maps);
+            if keep {
+                slabs.push((dispatches[i], bytes.to_buffers()));
             }
-            if !options.skip_readback {
-                encoder.copy_buffer_to_buffer(&slot.masks, 0, &slot.masks_staging, 0, points.div_ceil(4) * 4);
-                for out in [&slot.margins, &slot.capability, &slot.aux] {
-                    if let Some(staging) = &out.staging {
-                        encoder.copy_buffer_to_buffer(&out.storage, 0, staging, 0, points * 4);
-                    }
-                }
-            }
-            let submission = ctx.queue.submit([encoder.finish()]);
-            last_submission = Some(submission.clone());
-            // While this slab computes, copy out the previous one.
-            if let Some(done) = pending.take() {
-                read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps, kept.as_deref_mut())?;
-                progress.inc(1);
-            }
-            let in_flight = InFlight { slot: slot_index, dispatch: *dispatch, submission };
-            if options.skip_readback {
-                progress.inc(1);
-            } else {
-                pending = Some(in_flight);
-            }
-        }
-        if let Some(done) = pending.take() {
-            read_back(ctx, &slots[done.slot], &done, mass, &mut volume, &mut maps, kept)?;
-            progress.inc(1);
-        }
-        if options.skip_readback
-            && let Some(s) = last_submission
-        {
-            ctx.wait(s)?;
-        }
+            Ok(())
+        })?;
         ctx.check("evaluating the grid")?;
         let timings = GpuTimings { slabs: plan.slabs, total_s: t0.elapsed().as_secs_f64() };
         Ok((GpuOutput { volume, maps, timings }, raw))
@@ -500,47 +363,6 @@ fn read_slab(bytes: &SlabBytes, dispatch: &SlabDispatch, mass: f64, volume: &mut
             }
         }
     }
-}
-
-/// Map a slot's staging buffers once the slab's submission is done, copy
-/// the slab into the host volumes ([`read_slab`]) and, when `kept`, keep
-/// its words; unmap.
-fn read_back(
-    ctx: &GpuContext,
-    slot: &Slot,
-    slab: &InFlight,
-    mass: f64,
-    volume: &mut WorkspaceVolume,
-    maps: &mut NodeMaps,
-    kept: Option<&mut Vec<(SlabDispatch, SlabBuffers)>>,
-) -> Result<()> {
-    let n = slab.dispatch.params.points as u64;
-    let stagings = [Some(&slot.masks_staging), slot.margins.staging.as_ref(), slot.capability.staging.as_ref(), slot.aux.staging.as_ref()];
-    let sizes = [n.div_ceil(4) * 4, n * 4, n * 4, n * 4];
-    for (staging, bytes) in stagings.iter().zip(sizes) {
-        if let Some(staging) = staging {
-            ctx.map_read(staging, bytes, slab.submission.clone())?;
-        }
-    }
-    {
-        let mut views = Vec::with_capacity(4);
-        for (staging, bytes) in stagings.iter().zip(sizes) {
-            views.push(match staging {
-                Some(s) => Some(s.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?),
-                None => None,
-            });
-        }
-        let view = |i: usize| views[i].as_ref().map(|v| &v[..]);
-        let bytes = SlabBytes { masks: view(0).unwrap_or_default(), margins: view(1), capability: view(2), aux: view(3) };
-        read_slab(&bytes, &slab.dispatch, mass, volume, maps);
-        if let Some(kept) = kept {
-            kept.push((slab.dispatch, bytes.to_buffers()));
-        }
-    }
-    for staging in stagings.iter().flatten() {
-        staging.unmap();
-    }
-    Ok(())
 }
 
 #[cfg(test)]

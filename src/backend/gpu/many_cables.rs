@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use super::context::GpuContext;
 use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
-use super::mask_pipeline::{MaskPipeline, SlabJob, SlotSize};
+use super::mask_pipeline::{Bindings, MaskPipeline, Output, SlabJob};
 use super::many_cables_twin::{self, ManyBuffers, ManyCableParams, ManyOverrides};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
@@ -120,7 +120,7 @@ pub struct ManyCablePipeline {
 
 impl ManyCablePipeline {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let base = MaskPipeline::new(ctx, "many_cables.wgsl", SHADER, std::mem::size_of::<ManyCableParams>() as u64, "m-cable")?;
+        let base = MaskPipeline::new(ctx, "many_cables.wgsl", SHADER, std::mem::size_of::<ManyCableParams>() as u64, Bindings { outputs: 1, inputs: 0 }, "m-cable")?;
         Ok(ManyCablePipeline { base, pipelines: super::context::PipelineCache::new("m-cable") })
     }
 
@@ -137,7 +137,9 @@ impl ManyCablePipeline {
         let pipeline = self.base.pipeline(ctx, &self.pipelines, &overrides, &overrides.constants())?;
         let jobs: Vec<SlabJob<'_>> =
             dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points as u64 }).collect();
-        self.base.run(ctx, &pipeline, SlotSize { slab_points: plan.slab_points, extra_words: overrides.margin as u64 }, &jobs, progress, |i, masks, margin_bytes| {
+        let margin = Output { words: 1, on: overrides.margin };
+        self.base.run(ctx, &pipeline, plan.slab_points, &[margin], &[], &jobs, progress, true, |i, masks, outputs| {
+            let margin_bytes = outputs[0];
             let margins: Option<Vec<f32>> = margin_bytes.map(|b| b.chunks_exact(4).map(|w| f32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect());
             read_slab(masks, margins.as_deref(), &dispatches[i], &mut out);
             if keep {

@@ -1,9 +1,11 @@
-//! The host side the heavy-cable and m-cable pipelines share: a shader with
-//! a uniform parameter block (binding 0), packed masks (binding 1, four
-//! nodes a word) and one more per-node output (binding 2, a 16-byte
-//! placeholder when off), run slab by slab with two buffer sets
+//! The host side every mask kernel shares (the four-cable, heavy-cable and
+//! m-cable shaders): a shader with a uniform parameter block (binding 0),
+//! packed masks (binding 1, four nodes a word), per-node outputs of a few
+//! words a node (bindings 2, 3, …, a 16-byte placeholder each when off) and
+//! read-only inputs after them, run slab by slab with two buffer sets
 //! alternating, so the GPU computes slab s+1 while the host copies slab s,
-//! one progress tick a slab.
+//! one progress tick a slab. The pipelines (one per override value) live
+//! in the caller's [`PipelineCache`].
 
 use super::context::{GpuContext, PipelineCache};
 use crate::error::{Error, Result};
@@ -16,61 +18,69 @@ pub struct SlabJob<'a> {
     pub points: u64,
 }
 
-/// How large a slot's bindings are: slabs of at most `slab_points` nodes,
-/// binding 2 `extra_words` words a node (0: off).
-#[derive(Debug, Clone, Copy)]
-pub struct SlotSize {
-    pub slab_points: u64,
-    pub extra_words: u64,
+/// One per-node output binding: `words` 4-byte words a node, written by the
+/// pipeline only when `on` (else bound as a placeholder, not read back).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Output {
+    pub words: u64,
+    pub on: bool,
 }
 
-/// A compiled shader module with its layouts; its pipelines (one per
-/// override value) live in the caller's [`PipelineCache`].
+/// A kernel's bindings after the masks: its per-node outputs, then its
+/// read-only inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Bindings {
+    pub outputs: usize,
+    pub inputs: usize,
+}
+
+/// A compiled shader module with its layouts.
 pub struct MaskPipeline {
     label: &'static str,
+    bindings: Bindings,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
 }
 
+/// A buffer the shader writes and, when it is read back, its staging copy.
+struct Written {
+    storage: wgpu::Buffer,
+    staging: Option<wgpu::Buffer>,
+}
+
 struct Slot {
     uniform: wgpu::Buffer,
-    masks: wgpu::Buffer,
-    masks_staging: wgpu::Buffer,
-    extra: wgpu::Buffer,
-    extra_staging: Option<wgpu::Buffer>,
+    masks: Written,
+    outputs: Vec<Written>,
     bind_group: wgpu::BindGroup,
 }
 
 impl MaskPipeline {
     /// Compile `source` (what `what` names in errors) with a parameter block
-    /// of `params_size` bytes.
-    pub fn new(ctx: &GpuContext, label: &'static str, source: &'static str, params_size: u64, what: &str) -> Result<Self> {
+    /// of `params_size` bytes and `bindings` after the masks.
+    pub fn new(ctx: &GpuContext, label: &'static str, source: &'static str, params_size: u64, bindings: Bindings, what: &str) -> Result<Self> {
         let device = &ctx.device;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(source.into()) });
-        let storage = |binding| wgpu::BindGroupLayoutEntry {
+        let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None },
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
             count: None,
         };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some(label),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: wgpu::BufferSize::new(params_size) },
-                    count: None,
-                },
-                storage(1),
-                storage(2),
-            ],
-        });
+        let mut entries = vec![wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: wgpu::BufferSize::new(params_size) },
+            count: None,
+        }];
+        entries.extend((0..=bindings.outputs).map(|k| storage(1 + k as u32, false)));
+        entries.extend((0..bindings.inputs).map(|k| storage((2 + bindings.outputs + k) as u32, true)));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries });
         let pipeline_layout =
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
         ctx.check(&format!("compiling the {what} shader"))?;
-        Ok(MaskPipeline { label, layout, pipeline_layout, module })
+        Ok(MaskPipeline { label, bindings, layout, pipeline_layout, module })
     }
 
     /// The pipeline of `key`'s override `constants`, from `cache`.
@@ -78,72 +88,87 @@ impl MaskPipeline {
         cache.get(ctx, &self.pipeline_layout, &self.module, key, constants)
     }
 
-    fn slot(&self, ctx: &GpuContext, params_size: u64, slab_points: u64, extra_words: u64) -> Slot {
+    fn slot(&self, ctx: &GpuContext, params_size: u64, slab_points: u64, outputs: &[Output], inputs: &[&wgpu::Buffer], read_back: bool) -> Slot {
         let device = &ctx.device;
         let buffer = |label, size, usage| device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
+        let written = |label: &'static str, bytes: u64, read: bool| Written {
+            storage: buffer(label, bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC),
+            staging: read.then(|| buffer(label, bytes, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST)),
+        };
         let uniform = buffer("params", params_size, wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST);
-        let mask_words = slab_points.div_ceil(4);
-        let masks = buffer("masks", mask_words * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let masks_staging = buffer("masks staging", mask_words * 4, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
-        // Off, binding 2 is a 16-byte placeholder to bind.
-        let extra_size = if extra_words > 0 { slab_points * extra_words * 4 } else { 16 };
-        let extra = buffer("per-node output", extra_size, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-        let extra_staging = (extra_words > 0).then(|| buffer("per-node output staging", extra_size, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST));
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(self.label),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: masks.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: extra.as_entire_binding() },
-            ],
-        });
-        Slot { uniform, masks, masks_staging, extra, extra_staging, bind_group }
+        let masks = written("masks", slab_points.div_ceil(4) * 4, read_back);
+        // An output that is off is a 16-byte placeholder to bind.
+        let outputs: Vec<Written> =
+            outputs.iter().map(|o| written("per-node output", if o.on { slab_points * o.words * 4 } else { 16 }, read_back && o.on)).collect();
+        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }, wgpu::BindGroupEntry {
+            binding: 1,
+            resource: masks.storage.as_entire_binding(),
+        }];
+        entries.extend(outputs.iter().enumerate().map(|(k, o)| wgpu::BindGroupEntry { binding: 2 + k as u32, resource: o.storage.as_entire_binding() }));
+        entries.extend(inputs.iter().enumerate().map(|(k, b)| wgpu::BindGroupEntry { binding: (2 + outputs.len() + k) as u32, resource: b.as_entire_binding() }));
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(self.label), layout: &self.layout, entries: &entries });
+        Slot { uniform, masks, outputs, bind_group }
     }
 
-    /// Run `jobs` in order on `pipeline` in slots of `size`. After
-    /// each slab `read(index, mask bytes, binding 2's bytes)` gets the
-    /// slab's first ⌈points/4⌉ mask words and, when on, its first
-    /// points·extra_words words, as little-endian bytes.
+    /// Run `jobs` in order on `pipeline` in slots of `slab_points` nodes
+    /// with `outputs` (one per output binding) and `inputs` (one per input
+    /// binding). With `read_back`, after each slab `read(index, mask bytes,
+    /// output bytes)` gets the slab's first ⌈points/4⌉ mask words and, for
+    /// each output that is on, its first points·words words, as little-endian
+    /// bytes; without, nothing is copied out and the run ends when the last
+    /// slab is computed (timing the kernel alone).
+    #[allow(clippy::too_many_arguments)]
     pub fn run(
         &self,
         ctx: &GpuContext,
         pipeline: &wgpu::ComputePipeline,
-        size: SlotSize,
+        slab_points: u64,
+        outputs: &[Output],
+        inputs: &[&wgpu::Buffer],
         jobs: &[SlabJob<'_>],
         progress: &dyn Progress,
-        mut read: impl FnMut(usize, &[u8], Option<&[u8]>) -> Result<()>,
+        read_back: bool,
+        mut read: impl FnMut(usize, &[u8], &[Option<&[u8]>]) -> Result<()>,
     ) -> Result<()> {
+        if outputs.len() != self.bindings.outputs || inputs.len() != self.bindings.inputs {
+            return Err(Error::Internal(format!("the {} kernel was given {} outputs and {} inputs for its {:?}", self.label, outputs.len(), inputs.len(), self.bindings)));
+        }
         let Some(first) = jobs.first() else { return Ok(()) };
-        let SlotSize { slab_points, extra_words } = size;
         let params_size = first.params.len() as u64;
-        let slots = [self.slot(ctx, params_size, slab_points, extra_words), self.slot(ctx, params_size, slab_points, extra_words)];
+        let slots = [0, 1].map(|_| self.slot(ctx, params_size, slab_points, outputs, inputs, read_back));
         ctx.check("allocating slab buffers")?;
         progress.set_length(jobs.len() as u64);
+        let sizes = |n: u64| -> Vec<u64> { std::iter::once(n.div_ceil(4) * 4).chain(outputs.iter().map(|o| n * o.words * 4)).collect() };
         let mut pending: Option<(usize, wgpu::SubmissionIndex)> = None;
-        let mut read_back = |index: usize, submission: wgpu::SubmissionIndex| -> Result<()> {
+        let mut copy_out = |index: usize, submission: wgpu::SubmissionIndex| -> Result<()> {
             let slot = &slots[index % 2];
-            let n = jobs[index].points;
-            let (mask_bytes, extra_bytes) = (n.div_ceil(4) * 4, n * extra_words * 4);
-            ctx.map_read(&slot.masks_staging, mask_bytes, submission.clone())?;
-            if let Some(s) = &slot.extra_staging {
-                ctx.map_read(s, extra_bytes, submission)?;
+            let bytes = sizes(jobs[index].points);
+            let written: Vec<&Written> = std::iter::once(&slot.masks).chain(&slot.outputs).collect();
+            for (w, &n) in written.iter().zip(&bytes) {
+                if let Some(s) = &w.staging {
+                    ctx.map_read(s, n, submission.clone())?;
+                }
             }
             {
-                let masks = slot.masks_staging.slice(..mask_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?;
-                let extra = match &slot.extra_staging {
-                    Some(s) => Some(s.slice(..extra_bytes).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?),
-                    None => None,
-                };
-                read(index, &masks, extra.as_deref())?;
+                let mut views = Vec::with_capacity(written.len());
+                for (w, &n) in written.iter().zip(&bytes) {
+                    views.push(match &w.staging {
+                        Some(s) => Some(s.slice(..n).get_mapped_range().map_err(|e| Error::Gpu(format!("{e}")))?),
+                        None => None,
+                    });
+                }
+                let outs: Vec<Option<&[u8]>> = views[1..].iter().map(|v| v.as_deref()).collect();
+                read(index, views[0].as_deref().unwrap_or_default(), &outs)?;
             }
-            slot.masks_staging.unmap();
-            if let Some(s) = &slot.extra_staging {
-                s.unmap();
+            for w in &written {
+                if let Some(s) = &w.staging {
+                    s.unmap();
+                }
             }
             progress.inc(1);
             Ok(())
         };
+        let mut last = None;
         for (index, job) in jobs.iter().enumerate() {
             let slot = &slots[index % 2];
             ctx.queue.write_buffer(&slot.uniform, 0, job.params);
@@ -154,19 +179,29 @@ impl MaskPipeline {
                 pass.set_bind_group(0, &slot.bind_group, &[]);
                 pass.dispatch_workgroups(job.workgroups[0], job.workgroups[1], 1);
             }
-            encoder.copy_buffer_to_buffer(&slot.masks, 0, &slot.masks_staging, 0, job.points.div_ceil(4) * 4);
-            if let Some(staging) = &slot.extra_staging {
-                encoder.copy_buffer_to_buffer(&slot.extra, 0, staging, 0, job.points * extra_words * 4);
+            let bytes = sizes(job.points);
+            for (w, &n) in std::iter::once(&slot.masks).chain(&slot.outputs).zip(&bytes) {
+                if let Some(staging) = &w.staging {
+                    encoder.copy_buffer_to_buffer(&w.storage, 0, staging, 0, n);
+                }
             }
             let submission = ctx.queue.submit([encoder.finish()]);
+            if !read_back {
+                progress.inc(1);
+                last = Some(submission);
+                continue;
+            }
             // While this slab computes, copy out the previous one.
             if let Some((done, s)) = pending.take() {
-                read_back(done, s)?;
+                copy_out(done, s)?;
             }
             pending = Some((index, submission));
         }
         if let Some((done, s)) = pending.take() {
-            read_back(done, s)?;
+            copy_out(done, s)?;
+        }
+        if let Some(s) = last {
+            ctx.wait(s)?;
         }
         Ok(())
     }

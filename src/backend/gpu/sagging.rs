@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use super::context::GpuContext;
 use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
-use super::mask_pipeline::{MaskPipeline, SlabJob, SlotSize};
+use super::mask_pipeline::{Bindings, MaskPipeline, Output, SlabJob};
 use super::sagging_twin::{self, PROBE_WORDS, SagBuffers, SagOverrides, SaggingParams};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
@@ -118,7 +118,7 @@ fn words(b: &[u8]) -> Vec<u32> {
 
 impl SaggingPipeline {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let base = MaskPipeline::new(ctx, "sagging.wgsl", SHADER, std::mem::size_of::<SaggingParams>() as u64, "heavy-cable")?;
+        let base = MaskPipeline::new(ctx, "sagging.wgsl", SHADER, std::mem::size_of::<SaggingParams>() as u64, Bindings { outputs: 1, inputs: 0 }, "heavy-cable")?;
         Ok(SaggingPipeline { base, pipelines: super::context::PipelineCache::new("heavy-cable") })
     }
 
@@ -135,8 +135,9 @@ impl SaggingPipeline {
         let pipeline = self.base.pipeline(ctx, &self.pipelines, &overrides, &overrides.constants())?;
         let jobs: Vec<SlabJob<'_>> =
             dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points as u64 }).collect();
-        let probe_words = if overrides.probe { PROBE_WORDS as u64 } else { 0 };
-        self.base.run(ctx, &pipeline, SlotSize { slab_points: plan.slab_points, extra_words: probe_words }, &jobs, progress, |i, masks, probe| {
+        let probe = Output { words: PROBE_WORDS as u64, on: overrides.probe };
+        self.base.run(ctx, &pipeline, plan.slab_points, &[probe], &[], &jobs, progress, true, |i, masks, outputs| {
+            let probe = outputs[0];
             read_slab(masks, &dispatches[i], &mut volume);
             if keep {
                 raw.slabs.push((dispatches[i], SagBuffers { masks: words(masks), probe: probe.map(words).unwrap_or_default() }));

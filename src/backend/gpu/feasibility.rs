@@ -12,20 +12,17 @@
 use std::time::Instant;
 
 use super::context::GpuContext;
-use super::mask_pipeline::{Bindings, MaskPipeline, Output, SlabJob};
-use super::twin::{self, FeasibilityParams, Overrides, SlabBuffers, WORKGROUP};
+use super::mask_pipeline::{Bindings, Kernel, MaskKernel, Output};
+pub use super::slab::{DEFAULT_SLAB_POINTS, Dispatch, SlabCut, SlabPlan, dispatches, plan_slabs, slab_cuts};
+use super::twin::{self, FeasibilityParams, Overrides, SlabBuffers};
 use crate::config::Scenario;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::geometry::Grid;
 use crate::physics::V3;
 use crate::progress::Progress;
 use crate::volume::{NodeMaps, WorkspaceVolume, allocate_zeroed};
 
 const SHADER: &str = super::shader_source!("feasibility.wgsl");
-
-/// Default largest slab, nodes: 64 MiB of margin or 16 MiB of masks per
-/// buffer, and enough slabs on big grids for a useful progress bar.
-pub const DEFAULT_SLAB_POINTS: u64 = 1 << 24;
 
 /// How to run the pipeline (the acceleration-set volume comes with any
 /// scenario that configures a set).
@@ -43,99 +40,13 @@ pub struct GpuOptions {
     pub skip_readback: bool,
 }
 
-/// How a grid is cut into slabs of whole rows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SlabPlan {
-    pub rows: u64,
-    pub rows_per_slab: u64,
-    pub slabs: u64,
-    /// Nodes in a full slab.
-    pub slab_points: u64,
-}
-
-/// Plan slabs for `grid` under the device `limits`.
-pub fn plan_slabs(grid: &Grid, limits: &wgpu::Limits, wide_outputs: bool, max_slab_points: Option<u64>) -> Result<SlabPlan> {
-    let nx = grid.nx as u64;
-    let rows = (grid.ny * grid.nz) as u64;
-    if rows > u32::MAX as u64 {
-        return Err(Error::BeyondGpu(format!("the GPU backend indexes rows with 32 bits; this grid has {rows} rows (ny·nz)")));
-    }
-    // Masks take ~1 byte per node (4 per word); margins, capability and aux
-    // words 4 (each its own buffer).
-    let bytes_per_point = if wide_outputs { 4 } else { 1 };
-    let buffer_limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-    let by_buffers = buffer_limit / bytes_per_point;
-    let max_groups = limits.max_compute_workgroups_per_dimension as u64;
-    let by_dispatch = max_groups * max_groups * WORKGROUP as u64;
-    // The shader's index arithmetic is exact below 2^24 nodes per slab.
-    let cap = [DEFAULT_SLAB_POINTS, by_buffers, by_dispatch, 1 << 24, max_slab_points.unwrap_or(u64::MAX)]
-        .into_iter()
-        .min()
-        .unwrap_or(DEFAULT_SLAB_POINTS)
-        // Keep whole words of packed masks.
-        & !3;
-    if nx > cap {
-        return Err(Error::BeyondGpu(format!(
-            "a grid row of {nx} nodes exceeds the GPU backend's slab of at most {cap} nodes (its index arithmetic stops at 2^24 nodes, device buffers at {buffer_limit} bytes); use fewer nodes along x, or --backend cpu"
-        )));
-    }
-    let rows_per_slab = (cap / nx).max(1);
-    let slabs = rows.div_ceil(rows_per_slab).max(1);
-    Ok(SlabPlan { rows, rows_per_slab, slabs, slab_points: rows_per_slab * nx })
-}
-
-/// One slab's dispatch: what the shader gets besides the run's set buffer
-/// and override constants.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SlabDispatch {
-    /// Grid index of the slab's first node (its first row · nx).
-    pub first_node: u64,
-    /// Binding 0 for the slab (`params.points` nodes from `first_node`).
-    pub params: FeasibilityParams,
-    /// The `dispatch_workgroups(x, y, 1)` counts: x at most `max_groups`,
-    /// y as many rows of them as the slab needs.
-    pub workgroups: [u32; 2],
-}
-
-/// Where one slab of a [`SlabPlan`] lies and how it is dispatched (both
-/// kernels cut the grid the same way).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SlabCut {
-    pub first_row: u64,
-    /// Grid index of the slab's first node (its first row · nx).
-    pub first_node: u64,
-    pub points: u64,
-    /// The `dispatch_workgroups(x, y, 1)` counts of [`WORKGROUP`]-wide groups.
-    pub workgroups: [u32; 2],
-}
-
-/// `plan`'s slabs in order on a device with at most `max_groups`
-/// workgroups per dimension. A grid with no nodes has none.
-pub fn slab_cuts(plan: &SlabPlan, nx: u64, max_groups: u64) -> Vec<SlabCut> {
-    if plan.rows == 0 || nx == 0 {
-        return Vec::new();
-    }
-    (0..plan.slabs)
-        .map(|slab| {
-            let first_row = slab * plan.rows_per_slab;
-            let rows = plan.rows_per_slab.min(plan.rows - first_row);
-            let points = rows * nx;
-            let groups = points.div_ceil(WORKGROUP as u64);
-            let groups_x = groups.min(max_groups);
-            let groups_y = groups.div_ceil(groups_x);
-            SlabCut { first_row, first_node: first_row * nx, points, workgroups: [groups_x as u32, groups_y as u32] }
-        })
-        .collect()
-}
+/// One slab's dispatch of the four-cable kernel.
+pub type SlabDispatch = Dispatch<FeasibilityParams>;
 
 /// The dispatches of `plan`'s slabs in order, from the whole-grid
-/// parameters `base` ([`FeasibilityParams::new`]), on a device with at most
-/// `max_groups` workgroups per dimension. A grid with no nodes has none.
+/// parameters `base` ([`FeasibilityParams::new`]).
 pub fn slab_dispatches(plan: &SlabPlan, nx: u64, base: &FeasibilityParams, max_groups: u64) -> Vec<SlabDispatch> {
-    slab_cuts(plan, nx, max_groups)
-        .into_iter()
-        .map(|c| SlabDispatch { first_node: c.first_node, params: base.for_slab(c.first_row, c.points as u32, c.workgroups[0]), workgroups: c.workgroups })
-        .collect()
+    dispatches(plan, nx, base, max_groups)
 }
 
 /// Everything the shader got and wrote over a run: the run's override
@@ -209,8 +120,23 @@ pub fn twin_run(scenario: &Scenario, options: GpuOptions, limits: &wgpu::Limits)
 
 /// The compiled pipelines: the common ones at start-up, others on first use.
 pub struct FeasibilityPipeline {
-    base: MaskPipeline,
-    pipelines: super::context::PipelineCache<Overrides>,
+    kernel: Kernel<FourCables>,
+}
+
+/// The four-straight-cable kernel as the host sees it.
+pub struct FourCables;
+
+impl MaskKernel for FourCables {
+    type Params = FeasibilityParams;
+    type Overrides = Overrides;
+    const FILE: &'static str = "feasibility.wgsl";
+    const SOURCE: &'static str = SHADER;
+    const WHAT: &'static str = "feasibility";
+    /// Bindings 2–4: margins, static margins, aux words; 5: the set.
+    const BINDINGS: Bindings = Bindings { outputs: 3, inputs: 1 };
+    fn constants(overrides: &Overrides) -> Vec<(&'static str, f64)> {
+        overrides.constants().to_vec()
+    }
 }
 
 /// Timings of one run, s.
@@ -231,10 +157,7 @@ pub struct GpuOutput {
 
 impl FeasibilityPipeline {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        // Bindings 2–4: margins, static margins, aux words; 5: the set.
-        let bindings = Bindings { outputs: 3, inputs: 1 };
-        let base = MaskPipeline::new(ctx, "feasibility.wgsl", SHADER, std::mem::size_of::<FeasibilityParams>() as u64, bindings, "feasibility")?;
-        let compiled = FeasibilityPipeline { base, pipelines: super::context::PipelineCache::new("feasibility") };
+        let compiled = FeasibilityPipeline { kernel: Kernel::new(ctx)? };
         // The two pipelines every volume and section run uses.
         for margin in [false, true] {
             compiled.pipeline(ctx, Overrides { margin, ..Default::default() })?;
@@ -244,7 +167,7 @@ impl FeasibilityPipeline {
 
     /// The pipeline for `overrides`, compiled on first use.
     fn pipeline(&self, ctx: &GpuContext, overrides: Overrides) -> Result<wgpu::ComputePipeline> {
-        self.base.pipeline(ctx, &self.pipelines, &overrides, &overrides.constants())
+        self.kernel.pipeline(ctx, &overrides)
     }
 
     /// Evaluate the scenario's grid.
@@ -281,7 +204,6 @@ impl FeasibilityPipeline {
         if grid.is_empty() {
             return Ok((GpuOutput { volume, maps, timings: GpuTimings::default() }, raw));
         }
-        let pipeline = self.pipeline(ctx, overrides)?;
         let set_buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("set offsets"),
             size: (raw.set_offsets.len() * 16) as u64,
@@ -291,11 +213,9 @@ impl FeasibilityPipeline {
         ctx.queue.write_buffer(&set_buffer, 0, bytemuck::cast_slice(&raw.set_offsets));
         let mass = scenario.robot.mass;
         let outputs = [overrides.margin, overrides.capability, overrides.aux()].map(|on| Output { words: 1, on });
-        let jobs: Vec<SlabJob<'_>> =
-            dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points as u64 }).collect();
         let t0 = Instant::now();
         let slabs = &mut raw.slabs;
-        self.base.run(ctx, &pipeline, plan.slab_points, &outputs, &[&set_buffer], &jobs, progress, !options.skip_readback, |i, masks, outs| {
+        self.kernel.run(ctx, &overrides, plan.slab_points, &dispatches, &outputs, &[&set_buffer], progress, !options.skip_readback, |i, masks, outs| {
             let bytes = SlabBytes { masks, margins: outs[0], capability: outs[1], aux: outs[2] };
             read_slab(&bytes, &dispatches[i], mass, &mut volume, &mut maps);
             if keep {
@@ -367,6 +287,7 @@ fn read_slab(bytes: &SlabBytes, dispatch: &SlabDispatch, mass: f64, volume: &mut
 
 #[cfg(test)]
 mod tests {
+    use super::super::twin::WORKGROUP;
     use super::super::twin::tests::scenario;
     use super::*;
     use glam::DVec3;

@@ -14,8 +14,8 @@
 use std::sync::Arc;
 
 use super::context::GpuContext;
-use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
-use super::mask_pipeline::{Bindings, MaskPipeline, Output, SlabJob};
+use super::slab::{Dispatch, SlabPlan, dispatches, plan_slabs};
+use super::mask_pipeline::{Bindings, Kernel, MaskKernel, Output};
 use super::many_cables_twin::{self, ManyBuffers, ManyCableParams, ManyOverrides};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
@@ -37,16 +37,8 @@ pub struct ManyOptions {
     pub max_slab_points: Option<u64>,
 }
 
-/// One slab's dispatch.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ManyDispatch {
-    /// Grid index of the slab's first node.
-    pub first_node: u64,
-    /// Binding 0 for the slab.
-    pub params: ManyCableParams,
-    /// The `dispatch_workgroups(x, y, 1)` counts.
-    pub workgroups: [u32; 2],
-}
+/// One slab's dispatch of the m-cable kernel.
+pub type ManyDispatch = Dispatch<ManyCableParams>;
 
 /// Everything the shader got and wrote over a run.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -69,10 +61,7 @@ fn prepare(scenario: &Scenario, options: ManyOptions, limits: &wgpu::Limits) -> 
     }
     let base = ManyCableParams::new(scenario)?;
     let plan = plan_slabs(&scenario.grid, limits, options.margin, options.max_slab_points)?;
-    let dispatches = slab_cuts(&plan, scenario.grid.nx as u64, limits.max_compute_workgroups_per_dimension as u64)
-        .into_iter()
-        .map(|c| ManyDispatch { first_node: c.first_node, params: base.for_slab(c.first_row, c.points as u32, c.workgroups[0]), workgroups: c.workgroups })
-        .collect();
+    let dispatches = dispatches(&plan, scenario.grid.nx as u64, &base, limits.max_compute_workgroups_per_dimension as u64);
     Ok((plan, dispatches))
 }
 
@@ -114,14 +103,28 @@ pub fn twin_run(scenario: &Scenario, options: ManyOptions, limits: &wgpu::Limits
 /// margin on or off, each cable count when specialised), compiled on first
 /// use.
 pub struct ManyCablePipeline {
-    base: MaskPipeline,
-    pipelines: super::context::PipelineCache<ManyOverrides>,
+    kernel: Kernel<ManyCables>,
+}
+
+/// The m-cable kernel as the host sees it.
+pub struct ManyCables;
+
+impl MaskKernel for ManyCables {
+    type Params = ManyCableParams;
+    type Overrides = ManyOverrides;
+    const FILE: &'static str = "many_cables.wgsl";
+    const SOURCE: &'static str = SHADER;
+    const WHAT: &'static str = "m-cable";
+    /// Binding 2: the dynamic margin.
+    const BINDINGS: Bindings = Bindings { outputs: 1, inputs: 0 };
+    fn constants(overrides: &ManyOverrides) -> Vec<(&'static str, f64)> {
+        overrides.constants().to_vec()
+    }
 }
 
 impl ManyCablePipeline {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let base = MaskPipeline::new(ctx, "many_cables.wgsl", SHADER, std::mem::size_of::<ManyCableParams>() as u64, Bindings { outputs: 1, inputs: 0 }, "m-cable")?;
-        Ok(ManyCablePipeline { base, pipelines: super::context::PipelineCache::new("m-cable") })
+        Ok(ManyCablePipeline { kernel: Kernel::new(ctx)? })
     }
 
     /// Evaluate the scenario's grid; with `keep`, also return every slab's
@@ -134,11 +137,8 @@ impl ManyCablePipeline {
         if dispatches.is_empty() {
             return Ok((out, raw));
         }
-        let pipeline = self.base.pipeline(ctx, &self.pipelines, &overrides, &overrides.constants())?;
-        let jobs: Vec<SlabJob<'_>> =
-            dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points as u64 }).collect();
         let margin = Output { words: 1, on: overrides.margin };
-        self.base.run(ctx, &pipeline, plan.slab_points, &[margin], &[], &jobs, progress, true, |i, masks, outputs| {
+        self.kernel.run(ctx, &overrides, plan.slab_points, &dispatches, &[margin], &[], progress, true, |i, masks, outputs| {
             let margin_bytes = outputs[0];
             let margins: Option<Vec<f32>> = margin_bytes.map(|b| b.chunks_exact(4).map(|w| f32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect());
             read_slab(masks, margins.as_deref(), &dispatches[i], &mut out);

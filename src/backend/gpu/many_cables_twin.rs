@@ -86,12 +86,6 @@ impl ManyCableParams {
             _pad: [0; 3],
         })
     }
-
-    /// The slab starting at grid row `first_row` (= j + ny·k).
-    pub fn for_slab(&self, first_row: u64, points: u32, groups_x: u32) -> Self {
-        let ny = self.ny as u64;
-        ManyCableParams { first_j: (first_row % ny) as u32, first_k: (first_row / ny) as u32, points, groups_x, ..*self }
-    }
 }
 
 /// The override constants: whether the dynamic margin is written, and
@@ -287,3 +281,5 @@ mod tests {
         assert!(ManyCableParams::new(&four).unwrap_err().to_string().contains("four-cable rig"));
     }
 }
+
+crate::backend::gpu::slab::slab_params!(ManyCableParams);

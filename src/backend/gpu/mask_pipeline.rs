@@ -8,6 +8,7 @@
 //! in the caller's [`PipelineCache`].
 
 use super::context::{GpuContext, PipelineCache};
+use super::slab::{Dispatch, SlabParams};
 use crate::error::{Error, Result};
 use crate::progress::Progress;
 
@@ -204,5 +205,65 @@ impl MaskPipeline {
             ctx.wait(s)?;
         }
         Ok(())
+    }
+}
+
+/// What a mask kernel is to the host: its shader, parameter block, override
+/// constants and bindings. [`Kernel`] compiles it and runs it on the one
+/// slab loop of [`MaskPipeline`].
+pub trait MaskKernel {
+    /// The uniform parameter block (binding 0), as the shader and its CPU
+    /// twin read it.
+    type Params: SlabParams;
+    /// The pipeline-creation constants: one pipeline is compiled per value.
+    type Overrides: std::hash::Hash + Eq + Clone;
+    /// The shader's file name, for labels.
+    const FILE: &'static str;
+    /// Its source with the prelude joined in front ([`super::shader_source`]).
+    const SOURCE: &'static str;
+    /// What errors call it ("compiling the … shader").
+    const WHAT: &'static str;
+    /// Its bindings after the masks.
+    const BINDINGS: Bindings;
+    /// The override constants of `overrides`, by their WGSL names.
+    fn constants(overrides: &Self::Overrides) -> Vec<(&'static str, f64)>;
+}
+
+/// A compiled [`MaskKernel`] and its pipelines, one per override value,
+/// compiled on first use.
+pub struct Kernel<K: MaskKernel> {
+    base: MaskPipeline,
+    pipelines: PipelineCache<K::Overrides>,
+}
+
+impl<K: MaskKernel> Kernel<K> {
+    pub fn new(ctx: &GpuContext) -> Result<Self> {
+        let base = MaskPipeline::new(ctx, K::FILE, K::SOURCE, std::mem::size_of::<K::Params>() as u64, K::BINDINGS, K::WHAT)?;
+        Ok(Kernel { base, pipelines: PipelineCache::new(K::WHAT) })
+    }
+
+    /// The pipeline of `overrides`, compiled on first use.
+    pub fn pipeline(&self, ctx: &GpuContext, overrides: &K::Overrides) -> Result<wgpu::ComputePipeline> {
+        self.base.pipeline(ctx, &self.pipelines, overrides, &K::constants(overrides))
+    }
+
+    /// [`MaskPipeline::run`] of `dispatches` on the pipeline of `overrides`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run(
+        &self,
+        ctx: &GpuContext,
+        overrides: &K::Overrides,
+        slab_points: u64,
+        dispatches: &[Dispatch<K::Params>],
+        outputs: &[Output],
+        inputs: &[&wgpu::Buffer],
+        progress: &dyn Progress,
+        read_back: bool,
+        read: impl FnMut(usize, &[u8], &[Option<&[u8]>]) -> Result<()>,
+    ) -> Result<()> {
+        let pipeline = self.pipeline(ctx, overrides)?;
+        let jobs: Vec<SlabJob<'_>> =
+            dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points() as u64 }).collect();
+        self.base.run(ctx, &pipeline, slab_points, outputs, inputs, &jobs, progress, read_back, read)
     }
 }

@@ -28,6 +28,7 @@ pub mod many_cables_twin;
 pub mod mask_pipeline;
 pub mod sagging;
 pub mod sagging_twin;
+pub mod slab;
 pub mod twin;
 
 use crate::progress::Progress;

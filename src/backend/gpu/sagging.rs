@@ -11,8 +11,8 @@
 use std::sync::Arc;
 
 use super::context::GpuContext;
-use super::feasibility::{SlabPlan, plan_slabs, slab_cuts};
-use super::mask_pipeline::{Bindings, MaskPipeline, Output, SlabJob};
+use super::slab::{Dispatch, SlabPlan, plan_slabs};
+use super::mask_pipeline::{Bindings, Kernel, MaskKernel, Output};
 use super::sagging_twin::{self, PROBE_WORDS, SagBuffers, SagOverrides, SaggingParams};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
@@ -35,16 +35,8 @@ pub struct SagOptions {
     pub max_slab_points: Option<u64>,
 }
 
-/// One slab's dispatch.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SagDispatch {
-    /// Grid index of the slab's first node.
-    pub first_node: u64,
-    /// Binding 0 for the slab.
-    pub params: SaggingParams,
-    /// The `dispatch_workgroups(x, y, 1)` counts.
-    pub workgroups: [u32; 2],
-}
+/// One slab's dispatch of the heavy-cable kernel.
+pub type SagDispatch = Dispatch<SaggingParams>;
 
 /// Everything the shader got and wrote over a run: the override constant
 /// and each slab's dispatch with its readback.
@@ -66,10 +58,7 @@ pub fn plan(scenario: &Scenario, limits: &wgpu::Limits, options: SagOptions) -> 
 /// The dispatches of `plan`'s slabs in order, from the whole-grid
 /// parameters `base`.
 pub fn dispatches(plan: &SlabPlan, nx: u64, base: &SaggingParams, max_groups: u64) -> Vec<SagDispatch> {
-    slab_cuts(plan, nx, max_groups)
-        .into_iter()
-        .map(|c| SagDispatch { first_node: c.first_node, params: base.for_slab(c.first_row, c.points as u32, c.workgroups[0]), workgroups: c.workgroups })
-        .collect()
+    super::slab::dispatches(plan, nx, base, max_groups)
 }
 
 fn prepare(scenario: &Scenario, options: SagOptions, limits: &wgpu::Limits) -> Result<(SlabPlan, Vec<SagDispatch>)> {
@@ -107,8 +96,23 @@ pub fn twin_run(scenario: &Scenario, options: SagOptions, limits: &wgpu::Limits)
 /// The compiled shader and its pipelines, one per override value, compiled
 /// on first use.
 pub struct SaggingPipeline {
-    base: MaskPipeline,
-    pipelines: super::context::PipelineCache<SagOverrides>,
+    kernel: Kernel<HeavyCables>,
+}
+
+/// The heavy-cable kernel as the host sees it.
+pub struct HeavyCables;
+
+impl MaskKernel for HeavyCables {
+    type Params = SaggingParams;
+    type Overrides = SagOverrides;
+    const FILE: &'static str = "sagging.wgsl";
+    const SOURCE: &'static str = SHADER;
+    const WHAT: &'static str = "heavy-cable";
+    /// Binding 2: the probe.
+    const BINDINGS: Bindings = Bindings { outputs: 1, inputs: 0 };
+    fn constants(overrides: &SagOverrides) -> Vec<(&'static str, f64)> {
+        overrides.constants().to_vec()
+    }
 }
 
 /// Little-endian bytes as words.
@@ -118,8 +122,7 @@ fn words(b: &[u8]) -> Vec<u32> {
 
 impl SaggingPipeline {
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let base = MaskPipeline::new(ctx, "sagging.wgsl", SHADER, std::mem::size_of::<SaggingParams>() as u64, Bindings { outputs: 1, inputs: 0 }, "heavy-cable")?;
-        Ok(SaggingPipeline { base, pipelines: super::context::PipelineCache::new("heavy-cable") })
+        Ok(SaggingPipeline { kernel: Kernel::new(ctx)? })
     }
 
     /// Evaluate the scenario's grid; with `keep`, also return every slab's
@@ -132,11 +135,8 @@ impl SaggingPipeline {
         if dispatches.is_empty() {
             return Ok((volume, raw));
         }
-        let pipeline = self.base.pipeline(ctx, &self.pipelines, &overrides, &overrides.constants())?;
-        let jobs: Vec<SlabJob<'_>> =
-            dispatches.iter().map(|d| SlabJob { params: bytemuck::bytes_of(&d.params), workgroups: d.workgroups, points: d.params.points as u64 }).collect();
         let probe = Output { words: PROBE_WORDS as u64, on: overrides.probe };
-        self.base.run(ctx, &pipeline, plan.slab_points, &[probe], &[], &jobs, progress, true, |i, masks, outputs| {
+        self.kernel.run(ctx, &overrides, plan.slab_points, &dispatches, &[probe], &[], progress, true, |i, masks, outputs| {
             let probe = outputs[0];
             read_slab(masks, &dispatches[i], &mut volume);
             if keep {

@@ -229,12 +229,6 @@ impl SaggingParams {
             origin_z: o.z as f32,
         }
     }
-
-    /// The slab starting at grid row `first_row` (= j + ny·k).
-    pub fn for_slab(&self, first_row: u64, points: u32, groups_x: u32) -> Self {
-        let ny = self.ny as u64;
-        SaggingParams { first_j: (first_row % ny) as u32, first_k: (first_row / ny) as u32, points, groups_x, ..*self }
-    }
 }
 
 /// The shader's override constants.
@@ -1049,6 +1043,7 @@ pub fn dispatch_slab(params: &SaggingParams, overrides: SagOverrides, workgroups
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::backend::gpu::slab::SlabParams;
     use crate::config::{self, Source};
 
     const SHADER: &str = crate::backend::gpu::shader_source!("sagging.wgsl");
@@ -1166,3 +1161,5 @@ mod tests {
         assert_eq!((slab.first_j, slab.first_k, slab.points, slab.groups_x), (3, 2, 1000, 4));
     }
 }
+
+crate::backend::gpu::slab::slab_params!(SaggingParams);

@@ -115,18 +115,6 @@ impl FeasibilityParams {
             _pad: 0,
         }
     }
-
-    /// The slab starting at grid row `first_row` (= j + ny·k).
-    pub fn for_slab(&self, first_row: u64, points: u32, groups_x: u32) -> Self {
-        let ny = self.ny as u64;
-        FeasibilityParams {
-            first_j: (first_row % ny) as u32,
-            first_k: (first_row / ny) as u32,
-            points,
-            groups_x,
-            ..*self
-        }
-    }
 }
 
 /// The acceleration set's offset forces m·Ẍ_j as the shader reads them
@@ -500,6 +488,7 @@ pub fn capability_from_margin(static_margin: f32, mass: f64) -> f32 {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
+    use crate::backend::gpu::slab::SlabParams;
     use crate::config::{self, Source};
     use glam::DVec3;
 
@@ -653,3 +642,5 @@ pub(super) mod tests {
         assert_eq!(flat.aux, square.aux);
     }
 }
+
+crate::backend::gpu::slab::slab_params!(FeasibilityParams);

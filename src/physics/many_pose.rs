@@ -12,7 +12,7 @@ use glam::DVec3;
 
 use super::capability::{CablesAtLimits, Capability};
 use super::many_cables::{Facets, MAX_CABLES, Rig, Slab, min_norm_tensions, unit_vectors};
-use super::real::{LaneVector, V3};
+use super::real::{LaneVector, Real, V3};
 use super::structure::RANK_EPS;
 use super::zonotope::PAIR_EPS_SQ;
 
@@ -73,48 +73,16 @@ impl ManyCableEvaluator {
     #[inline(always)]
     pub fn lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {
         let m = self.rig.cables().min(MAX_CABLES);
-        let (one, zero) = (T::splat(1.0), T::zero());
-        let mut defined = one.greater(zero);
-        let mut u = [V3::new(zero, zero, zero); MAX_CABLES];
-        for (i, ui) in u.iter_mut().enumerate().take(m) {
-            let l = V3::splat_from(V3::from(self.rig.pulleys()[i])) - x;
-            let length = l.length();
-            defined = defined & length.greater(zero);
-            *ui = l.scale(one / length);
-        }
-        let forces = self.forces.map(|f| V3::splat_from(V3::from(f)));
+        let pulleys: [V3<T>; MAX_CABLES] = std::array::from_fn(|i| V3::splat_from(V3::from(self.rig.pulleys().get(i).copied().unwrap_or(DVec3::ZERO))));
         let (t_min, t_max) = (self.rig.t_min(), self.rig.t_max());
-        let mut margin = [T::splat(f64::INFINITY); 7];
-        let mut full_rank = zero.greater(zero);
-        for a in 0..m {
-            for b in a + 1..m {
-                let q = u[a].cross(u[b]);
-                let norm_sq = q.dot(q);
-                let spans = norm_sq.greater(T::splat(PAIR_EPS_SQ));
-                let (mut center, mut half_width) = (zero, zero);
-                for (k, uk) in u.iter().enumerate().take(m) {
-                    if k == a || k == b {
-                        continue;
-                    }
-                    let p = q.dot(*uk);
-                    full_rank = full_rank | (spans & p.abs().greater(T::splat(RANK_EPS)));
-                    center = center + p * T::splat((t_min[k] + t_max[k]) * 0.5);
-                    half_width = half_width + p.abs() * T::splat((t_max[k] - t_min[k]) * 0.5);
-                }
-                if self.wind != 0.0 {
-                    half_width = half_width - T::splat(self.wind) * (q.x * q.x + q.y * q.y).sqrt();
-                }
-                let inv_norm = one / norm_sq.sqrt();
-                for (c, mc) in margin.iter_mut().enumerate() {
-                    let d = (half_width - (q.dot(forces[c]) - center).abs()) * inv_norm;
-                    *mc = T::select(spans & d.less(*mc), d, *mc);
-                }
-            }
-        }
-        let valid = defined & full_rank;
+        let mid: [T; MAX_CABLES] = std::array::from_fn(|k| if k < m { T::splat((t_min[k] + t_max[k]) * 0.5) } else { T::zero() });
+        let half: [T; MAX_CABLES] = std::array::from_fn(|k| if k < m { T::splat((t_max[k] - t_min[k]) * 0.5) } else { T::zero() });
+        let limits = SlabLimits { mid: &mid[..m], half: &half[..m], pair_eps_sq: T::splat(PAIR_EPS_SQ), rank_eps: T::splat(RANK_EPS) };
+        let wind = (self.wind != 0.0).then(|| T::splat(self.wind));
+        let (margin, valid) = facet_margins(&pulleys[..m], x, &limits, wind, &self.forces.map(|f| V3::splat_from(V3::from(f))));
         let mut masks = [0u8; N];
         for (bit, mc) in margin.iter().enumerate() {
-            for (lane, ok) in T::mask_lanes(valid & mc.greater_eq(zero)).into_iter().enumerate() {
+            for (lane, ok) in T::mask_lanes(valid & mc.greater_eq(T::zero())).into_iter().enumerate() {
                 masks[lane] |= (ok as u8) << bit;
             }
         }
@@ -224,6 +192,67 @@ impl ManyCableEvaluator {
         }
         Some(worst)
     }
+}
+
+/// Each cable's tension range along a slab, as [`facet_margins`] takes it:
+/// mid = (t_min + t_max)/2 and half = (t_max − t_min)/2 per cable, and the
+/// thresholds of a spanning pair and of rank 3.
+pub struct SlabLimits<'a, T> {
+    pub mid: &'a [T],
+    pub half: &'a [T],
+    pub pair_eps_sq: T,
+    pub rank_eps: T,
+}
+
+/// Section 2 for m generators at pose `x` (m = `pulleys.len()` ≤
+/// [`MAX_CABLES`]), on any number type: one pose in f64 or f32 (the GPU
+/// kernel's twin), or f64 lanes (the CPU backend's row kernel). The capacity
+/// margin of each of the seven `forces` (bit order), the slabs eroded by
+/// the wind's disc when `wind` is given, and where the pose is defined (no
+/// pulley at x, rank J = 3); the margins mean nothing where it is not.
+/// The operations of [`unit_vectors`], [`Facets::new`] with the wind's
+/// erosion ([`ManyCableEvaluator::facets`]) and [`Facets::margin`] in their
+/// order, so each result is theirs bit for bit in f64.
+#[inline(always)]
+pub fn facet_margins<T: Real>(pulleys: &[V3<T>], x: V3<T>, limits: &SlabLimits<'_, T>, wind: Option<T>, forces: &[V3<T>; 7]) -> ([T; 7], T::Mask) {
+    let m = pulleys.len().min(MAX_CABLES);
+    let (one, zero) = (T::splat(1.0), T::zero());
+    let mut defined = one.greater(zero);
+    let mut u = [V3::new(zero, zero, zero); MAX_CABLES];
+    for (i, ui) in u.iter_mut().enumerate().take(m) {
+        let l = pulleys[i] - x;
+        let length = l.length();
+        defined = defined & length.greater(zero);
+        *ui = l.scale(one / length);
+    }
+    let mut margin = [T::splat(f64::INFINITY); 7];
+    let mut full_rank = zero.greater(zero);
+    for a in 0..m {
+        for b in a + 1..m {
+            let q = u[a].cross(u[b]);
+            let norm_sq = q.dot(q);
+            let spans = norm_sq.greater(limits.pair_eps_sq);
+            let (mut center, mut half_width) = (zero, zero);
+            for (k, uk) in u.iter().enumerate().take(m) {
+                if k == a || k == b {
+                    continue;
+                }
+                let p = q.dot(*uk);
+                full_rank = full_rank | (spans & p.abs().greater(limits.rank_eps));
+                center = center + p * limits.mid[k];
+                half_width = half_width + p.abs() * limits.half[k];
+            }
+            if let Some(w) = wind {
+                half_width = half_width - w * (q.x * q.x + q.y * q.y).sqrt();
+            }
+            let inv_norm = one / norm_sq.sqrt();
+            for (c, mc) in margin.iter_mut().enumerate() {
+                let d = (half_width - (q.dot(forces[c]) - center).abs()) * inv_norm;
+                *mc = T::select(spans & d.less(*mc), d, *mc);
+            }
+        }
+    }
+    (margin, defined & full_rank)
 }
 
 #[cfg(test)]

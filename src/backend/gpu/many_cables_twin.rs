@@ -14,7 +14,9 @@ use bytemuck::{Pod, Zeroable};
 use super::twin::{dispatch_workgroups, divmod};
 use crate::config::Scenario;
 use crate::error::{Error, Result};
+use crate::physics::V3;
 use crate::physics::many_cables::MAX_CABLES;
+use crate::physics::many_pose::{SlabLimits, facet_margins};
 use crate::physics::zonotope::PAIR_EPS_SQ;
 use crate::physics::{PoseEvaluator, RANK_EPS};
 
@@ -142,66 +144,18 @@ impl ManyBuffers {
 
 type V = [f32; 3];
 
-fn dot3(a: V, b: V) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross3(a: V, b: V) -> V {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-fn xyz(v: [f32; 4]) -> V {
-    [v[0], v[1], v[2]]
-}
-
 /// The shader's `node` at relative position `x`: the mask and the dynamic
-/// margin, N (−∞ at a pulley or where rank J < 3).
+/// margin, N (−∞ at a pulley or where rank J < 3). It is the physics
+/// itself, [`facet_margins`], at f32 on the parameter block's numbers.
 pub fn node(p: &ManyCableParams, x: V) -> (u8, f32) {
     let m = (p.cables as usize).min(MAX_CABLES);
-    let mut u = [[0.0f32; 3]; MAX_CABLES];
-    for (i, ui) in u.iter_mut().enumerate().take(m) {
-        let b = xyz(p.pulleys[i]);
-        let l = [b[0] - x[0], b[1] - x[1], b[2] - x[2]];
-        let length = dot3(l, l).sqrt();
-        if !(length > 0.0) {
-            return (0, f32::NEG_INFINITY);
-        }
-        let inv = 1.0 / length;
-        *ui = [l[0] * inv, l[1] * inv, l[2] * inv];
-    }
-    let mut margin = [f32::INFINITY; 7];
-    let mut full_rank = false;
-    for a in 0..m {
-        for b in a + 1..m {
-            let q = cross3(u[a], u[b]);
-            let norm_sq = dot3(q, q);
-            if norm_sq <= p.pair_eps_sq {
-                continue;
-            }
-            let (mut center, mut half_width) = (0.0f32, 0.0f32);
-            for (k, uk) in u.iter().enumerate().take(m) {
-                if k == a || k == b {
-                    continue;
-                }
-                let proj = dot3(q, *uk);
-                full_rank = full_rank || proj.abs() > p.rank_eps;
-                center += proj * p.limits[k][0];
-                half_width += proj.abs() * p.limits[k][1];
-            }
-            if p.wind_force != 0.0 {
-                half_width -= p.wind_force * (q[0] * q[0] + q[1] * q[1]).sqrt();
-            }
-            let inv_norm = 1.0 / norm_sq.sqrt();
-            for (c, mc) in margin.iter_mut().enumerate() {
-                let s = dot3(q, xyz(p.forces[c]));
-                let d = (half_width - (s - center).abs()) * inv_norm;
-                if d < *mc {
-                    *mc = d;
-                }
-            }
-        }
-    }
-    if !full_rank {
+    let v = |a: [f32; 4]| V3::new(a[0], a[1], a[2]);
+    let pulleys: [V3<f32>; MAX_CABLES] = p.pulleys.map(v);
+    let (mid, half): (Vec<f32>, Vec<f32>) = p.limits[..m].iter().map(|l| (l[0], l[1])).unzip();
+    let limits = SlabLimits { mid: &mid, half: &half, pair_eps_sq: p.pair_eps_sq, rank_eps: p.rank_eps };
+    let wind = (p.wind_force != 0.0).then_some(p.wind_force);
+    let (margin, valid) = facet_margins(&pulleys[..m], V3::new(x[0], x[1], x[2]), &limits, wind, &p.forces.map(v));
+    if !valid {
         return (0, f32::NEG_INFINITY);
     }
     let mut mask = 0u8;

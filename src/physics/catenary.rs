@@ -245,29 +245,31 @@ impl Catenary {
         if over(lo) <= 0.0 {
             return Some(lo);
         }
-        Some(self.floor_by_newton(room, lo, hi))
+        Some(self.floor_by_newton(room, lo, hi, &Inside::default()))
     }
 
     /// The floor of [`Self::clearance_floor`] where the cable dips too low
     /// at `lo` and not at `hi`.
-    fn floor_by_newton(&self, room: f64, lo: f64, hi: f64) -> f64 {
+    fn floor_by_newton(&self, room: f64, lo: f64, hi: f64, inside: &Inside) -> f64 {
         // Newton's method on the depth below the platform where the lowest
         // point is inside the span, (T_p − H)/w − room, with slope
         // ((H + V·V′)/T_p − 1)/w; at room = 0 on −V instead (the lowest point
         // leaves the span as V reaches 0, where the depth has a double root).
         let g = |h: f64| {
             let (s, dv, _) = self.state_and_slopes(h);
-            let inside = s.vertical <= 0.0 && s.vertical + self.weight * s.length >= 0.0;
+            let inside_span = s.vertical <= 0.0 && s.vertical + self.weight * s.length >= 0.0;
             // Where the lowest point is the platform (V > 0), the depth
             // goes on smoothly as −(T_p − H)/w, the height of the catenary's
             // vertex below... above it: negative, as the depth's 0 is.
             let depth = |sign: f64| (sign * (s.tension_platform - h) / self.weight - room, sign * ((h + s.vertical * dv) / s.tension_platform - 1.0) / self.weight);
-            match (inside, room > 0.0) {
+            let (value, slope) = match (inside_span, room > 0.0) {
                 (true, true) => depth(1.0),
                 (false, true) if s.vertical > 0.0 => depth(-1.0),
-                (_, false) if s.vertical > 0.0 || inside => (-s.vertical, -dv),
+                (_, false) if s.vertical > 0.0 || inside_span => (-s.vertical, -dv),
                 _ => (-room, 0.0),
-            }
+            };
+            inside.keep(s, value);
+            (value, slope)
         };
         // The parabola's estimate: a cable of weight w and horizontal
         // tension H hangs w·x²/(2H) below its lowest point, which gives
@@ -317,8 +319,11 @@ impl Catenary {
     /// lowest point at most `room` below the platform.
     pub fn admissible(&self, t_min: f64, t_max: f64, room: f64) -> Admissible {
         let floor = self.weight * self.span / (2.0 * X_MAX);
-        let Some(hi) = self.upper_end_by_newton(t_max) else { return self.admissible_by_search(t_min, t_max, room) };
-        let at_hi = self.state(hi);
+        // Each root below is the last point its search evaluated inside, so
+        // the state there is taken from the search, not computed again.
+        let inside = Inside::default();
+        let Some(hi) = self.upper_end_by_newton(t_max, &inside) else { return self.admissible_by_search(t_min, t_max, room) };
+        let at_hi = inside.state_at(self, hi);
         if t_min - at_hi.tension_lowest > 0.0 {
             // The lowest tension increases with H: below t_min at the top of
             // the interval, it is everywhere.
@@ -334,13 +339,15 @@ impl Catenary {
         // exceeds t_max at that point.
         let under = |h: f64| {
             let (s, slope) = self.lowest_and_slope(h);
+            inside.keep(s, t_min - s.tension_lowest);
             (t_min - s.tension_lowest, -slope)
         };
         let chord = hyp(self.span, self.rise);
         let t_lo = if t_min <= 0.0 { floor } else { newton_root(hi, floor, (t_min * self.span / chord).clamp(floor, hi), under) };
-        let mut at_lo = self.state(t_lo);
+        let mut at_lo = inside.state_at(self, t_lo);
         if self.drop_of(&at_lo) - room > 0.0 {
-            at_lo = self.state(self.floor_by_newton(room, t_lo, hi));
+            let h = self.floor_by_newton(room, t_lo, hi, &inside);
+            at_lo = inside.state_at(self, h);
         }
         if at_lo.tension_highest() <= t_max {
             // Within t_max at the lower end and at hi, so in between (the
@@ -368,13 +375,14 @@ impl Catenary {
     /// The upper end of the interval: where the largest tension rises
     /// through t_max, by Newton's method from the straight cable's estimate
     /// (see [`Self::horizontal_interval_by_newton`]).
-    fn upper_end_by_newton(&self, t_max: f64) -> Option<f64> {
+    fn upper_end_by_newton(&self, t_max: f64, inside: &Inside) -> Option<f64> {
         let floor = self.weight * self.span / (2.0 * X_MAX);
         let chord = hyp(self.span, self.rise);
         // The straight cable's H at t_max, less half the weight of its rise.
         let start = ((t_max - 0.5 * self.weight * self.rise.abs()) * self.span / chord).clamp(2.0 * floor, t_max);
         let over = |h: f64| {
-            let (_, t, slope) = self.highest_and_slope(h);
+            let (s, t, slope) = self.highest_and_slope(h);
+            inside.keep(s, t - t_max);
             (t - t_max, slope)
         };
         newton_root_from_above(floor, t_max, start, over)
@@ -398,7 +406,7 @@ impl Catenary {
     fn interval_ends_by_newton(&self, t_min: f64, t_max: f64) -> Option<Option<(CableState, CableState)>> {
         let floor = self.weight * self.span / (2.0 * X_MAX);
         let chord = hyp(self.span, self.rise);
-        let hi = self.upper_end_by_newton(t_max)?;
+        let hi = self.upper_end_by_newton(t_max, &Inside::default())?;
         let state = self.state(hi);
         if t_min - state.tension_lowest > 0.0 {
             return Some(None);
@@ -551,6 +559,29 @@ impl Catenary {
         let m = x;
         // A minimum at an end: no inflection inside.
         if m - lo <= 1e-6 * hi { lo } else if hi - m <= 1e-6 * hi { hi } else { m }
+    }
+}
+
+/// The state at the last point a root search evaluated inside (g ≤ 0):
+/// the point [`newton_root`] and [`newton_root_from_above`] return.
+#[derive(Default)]
+struct Inside(std::cell::Cell<Option<CableState>>);
+
+impl Inside {
+    /// Note the state at a point where the search's function is `g`.
+    fn keep(&self, state: CableState, g: f64) {
+        if g <= 0.0 {
+            self.0.set(Some(state));
+        }
+    }
+
+    /// The state at `h`: the kept one when it is at `h` (the same bits as
+    /// computing it), else computed.
+    fn state_at(&self, cable: &Catenary, h: f64) -> CableState {
+        match self.0.get() {
+            Some(s) if s.horizontal.to_bits() == h.to_bits() => s,
+            _ => cable.state(h),
+        }
     }
 }
 

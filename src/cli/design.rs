@@ -220,6 +220,14 @@ impl DesignLoads {
                 "the answer is the winches' rating: the cables are held to it / safety factor {}",
                 s.robot.safety_factor
             )),
+            // The interval rests on a convex force set, which heavy cables do
+            // not have (docs/capability.md).
+            Parameter::Mass if s.robot.model().is_heavy() => Some(match a.lowest_value {
+                Some(low) => format!(
+                    "the masses found to cover the box run from {low} kg to the answer; with heavy cables the set of forces is not convex, so masses outside that range may cover it too"
+                ),
+                None => "with heavy cables the set of forces is not convex, so the masses that cover the box need not be one interval: this is the top of the one searched".to_string(),
+            }),
             Parameter::Mass => Some(match a.lowest_value {
                 Some(low) => format!(
                     "the masses that cover the box form an interval: from {low} kg (lighter, near the edges the far cables go slack) to the answer"

@@ -24,17 +24,22 @@ impl Check<'_> {
 
     /// Nodes outside, counted on the surface (and in the interior when the
     /// surface is all inside): how far a value is from covering the box.
-    pub(super) fn outside_count(&self, e: &PoseEvaluator) -> usize {
+    /// `None` where that is `limit` or more: the count stops once `limit`
+    /// nodes are found outside (how the best of many failing values is found
+    /// without counting each in full).
+    pub(super) fn outside_count_below(&self, e: &PoseEvaluator, limit: usize) -> Option<usize> {
         let n = self.nodes.len();
         let count = |surface: bool| {
-            (0..n)
+            let found = AtomicUsize::new(0);
+            let reached = (0..n)
                 .into_par_iter()
-                .filter(|i| self.nodes.on_surface(*i) == surface && !Workspace::Dynamic.at(e, self.nodes.node(*i)))
-                .count()
+                .filter(|i| self.nodes.on_surface(*i) == surface)
+                .any(|i| !Workspace::Dynamic.at(e, self.nodes.node(i)) && found.fetch_add(1, Ordering::Relaxed) + 1 >= limit);
+            (!reached).then(|| found.into_inner())
         };
-        match count(true) {
+        match count(true)? {
             0 => count(false),
-            c => c,
+            c => Some(c),
         }
     }
 

@@ -373,10 +373,13 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
             let best = match p {
                 Parameter::TensionMax => k_hi,
                 _ => {
+                    // Each value counted only while it can still beat the
+                    // best so far (the same first best as counting in full).
                     let mut best = (usize::MAX, k_hi);
                     for &k in &scanned {
-                        let c = f.check.outside_count(&Check::evaluator(&f.scenario(k)?));
-                        if c < best.0 {
+                        if let Some(c) = f.check.outside_count_below(&Check::evaluator(&f.scenario(k)?), best.0)
+                            && c < best.0
+                        {
                             best = (c, k);
                         }
                     }

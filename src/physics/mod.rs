@@ -9,7 +9,10 @@
 //! - [`zonotope`]: the hyperplane-shifting test and capacity margin (section 2).
 //! - [`catenary`], [`sagging`]: heavy cables (the catenary, and the
 //!   seven load cases decided with it).
-//! - [`pose`]: all seven load cases at one pose (the CPU backend's kernel).
+//! - [`evaluator`]: [`PoseEvaluator`], a rig's poses dispatched on its
+//!   model's physics ([`ModelPhysics`]).
+//! - [`pose`]: all seven load cases at one pose of four straight cables
+//!   (the CPU backend's kernel).
 //! - [`many_cables`], [`many_pose`]: rigs of m ≠ 4 cables (facet slabs of m
 //!   generators, exact minimum-norm tensions, the seven cases at a pose).
 //! - [`model`]: which of those decides a rig's poses ([`RigModel`]), and
@@ -19,6 +22,7 @@
 pub mod capability;
 pub mod catenary;
 pub mod dynamics;
+pub mod evaluator;
 pub mod many_cables;
 pub mod many_pose;
 pub mod model;
@@ -32,7 +36,7 @@ pub mod zonotope;
 
 pub use dynamics::required_force;
 pub use model::{Feature, RigModel};
-pub use pose::PoseEvaluator;
+pub use evaluator::{ModelPhysics, PoseEvaluator};
 pub use structure::{RANK_EPS, StructureMatrix};
 pub use tensions::{Degenerate, LambdaInterval, TensionSolution, solve};
 pub use real::{F64xN, LANES, LaneVector, Real, V3};

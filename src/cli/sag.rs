@@ -8,7 +8,6 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
-use cablespace::cables::CableModel;
 use cablespace::output::OutputDir;
 use cablespace::physics::RigModel;
 
@@ -39,7 +38,7 @@ pub struct SagArgs {
 
 pub fn run(args: &SagArgs, quiet: bool) -> Result<()> {
     let base = args.scenario.load()?;
-    if RigModel::classify(base.robot.cables(), CableModel { linear_density: 0.05 }).is_err() {
+    if !RigModel::carries_heavy_cables(base.robot.cables()) {
         return Err(cablespace::Error::Range(format!(
             "cablespace sag compares heavy cables with straight ones, and heavy cables are modelled for four-cable rigs; this rig has {} pulleys",
             base.robot.cables()

@@ -733,6 +733,18 @@ fn root(mut a: f64, mut b: f64, g: impl Fn(f64) -> f64, rising: bool) -> f64 {
     b
 }
 
+/// Uniform numbers in [0, 1) from xorshift64 with `seed`: the random
+/// cables of the tests below, the same sequence on every run.
+#[cfg(test)]
+fn uniform_from(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -793,13 +805,7 @@ mod tests {
     /// inflection the code finds lies where the sign changes.
     #[test]
     fn v_is_concave_then_convex() {
-        let mut seed = 0x9e3779b97f4a7c15u64;
-        let mut uniform = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = uniform_from(0x9e3779b97f4a7c15u64);
         for _ in 0..4000 {
             let span = 10f64.powf(-1.0 + 3.3 * uniform());
             let rise = -30.0 + 90.0 * uniform();
@@ -836,13 +842,7 @@ mod interval_tests {
     /// nearly all of them.
     #[test]
     fn newton_interval_is_the_searched_one() {
-        let mut seed = 0x2545f4914f6cdd1du64;
-        let mut uniform = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = uniform_from(0x2545f4914f6cdd1du64);
         let (mut newton, mut total) = (0, 0);
         for _ in 0..20_000 {
             let span = 10f64.powf(-1.0 + 2.5 * uniform());
@@ -877,13 +877,7 @@ mod slope_tests {
     /// least V′ as the interval shrinks.
     #[test]
     fn least_slope_bounds_the_sampled_slope() {
-        let mut seed = 0x6a09e667f3bcc909u64;
-        let mut uniform = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = uniform_from(0x6a09e667f3bcc909u64);
         for _ in 0..20_000 {
             let c = Catenary { span: 10f64.powf(-1.0 + 2.5 * uniform()), rise: -20.0 + 70.0 * uniform(), weight: 10f64.powf(-3.0 + 3.0 * uniform()) };
             let a = 10f64.powf(-1.0 + 3.5 * uniform());
@@ -909,13 +903,7 @@ mod clearance_tests {
     /// −V finds V = 0 itself.
     #[test]
     fn newton_floor_is_the_bracketed_root() {
-        let mut seed = 0x853c49e6748fea9bu64;
-        let mut uniform = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = uniform_from(0x853c49e6748fea9bu64);
         let mut bound = 0;
         for _ in 0..20_000 {
             let c = Catenary { span: 10f64.powf(-1.0 + 2.5 * uniform()), rise: -10.0 + 60.0 * uniform(), weight: 10f64.powf(-3.0 + 3.0 * uniform()) };

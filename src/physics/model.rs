@@ -57,11 +57,16 @@ impl RigModel {
         match (cables, cable.sags()) {
             (4, false) => Ok(RigModel::FourStraight),
             (_, false) => Ok(RigModel::ManyStraight),
-            (4, true) => Ok(RigModel::FourHeavy),
+            (m, true) if Self::carries_heavy_cables(m) => Ok(RigModel::FourHeavy),
             (m, true) => Err(format!(
                 "cables.linear_density > 0 (sagging cables) is modelled for four-cable rigs; this rig has {m} pulleys (drop [cables] to run it with straight cables)"
             )),
         }
+    }
+
+    /// Whether a rig of `cables` cables can have heavy ones (four).
+    pub fn carries_heavy_cables(cables: usize) -> bool {
+        cables == 4
     }
 
     /// Whether the cables have weight and hang in catenaries.

@@ -23,7 +23,6 @@ use crate::render::{BACKGROUND, Colormap};
 use crate::sections::Workspace;
 use crate::sections::footprint;
 use crate::sections::top_surface::TopSurface;
-use crate::volume::WorkspaceVolume;
 
 /// One density of the sweep.
 #[derive(Debug, Clone, Serialize)]
@@ -135,9 +134,10 @@ pub fn write_sag_effect(heavy: &Scenario, densities: &[f64], footprint_spacing: 
     let title_robot = robot_title(heavy);
     // From the masks where the f64 CPU backend made them (the same bits).
     let cpu = matches!(engine.device, crate::backend::Device::Cpu);
-    let known = |s: &Scenario, data: &[u8]| cpu.then(|| WorkspaceVolume { grid: s.grid, data: data.to_vec() });
-    let (straight_known, heavy_known) = (known(&straight, &straight_masks), known(heavy, &heavy_masks));
-    let tops = [TopSurface::compute_from(&straight, straight_known.as_ref()), TopSurface::compute_from(heavy, heavy_known.as_ref())];
+    let tops = [
+        TopSurface::compute_from(&straight, cpu.then_some(&straight_masks[..])),
+        TopSurface::compute_from(heavy, cpu.then_some(&heavy_masks[..])),
+    ];
     let heights = tops.each_ref().map(|t| t.heights(Workspace::Dynamic));
     let diff: Vec<f32> = heights[1].iter().zip(&heights[0]).map(|(b, a)| b - a).collect();
     let (xr, yr) = extent(heavy);

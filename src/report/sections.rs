@@ -81,7 +81,8 @@ pub fn write_sections(scenario: &Scenario, volume: &WorkspaceVolume, engine: &En
     // Top surfaces (Fig. 3b).
     // The CPU backend's bits are the evaluator's at each node; a GPU's f32
     // bits may differ within its band, so those nodes are evaluated again.
-    let top = TopSurface::compute_from(scenario, matches!(engine.device, crate::backend::Device::Cpu).then_some(volume));
+    let cpu_bits = matches!(engine.device, crate::backend::Device::Cpu) && volume.grid == g;
+    let top = TopSurface::compute_from(scenario, cpu_bits.then_some(&volume.data[..]));
     out.write("top_surface.csv", top.to_csv().as_bytes())?;
     let viridis = Colormap::viridis();
     let (w, h) = FieldImage::size_for(g.nx, g.ny, 600);

@@ -8,7 +8,6 @@ use super::{Ray, Workspace};
 use crate::config::Scenario;
 use crate::geometry::Grid;
 use crate::physics::PoseEvaluator;
-use crate::volume::WorkspaceVolume;
 
 /// The top of a workspace above one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,13 +27,12 @@ pub fn column_top(eval: &PoseEvaluator, ws: Workspace, grid: &Grid, x: f64, y: f
     column_top_over(eval, ws, grid, x, y, |k| ws.at(eval, column.at(grid.origin.z + k as f64 * grid.spacing)))
 }
 
-/// [`column_top`] over column (i, j) of `volume`, the f64 CPU backend's
-/// bitmask of `grid` (whose bits are `eval.mask` at the nodes): the scan
-/// reads the bits, only the bisection evaluates new poses.
-pub fn column_top_in(eval: &PoseEvaluator, ws: Workspace, volume: &WorkspaceVolume, i: usize, j: usize) -> Option<ColumnTop> {
-    let grid = &volume.grid;
+/// [`column_top`] over column (i, j) of `grid` with `masks`, the f64 CPU
+/// backend's bitmask of it (whose bits are `eval.mask` at the nodes): the
+/// scan reads the bits, only the bisection evaluates new poses.
+pub fn column_top_in(eval: &PoseEvaluator, ws: Workspace, grid: &Grid, masks: &[u8], i: usize, j: usize) -> Option<ColumnTop> {
     let p = grid.node(i, j, 0);
-    column_top_over(eval, ws, grid, p.x, p.y, |k| ws.contains(volume.get(i, j, k)))
+    column_top_over(eval, ws, grid, p.x, p.y, |k| ws.contains(masks[grid.index(i, j, k)]))
 }
 
 /// The scan of [`column_top`] with `node_inside(k)` deciding the grid's own
@@ -64,18 +62,18 @@ impl TopSurface {
         Self::compute_from(scenario, None)
     }
 
-    /// [`Self::compute`], reading the grid's nodes from `known` where it is
-    /// the f64 CPU backend's bitmask of the scenario's grid (the same bits,
-    /// without evaluating them again).
-    pub fn compute_from(scenario: &Scenario, known: Option<&WorkspaceVolume>) -> TopSurface {
+    /// [`Self::compute`], reading the grid's nodes from `known`, the f64 CPU
+    /// backend's bitmask of the scenario's grid (the same bits, without
+    /// evaluating them again).
+    pub fn compute_from(scenario: &Scenario, known: Option<&[u8]>) -> TopSurface {
         let grid = scenario.grid;
-        let known = known.filter(|v| v.grid == grid);
+        let known = known.filter(|m| m.len() == grid.len());
         let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
         let columns = |ws: Workspace| -> Vec<ColumnTopOrNone> {
             (0..grid.nx * grid.ny)
                 .into_par_iter()
                 .map(|n| match known {
-                    Some(volume) => column_top_in(&eval, ws, volume, n % grid.nx, n / grid.nx),
+                    Some(masks) => column_top_in(&eval, ws, &grid, masks, n % grid.nx, n / grid.nx),
                     None => {
                         let p = grid.position(n);
                         column_top(&eval, ws, &grid, p.x, p.y)

@@ -71,9 +71,10 @@ impl SagEvaluator {
         let mut face_of = [0usize; 7];
         let mut mask = 0u8;
         let mut open = 0u8;
+        let ends = pose.end_sums();
         for (b, f) in self.forces.iter().enumerate().filter(|(b, _)| wanted >> b & 1 == 1) {
-            if pose.beyond_the_ends(f.z) {
-                // Not held, as face_decision would find, without P's vertices.
+            if ends.is_some_and(|(lo, hi)| f.z > hi || f.z < lo) {
+                // Not held: no point of the box reaches f_z (ruled out before P's vertices are built).
                 if stop {
                     return mask;
                 }

@@ -167,14 +167,12 @@ impl SagPose {
     /// The decision for f_z on `face` from its vertices where they settle
     /// it, as [`Self::vertex_decision`] decides from all of them, but with
     /// Σ V first at the guessed vertices only: held where the guesses
-    /// already bracket f_z; not held where f_z lies beyond Σ V_i(hi_i) or
-    /// below Σ V_i(lo_i) or P is empty; else every vertex, then `None` where
-    /// only a branch and bound can tell.
-    pub fn face_decision(&self, face: &mut Face, fz: f64) -> Option<bool> {
+    /// already bracket f_z; not held where P is empty; else every vertex,
+    /// then `None` where only a branch and bound can tell. The caller has
+    /// ruled out f_z beyond Σ V at the box's ends ([`Self::end_sums`],
+    /// before P's vertices are built).
+    pub(super) fn face_decision(&self, face: &mut Face, fz: f64) -> Option<bool> {
         if face.vertices.n == 0 {
-            return Some(false);
-        }
-        if self.beyond_the_ends(fz) {
             return Some(false);
         }
         let (top, bottom) = (face.guess.0 >= fz, face.guess.1 <= fz);
@@ -186,30 +184,23 @@ impl SagPose {
     }
 
     /// The decision for f_z from the vertices alone, where they settle it:
-    /// held where f_z lies between their extremes, not held where f_z lies
-    /// beyond Σ V_i(hi_i) or below Σ V_i(lo_i) (each V_i increases with H_i,
-    /// so no point of the box does better); `None` where only a branch and
-    /// bound can tell.
-    pub fn vertex_decision(&self, ext: &Option<VertexExtremes>, fz: f64) -> Option<bool> {
+    /// held where f_z lies between their extremes, not held where P is
+    /// empty; `None` where only a branch and bound can tell (f_z beyond Σ V
+    /// at the box's ends is ruled out before, as for [`Self::face_decision`]).
+    pub(super) fn vertex_decision(&self, ext: &Option<VertexExtremes>, fz: f64) -> Option<bool> {
         let Some(e) = ext else { return Some(false) };
-        if fz <= e.max.0 && fz >= e.min.0 {
-            return Some(true);
-        }
-        if (fz > e.max.0 || fz < e.min.0) && self.beyond_the_ends(fz) {
-            return Some(false);
-        }
-        None
+        (fz <= e.max.0 && fz >= e.min.0).then_some(true)
     }
 
-    /// Is f_z beyond Σ V_i(hi_i) or below Σ V_i(lo_i) where every V_i
-    /// increases with H_i, so that no point of the box reaches it? V′ =
-    /// (h/d)/S² + x²·d·S·S′/L > 0 for a cable rising to its pulley (h ≥ 0);
-    /// one falling to it (h < 0) may turn, and then this says nothing.
-    pub(super) fn beyond_the_ends(&self, fz: f64) -> bool {
+    /// (Σ V_i(lo_i), Σ V_i(hi_i)) where every V_i increases with H_i, so
+    /// that no point of the box reaches an f_z outside them; `None` where
+    /// that is not known. V′ = (h/d)/S² + x²·d·S·S′/L > 0 for a cable rising
+    /// to its pulley (h ≥ 0); one falling to it (h < 0) may turn.
+    pub(super) fn end_sums(&self) -> Option<(f64, f64)> {
         if self.cables.iter().any(|c| c.vertical.is_none() && c.catenary.rise < 0.0) {
-            return false;
+            return None;
         }
-        fz > self.cables.iter().map(|c| c.v_hi).sum::<f64>() || fz < self.cables.iter().map(|c| c.v_lo).sum::<f64>()
+        Some((self.cables.iter().map(|c| c.v_lo).sum::<f64>(), self.cables.iter().map(|c| c.v_hi).sum::<f64>()))
     }
 
     /// Is f_z beyond what Σ V can reach on `face`, by the linear bounds

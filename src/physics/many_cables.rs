@@ -11,6 +11,7 @@
 
 use glam::DVec3;
 
+use super::real::{Real, V3};
 use super::structure::RANK_EPS;
 use super::zonotope::PAIR_EPS_SQ;
 
@@ -149,24 +150,21 @@ impl Facets {
     /// normal to some pair's q, so a full-dimensional Z is their
     /// intersection exactly. Cost: m(m−1)/2 pairs × (m − 2) projections.
     pub fn new(u: &[DVec3], t_min: &[f64], t_max: &[f64]) -> Self {
-        let m = u.len();
+        let m = u.len().min(MAX_CABLES);
+        let u: [V3<f64>; MAX_CABLES] = std::array::from_fn(|i| V3::from(u.get(i).copied().unwrap_or(DVec3::ZERO)));
+        let mid: [f64; MAX_CABLES] = std::array::from_fn(|k| if k < m { (t_min[k] + t_max[k]) * 0.5 } else { 0.0 });
+        let half: [f64; MAX_CABLES] = std::array::from_fn(|k| if k < m { (t_max[k] - t_min[k]) * 0.5 } else { 0.0 });
+        let limits = SlabLimits { mid: &mid[..m], half: &half[..m], pair_eps_sq: PAIR_EPS_SQ, rank_eps: RANK_EPS };
         let mut slabs = Vec::with_capacity(m * (m - 1) / 2);
         let mut full_rank = false;
         for a in 0..m {
             for b in a + 1..m {
-                let q = u[a].cross(u[b]);
-                let norm_sq = q.dot(q);
-                if norm_sq <= PAIR_EPS_SQ {
+                let s = pair_slab(&u[..m], a, b, &limits);
+                if !s.spans {
                     continue;
                 }
-                let (mut center, mut half_width) = (0.0, 0.0);
-                for k in (0..m).filter(|&k| k != a && k != b) {
-                    let p = q.dot(u[k]);
-                    full_rank |= p.abs() > RANK_EPS;
-                    center += p * ((t_min[k] + t_max[k]) * 0.5);
-                    half_width += p.abs() * ((t_max[k] - t_min[k]) * 0.5);
-                }
-                slabs.push(Slab { pair: (a, b), normal: q, center, half_width, inv_norm: 1.0 / norm_sq.sqrt() });
+                full_rank |= s.full_rank;
+                slabs.push(Slab { pair: (a, b), normal: s.normal.into(), center: s.center, half_width: s.half_width, inv_norm: 1.0 / s.norm_sq.sqrt() });
             }
         }
         Facets { slabs, full_rank }
@@ -188,6 +186,54 @@ impl Facets {
     pub fn binding(&self, force: DVec3) -> Option<&Slab> {
         self.full_rank.then(|| self.slabs.iter().min_by(|a, b| a.margin(force).total_cmp(&b.margin(force)))).flatten()
     }
+}
+
+/// Each cable's tension range along a slab, as [`pair_slab`] takes it:
+/// mid = (t_min + t_max)/2 and half = (t_max − t_min)/2 per cable, and the
+/// thresholds of a spanning pair and of rank 3.
+pub struct SlabLimits<'a, T> {
+    pub mid: &'a [T],
+    pub half: &'a [T],
+    pub pair_eps_sq: T,
+    pub rank_eps: T,
+}
+
+/// The slab of cable pair (a, b) before the wind, on any number type.
+pub struct PairSlab<T: Real> {
+    /// q = u_a × u_b.
+    pub normal: V3<T>,
+    pub norm_sq: T,
+    /// ‖q‖² > [`PAIR_EPS_SQ`]: the pair spans a plane.
+    pub spans: T::Mask,
+    /// Σ_k p_k·mid_k and Σ_k |p_k|·half_k over k ∉ {a, b}, p_k = qᵀu_k.
+    pub center: T,
+    pub half_width: T,
+    /// Some |p_k| > [`RANK_EPS`]: with `spans`, rank J = 3.
+    pub full_rank: T::Mask,
+}
+
+/// Section 2's slab for pair (a, b) of the unit vectors `u`: written once
+/// for [`Facets::new`] (f64, one pose) and
+/// [`super::many_pose::facet_margins`] (f64 lanes and the GPU twin's f32),
+/// so both sum the same products in the same order.
+#[inline(always)]
+pub fn pair_slab<T: Real>(u: &[V3<T>], a: usize, b: usize, limits: &SlabLimits<'_, T>) -> PairSlab<T> {
+    let zero = T::zero();
+    let q = u[a].cross(u[b]);
+    let norm_sq = q.dot(q);
+    let spans = norm_sq.greater(limits.pair_eps_sq);
+    let (mut center, mut half_width) = (zero, zero);
+    let mut full_rank = zero.greater(zero);
+    for (k, uk) in u.iter().enumerate() {
+        if k == a || k == b {
+            continue;
+        }
+        let p = q.dot(*uk);
+        full_rank = full_rank | p.abs().greater(limits.rank_eps);
+        center = center + p * limits.mid[k];
+        half_width = half_width + p.abs() * limits.half[k];
+    }
+    PairSlab { normal: q, norm_sq, spans, center, half_width, full_rank: spans & full_rank }
 }
 
 /// Feasibility of one required force at one pose.

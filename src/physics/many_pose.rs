@@ -1,6 +1,6 @@
 //! All seven load cases at one pose of a rig with m ≠ 4 cables: the
 //! feasibility bits, capacity margins, capability, isotropic and set tests
-//! and winch sizing of [`super::pose::PoseEvaluator`], from the facet slabs
+//! and winch sizing of [`super::evaluator::PoseEvaluator`], from the facet slabs
 //! and exact minimum-norm tensions of [`super::many_cables`].
 //!
 //! Four-cable rigs never come here: they keep the λ-interval kernel and its
@@ -11,7 +11,8 @@
 use glam::DVec3;
 
 use super::capability::{CablesAtLimits, Capability};
-use super::many_cables::{Facets, MAX_CABLES, Rig, Slab, min_norm_tensions, unit_vectors};
+pub use super::many_cables::SlabLimits;
+use super::many_cables::{Facets, MAX_CABLES, Rig, Slab, min_norm_tensions, pair_slab, unit_vectors};
 use super::real::{LaneVector, Real, V3};
 use super::structure::RANK_EPS;
 use super::zonotope::PAIR_EPS_SQ;
@@ -143,7 +144,7 @@ impl ManyCableEvaluator {
 
     /// The wind (N) that brings load case `case` nearest to a facet: F_w
     /// along the horizontal part of the binding slab's outward normal (as
-    /// the four-cable [`super::pose::PoseEvaluator::binding_wind`]).
+    /// the four-cable [`super::pose::FourCableEvaluator::binding_wind`]).
     pub fn binding_wind(&self, x: DVec3, case: usize) -> DVec3 {
         if self.wind == 0.0 {
             return DVec3::ZERO;
@@ -194,25 +195,16 @@ impl ManyCableEvaluator {
     }
 }
 
-/// Each cable's tension range along a slab, as [`facet_margins`] takes it:
-/// mid = (t_min + t_max)/2 and half = (t_max − t_min)/2 per cable, and the
-/// thresholds of a spanning pair and of rank 3.
-pub struct SlabLimits<'a, T> {
-    pub mid: &'a [T],
-    pub half: &'a [T],
-    pub pair_eps_sq: T,
-    pub rank_eps: T,
-}
-
 /// Section 2 for m generators at pose `x` (m = `pulleys.len()` ≤
 /// [`MAX_CABLES`]), on any number type: one pose in f64 or f32 (the GPU
 /// kernel's twin), or f64 lanes (the CPU backend's row kernel). The capacity
 /// margin of each of the seven `forces` (bit order), the slabs eroded by
 /// the wind's disc when `wind` is given, and where the pose is defined (no
 /// pulley at x, rank J = 3); the margins mean nothing where it is not.
-/// The operations of [`unit_vectors`], [`Facets::new`] with the wind's
-/// erosion ([`ManyCableEvaluator::facets`]) and [`Facets::margin`] in their
-/// order, so each result is theirs bit for bit in f64.
+/// The operations of [`unit_vectors`], [`Facets::new`] (each pair's slab is
+/// [`pair_slab`], shared) with the wind's erosion
+/// ([`ManyCableEvaluator::facets`]) and [`Facets::margin`] in their order,
+/// so each result is theirs bit for bit in f64.
 #[inline(always)]
 pub fn facet_margins<T: Real>(pulleys: &[V3<T>], x: V3<T>, limits: &SlabLimits<'_, T>, wind: Option<T>, forces: &[V3<T>; 7]) -> ([T; 7], T::Mask) {
     let m = pulleys.len().min(MAX_CABLES);
@@ -229,26 +221,17 @@ pub fn facet_margins<T: Real>(pulleys: &[V3<T>], x: V3<T>, limits: &SlabLimits<'
     let mut full_rank = zero.greater(zero);
     for a in 0..m {
         for b in a + 1..m {
-            let q = u[a].cross(u[b]);
-            let norm_sq = q.dot(q);
-            let spans = norm_sq.greater(limits.pair_eps_sq);
-            let (mut center, mut half_width) = (zero, zero);
-            for (k, uk) in u.iter().enumerate().take(m) {
-                if k == a || k == b {
-                    continue;
-                }
-                let p = q.dot(*uk);
-                full_rank = full_rank | (spans & p.abs().greater(limits.rank_eps));
-                center = center + p * limits.mid[k];
-                half_width = half_width + p.abs() * limits.half[k];
-            }
-            if let Some(w) = wind {
-                half_width = half_width - w * (q.x * q.x + q.y * q.y).sqrt();
-            }
-            let inv_norm = one / norm_sq.sqrt();
+            let s = pair_slab(&u[..m], a, b, limits);
+            full_rank = full_rank | s.full_rank;
+            let q = s.normal;
+            let half_width = match wind {
+                Some(w) => s.half_width - w * (q.x * q.x + q.y * q.y).sqrt(),
+                None => s.half_width,
+            };
+            let inv_norm = one / s.norm_sq.sqrt();
             for (c, mc) in margin.iter_mut().enumerate() {
-                let d = (half_width - (q.dot(forces[c]) - center).abs()) * inv_norm;
-                *mc = T::select(spans & d.less(*mc), d, *mc);
+                let d = (half_width - (q.dot(forces[c]) - s.center).abs()) * inv_norm;
+                *mc = T::select(s.spans & d.less(*mc), d, *mc);
             }
         }
     }

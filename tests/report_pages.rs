@@ -339,7 +339,8 @@ fn a_heavy_cable_report_says_what_it_leaves_out() {
     ok(&cablespace(&["run", "--backend", "cpu", "-q", "--set", "cables.linear_density=0.05", "--set", "grid.spacing=2", "--footprint-spacing", "2", "--out", out.to_str().unwrap()]));
     let text = text_of(&std::fs::read_to_string(out.join("report.html")).unwrap());
     assert!(text.contains("Heavy cables (0.05 kg/m"), "the cable model");
-    assert!(text.contains("not computed: capacity margin, capability map, isotropic workspace"));
+    assert!(text.contains("not computed: the capacity margin, the isotropic workspace, the capability map: those maps need"), "the refused maps and why");
+    assert!(text.contains("[wind]: the wind"), "wind refused and why");
     assert!(!text.contains("id=\"capability\""), "no capability section without the maps");
     assert!(text.contains("cables 0.05 kg/m (sagging)"));
     let models = json(&out.join("models.json"));

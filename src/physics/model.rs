@@ -38,6 +38,8 @@ pub enum Feature {
 }
 
 impl Feature {
+    pub const ALL: [Feature; 5] = [Feature::Margin, Feature::Isotropic, Feature::Capability, Feature::Wind, Feature::AccelerationSet];
+
     /// What the feature is, as a user reads it.
     pub fn describe(self) -> &'static str {
         match self {
@@ -97,6 +99,22 @@ impl RigModel {
         }
     }
 
+    /// Everything this model does not compute, from [`Self::refusal`]: the
+    /// features refused for one reason named together, then that reason
+    /// ("the capacity margin, the isotropic workspace, the capability map:
+    /// those maps need …. [wind]: …"); `None` where it computes all.
+    pub fn not_computed(self) -> Option<String> {
+        let mut groups: Vec<(Vec<&str>, &str)> = Vec::new();
+        for f in Feature::ALL {
+            let Some(why) = self.refusal(f) else { continue };
+            match groups.iter_mut().find(|(_, w)| *w == why) {
+                Some((names, _)) => names.push(f.describe()),
+                None => groups.push((vec![f.describe()], why)),
+            }
+        }
+        (!groups.is_empty()).then(|| groups.iter().map(|(names, why)| format!("{}: {why}", names.join(", "))).collect::<Vec<_>>().join(". "))
+    }
+
     /// The grid spacing `coverage` and studies use when none is given, m:
     /// heavy-cable poses cost more, so their default grid is coarser.
     pub fn default_coverage_spacing(self) -> f64 {
@@ -116,6 +134,16 @@ mod tests {
         assert_eq!(RigModel::classify(8, CableModel::STRAIGHT), Ok(RigModel::ManyStraight));
         assert_eq!(RigModel::classify(4, heavy), Ok(RigModel::FourHeavy));
         assert!(RigModel::classify(6, heavy).unwrap_err().contains("6 pulleys"));
+    }
+
+    #[test]
+    fn not_computed_names_each_refused_feature_once() {
+        assert_eq!(RigModel::FourStraight.not_computed(), None);
+        let text = RigModel::FourHeavy.not_computed().expect("heavy cables refuse some outputs");
+        for f in Feature::ALL {
+            assert_eq!(text.matches(f.describe()).count(), 1, "{f:?} in {text}");
+            assert!(text.contains(RigModel::FourHeavy.refusal(f).unwrap()), "{f:?}'s reason in {text}");
+        }
     }
 
     #[test]

@@ -180,7 +180,7 @@ impl Summary {
                     linear_density_kg_m: r.cable.linear_density,
                     weight_n_m: r.cable.weight(r.gravity),
                     tolerance_n: crate::physics::sagging::TOLERANCE_REL * r.tension_max,
-                    not_computed: "capacity margin, capability map, isotropic workspace, acceleration sets and wind: they need the available forces to be a zonotope (convex), which heavy cables break".into(),
+                    not_computed: r.model().not_computed().unwrap_or_default(),
                 }
             }),
         }

@@ -568,7 +568,7 @@ fn testing_only_the_hull_points_of_a_long_list_gives_the_same_set_workspace() {
     let g = s.grid;
     for (n, in_set) in set.iter().enumerate() {
         let x = g.node(n % g.nx, (n / g.nx) % g.ny, n / (g.nx * g.ny));
-        let by_all = eval.beyond::<f64>(x.into(), &all).in_set;
+        let by_all = eval.four().unwrap().beyond::<f64>(x.into(), &all).in_set;
         assert_eq!(*in_set != 0, by_all, "node {x}: hull test {in_set}, all points {by_all}");
         inside += by_all as usize;
     }

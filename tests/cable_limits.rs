@@ -128,7 +128,7 @@ fn per_cable_feasibility_agrees_with_a_brute_force_scan_over_lambda() {
         let envelope = PoseEvaluator::new(&Robot { cable_limits: None, ..r.clone() }, &s.motion);
         for _ in 0..120 {
             let x = common::random_pose(&mut rng, r);
-            let (by_lambda, by_facets) = (eval.mask(x), eval.mask_by_facets(x));
+            let (by_lambda, by_facets) = (eval.mask(x), eval.four().unwrap().mask_by_facets(x));
             per_cable_matters += (by_lambda != envelope.mask(x)) as usize;
             for case in 0..7 {
                 let Some((tp, n)) = family(&r.four_pulleys().unwrap(), x, force(r, s.motion.acceleration, case)) else {
@@ -175,7 +175,7 @@ fn per_cable_wind_agrees_with_360_directions_solved_exactly() {
         for _ in 0..50 {
             let x = common::random_pose(&mut rng, r);
             let mask = eval.mask(x);
-            let margins = eval.margins::<f64>(x.into());
+            let margins = eval.four().unwrap().margins::<f64>(x.into());
             for (case, &margin) in margins.iter().enumerate() {
                 let f = force(r, s.motion.acceleration, case);
                 let mut all = true;
@@ -216,7 +216,7 @@ fn four_equal_limits_are_the_scalar_rig_bit_for_bit() {
     let (ea, eb) = (PoseEvaluator::new(&plain.robot, &plain.motion), PoseEvaluator::new(&arrays.robot, &arrays.motion));
     for n in (0..plain.grid.len()).step_by(7) {
         let x = plain.grid.position(n);
-        assert_eq!(ea.margins::<f64>(x.into()).map(f64::to_bits), eb.margins::<f64>(x.into()).map(f64::to_bits), "{x}");
+        assert_eq!(ea.four().unwrap().margins::<f64>(x.into()).map(f64::to_bits), eb.four().unwrap().margins::<f64>(x.into()).map(f64::to_bits), "{x}");
         assert_eq!(ea.winch(x, true, &[]), eb.winch(x, true, &[]), "{x}");
     }
     // Echoed as one number, as before.

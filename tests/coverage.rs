@@ -21,7 +21,7 @@ fn rig(overrides: &[&str]) -> Scenario {
 /// Is (x, y, z) in the dynamic workspace, by the facet form of the test.
 fn dynamic_at(s: &Scenario, p: DVec3) -> bool {
     let eval = PoseEvaluator::new(&s.robot, &s.motion);
-    Workspace::Dynamic.contains(eval.mask_by_facets(p))
+    Workspace::Dynamic.contains(eval.four().unwrap().mask_by_facets(p))
 }
 
 #[test]

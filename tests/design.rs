@@ -1,6 +1,6 @@
 //! `cablespace design` checked from outside: at the value it returns, every
 //! sampled node of the target box is in the dynamic workspace by the
-//! facet-form test (`PoseEvaluator::mask_by_facets`, not the λ-interval
+//! facet-form test (`FourCableEvaluator::mask_by_facets`, not the λ-interval
 //! code path the search uses), on a scenario loaded afresh with
 //! `--set KEY=value`; one tolerance step cheaper (lower mast, lower t_max,
 //! heavier platform) some node is not, and the binding node it names is one
@@ -53,7 +53,7 @@ fn nodes(target: [[f64; 2]; 3], spacing: f64) -> Vec<DVec3> {
 /// The nodes outside the dynamic workspace (all six axis cases), by facets.
 fn outside(s: &Scenario, nodes: &[DVec3]) -> Vec<DVec3> {
     let e = PoseEvaluator::new(&s.robot, &s.motion);
-    nodes.iter().copied().filter(|x| e.mask_by_facets(*x) & DYNAMIC_MASK != DYNAMIC_MASK).collect()
+    nodes.iter().copied().filter(|x| e.four().unwrap().mask_by_facets(*x) & DYNAMIC_MASK != DYNAMIC_MASK).collect()
 }
 
 fn target_arg(t: [[f64; 2]; 3]) -> String {

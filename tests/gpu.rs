@@ -167,7 +167,7 @@ fn compare(s: &Scenario, gpu_mask: &[u8], cpu_mask: &[u8]) -> Comparison {
         for j in 0..g.ny {
             for i in 0..g.nx {
                 let n = g.index(i, j, k);
-                let margin = eval.margins::<f64>(g.node(i, j, k).into()).iter().fold(f64::INFINITY, |m, d| m.min(d.abs()));
+                let margin = eval.four().unwrap().margins::<f64>(g.node(i, j, k).into()).iter().fold(f64::INFINITY, |m, d| m.min(d.abs()));
                 let near = margin < band;
                 c.in_band += near as usize;
                 if gpu_mask[n] != cpu_mask[n] {
@@ -224,7 +224,7 @@ fn zero_minimum_tension_ties_on_the_outer_faces_are_decided_alike() {
     let grid = s.grid;
     let by_facets = (0..grid.len()).filter(|&n| {
         let (i, j, k) = (n % grid.nx, (n / grid.nx) % grid.ny, n / (grid.nx * grid.ny));
-        eval.mask_by_facets(grid.node(i, j, k)) != reference.data[n]
+        eval.four().unwrap().mask_by_facets(grid.node(i, j, k)) != reference.data[n]
     });
     assert_eq!(by_facets.count(), 0, "the two f64 methods disagree on ties");
     // On the face y = −25 m the static platform hangs from cables 3 and 4

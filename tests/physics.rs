@@ -165,14 +165,14 @@ fn pulley_height_pulleys_and_outside_the_square_are_infeasible() {
         // z = H: all cables horizontal, rank J < 3.
         let x = DVec3::new(rng.random_range(-30.0..30.0), rng.random_range(-30.0..30.0), 15.0);
         assert_eq!(eval.mask(x), 0, "feasible at pulley height {x:?}");
-        assert_eq!(eval.mask_by_facets(x), 0);
+        assert_eq!(eval.four().unwrap().mask_by_facets(x), 0);
         // Outside the footprint some cable would have to push.
         let (a, b) = (rng.random_range(25.001..60.0), rng.random_range(-60.0..60.0));
         let z = rng.random_range(0.0..15.0);
         // (An inertial case pulling back toward the square can still be
         // feasible out there; the static case and the dynamic workspace are not.)
         for x in [DVec3::new(a, b, z), DVec3::new(-a, b, z), DVec3::new(b, a, z), DVec3::new(b, -a, z)] {
-            for mask in [eval.mask(x), eval.mask_by_facets(x)] {
+            for mask in [eval.mask(x), eval.four().unwrap().mask_by_facets(x)] {
                 assert_eq!(mask & STATIC_BIT, 0, "statically feasible outside the square at {x:?}");
                 assert_ne!(mask & DYNAMIC_MASK, DYNAMIC_MASK, "dynamic workspace outside the square at {x:?}");
             }
@@ -180,6 +180,6 @@ fn pulley_height_pulleys_and_outside_the_square_are_infeasible() {
     }
     for &p in &s.robot.pulleys {
         assert_eq!(eval.mask(p), 0);
-        assert_eq!(eval.mask_by_facets(p), 0);
+        assert_eq!(eval.four().unwrap().mask_by_facets(p), 0);
     }
 }

@@ -82,7 +82,7 @@ fn the_eroded_zonotope_agrees_with_720_wind_directions_solved_by_tensions() {
         for _ in 0..60 {
             let x = random_pose(&mut rng, &robot);
             let mask = eval.mask(x);
-            let margins = eval.margins::<f64>(x.into());
+            let margins = eval.four().unwrap().margins::<f64>(x.into());
             for case in LoadCase::ALL {
                 let c = case as usize;
                 let a = case.acceleration(motion.acceleration);
@@ -110,7 +110,7 @@ fn the_eroded_zonotope_agrees_with_720_wind_directions_solved_by_tensions() {
                 }
             }
             // The capability (static margin, a_max·m) is the static case's margin.
-            let b = eval.beyond::<f64>(x.into(), &offsets);
+            let b = eval.four().unwrap().beyond::<f64>(x.into(), &offsets);
             assert_eq!(b.capability.margin.to_bits(), margins[0].to_bits(), "robot {r}, x = {x}: capability");
             // The acceleration box with the wind: every corner in every direction.
             let brute_set = set.hull_points().iter().all(|a| holds_in_every_direction(&robot, x, *a, force));
@@ -149,7 +149,7 @@ fn wind_makes_a_hovering_pose_infeasible_and_the_brute_force_finds_the_direction
             lost += 1;
             if witnessed < 20 {
                 let breaks = (0..DIRECTIONS).find(|&k| !solve(&with_wind_vector(&calm.robot, direction(k) * w.force_n), x, DVec3::ZERO).is_ok_and(|s| s.is_feasible()));
-                assert!(breaks.is_some() || e1.margins::<f64>(x.into())[0].abs() < 1e-5 * w.force_n, "{x}: no direction breaks it");
+                assert!(breaks.is_some() || e1.four().unwrap().margins::<f64>(x.into())[0].abs() < 1e-5 * w.force_n, "{x}: no direction breaks it");
                 witnessed += breaks.is_some() as usize;
             }
         }

@@ -14,7 +14,7 @@ use indicatif::ProgressBar;
 
 /// Smallest |margin| over the seven load cases at node (i, j, k).
 fn min_abs_margin(eval: &PoseEvaluator, grid: &Grid, i: usize, j: usize, k: usize) -> f64 {
-    eval.margins::<f64>(grid.node(i, j, k).into()).iter().fold(f64::INFINITY, |m, d| m.min(d.abs()))
+    eval.four().unwrap().margins::<f64>(grid.node(i, j, k).into()).iter().fold(f64::INFINITY, |m, d| m.min(d.abs()))
 }
 
 #[test]

@@ -72,8 +72,9 @@ pub fn maps_with_set(scenario: &Scenario, options: &EvalOptions, offsets: &[V3<f
                 let margins = eval.margins_at(x);
                 m[i] = margins[1..].iter().fold(f64::INFINITY, |acc, &d| if d < acc { d } else { acc }) as f32;
             }
-            if options.isotropic || options.capability || with_set {
-                let b = eval.beyond_at(x, offsets);
+            if (options.isotropic || options.capability || with_set)
+                && let Some(b) = eval.beyond_at(x, offsets)
+            {
                 if options.isotropic && b.isotropic {
                     out.mask[i] |= ISOTROPIC_BIT;
                 }

@@ -336,7 +336,7 @@ mod tests {
         let f0 = eval.forces[0];
         let mut rng = rand::rngs::StdRng::seed_from_u64(5);
         for x in poses(&mut rng, 5000) {
-            let by_facets = eval.mask_by_facets(x) & DYNAMIC_MASK == DYNAMIC_MASK;
+            let by_facets = eval.four().unwrap().mask_by_facets(x) & DYNAMIC_MASK == DYNAMIC_MASK;
             assert_eq!(zonotope(&robot, x).contains_all(f0, &offsets), by_facets, "{x}");
         }
     }

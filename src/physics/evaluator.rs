@@ -11,7 +11,7 @@ use super::dynamics::required_force;
 use super::many_cables::Rig;
 use super::many_pose::ManyCableEvaluator;
 use super::model::RigModel;
-use super::pose::{Beyond, wind_directions};
+use super::pose::{Beyond, FourCableEvaluator, wind_directions};
 use super::real::{LaneVector, V3};
 use crate::geometry::{Motion, Robot};
 use crate::load::LoadCase;
@@ -20,44 +20,28 @@ use crate::load::LoadCase;
 /// what [`PoseEvaluator`]'s entry points dispatch on.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModelPhysics {
-    /// Four straight cables: the λ-interval and zonotope code of
-    /// [`PoseEvaluator`] itself.
-    FourStraight,
-    /// m ≠ 4 straight cables: every decision goes to the m-cable facets.
+    /// Four straight cables: the λ-interval and zonotope kernel.
+    FourStraight(FourCableEvaluator),
+    /// m ≠ 4 straight cables: the m-cable facets.
     ManyStraight(ManyCableEvaluator),
-    /// Four heavy cables: every decision goes to the sagging-cable model.
+    /// Four heavy cables: the sagging-cable model.
     FourHeavy(super::sagging::SagEvaluator),
 }
 
-/// Per-robot constants for evaluating many poses.
-///
-/// Four straight cables run the λ-interval kernel below (generic over
-/// lanes); the other models go to their own physics ([`ModelPhysics`]):
-/// m-cable bitmasks on lanes through [`Self::lane_masks`], the rest one pose
-/// at a time through the f64 entry points [`Self::mask`],
-/// [`Self::margins_at`], [`Self::beyond_at`], [`Self::winch`] and
-/// [`Self::binding_wind`] (the other lane-generic methods are four-straight-
-/// cable only).
+/// Per-robot constants for evaluating many poses: the load cases every
+/// model shares and the model's own physics ([`ModelPhysics`]), on which
+/// each entry point dispatches. Four and m straight cables give bitmasks on
+/// lanes ([`Self::lane_masks`]); heavy cables decide one pose at a time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PoseEvaluator {
-    /// The four pulleys; NaN for a rig of another cable count.
-    pub pulleys: [V3<f64>; 4],
-    pub tension_min: f64,
-    pub tension_max: f64,
-    /// Each cable's (t_min,i, t_max,i) where they differ between cables
-    /// ([`Robot::distinct_limits`]); `None`: the one range above, and every
-    /// method runs the scalar code, bit for bit.
-    pub cable_limits: Option<([f64; 4], [f64; 4])>,
     /// Required cable force f (eq. 4) of each load case, in bit order.
     pub forces: [V3<f64>; 7],
     /// m·a: how far the inertial cases' forces are from the static one, N.
     pub inertial: f64,
     /// The wind force F_w, N, in any horizontal direction with every case
-    /// ([`crate::wind`]); 0 without wind, and then every method runs the
-    /// windless code.
+    /// ([`crate::wind`]); 0 without wind.
     pub wind: f64,
-    /// The rig model's own physics, where it is not the four straight
-    /// cables'.
+    /// The rig model's own physics.
     pub physics: ModelPhysics,
 }
 
@@ -65,10 +49,11 @@ impl PoseEvaluator {
     pub fn new(robot: &Robot, motion: &Motion) -> Self {
         let forces = LoadCase::ALL.map(|c| required_force(robot, c.acceleration(motion.acceleration)));
         let wind = crate::wind::force_of(motion.wind);
+        // Validation guarantees the model's pulley count, finite pulleys and
+        // t_min ≤ t_max.
         let physics = match robot.model() {
-            RigModel::FourStraight => ModelPhysics::FourStraight,
+            RigModel::FourStraight => ModelPhysics::FourStraight(FourCableEvaluator::new(robot, motion).expect("a validated four-cable rig")),
             RigModel::ManyStraight => ModelPhysics::ManyStraight(ManyCableEvaluator {
-                // Validation guarantees 3..=16 finite pulleys and t_min ≤ t_max.
                 rig: Rig::new(robot.pulleys.clone(), robot.cable_min(), robot.cable_max()).expect("a validated rig"),
                 forces,
                 inertial: robot.mass * motion.acceleration,
@@ -76,15 +61,14 @@ impl PoseEvaluator {
             }),
             RigModel::FourHeavy => ModelPhysics::FourHeavy(super::sagging::SagEvaluator::new(robot, motion)),
         };
-        PoseEvaluator {
-            pulleys: robot.four_pulleys().unwrap_or([DVec3::NAN; 4]).map(V3::from),
-            tension_min: robot.tension_min,
-            tension_max: robot.tension_max,
-            cable_limits: robot.distinct_limits(),
-            forces: forces.map(V3::from),
-            inertial: robot.mass * motion.acceleration,
-            wind,
-            physics,
+        PoseEvaluator { forces: forces.map(V3::from), inertial: robot.mass * motion.acceleration, wind, physics }
+    }
+
+    /// The four-straight-cable physics, for such a rig.
+    pub fn four(&self) -> Option<&FourCableEvaluator> {
+        match &self.physics {
+            ModelPhysics::FourStraight(four) => Some(four),
+            _ => None,
         }
     }
 
@@ -105,7 +89,7 @@ impl PoseEvaluator {
     }
 
     /// Capacity margin of each load case at `x`, N, bit order, for any
-    /// cable count ([`Self::margins`] for four cables).
+    /// cable count ([`FourCableEvaluator::margins`] for four cables).
     /// With heavy cables each case's margin is the sagging model's
     /// ([`super::sagging::SagPose::margin`]), not the straight cables'.
     pub fn margins_at(&self, x: DVec3) -> [f64; 7] {
@@ -115,7 +99,7 @@ impl PoseEvaluator {
                 std::array::from_fn(|c| pose.margin(sag.forces[c]))
             }
             ModelPhysics::ManyStraight(many) => many.margins(x),
-            ModelPhysics::FourStraight => self.margins::<f64>(x.into()),
+            ModelPhysics::FourStraight(four) => four.margins::<f64>(x.into()),
         }
     }
 
@@ -131,12 +115,15 @@ impl PoseEvaluator {
         Some((lo, hi, pose.tolerance))
     }
 
-    /// [`Self::beyond`] at one pose, for any cable count.
-    pub fn beyond_at(&self, x: DVec3, set_offsets: &[V3<f64>]) -> Beyond<f64> {
+    /// Capability, isotropy and the acceleration set at one pose
+    /// ([`FourCableEvaluator::beyond`]), for straight cables of any count;
+    /// `None` for heavy cables, whose force set is not the zonotope these
+    /// need ([`RigModel::refusal`]).
+    pub fn beyond_at(&self, x: DVec3, set_offsets: &[V3<f64>]) -> Option<Beyond<f64>> {
         match &self.physics {
-            ModelPhysics::ManyStraight(many) => many.beyond(x, set_offsets),
-            // Heavy cables: the plan refuses these maps (RigModel::refusal).
-            ModelPhysics::FourStraight | ModelPhysics::FourHeavy(_) => self.beyond::<f64>(x.into(), set_offsets),
+            ModelPhysics::ManyStraight(many) => Some(many.beyond(x, set_offsets)),
+            ModelPhysics::FourStraight(four) => Some(four.beyond::<f64>(x.into(), set_offsets)),
+            ModelPhysics::FourHeavy(_) => None,
         }
     }
 
@@ -146,8 +133,8 @@ impl PoseEvaluator {
         match &self.physics {
             ModelPhysics::FourHeavy(sag) => sag.mask(x),
             ModelPhysics::ManyStraight(many) => many.mask(x),
-            ModelPhysics::FourStraight => {
-                let f = self.feasibility::<f64>(x.into());
+            ModelPhysics::FourStraight(four) => {
+                let f = four.feasibility::<f64>(x.into());
                 (0..7).fold(0u8, |m, b| m | ((f[b] as u8) << b))
             }
         }
@@ -164,13 +151,17 @@ impl PoseEvaluator {
         }
     }
 
-    /// Bitmasks of `N` poses at once, one per lane (any cable count).
+    /// Bitmasks of `N` poses at once, one per lane, for any model (heavy
+    /// cables decide each lane's pose in turn).
     #[inline(always)]
     pub fn lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {
         match &self.physics {
             ModelPhysics::ManyStraight(many) => many.lane_masks::<N, T>(x),
-            // Heavy cables run one pose at a time (the CPU backend's rows).
-            ModelPhysics::FourStraight | ModelPhysics::FourHeavy(_) => self.four_cable_lane_masks::<N, T>(x),
+            ModelPhysics::FourStraight(four) => four.lane_masks::<N, T>(x),
+            ModelPhysics::FourHeavy(sag) => {
+                let (xs, ys, zs) = (T::lanes(x.x), T::lanes(x.y), T::lanes(x.z));
+                std::array::from_fn(|l| sag.mask(DVec3::new(xs[l], ys[l], zs[l])))
+            }
         }
     }
 
@@ -189,7 +180,7 @@ impl PoseEvaluator {
             // Sets are refused with heavy cables (validation).
             ModelPhysics::FourHeavy(sag) => sag.winch(x, axis),
             ModelPhysics::ManyStraight(many) => many.winch(x, axis, set_offsets, wind_directions()),
-            ModelPhysics::FourStraight => self.four_cable_winch(x, axis, set_offsets),
+            ModelPhysics::FourStraight(four) => four.winch(x, axis, set_offsets),
         }
     }
 
@@ -205,8 +196,9 @@ impl PoseEvaluator {
         }
         match &self.physics {
             ModelPhysics::ManyStraight(many) => many.binding_wind(x, case),
-            // Wind is refused with heavy cables (validation).
-            ModelPhysics::FourStraight | ModelPhysics::FourHeavy(_) => self.four_cable_binding_wind(x, case),
+            ModelPhysics::FourStraight(four) => four.binding_wind(x, case),
+            // Wind is refused with heavy cables (RigModel::refusal).
+            ModelPhysics::FourHeavy(_) => DVec3::ZERO,
         }
     }
 }

@@ -37,6 +37,7 @@ pub mod zonotope;
 pub use dynamics::required_force;
 pub use model::{Feature, RigModel};
 pub use evaluator::{ModelPhysics, PoseEvaluator};
+pub use pose::FourCableEvaluator;
 pub use structure::{RANK_EPS, StructureMatrix};
 pub use tensions::{Degenerate, LambdaInterval, TensionSolution, solve};
 pub use real::{F64xN, LANES, LaneVector, Real, V3};

@@ -6,17 +6,53 @@
 use glam::DVec3;
 
 use super::capability::{Capability, is_isotropic};
+use super::dynamics::required_force;
 pub use super::evaluator::{ModelPhysics, PoseEvaluator};
 use super::real::{LaneVector, Real, V3, map4};
 use super::structure::{StructureMatrix, is_full_rank};
 use super::tensions::{LambdaInterval, general_tensions, lambda_interval, lambda_interval_per_cable, particular_tensions};
 use super::zonotope::Zonotope;
 use crate::geometry::{Motion, Robot};
+use crate::load::LoadCase;
 
-impl PoseEvaluator {
+/// Per-robot constants of a rig of four straight cables, for evaluating
+/// many poses: the λ-interval and zonotope kernel, generic over lanes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FourCableEvaluator {
+    pub pulleys: [V3<f64>; 4],
+    pub tension_min: f64,
+    pub tension_max: f64,
+    /// Each cable's (t_min,i, t_max,i) where they differ between cables
+    /// ([`Robot::distinct_limits`]); `None`: the one range above, and every
+    /// method runs the scalar code, bit for bit.
+    pub cable_limits: Option<([f64; 4], [f64; 4])>,
+    /// Required cable force f (eq. 4) of each load case, in bit order.
+    pub forces: [V3<f64>; 7],
+    /// m·a: how far the inertial cases' forces are from the static one, N.
+    pub inertial: f64,
+    /// The wind force F_w, N, in any horizontal direction with every case
+    /// ([`crate::wind`]); 0 without wind, and then every method runs the
+    /// windless code.
+    pub wind: f64,
+}
+
+impl FourCableEvaluator {
+    /// The rig's constants; `None` unless it has four pulleys.
+    pub fn new(robot: &Robot, motion: &Motion) -> Option<Self> {
+        Some(FourCableEvaluator {
+            pulleys: robot.four_pulleys()?.map(V3::from),
+            tension_min: robot.tension_min,
+            tension_max: robot.tension_max,
+            cable_limits: robot.distinct_limits(),
+            forces: LoadCase::ALL.map(|c| V3::from(required_force(robot, c.acceleration(motion.acceleration)))),
+            inertial: robot.mass * motion.acceleration,
+            wind: crate::wind::force_of(motion.wind),
+        })
+    }
+
     /// Bitmasks of `N` poses at once, one per lane, for four straight cables.
     #[inline(always)]
-    pub(super) fn four_cable_lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {
+    pub fn lane_masks<const N: usize, T: LaneVector<N>>(&self, x: V3<T>) -> [u8; N] {
         let f = self.feasibility::<T>(x);
         let mut masks = [0u8; N];
         for (bit, case) in f.iter().enumerate() {
@@ -117,8 +153,8 @@ impl PoseEvaluator {
         }
     }
 
-    /// [`Self::winch`] for four straight cables.
-    pub(super) fn four_cable_winch(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
+    /// [`PoseEvaluator::winch`] for four straight cables.
+    pub fn winch(&self, x: DVec3, axis: bool, set_offsets: &[V3<f64>]) -> Option<(f64, usize)> {
         if self.wind != 0.0 {
             return self.winch_in_wind(x, axis, set_offsets);
         }
@@ -138,8 +174,8 @@ impl PoseEvaluator {
         Some(worst)
     }
 
-    /// [`Self::binding_wind`] for four straight cables, with wind.
-    pub(super) fn four_cable_binding_wind(&self, x: DVec3, case: usize) -> DVec3 {
+    /// [`PoseEvaluator::binding_wind`] for four straight cables, with wind.
+    pub fn binding_wind(&self, x: DVec3, case: usize) -> DVec3 {
         let (z, defined) = self.zonotope::<f64>(x.into());
         let Some((_, slab, upper)) = z.binding_slab(self.forces[case]).filter(|_| defined && z.full_rank) else {
             return DVec3::ZERO;
@@ -215,7 +251,7 @@ pub(super) fn wind_directions() -> &'static [[f64; 2]] {
     DIRECTIONS.get_or_init(crate::wind::winch_directions)
 }
 
-/// [`PoseEvaluator::beyond`]'s result.
+/// [`FourCableEvaluator::beyond`]'s result.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Beyond<T: Real> {
     pub capability: Capability<T>,

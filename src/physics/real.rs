@@ -100,6 +100,7 @@ scalar_real!(f32);
 /// A [`Real`] made of `N` f64 lanes (the CPU backend's kernel type).
 pub trait LaneVector<const N: usize>: Real {
     fn from_lanes(v: [f64; N]) -> Self;
+    fn lanes(self) -> [f64; N];
     fn mask_lanes(m: Self::Mask) -> [bool; N];
 }
 
@@ -107,6 +108,10 @@ impl LaneVector<LANES> for F64xN {
     #[inline(always)]
     fn from_lanes(v: [f64; LANES]) -> Self {
         F64xN(v)
+    }
+    #[inline(always)]
+    fn lanes(self) -> [f64; LANES] {
+        self.0
     }
     #[inline(always)]
     fn mask_lanes(m: MaskN) -> [bool; LANES] {

@@ -112,6 +112,14 @@ impl LaneVector<4> for F64x4 {
     }
 
     #[inline(always)]
+    fn lanes(self) -> [f64; 4] {
+        let mut v = [0.0; 4];
+        // SAFETY: see the module documentation.
+        unsafe { _mm256_storeu_pd(v.as_mut_ptr(), self.0) };
+        v
+    }
+
+    #[inline(always)]
     fn mask_lanes(m: Mask4) -> [bool; 4] {
         // SAFETY: see the module documentation.
         let bits = unsafe { _mm256_movemask_pd(m.0) };
@@ -212,6 +220,14 @@ impl LaneVector<8> for F64x8 {
     fn from_lanes(v: [f64; 8]) -> Self {
         // SAFETY: see the module documentation.
         F64x8(unsafe { _mm512_loadu_pd(v.as_ptr()) })
+    }
+
+    #[inline(always)]
+    fn lanes(self) -> [f64; 8] {
+        let mut v = [0.0; 8];
+        // SAFETY: see the module documentation.
+        unsafe { _mm512_storeu_pd(v.as_mut_ptr(), self.0) };
+        v
     }
 
     #[inline(always)]

@@ -130,7 +130,7 @@ pub struct BoundaryInset {
 pub(super) fn boundary_insets(scenario: &Scenario) -> Vec<BoundaryInset> {
     let eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
     let six_axis = |x: DVec3| Workspace::Dynamic.at(&eval, x);
-    let isotropic = |x: DVec3| eval.beyond_at(x, &[]).isotropic;
+    let isotropic = |x: DVec3| eval.beyond_at(x, &[]).is_some_and(|b| b.isotropic);
     let (lo, hi) = scenario.robot.pulley_bounds();
     let centre = DVec3::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), 0.0);
     let reach = (hi - lo).length();

@@ -73,7 +73,7 @@ fn prepare(scenario: &Scenario, options: GpuOptions, offsets: &[V3<f32>], limits
     let overrides =
         Overrides { margin: options.margin, isotropic: options.isotropic, capability: options.capability, set: !offsets.is_empty() };
     let plan = plan_slabs(&grid, limits, overrides.wide(), options.max_slab_points)?;
-    let base = FeasibilityParams::new(scenario, offsets.len());
+    let base = FeasibilityParams::new(scenario, offsets.len()).ok_or_else(|| crate::error::Error::Internal(format!("the four-cable kernel got a rig of {} pulleys", scenario.robot.pulleys.len())))?;
     let dispatches = slab_dispatches(&plan, grid.nx as u64, &base, limits.max_compute_workgroups_per_dimension as u64);
     Ok(Prepared { overrides, set_offsets: twin::set_buffer(offsets), plan, dispatches })
 }

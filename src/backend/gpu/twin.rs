@@ -22,9 +22,9 @@ use rayon::prelude::*;
 
 use crate::config::Scenario;
 use crate::load::{ISOTROPIC_BIT, LoadCase};
-use crate::physics::pose::set_offsets;
+use crate::physics::pose::{FourCableEvaluator, set_offsets};
 use crate::physics::zonotope::PAIR_EPS_SQ;
-use crate::physics::{PoseEvaluator, RANK_EPS, Real, V3};
+use crate::physics::{RANK_EPS, Real, V3};
 
 /// The WGSL `Params` struct (uniform layout: 16-byte aligned arrays first).
 #[repr(C)]
@@ -71,11 +71,12 @@ const _: () = assert!(std::mem::size_of::<FeasibilityParams>().is_multiple_of(16
 /// platform's position is then `index · spacing`, small numbers that f32
 /// holds exactly for dyadic spacings, and cable vectors lose nothing to the
 /// rig's absolute coordinates.
-pub fn relative_evaluator(scenario: &Scenario) -> PoseEvaluator {
-    let mut eval = PoseEvaluator::new(&scenario.robot, &scenario.motion);
+/// `None` unless the rig has four pulleys.
+pub fn relative_evaluator(scenario: &Scenario) -> Option<FourCableEvaluator> {
+    let mut eval = FourCableEvaluator::new(&scenario.robot, &scenario.motion)?;
     let o = V3::from(scenario.grid.origin);
     eval.pulleys = eval.pulleys.map(|b| b - o);
-    eval
+    Some(eval)
 }
 
 /// The bit of the load case with `LoadCase::axis_sign() == (axis, sign)`.
@@ -88,11 +89,12 @@ fn bit_of(axis: usize, sign: f64) -> u32 {
 
 impl FeasibilityParams {
     /// Parameters for the whole grid (slab fields zero; see [`Self::for_slab`]),
-    /// with `set_points` offsets in the set buffer ([`set_offsets_f32`]).
-    pub fn new(scenario: &Scenario, set_points: usize) -> Self {
-        let eval = relative_evaluator(scenario);
+    /// with `set_points` offsets in the set buffer ([`set_offsets_f32`]);
+    /// `None` unless the rig has four pulleys.
+    pub fn new(scenario: &Scenario, set_points: usize) -> Option<Self> {
+        let eval = relative_evaluator(scenario)?;
         let v4 = |v: V3<f64>, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
-        FeasibilityParams {
+        Some(FeasibilityParams {
             pulleys: eval.pulleys.map(|b| v4(b, 0.0)),
             axis_bits: [0, 1, 2].map(|axis| [bit_of(axis, 1.0), bit_of(axis, -1.0), 0, 0]),
             static_bit: [bit_of(0, 0.0), 0, 0, 0],
@@ -113,7 +115,7 @@ impl FeasibilityParams {
             set_count: set_points.max(1) as u32,
             wind_force: eval.wind as f32,
             _pad: 0,
-        }
+        })
     }
 }
 
@@ -264,7 +266,7 @@ struct Kernel<'a> {
     overrides: Overrides,
     /// Pulleys, tension limits, f_0 and m·a of `params`, widened to f64
     /// (exactly: the f32 physics rounds them back to the same f32).
-    eval: PoseEvaluator,
+    eval: FourCableEvaluator,
     /// The first `set_count` offsets of binding 5 (at least one: the shader
     /// reads `set_offsets[0]` whatever the count).
     offsets: Vec<V3<f32>>,
@@ -295,7 +297,7 @@ impl<'a> Kernel<'a> {
             e[axis] = sign * inertial;
             f0 + V3::new(e[0], e[1], e[2])
         });
-        let eval = PoseEvaluator {
+        let eval = FourCableEvaluator {
             pulleys: params.pulleys.map(v3),
             tension_min: params.tension_min as f64,
             tension_max: params.tension_max as f64,
@@ -303,7 +305,6 @@ impl<'a> Kernel<'a> {
             forces,
             inertial,
             wind: params.wind_force as f64,
-            physics: crate::physics::pose::ModelPhysics::FourStraight,
         };
         let count = params.set_count.max(1) as usize;
         let offsets = if overrides.set { set_offsets[..count].iter().map(|o| V3::new(o[0], o[1], o[2])).collect() } else { Vec::new() };
@@ -506,7 +507,7 @@ pub(super) mod tests {
 
     /// The twin as it was before it took the shader's buffers: node (i, j, k)
     /// from the scenario's evaluator, every output computed.
-    fn node_reference(eval: &PoseEvaluator, offsets: &[V3<f32>], spacing: f32, i: usize, j: usize, k: usize) -> TwinNode {
+    fn node_reference(eval: &FourCableEvaluator, offsets: &[V3<f32>], spacing: f32, i: usize, j: usize, k: usize) -> TwinNode {
         let x = V3::new(i as f32 * spacing, j as f32 * spacing, k as f32 * spacing);
         let feasible = eval.feasibility_by_facets::<f32>(x);
         let mut mask = feasible.iter().enumerate().fold(0u8, |m, (bit, ok)| m | ((*ok as u8) << bit));
@@ -548,13 +549,13 @@ pub(super) mod tests {
         // dispatch is node (i, j, k) = (n % nx, n / nx % ny, n / (nx·ny)).
         let s = scenario(37, 29, 23);
         let offsets = set_offsets_f32(&s);
-        let params = FeasibilityParams::new(&s, offsets.len());
+        let params = FeasibilityParams::new(&s, offsets.len()).unwrap();
         let points = s.grid.len() as u32;
         let groups = points.div_ceil(WORKGROUP);
         let params = params.for_slab(0, points, groups);
         let all = Overrides { margin: true, isotropic: true, capability: true, set: true };
         let b = dispatch_slab(&params, &set_buffer(&offsets), all, [groups, 1]);
-        let eval = relative_evaluator(&s);
+        let eval = relative_evaluator(&s).unwrap();
         let g = s.grid;
         let mut feasible = 0;
         for n in 0..g.len() {
@@ -576,7 +577,7 @@ pub(super) mod tests {
         let offsets = set_offsets_f32(&s);
         let points = s.grid.len() as u32;
         let groups = points.div_ceil(WORKGROUP);
-        let params = FeasibilityParams::new(&s, offsets.len()).for_slab(0, points, groups);
+        let params = FeasibilityParams::new(&s, offsets.len()).unwrap().for_slab(0, points, groups);
         let set = set_buffer(&offsets);
         let all = Overrides { margin: true, isotropic: true, capability: true, set: true };
         let reference = dispatch_slab(&params, &set, all, [groups, 1]);
@@ -631,7 +632,7 @@ pub(super) mod tests {
         let offsets = set_offsets_f32(&s);
         let points = s.grid.len() as u32;
         assert_eq!(points.div_ceil(WORKGROUP), 7);
-        let base = FeasibilityParams::new(&s, offsets.len());
+        let base = FeasibilityParams::new(&s, offsets.len()).unwrap();
         let set = set_buffer(&offsets);
         let all = Overrides { margin: true, isotropic: true, capability: true, set: true };
         let flat = dispatch_slab(&base.for_slab(0, points, 7), &set, all, [7, 1]);

@@ -156,8 +156,14 @@ impl SagEvaluator {
     /// distributions of the static case and (with `axis`) the six axis
     /// cases, and its cable; `None` where one of them is not held.
     pub fn winch(&self, x: DVec3, axis: bool) -> Option<(f64, usize)> {
-        let pose = self.pose(x);
         let cases = if axis { 7 } else { 1 };
+        // A case not held has no distribution: decided first, by the
+        // certified decisions that stop at the first failing case, rather
+        // than by a least-norm search that cannot converge inside the limits.
+        if !self.holds_all(x, (1u8 << cases) - 1) {
+            return None;
+        }
+        let pose = self.pose(x);
         let mut worst = (f64::NEG_INFINITY, 0);
         for case in 0..cases {
             let states = self.distribution(&pose, x, case)?;

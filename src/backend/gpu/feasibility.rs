@@ -134,9 +134,6 @@ impl MaskKernel for FourCables {
     const WHAT: &'static str = "feasibility";
     /// Bindings 2–4: margins, static margins, aux words; 5: the set.
     const BINDINGS: Bindings = Bindings { outputs: 3, inputs: 1 };
-    fn constants(overrides: &Overrides) -> Vec<(&'static str, f64)> {
-        overrides.constants().to_vec()
-    }
 }
 
 /// Timings of one run, s.

@@ -117,9 +117,6 @@ impl MaskKernel for ManyCables {
     const WHAT: &'static str = "m-cable";
     /// Binding 2: the dynamic margin.
     const BINDINGS: Bindings = Bindings { outputs: 1, inputs: 0 };
-    fn constants(overrides: &ManyOverrides) -> Vec<(&'static str, f64)> {
-        overrides.constants().to_vec()
-    }
 }
 
 impl ManyCablePipeline {

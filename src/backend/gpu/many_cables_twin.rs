@@ -9,6 +9,7 @@
 //! arithmetic and mask packing as [`super::twin::dispatch`].
 //! `tests/gpu_many_cables.rs` holds a GPU's words against it bit for bit.
 
+use super::mask_pipeline::PipelineConstants;
 use bytemuck::{Pod, Zeroable};
 
 use super::twin::{dispatch_workgroups, divmod};
@@ -102,9 +103,9 @@ pub struct ManyOverrides {
     pub fixed_cables: u32,
 }
 
-impl ManyOverrides {
-    pub fn constants(&self) -> [(&'static str, f64); 2] {
-        [("WRITE_MARGIN", if self.margin { 1.0 } else { 0.0 }), ("FIXED_CABLES", self.fixed_cables as f64)]
+impl PipelineConstants for ManyOverrides {
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        vec![("WRITE_MARGIN", if self.margin { 1.0 } else { 0.0 }), ("FIXED_CABLES", self.fixed_cables as f64)]
     }
 }
 

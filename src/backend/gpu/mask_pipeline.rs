@@ -216,7 +216,7 @@ pub trait MaskKernel {
     /// twin read it.
     type Params: SlabParams;
     /// The pipeline-creation constants: one pipeline is compiled per value.
-    type Overrides: std::hash::Hash + Eq + Clone;
+    type Overrides: PipelineConstants;
     /// The shader's file name, for labels.
     const FILE: &'static str;
     /// Its source with the prelude joined in front ([`super::shader_source`]).
@@ -225,8 +225,12 @@ pub trait MaskKernel {
     const WHAT: &'static str;
     /// Its bindings after the masks.
     const BINDINGS: Bindings;
-    /// The override constants of `overrides`, by their WGSL names.
-    fn constants(overrides: &Self::Overrides) -> Vec<(&'static str, f64)>;
+}
+
+/// A kernel's override constants (WGSL `override`), one pipeline per value.
+pub trait PipelineConstants: std::hash::Hash + Eq + Clone {
+    /// The constants by their WGSL names.
+    fn constants(&self) -> Vec<(&'static str, f64)>;
 }
 
 /// A compiled [`MaskKernel`] and its pipelines, one per override value,
@@ -244,7 +248,7 @@ impl<K: MaskKernel> Kernel<K> {
 
     /// The pipeline of `overrides`, compiled on first use.
     pub fn pipeline(&self, ctx: &GpuContext, overrides: &K::Overrides) -> Result<wgpu::ComputePipeline> {
-        self.base.pipeline(ctx, &self.pipelines, overrides, &K::constants(overrides))
+        self.base.pipeline(ctx, &self.pipelines, overrides, &overrides.constants())
     }
 
     /// [`MaskPipeline::run`] of `dispatches` on the pipeline of `overrides`.

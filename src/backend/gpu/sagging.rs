@@ -110,9 +110,6 @@ impl MaskKernel for HeavyCables {
     const WHAT: &'static str = "heavy-cable";
     /// Binding 2: the probe.
     const BINDINGS: Bindings = Bindings { outputs: 1, inputs: 0 };
-    fn constants(overrides: &SagOverrides) -> Vec<(&'static str, f64)> {
-        overrides.constants().to_vec()
-    }
 }
 
 /// Little-endian bytes as words.

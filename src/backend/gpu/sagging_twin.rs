@@ -33,6 +33,7 @@
 //! that contracts a·b + c into an FMA rounds differently, and the tests say
 //! so.
 
+use super::mask_pipeline::PipelineConstants;
 use bytemuck::{Pod, Zeroable};
 
 use super::twin::divmod;
@@ -238,9 +239,9 @@ pub struct SagOverrides {
     pub probe: bool,
 }
 
-impl SagOverrides {
-    pub fn constants(&self) -> [(&'static str, f64); 1] {
-        [("WRITE_PROBE", if self.probe { 1.0 } else { 0.0 })]
+impl PipelineConstants for SagOverrides {
+    fn constants(&self) -> Vec<(&'static str, f64)> {
+        vec![("WRITE_PROBE", if self.probe { 1.0 } else { 0.0 })]
     }
 }
 

@@ -17,6 +17,7 @@
 //! buffers against it bit for bit; the unit tests of
 //! [`super::feasibility`] cut grids into slabs on the CPU with it.
 
+use super::mask_pipeline::PipelineConstants;
 use bytemuck::{Pod, Zeroable};
 use rayon::prelude::*;
 
@@ -156,18 +157,19 @@ pub struct Overrides {
     pub set: bool,
 }
 
-impl Overrides {
-    /// The pipeline constants, by their WGSL names.
-    pub fn constants(&self) -> [(&'static str, f64); 4] {
+impl PipelineConstants for Overrides {
+    fn constants(&self) -> Vec<(&'static str, f64)> {
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
-        [
+        vec![
             ("WRITE_MARGIN", flag(self.margin)),
             ("ISOTROPIC", flag(self.isotropic)),
             ("WRITE_CAPABILITY", flag(self.capability)),
             ("WRITE_SET", flag(self.set)),
         ]
     }
+}
 
+impl Overrides {
     /// Whether `aux` is written.
     pub fn aux(&self) -> bool {
         self.capability || self.set

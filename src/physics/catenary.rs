@@ -26,8 +26,8 @@ pub struct Catenary {
 /// ([`Catenary::admissible`]), or why it has none.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Admissible {
-    /// H in [lo, hi], N, with V at each end, N.
-    Interval { lo: f64, hi: f64, v_lo: f64, v_hi: f64 },
+    /// H in [lo, hi], N, with V at each end, N, and V′ = dV/dH there.
+    Interval { lo: f64, hi: f64, v_lo: f64, v_hi: f64, slope_lo: f64, slope_hi: f64 },
     /// Its largest tension exceeds t_max whatever H: the least it can have, N.
     OwnWeight { least_tension: f64 },
     /// Its lowest tension stays below t_min within t_max.
@@ -155,17 +155,19 @@ impl Catenary {
         (CableState { horizontal: h, vertical, tension_platform, tension_pulley, tension_lowest, length }, x, s, ds, sh)
     }
 
-    /// The largest tension along the cable and its slope in H, at `h`.
+    /// The largest tension along the cable and its slope in H, at `h`,
+    /// with dV/dH.
     #[inline]
-    fn highest_and_slope(&self, h: f64) -> (CableState, f64, f64) {
+    fn highest_and_slope(&self, h: f64) -> (CableState, f64, f64, f64) {
         let (s, dv, dtop) = self.state_and_slopes(h);
         let slope = if s.tension_pulley >= s.tension_platform { (h + (s.vertical + self.weight * s.length) * dtop) / s.tension_pulley } else { (h + s.vertical * dv) / s.tension_platform };
-        (s, s.tension_highest(), slope)
+        (s, s.tension_highest(), slope, dv)
     }
 
-    /// The lowest tension along the cable and its slope in H, at `h`.
+    /// The lowest tension along the cable and its slope in H, at `h`,
+    /// with dV/dH.
     #[inline]
-    fn lowest_and_slope(&self, h: f64) -> (CableState, f64) {
+    fn lowest_and_slope(&self, h: f64) -> (CableState, f64, f64) {
         let (s, dv, dtop) = self.state_and_slopes(h);
         let top = s.vertical + self.weight * s.length;
         let slope = if s.vertical <= 0.0 && top >= 0.0 {
@@ -175,7 +177,7 @@ impl Catenary {
         } else {
             (h + top * dtop) / s.tension_pulley
         };
-        (s, slope)
+        (s, slope, dv)
     }
 
     /// V(H), N (eq. S1).
@@ -268,7 +270,7 @@ impl Catenary {
                 (_, false) if s.vertical > 0.0 || inside_span => (-s.vertical, -dv),
                 _ => (-room, 0.0),
             };
-            inside.keep(s, value);
+            inside.keep(s, dv, value);
             (value, slope)
         };
         // The parabola's estimate: a cable of weight w and horizontal
@@ -323,7 +325,7 @@ impl Catenary {
         // the state there is taken from the search, not computed again.
         let inside = Inside::default();
         let Some(hi) = self.upper_end_by_newton(t_max, &inside) else { return self.admissible_by_search(t_min, t_max, room) };
-        let at_hi = inside.state_at(self, hi);
+        let (at_hi, slope_hi) = inside.state_at(self, hi);
         if t_min - at_hi.tension_lowest > 0.0 {
             // The lowest tension increases with H: below t_min at the top of
             // the interval, it is everywhere.
@@ -338,26 +340,26 @@ impl Catenary {
         // dips too low there, then the slack root where the largest tension
         // exceeds t_max at that point.
         let under = |h: f64| {
-            let (s, slope) = self.lowest_and_slope(h);
-            inside.keep(s, t_min - s.tension_lowest);
+            let (s, slope, dv) = self.lowest_and_slope(h);
+            inside.keep(s, dv, t_min - s.tension_lowest);
             (t_min - s.tension_lowest, -slope)
         };
         let chord = hyp(self.span, self.rise);
         let t_lo = if t_min <= 0.0 { floor } else { newton_root(hi, floor, (t_min * self.span / chord).clamp(floor, hi), under) };
-        let mut at_lo = inside.state_at(self, t_lo);
+        let (mut at_lo, mut slope_lo) = inside.state_at(self, t_lo);
         if self.drop_of(&at_lo) - room > 0.0 {
             let h = self.floor_by_newton(room, t_lo, hi, &inside);
-            at_lo = inside.state_at(self, h);
+            (at_lo, slope_lo) = inside.state_at(self, h);
         }
         if at_lo.tension_highest() <= t_max {
             // Within t_max at the lower end and at hi, so in between (the
             // largest tension is U-shaped).
-            return Admissible::Interval { lo: at_lo.horizontal, hi, v_lo: at_lo.vertical, v_hi: at_hi.vertical };
+            return Admissible::Interval { lo: at_lo.horizontal, hi, v_lo: at_lo.vertical, v_hi: at_hi.vertical, slope_lo, slope_hi };
         }
         // The slack root of the largest tension lies between the two.
         let over = |h: f64| self.state(h).tension_highest() - t_max;
-        let lo = self.state(root(at_lo.horizontal, hi, over, false));
-        Admissible::Interval { lo: lo.horizontal, hi, v_lo: lo.vertical, v_hi: at_hi.vertical }
+        let (lo, slope_lo, _) = self.state_and_slopes(root(at_lo.horizontal, hi, over, false));
+        Admissible::Interval { lo: lo.horizontal, hi, v_lo: lo.vertical, v_hi: at_hi.vertical, slope_lo, slope_hi }
     }
 
     /// [`Self::admissible`] from the searched interval.
@@ -367,7 +369,7 @@ impl Catenary {
             Ok(None) => Admissible::Slack,
             Ok(Some((lo, hi))) => match self.clearance_floor(room, lo, hi) {
                 None => Admissible::Ground,
-                Some(lo) => Admissible::Interval { lo, hi, v_lo: self.vertical(lo), v_hi: self.vertical(hi) },
+                Some(lo) => Admissible::Interval { lo, hi, v_lo: self.vertical(lo), v_hi: self.vertical(hi), slope_lo: self.vertical_slope(lo), slope_hi: self.vertical_slope(hi) },
             },
         }
     }
@@ -381,8 +383,8 @@ impl Catenary {
         // The straight cable's H at t_max, less half the weight of its rise.
         let start = ((t_max - 0.5 * self.weight * self.rise.abs()) * self.span / chord).clamp(2.0 * floor, t_max);
         let over = |h: f64| {
-            let (s, t, slope) = self.highest_and_slope(h);
-            inside.keep(s, t - t_max);
+            let (s, t, slope, dv) = self.highest_and_slope(h);
+            inside.keep(s, dv, t - t_max);
             (t - t_max, slope)
         };
         newton_root_from_above(floor, t_max, start, over)
@@ -416,7 +418,7 @@ impl Catenary {
             return None;
         }
         let under = |h: f64| {
-            let (s, slope) = self.lowest_and_slope(h);
+            let (s, slope, _) = self.lowest_and_slope(h);
             (t_min - s.tension_lowest, -slope)
         };
         let (g_floor, _) = under(floor);
@@ -562,25 +564,28 @@ impl Catenary {
     }
 }
 
-/// The state at the last point a root search evaluated inside (g ≤ 0):
-/// the point [`newton_root`] and [`newton_root_from_above`] return.
+/// The state and dV/dH at the last point a root search evaluated inside
+/// (g ≤ 0): the point [`newton_root`] and [`newton_root_from_above`] return.
 #[derive(Default)]
-struct Inside(std::cell::Cell<Option<CableState>>);
+struct Inside(std::cell::Cell<Option<(CableState, f64)>>);
 
 impl Inside {
-    /// Note the state at a point where the search's function is `g`.
-    fn keep(&self, state: CableState, g: f64) {
+    /// Note the state and dV/dH at a point where the search's function is `g`.
+    fn keep(&self, state: CableState, slope: f64, g: f64) {
         if g <= 0.0 {
-            self.0.set(Some(state));
+            self.0.set(Some((state, slope)));
         }
     }
 
-    /// The state at `h`: the kept one when it is at `h` (the same bits as
-    /// computing it), else computed.
-    fn state_at(&self, cable: &Catenary, h: f64) -> CableState {
+    /// The state and dV/dH at `h`: the kept ones when they are at `h` (the
+    /// same bits as computing them), else computed.
+    fn state_at(&self, cable: &Catenary, h: f64) -> (CableState, f64) {
         match self.0.get() {
-            Some(s) if s.horizontal.to_bits() == h.to_bits() => s,
-            _ => cable.state(h),
+            Some((s, slope)) if s.horizontal.to_bits() == h.to_bits() => (s, slope),
+            _ => {
+                let (s, slope, _) = cable.state_and_slopes(h);
+                (s, slope)
+            }
         }
     }
 }

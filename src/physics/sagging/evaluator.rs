@@ -106,7 +106,7 @@ impl SagEvaluator {
             });
             for (b, f) in self.forces.iter().enumerate() {
                 if open >> b & 1 == 1
-                    && let Some(face) = &faces[face_of[b]]
+                    && let Some(face) = &mut faces[face_of[b]]
                     && pose.beyond_the_slope_bound(face, &slopes, f.z)
                 {
                     if stop {

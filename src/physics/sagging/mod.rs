@@ -72,6 +72,11 @@ pub struct SagCable {
     /// V increases with H, so these bound it.
     pub v_lo: f64,
     pub v_hi: f64,
+    /// V′ at `lo` and at `hi` (0 for a vertical cable): with V concave then
+    /// convex, the tangents there and the chord bound V on [lo, hi]
+    /// ([`SagCable::value_bounds`]).
+    pub slope_lo: f64,
+    pub slope_hi: f64,
     /// A vertical cable (the platform right below its pulley) pulls
     /// straight up with any V in this range, N.
     pub vertical: Option<(f64, f64)>,
@@ -106,6 +111,28 @@ impl SagCable {
             let s = sign * (vb - va) / (b - a);
             (s, sign * va - s * a)
         }
+    }
+
+    /// Bounds [lower, upper] of V(h) for h in [lo, hi], from the ends alone:
+    /// V is concave below its inflection and convex above, so
+    /// min(T_hi, C) ≤ V ≤ max(T_lo, C), with T_lo and T_hi its tangents at
+    /// lo and hi and C its chord (a concave part lies above its chords and
+    /// below its tangents, a convex part the reverse, and the inflection's
+    /// value lies between the tangent from the other side and the curve).
+    /// Exact at the ends; nearly so for a taut cable, whose V is nearly
+    /// linear.
+    #[inline]
+    pub(super) fn value_bounds(&self, h: f64) -> (f64, f64) {
+        if h == self.lo {
+            return (self.v_lo, self.v_lo);
+        }
+        if h == self.hi {
+            return (self.v_hi, self.v_hi);
+        }
+        let chord = self.v_lo + (self.v_hi - self.v_lo) * ((h - self.lo) / (self.hi - self.lo));
+        let from_lo = self.v_lo + self.slope_lo * (h - self.lo);
+        let from_hi = self.v_hi - self.slope_hi * (self.hi - h);
+        (from_hi.min(chord), from_lo.max(chord))
     }
 
     /// sign·V at H (a vertical cable: its extreme in that direction).
@@ -162,8 +189,14 @@ impl Vertices {
 pub struct Face {
     fxy: DVec2,
     vertices: Vertices,
-    /// Σ V at the vertices guessed to have the largest and the smallest.
-    guess: (f64, f64),
+    /// The vertices guessed to have the largest and the smallest Σ V.
+    up: usize,
+    down: usize,
+    /// A lower bound of Σ V at `up` and an upper bound at `down`, from each
+    /// cable's ends alone ([`SagCable::value_bounds`]), no evaluation.
+    bounds: (f64, f64),
+    /// Σ V at `up` and `down`, once needed.
+    guess: Option<(f64, f64)>,
     /// Σ V's extremes over every vertex, once needed.
     extremes: Option<Option<VertexExtremes>>,
 }
@@ -212,7 +245,7 @@ impl SagPose {
             let span = to.truncate().length();
             let rise = to.z;
             let catenary = Catenary { span: span.max(VERTICAL_SPAN), rise, weight };
-            let mut cable = SagCable { dir: DVec2::ZERO, catenary, lo: 0.0, hi: 0.0, inflection: 0.0, inflection_slope: 0.0, v_lo: 0.0, v_hi: 0.0, vertical: None };
+            let mut cable = SagCable { dir: DVec2::ZERO, catenary, lo: 0.0, hi: 0.0, inflection: 0.0, inflection_slope: 0.0, v_lo: 0.0, v_hi: 0.0, slope_lo: 0.0, slope_hi: 0.0, vertical: None };
             if until_a_limit && limit.is_some() {
                 return cable;
             }
@@ -246,8 +279,9 @@ impl SagPose {
                 Admissible::OwnWeight { least_tension } => fail(CableLimit::OwnWeight { least_tension }),
                 Admissible::Slack => fail(CableLimit::Slack),
                 Admissible::Ground => fail(CableLimit::Ground),
-                Admissible::Interval { lo, hi, v_lo, v_hi } => {
+                Admissible::Interval { lo, hi, v_lo, v_hi, slope_lo, slope_hi } => {
                     (cable.lo, cable.hi, cable.v_lo, cable.v_hi) = (lo, hi, v_lo, v_hi);
+                    (cable.slope_lo, cable.slope_hi) = (slope_lo, slope_hi);
                     // Found when a branch and bound needs it.
                     cable.inflection = f64::NAN;
                 }
@@ -319,6 +353,39 @@ mod tests {
         let s = p.distribution(f, None).unwrap();
         let sum: DVec3 = (0..4).map(|i| s[i].horizontal * p.cables[i].dir.extend(0.0) + DVec3::Z * s[i].vertical).sum();
         assert!((sum - f).length() < 1e-9 * f.length(), "{sum} vs {f}");
+    }
+
+    /// The ends' bounds of V hold V at every sampled H of every cable's
+    /// interval (V evaluated there, not bounded), and the bounds meet V at
+    /// the ends: random poses of Table 1 and of a tall narrow rig, light and
+    /// heavy cables, rising and falling ones.
+    #[test]
+    fn end_bounds_enclose_the_vertical_force() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(17);
+        let rigs = [Robot::square_pulleys(15.0, 50.0), [DVec3::new(-6.0, -40.0, 30.0), DVec3::new(6.0, -40.0, 8.0), DVec3::new(6.0, 40.0, 30.0), DVec3::new(-6.0, 40.0, 8.0)]];
+        let (mut checked, mut loose) = (0, 0f64);
+        for _ in 0..3000 {
+            let pulleys = rigs[rng.random_range(0..2)];
+            let x = DVec3::new(rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0), rng.random_range(0.0..25.0));
+            let weight = rng.random_range(0.05..2.0) * 9.8;
+            let pose = SagPose::new(&pulleys, x, weight, [rng.random_range(0.0..50.0); 4], [rng.random_range(500.0..3000.0); 4]);
+            for c in pose.cables.iter().filter(|c| c.vertical.is_none() && c.hi > c.lo && c.lo > 0.0) {
+                assert_eq!(c.value_bounds(c.lo), (c.v_lo, c.v_lo));
+                assert_eq!(c.value_bounds(c.hi), (c.v_hi, c.v_hi));
+                for k in 1..64 {
+                    let h = c.lo + (c.hi - c.lo) * (k as f64 / 64.0).powi(2);
+                    let v = c.catenary.vertical(h);
+                    let (lower, upper) = c.value_bounds(h);
+                    let slack = 1e-12 * (v.abs() + c.hi);
+                    assert!(lower <= v + slack && v <= upper + slack, "{x} {c:?} at H = {h}: V = {v} outside [{lower}, {upper}]");
+                    loose = loose.max((upper - lower) / (c.v_hi - c.v_lo).abs().max(1e-9));
+                    checked += 1;
+                }
+            }
+        }
+        // Enough cables had intervals, and the bounds are not all exact (the test can fail).
+        assert!(checked > 100_000 && loose > 1e-3, "{checked} samples, widest bound {loose}");
     }
 
     /// The distribution balances the required force at off-centre poses

@@ -160,14 +160,45 @@ impl SagPose {
                 (best_down, down) = (e, k);
             }
         }
-        let sums = if vertices.n == 0 { (f64::NEG_INFINITY, f64::INFINITY) } else { (self.vertex_sums(&vertices.h[up]).0, self.vertex_sums(&vertices.h[down]).1) };
-        Face { fxy, vertices, guess: sums, extremes: None }
+        let bounds = if vertices.n == 0 { (f64::NEG_INFINITY, f64::INFINITY) } else { self.vertex_sum_bounds(&vertices.h[up], &vertices.h[down]) };
+        Face { fxy, vertices, up, down, bounds, guess: None, extremes: None }
+    }
+
+    /// A lower bound of Σ V (reaching up) at `up` and an upper bound
+    /// (reaching down) at `down`, from each cable's ends alone, less and
+    /// more 10⁻¹² of the largest t_max for rounding: what certifies most
+    /// faces without evaluating a catenary.
+    fn vertex_sum_bounds(&self, up: &[f64; 4], down: &[f64; 4]) -> (f64, f64) {
+        let (mut lower, mut upper) = (0.0, 0.0);
+        for (i, c) in self.cables.iter().enumerate() {
+            if c.vertical.is_some() {
+                lower += c.v_hi;
+                upper += c.v_lo;
+            } else {
+                lower += c.value_bounds(up[i]).0;
+                upper += c.value_bounds(down[i]).1;
+            }
+        }
+        let slack = 1e-12 * self.tolerance / TOLERANCE_REL;
+        (lower - slack, upper + slack)
+    }
+
+    /// Σ V at the guessed vertices, evaluated once.
+    fn guess(&self, face: &mut Face) -> (f64, f64) {
+        *face.guess.get_or_insert_with(|| {
+            if face.vertices.n == 0 {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            } else {
+                (self.vertex_sums(&face.vertices.h[face.up]).0, self.vertex_sums(&face.vertices.h[face.down]).1)
+            }
+        })
     }
 
     /// The decision for f_z on `face` from its vertices where they settle
     /// it, as [`Self::vertex_decision`] decides from all of them, but with
-    /// Σ V first at the guessed vertices only: held where the guesses
-    /// already bracket f_z; not held where P is empty; else every vertex,
+    /// Σ V first at the guessed vertices only: held where their bounds, and
+    /// then their values, already bracket f_z; not held where P is empty;
+    /// else every vertex,
     /// then `None` where only a branch and bound can tell. The caller has
     /// ruled out f_z beyond Σ V at the box's ends ([`Self::end_sums`],
     /// before P's vertices are built).
@@ -175,7 +206,12 @@ impl SagPose {
         if face.vertices.n == 0 {
             return Some(false);
         }
-        let (top, bottom) = (face.guess.0 >= fz, face.guess.1 <= fz);
+        if face.bounds.0 >= fz && face.bounds.1 <= fz {
+            // Held: the guessed vertices bracket f_z by their bounds already.
+            return Some(true);
+        }
+        let guess = self.guess(face);
+        let (top, bottom) = (guess.0 >= fz, guess.1 <= fz);
         if top && bottom {
             return Some(true);
         }
@@ -207,10 +243,11 @@ impl SagPose {
     /// V_i(hi_i) − s_i·(hi_i − H) ≥ V_i(H) ≥ V_i(lo_i) + s_i·(H − lo_i), s_i a
     /// lower bound of V_i′ on [lo_i, hi_i] ([`Catenary::least_slope_on`]):
     /// the bounds' extremes over P are at its vertices.
-    pub(super) fn beyond_the_slope_bound(&self, face: &Face, slopes: &[f64; 4], fz: f64) -> bool {
+    pub(super) fn beyond_the_slope_bound(&self, face: &mut Face, slopes: &[f64; 4], fz: f64) -> bool {
         let linear = |h: &[f64; 4]| (0..4).map(|i| slopes[i] * h[i]).sum::<f64>();
+        let top_guess = self.guess(face).0;
         let vertices = face.vertices.iter();
-        if fz > face.guess.0 {
+        if fz > top_guess {
             let top: f64 = self.cables.iter().zip(slopes).map(|(c, s)| c.v_hi - s * c.hi).sum();
             top + vertices.map(|h| linear(&h)).fold(f64::NEG_INFINITY, f64::max) < fz
         } else {

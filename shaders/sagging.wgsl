@@ -12,8 +12,9 @@
 // The algorithm is the f64 reference's (`physics::sagging`,
 // `physics::catenary`): per cable, the interval [lo, hi] of horizontal
 // tensions H within the limits (golden-section search for the least
-// largest tension in ln H until one H is within t_max, then bisections;
-// the lowest point at or above the ground) and, when a branch and bound
+// largest tension in ln H until one H is within t_max, then each end by
+// the Illinois regula falsi, as the reference's search does; the lowest
+// point at or above the ground) and, when a branch and bound
 // needs it, V(H)'s inflection (golden-section
 // search on V'(H)); per load case, the vertices of the
 // polygon P of H that make the horizontal force, a quick decision where Σ V
@@ -78,7 +79,7 @@ const MAX_BOXES: u32 = 512u;
 const STACK: u32 = 48u;
 const GOLDEN_STEPS: u32 = 40u;
 const INFLECTION_STEPS: u32 = 32u;
-const BISECT_STEPS: u32 = 32u;
+const ROOT_STEPS: u32 = 40u;
 
 // Exact f32 values (`sagging_twin::CONSTANTS`).
 const X_MAX: f32 = 24.0;
@@ -88,6 +89,7 @@ const PARALLEL: f32 = 9.999999974752427078783512115478515625e-7;
 const NARROW: f32 = 9.999999974752427078783512115478515625e-7;
 const TINY: f32 = 1.0000000031710768509710513471352647538147514756461109453056224083411507308483123779296875e-30;
 const GOLDEN: f32 = 0.61803400516510009765625;
+const ROOT_WIDTH: f32 = 2.384185791015625e-7;
 const INV_LN2: f32 = 1.44269502162933349609375;
 const LN2_HI: f32 = 0.693359375;
 const LN2_LO: f32 = -0.000212194441701285541057586669921875;
@@ -136,6 +138,11 @@ struct Cables {
     inflection: vec4<f32>,
     vlo: vec4<f32>,
     vhi: vec4<f32>,
+    // V and V' at lo and at hi (a cable that is not vertical).
+    elo: vec4<f32>,
+    ehi: vec4<f32>,
+    slo: vec4<f32>,
+    shi: vec4<f32>,
     // Bit i: cable i is vertical.
     vertical: u32,
 }
@@ -301,53 +308,70 @@ fn slope(c: Cat, h: f32) -> f32 {
 // How far below the platform the node's cables may dip, m.
 var<private> ground_room: f32;
 
-// The tests of the bisections: 0, the largest tension within t_max; 1, the
-// lowest tension at least t_min; 2, the lowest point off the ground.
-fn within(c: Cat, h: f32, test: u32) -> bool {
+// How far `h` is outside a limit (<= 0 inside): 0, the largest tension
+// over t_max; 1, t_min over the lowest tension; 2, the lowest point's drop
+// below the platform over ground_room.
+fn excess(c: Cat, h: f32, test: u32) -> f32 {
     let s = state(c, h);
     if (test == 0u) {
-        return s.highest <= params.tension_max;
+        return s.highest - params.tension_max;
     }
     if (test == 1u) {
-        return s.lowest >= params.tension_min;
+        return params.tension_min - s.lowest;
     }
-    return drop_below(s, h) <= ground_room;
+    return drop_below(s, h) - ground_room;
 }
 
-// `sagging_twin::bisect_up`.
-fn bisect_up(c: Cat, a_in: f32, b_in: f32, test: u32) -> f32 {
-    if (within(c, a_in, test)) {
-        return a_in;
-    }
+// `sagging_twin::root`: the end of {excess <= 0} in [a, b] by the Illinois
+// variant of regula falsi (the f64 reference's `catenary::root`), to
+// ROOT_WIDTH of H; the smallest such H when `rising` is false (the excess
+// falls through 0), the largest when it rises.
+fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool) -> f32 {
     var a = a_in;
     var b = b_in;
-    for (var n = 0u; n < BISECT_STEPS; n++) {
-        let m = 0.5 * (a + b);
-        if (within(c, m, test)) {
-            b = m;
-        } else {
+    var ga = excess(c, a, test);
+    var gb = excess(c, b, test);
+    if (rising) {
+        let t = a;
+        a = b;
+        b = t;
+        let tg = ga;
+        ga = gb;
+        gb = tg;
+    }
+    if (ga <= 0.0) {
+        return a;
+    }
+    if (gb > 0.0) {
+        return b;
+    }
+    var side = 0;
+    for (var n = 0u; n < ROOT_STEPS; n++) {
+        if (abs(b - a) <= ROOT_WIDTH * max_of(abs(a), abs(b))) {
+            break;
+        }
+        var m = b - gb * (b - a) / (gb - ga);
+        if (!(m > min_of(a, b) && m < max_of(a, b))) {
+            m = 0.5 * (a + b);
+        }
+        let gm = excess(c, m, test);
+        if (gm > 0.0) {
             a = m;
+            ga = gm;
+            if (side == -1) {
+                gb = gb * 0.5;
+            }
+            side = -1;
+        } else {
+            b = m;
+            gb = gm;
+            if (side == 1) {
+                ga = ga * 0.5;
+            }
+            side = 1;
         }
     }
     return b;
-}
-
-// `sagging_twin::bisect_down`.
-fn bisect_down(c: Cat, a_in: f32, b_in: f32, test: u32) -> f32 {
-    if (within(c, b_in, test)) {
-        return b_in;
-    }
-    var a = a_in;
-    var b = b_in;
-    for (var n = 0u; n < BISECT_STEPS; n++) {
-        let m = 0.5 * (a + b);
-        if (within(c, m, test)) {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    return a;
 }
 
 // `Pose::interval` (with `ground_room` set): x = (lo, hi) and z = 0, or
@@ -392,21 +416,21 @@ fn interval(c: Cat) -> vec3<f32> {
     if (t_best > t_max) {
         return vec3<f32>(0.0, 0.0, f32(FAIL_OWN_WEIGHT));
     }
-    let lo_t = bisect_up(c, floor_h, h_best, 0u);
-    let hi_t = bisect_down(c, h_best, t_max, 0u);
+    let lo_t = root(c, floor_h, h_best, 0u, false);
+    let hi_t = root(c, h_best, t_max, 0u, true);
     let t_min = params.tension_min;
     var lo = lo_t;
     if (!(state(c, lo_t).lowest >= t_min)) {
         if (state(c, hi_t).lowest < t_min) {
             return vec3<f32>(0.0, 0.0, f32(FAIL_SLACK));
         }
-        lo = bisect_up(c, lo_t, hi_t, 1u);
+        lo = root(c, lo_t, hi_t, 1u, false);
     }
     // `Catenary::clearance_floor`: the drop decreases with H.
-    if (!within(c, hi_t, 2u)) {
+    if (excess(c, hi_t, 2u) > 0.0) {
         return vec3<f32>(0.0, 0.0, f32(FAIL_GROUND));
     }
-    return vec3<f32>(bisect_up(c, lo, hi_t, 2u), hi_t, 0.0);
+    return vec3<f32>(root(c, lo, hi_t, 2u, false), hi_t, 0.0);
 }
 
 // `Pose::inflection`.
@@ -472,6 +496,10 @@ fn setup(x: vec3<f32>) -> vec2<u32> {
         cab.inflection[i] = 0.0;
         cab.vlo[i] = 0.0;
         cab.vhi[i] = 0.0;
+        cab.elo[i] = 0.0;
+        cab.ehi[i] = 0.0;
+        cab.slo[i] = 0.0;
+        cab.shi[i] = 0.0;
         var code = 0u;
         if (span < VERTICAL_SPAN) {
             let t_min = max_of(params.tension_min, 0.0);
@@ -498,6 +526,10 @@ fn setup(x: vec3<f32>) -> vec2<u32> {
                 // The inflection is found when a branch and bound needs it.
                 cab.lo[i] = r.x;
                 cab.hi[i] = r.y;
+                cab.elo[i] = vertical_force(c, r.x);
+                cab.ehi[i] = vertical_force(c, r.y);
+                cab.slo[i] = slope(c, r.x);
+                cab.shi[i] = slope(c, r.y);
             }
         }
         digest = mix(digest, bitcast<u32>(cab.lo[i]));
@@ -756,10 +788,99 @@ fn search(full_lo: vec4<f32>, full_hi: vec4<f32>, fxy: vec2<f32>, sign: f32, goa
     return false;
 }
 
+// `Pose::end_bounds`: bounds (lower, upper) of V_i(h) from the ends of its
+// interval: the tangents there and the chord enclose a V that is concave
+// then convex.
+fn end_bounds(i: u32, h: f32) -> vec2<f32> {
+    let lo = cab.lo[i];
+    let hi = cab.hi[i];
+    if (h == lo) {
+        return vec2<f32>(cab.elo[i], cab.elo[i]);
+    }
+    if (h == hi) {
+        return vec2<f32>(cab.ehi[i], cab.ehi[i]);
+    }
+    let chord = cab.elo[i] + (cab.ehi[i] - cab.elo[i]) * ((h - lo) / (hi - lo));
+    let from_lo = cab.elo[i] + cab.slo[i] * (h - lo);
+    let from_hi = cab.ehi[i] - cab.shi[i] * (hi - h);
+    return vec2<f32>(min_of(from_hi, chord), max_of(from_lo, chord));
+}
+
+// `Pose::decide_by_ends`: 1 held, 0 not held, 2 open, from the cables' ends
+// alone (no V at a vertex): Σ V beyond its values at the box's ends where
+// every cable rises to its pulley (each V then increases with H), then the
+// vertices' end bounds bracketing f_z by half of τ.
+fn decide_by_ends(fxy: vec2<f32>, fz: f32) -> u32 {
+    var rising = true;
+    var end_top = 0.0;
+    var end_bottom = 0.0;
+    for (var i = 0u; i < 4u; i++) {
+        if (is_vertical(i)) {
+            end_top += cab.vhi[i];
+            end_bottom += cab.vlo[i];
+        } else {
+            rising = rising && cab.rise[i] >= 0.0;
+            end_top += cab.ehi[i];
+            end_bottom += cab.elo[i];
+        }
+    }
+    if (rising && (fz > end_top || fz < end_bottom)) {
+        st_digest = mix(st_digest, 0xfffffffeu);
+        return 0u;
+    }
+    var any = false;
+    var top = 0.0;
+    var bottom = 0.0;
+    for (var pair = 0u; pair < 6u; pair++) {
+        if (abs(dets[pair]) < PARALLEL) {
+            continue;
+        }
+        for (var corner = 0u; corner < 4u; corner++) {
+            let vx = vertex(cab.lo, cab.hi, fxy, pair, corner);
+            if (!vx.ok) {
+                continue;
+            }
+            var up = 0.0;
+            var down = 0.0;
+            for (var i = 0u; i < 4u; i++) {
+                if (is_vertical(i)) {
+                    up += cab.vhi[i];
+                    down += cab.vlo[i];
+                } else {
+                    let b = end_bounds(i, vx.h[i]);
+                    up += b.x;
+                    down += b.y;
+                }
+            }
+            if (!any || up > top) {
+                top = up;
+            }
+            if (!any || down < bottom) {
+                bottom = down;
+            }
+            any = true;
+        }
+    }
+    if (!any) {
+        st_digest = mix(st_digest, 0xffffffffu);
+        return 0u;
+    }
+    let margin = 0.5 * params.tolerance;
+    if (top >= fz + margin && bottom <= fz - margin) {
+        st_digest = mix(mix(st_digest, bitcast<u32>(top)), bitcast<u32>(bottom));
+        return 1u;
+    }
+    return 2u;
+}
+
 // `Pose::holds`.
 fn holds(f: vec4<f32>) -> bool {
     let fxy = f.xy;
     let fz = f.z;
+    let by_ends = decide_by_ends(fxy, fz);
+    if (by_ends != 2u) {
+        return by_ends == 1u;
+    }
     let full_lo = cab.lo;
     let full_hi = cab.hi;
     var found = false;

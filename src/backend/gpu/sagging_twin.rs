@@ -11,8 +11,9 @@
 //! [`node`], the algorithm of `physics::sagging` (per cable the interval
 //! of horizontal tensions, and V(H)'s inflection when a branch and bound
 //! needs it; per load case the vertices of P, the quick decision, the
-//! branch and bound) in f32 with bounded iteration counts (the reference's
-//! regula falsi roots are bisections here), a fixed stack and a fixed box
+//! branch and bound) in f32 with bounded iteration counts (each interval
+//! end by the regula falsi of the reference's search, not its Newton
+//! steps), a fixed stack and a fixed box
 //! cap, and its own exp and
 //! log ([`exp`], [`ln`]: range reduction and polynomials in +, −, ×, /,
 //! comparisons and bit casts only), so that every operation is one WGSL
@@ -55,10 +56,10 @@ pub const MAX_BOXES: u32 = 512;
 /// decides the force as held, like the box cap.
 pub const STACK: usize = 48;
 /// Golden-section steps for the least largest tension (in ln H) and for
-/// V(H)'s inflection; bisection steps for each interval end.
+/// V(H)'s inflection; most regula falsi steps for each interval end.
 pub const GOLDEN_STEPS: u32 = 40;
 pub const INFLECTION_STEPS: u32 = 32;
-pub const BISECT_STEPS: u32 = 32;
+pub const ROOT_STEPS: u32 = 40;
 
 // The shader's constants, bit for bit (`const` lines of sagging.wgsl).
 /// x = w·d/(2H) is capped here (sinh x stays finite in f32; the f64
@@ -75,6 +76,8 @@ const NARROW: f32 = f32::from_bits(0x3586_37bd); // 1e-6
 /// Slope terms below this magnitude are taken as 0 (keeps denormals out).
 const TINY: f32 = f32::from_bits(0x0da2_4260); // 1e-30
 const GOLDEN: f32 = f32::from_bits(0x3f1e_377a); // (√5 − 1)/2
+/// An interval end is found to this much of H (2⁻²², four ulps).
+const ROOT_WIDTH: f32 = f32::from_bits(0x3480_0000);
 const INV_LN2: f32 = f32::from_bits(0x3fb8_aa3b);
 const LN2_HI: f32 = f32::from_bits(0x3f31_8000); // 0.693359375, 9 bits
 const LN2_LO: f32 = f32::from_bits(0xb95e_8083);
@@ -118,6 +121,7 @@ pub const CONSTANTS: &[(&str, f32)] = &[
     ("PARALLEL", PARALLEL),
     ("NARROW", NARROW),
     ("TINY", TINY),
+    ("ROOT_WIDTH", ROOT_WIDTH),
     ("GOLDEN", GOLDEN),
     ("INV_LN2", INV_LN2),
     ("LN2_HI", LN2_HI),
@@ -156,7 +160,7 @@ pub const COUNTS: &[(&str, u32)] = &[
     ("STACK", STACK as u32),
     ("GOLDEN_STEPS", GOLDEN_STEPS),
     ("INFLECTION_STEPS", INFLECTION_STEPS),
-    ("BISECT_STEPS", BISECT_STEPS),
+    ("ROOT_STEPS", ROOT_STEPS),
 ];
 
 /// The WGSL `Params` struct (uniform layout: the arrays of vec4 first).
@@ -432,6 +436,11 @@ struct Cable {
     /// A vertical cable's range of V, N.
     vlo: f32,
     vhi: f32,
+    /// V and V′ at lo and at hi (a cable that is not vertical).
+    elo: f32,
+    ehi: f32,
+    slo: f32,
+    shi: f32,
 }
 
 /// The cable at horizontal tension h: V, V + w·L (the vertical force at
@@ -495,39 +504,50 @@ impl Cable {
     }
 }
 
-/// The smallest value found true in [a, b] where `ok(a)` is false and
-/// `ok(b)` true, or a where `ok(a)` holds: a root of `catenary::root`
-/// (regula falsi in f64), by [`BISECT_STEPS`] bisections.
-fn bisect_up(mut a: f32, mut b: f32, ok: impl Fn(f32) -> bool) -> f32 {
-    if ok(a) {
+/// The end of {g ≤ 0} in [a, b] where g changes sign once: the smallest
+/// such H when `rising` is false (g falls through 0), the largest when it
+/// rises; by the Illinois variant of regula falsi, as the f64 reference's
+/// `catenary::root`, to [`ROOT_WIDTH`] of H or [`ROOT_STEPS`] steps. An
+/// end where g ≤ 0 already is returned as it is.
+fn root(mut a: f32, mut b: f32, g: impl Fn(f32) -> f32, rising: bool) -> f32 {
+    let (mut ga, mut gb) = (g(a), g(b));
+    if rising {
+        std::mem::swap(&mut a, &mut b);
+        std::mem::swap(&mut ga, &mut gb);
+    }
+    if ga <= 0.0 {
         return a;
     }
-    for _ in 0..BISECT_STEPS {
-        let m = 0.5 * (a + b);
-        if ok(m) {
-            b = m;
-        } else {
+    if gb > 0.0 {
+        return b;
+    }
+    let mut side = 0;
+    for _ in 0..ROOT_STEPS {
+        if (b - a).abs() <= ROOT_WIDTH * max_of(a.abs(), b.abs()) {
+            break;
+        }
+        let mut m = b - gb * (b - a) / (gb - ga);
+        if !(m > min_of(a, b) && m < max_of(a, b)) {
+            m = 0.5 * (a + b);
+        }
+        let gm = g(m);
+        if gm > 0.0 {
             a = m;
+            ga = gm;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = m;
+            gb = gm;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
         }
     }
     b
-}
-
-/// The largest value found true in [a, b] where `ok(a)` holds and `ok(b)`
-/// may not, by [`BISECT_STEPS`] bisections.
-fn bisect_down(mut a: f32, mut b: f32, ok: impl Fn(f32) -> bool) -> f32 {
-    if ok(b) {
-        return b;
-    }
-    for _ in 0..BISECT_STEPS {
-        let m = 0.5 * (a + b);
-        if ok(m) {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    a
 }
 
 /// Why a cable holds nothing (the probe's failing-cable code).
@@ -606,6 +626,10 @@ impl<'a> Pose<'a> {
                         // needs it ([`Self::find_inflections`]).
                         cable.lo = lo;
                         cable.hi = hi;
+                        cable.elo = cable.vertical_force(hw, lo);
+                        cable.ehi = cable.vertical_force(hw, hi);
+                        cable.slo = cable.slope(lo);
+                        cable.shi = cable.slope(hi);
                     }
                     Err(why) => code = why,
                 }
@@ -684,9 +708,9 @@ impl<'a> Pose<'a> {
         if t_best > t_max {
             return Err(FAIL_OWN_WEIGHT);
         }
-        let within = |h: f32| highest(h) <= t_max;
-        let lo_t = bisect_up(floor, h_best, within);
-        let hi_t = bisect_down(h_best, t_max, within);
+        let over = |h: f32| highest(h) - t_max;
+        let lo_t = root(floor, h_best, over, false);
+        let hi_t = root(h_best, t_max, over, true);
         let t_min = p.tension_min;
         let lowest = |h: f32| c.state(hw, h).lowest;
         let lo = if lowest(lo_t) >= t_min {
@@ -694,14 +718,14 @@ impl<'a> Pose<'a> {
         } else if lowest(hi_t) < t_min {
             return Err(FAIL_SLACK);
         } else {
-            bisect_up(lo_t, hi_t, |h| lowest(h) >= t_min)
+            root(lo_t, hi_t, |h| t_min - lowest(h), false)
         };
         // The lowest point's drop below the platform decreases with H.
-        let clear = |h: f32| c.state(hw, h).drop(h, p.weight) <= room;
-        if !clear(hi_t) {
+        let below = |h: f32| c.state(hw, h).drop(h, p.weight) - room;
+        if below(hi_t) > 0.0 {
             return Err(FAIL_GROUND);
         }
-        Ok((bisect_up(lo, hi_t, clear), hi_t))
+        Ok((root(lo, hi_t, below, false), hi_t))
     }
 
     /// `Catenary::inflection` in f32: the minimum of V′ on [lo, hi].
@@ -931,9 +955,83 @@ impl<'a> Pose<'a> {
 
     /// `SagPose::holds`: the vertex extremes of Σ V on P, then the branch
     /// and bound for each side they do not settle.
+    /// The shader's `end_bounds`: (lower, upper) bounds of V_i(h) from its
+    /// interval's ends (`SagCable::value_bounds` of the f64 reference).
+    fn end_bounds(&self, i: usize, h: f32) -> (f32, f32) {
+        let c = &self.c[i];
+        if h == c.lo {
+            return (c.elo, c.elo);
+        }
+        if h == c.hi {
+            return (c.ehi, c.ehi);
+        }
+        let chord = c.elo + (c.ehi - c.elo) * ((h - c.lo) / (c.hi - c.lo));
+        let from_lo = c.elo + c.slo * (h - c.lo);
+        let from_hi = c.ehi - c.shi * (c.hi - h);
+        (min_of(from_hi, chord), max_of(from_lo, chord))
+    }
+
+    /// The shader's `decide_by_ends`: held, not held or open (`None`) from
+    /// the cables' ends alone, as the f64 reference's `end_sums` and
+    /// value bounds decide before any V at a vertex, with half of τ to spare
+    /// for a held.
+    fn decide_by_ends(&self, fxy: [f32; 2], fz: f32, stats: &mut SearchStats) -> Option<bool> {
+        let mut rising = true;
+        let (mut end_top, mut end_bottom) = (0.0f32, 0.0f32);
+        for c in &self.c {
+            if c.vertical {
+                end_top += c.vhi;
+                end_bottom += c.vlo;
+            } else {
+                rising = rising && c.rise >= 0.0;
+                end_top += c.ehi;
+                end_bottom += c.elo;
+            }
+        }
+        if rising && (fz > end_top || fz < end_bottom) {
+            stats.digest = mix(stats.digest, 0xffff_fffe);
+            return Some(false);
+        }
+        let full = HBox { lo: self.c.map(|c| c.lo), hi: self.c.map(|c| c.hi) };
+        let mut top: Option<f32> = None;
+        let mut bottom: Option<f32> = None;
+        self.vertices(&full, fxy, |h| {
+            let (mut up, mut down) = (0.0f32, 0.0f32);
+            for (i, (c, &hi)) in self.c.iter().zip(h).enumerate() {
+                if c.vertical {
+                    up += c.vhi;
+                    down += c.vlo;
+                } else {
+                    let b = self.end_bounds(i, hi);
+                    up += b.0;
+                    down += b.1;
+                }
+            }
+            if top.is_none_or(|t| up > t) {
+                top = Some(up);
+            }
+            if bottom.is_none_or(|t| down < t) {
+                bottom = Some(down);
+            }
+        });
+        let (Some(top), Some(bottom)) = (top, bottom) else {
+            stats.digest = mix(stats.digest, 0xffff_ffff);
+            return Some(false);
+        };
+        let margin = 0.5 * self.p.tolerance;
+        if top >= fz + margin && bottom <= fz - margin {
+            stats.digest = mix(mix(stats.digest, top.to_bits()), bottom.to_bits());
+            return Some(true);
+        }
+        None
+    }
+
     fn holds(&mut self, f: [f32; 4], stats: &mut SearchStats) -> bool {
         let fxy = [f[0], f[1]];
         let fz = f[2];
+        if let Some(held) = self.decide_by_ends(fxy, fz, stats) {
+            return held;
+        }
         let full = HBox { lo: self.c.map(|c| c.lo), hi: self.c.map(|c| c.hi) };
         // At the vertices of P: Σ V with vertical cables at the top of
         // their range and at its bottom (`signed_sum` of sign 1 and −1: the

@@ -144,9 +144,10 @@ pub fn run_sagging(size: f64, repeats: usize, gpu: Option<&gpu::GpuBackend>) -> 
     let mut measurements = Vec::new();
     let threads = rayon::current_num_threads();
     let cpu_straight = best_of(repeats, || cpu::evaluate(&straight, &hidden))?;
-    measurements.push(measurement(&format!("cpu, {threads} threads, straight"), points, cpu_straight, None));
+    let threads = if threads == 1 { "1 thread".to_string() } else { format!("{threads} threads") };
+    measurements.push(measurement(&format!("cpu, {threads}, straight"), points, cpu_straight, None));
     let cpu_heavy = best_of(repeats, || cpu::evaluate(&heavy, &hidden))?;
-    measurements.push(measurement(&format!("cpu, {threads} threads, sagging"), points, cpu_heavy, None));
+    measurements.push(measurement(&format!("cpu, {threads}, sagging"), points, cpu_heavy, None));
     if let Some(g) = gpu {
         g.run(&straight, gpu::GpuOptions::default(), &hidden)?;
         let t = best_of(repeats, || g.run(&straight, gpu::GpuOptions::default(), &hidden))?;

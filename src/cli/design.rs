@@ -296,7 +296,7 @@ fn design_text(a: &DesignAnswer) -> String {
                 }
             }
             if let Some(m) = &a.margin {
-                let _ = writeln!(t, "smallest capacity margin at {v} {u}: {:.2} N at {}, load case {}", m.margin_n, node(m.node), m.load_case);
+                let _ = writeln!(t, "smallest {} at {v} {u}: {:.2} N at {}, load case {}", m.kind, m.margin_n, node(m.node), m.load_case);
             }
         }
         None => {

@@ -173,13 +173,18 @@ pub(super) fn footprint_text(f: &cablespace::report::FootprintFindings, table1: 
         // The paper's questions (sides at H = 4 and 15 m) are about its rig.
         let full: Vec<f64> = f.rows.iter().filter(|r| r.dynamic.bbox_fill.is_some_and(|v| v >= 0.99)).map(|r| r.h_m).collect();
         let n = f.rows.len();
+        // The top of the sweep is the rig's own mast height by default.
+        let top = f.rows.iter().max_by(|a, b| a.h_m.total_cmp(&b.h_m)).map_or(String::new(), |r| {
+            let side = r.dynamic.side_m.map_or("no side along the median".to_string(), |s| format!("side {s:.2} m along the median"));
+            format!("at the top of the sweep, H = {:.2} m: {:.1} m², {side}; ", r.h_m, r.dynamic.area_m2)
+        });
         return match (f.rectangular_from_m, full.first(), full.last()) {
-            (Some(h), _, _) => format!("ground footprint, dynamic: area/bounding box ≥ 0.99 from H = {h:.2} m up ({} of {n} heights)\n", full.len()),
+            (Some(h), _, _) => format!("ground footprint, dynamic: {top}area/bounding box ≥ 0.99 from H = {h:.2} m up ({} of {n} heights)\n", full.len()),
             (None, Some(lo), Some(hi)) => format!(
-                "ground footprint, dynamic: area/bounding box ≥ 0.99 at {} of {n} heights, between H = {lo:.2} and {hi:.2} m, but not at the top of the sweep\n",
+                "ground footprint, dynamic: {top}area/bounding box ≥ 0.99 at {} of {n} heights, between H = {lo:.2} and {hi:.2} m, but not at the top of the sweep\n",
                 full.len()
             ),
-            _ => format!("ground footprint, dynamic: area/bounding box below 0.99 at all {n} heights of the sweep\n"),
+            _ => format!("ground footprint, dynamic: {top}area/bounding box below 0.99 at all {n} heights of the sweep\n"),
         };
     }
     let paper = |s: &str| format!(" (paper: {s})");

@@ -184,7 +184,7 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
         for row in self.coverage_rows() {
             if let Some(area) = num(row, &["dynamic", "area_m2"]) {
                 let z = num(row, &["z_m"]).unwrap_or(f64::NAN);
-                let pitch = num(row, &["dynamic", "pitch_covered_percent"]).map_or(String::new(), |p| format!(", {p:.1} % of the pitch"));
+                let pitch = num(row, &["dynamic", "pitch_covered_percent"]).map_or(String::new(), |p| format!(", {} of the pitch", pitch_share(p)));
                 rows.push((format!("dynamic coverage at z = {} m", decimal(z, 2)), format!("{} m²{pitch}", thousands(area, 1))));
             }
         }
@@ -445,7 +445,7 @@ impl<'a, F: ResultFiles + ?Sized> Results<'a, F> {
                 num(r, &["static", "area_m2"]).map_or("–".into(), |a| thousands(a, 1)),
             ];
             if pitch {
-                row.push(num(r, &["dynamic", "pitch_covered_percent"]).map_or("–".into(), |p| format!("{p:.1} %")));
+                row.push(num(r, &["dynamic", "pitch_covered_percent"]).map_or("–".into(), pitch_share));
             }
             t.row(row);
         }
@@ -602,6 +602,15 @@ pub(crate) fn decimal(x: f64, places: usize) -> String {
     if s == "-0" { "0".to_string() } else { s }
 }
 
+/// A share of the pitch, %, to one decimal rounded down: a gap never reads
+/// as 100.0 % (99.97 % is "99.9 %").
+pub(crate) fn pitch_share(p: f64) -> String {
+    if !p.is_finite() {
+        return "–".to_string();
+    }
+    format!("{:.1} %", (p * 10.0).floor() / 10.0)
+}
+
 /// The shortest decimal of a configured value (15, 0.5, 26.5).
 pub(crate) fn trim(x: f64) -> String {
     crate::config::num(x)
@@ -644,5 +653,13 @@ mod tests {
         assert_eq!(thousands(-1234.5, 1), "−1,234.5");
         assert_eq!(thousands(-0.01, 1), "0.0");
         assert_eq!(thousands(f64::NAN, 1), "–");
+    }
+
+    #[test]
+    fn a_pitch_with_a_gap_never_reads_as_covered() {
+        assert_eq!(pitch_share(99.97), "99.9 %");
+        assert_eq!(pitch_share(100.0), "100.0 %");
+        assert_eq!(pitch_share(81.64), "81.6 %");
+        assert_eq!(pitch_share(0.04), "0.0 %");
     }
 }

@@ -125,6 +125,7 @@ impl Check<'_> {
                 (m, c, i)
             })
             .reduce(|| (f64::INFINITY, 1, usize::MAX), |a, b| if b.0 < a.0 || (b.0 == a.0 && b.2 < a.2) { b } else { a });
-        Margin { margin_n: m, node: self.nodes.node(i.min(self.nodes.len() - 1)).to_array(), load_case: LoadCase::ALL[c].label() }
+        let kind = if s.robot.model().is_heavy() { "vertical-force margin" } else { "capacity margin" };
+        Margin { margin_n: m, node: self.nodes.node(i.min(self.nodes.len() - 1)).to_array(), load_case: LoadCase::ALL[c].label(), kind }
     }
 }

@@ -110,6 +110,11 @@ pub struct Margin {
     pub margin_n: f64,
     pub node: [f64; 3],
     pub load_case: &'static str,
+    /// What the margin measures: the capacity margin (the distance of the
+    /// required force to the boundary of the available forces) for
+    /// straight cables; for heavy cables the vertical-force margin
+    /// (docs/model.md, "Sagging cables").
+    pub kind: &'static str,
 }
 
 /// The answer of [`design`].
@@ -317,10 +322,18 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
     let configured = p.value_in(base);
     let k_conf = (configured / tol).round() as i64;
     let mut scanned: Vec<i64> = Vec::new();
+    let mut mass_scan = false;
     let found: Found = match p {
         Parameter::MastHeight => f.lowest_inside(k_first, k_hi, step_k, &mut scanned)?,
         Parameter::TensionMax => f.least_inside_from(k_conf.clamp(k_first, k_hi), k_first, k_hi, &mut scanned)?,
-        Parameter::Mass => f.largest_inside(k_conf, k_first, k_hi, step_k, &mut scanned)?,
+        Parameter::Mass => f.largest_inside(k_conf, k_first, k_hi, step_k, &mut scanned, &mut mass_scan)?,
+    };
+    // Mast heights are scanned; a mass only when the configured one does
+    // not cover the box; t_max never.
+    let scanned_in_steps = match p {
+        Parameter::MastHeight => true,
+        Parameter::TensionMax => false,
+        Parameter::Mass => mass_scan,
     };
     // A default range as the lattice values it spans.
     let shown = if search.range.is_some() { range } else { [f.value(k_lo), f.value(k_hi)] };
@@ -341,7 +354,7 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
         workspace: "dynamic (the six axis cases ±x, ±y, ±z at the configured acceleration)",
         acceleration_m_s2: base.motion.acceleration,
         range: shown,
-        step: matches!(p, Parameter::MastHeight | Parameter::Mass).then(|| f.value(step_k)),
+        step: scanned_in_steps.then(|| f.value(step_k)),
         configured,
         configured_covers: None,
         configured_binding: None,

@@ -108,7 +108,9 @@ impl Lattice<'_> {
     /// The largest payload: a feasible mass (the configured one `k_conf`,
     /// else scanning down from the range's top), then bisect up to the top
     /// of the interval of masses that cover the box.
-    pub(super) fn largest_inside(&self, k_conf: i64, k_first: i64, k_hi: i64, step_k: i64, scanned: &mut Vec<i64>) -> Result<Found> {
+    /// `stepped` tells whether the scan ran (the configured mass did not
+    /// cover the box).
+    pub(super) fn largest_inside(&self, k_conf: i64, k_first: i64, k_hi: i64, step_k: i64, scanned: &mut Vec<i64>, stepped: &mut bool) -> Result<Found> {
         let mut anchor = None;
         let conf_checked = (k_first..=k_hi).contains(&k_conf);
         if conf_checked {
@@ -117,6 +119,7 @@ impl Lattice<'_> {
                 anchor = Some((k_conf, None));
             }
         }
+        *stepped = anchor.is_none();
         if anchor.is_none() {
             let mut prev = None;
             let mut k = k_hi;

@@ -90,6 +90,7 @@ const NARROW: f32 = 9.999999974752427078783512115478515625e-7;
 const TINY: f32 = 1.0000000031710768509710513471352647538147514756461109453056224083411507308483123779296875e-30;
 const GOLDEN: f32 = 0.61803400516510009765625;
 const ROOT_WIDTH: f32 = 2.384185791015625e-7;
+const SLOPE_ROUNDING: f32 = 0.00000999999974737875163555145263671875;
 const INV_LN2: f32 = 1.44269502162933349609375;
 const LN2_HI: f32 = 0.693359375;
 const LN2_LO: f32 = -0.000212194441701285541057586669921875;
@@ -169,6 +170,9 @@ var<private> st_flags: u32;
 var<private> st_digest: u32;
 // Whether `cab.inflection` holds this node's inflections.
 var<private> inflections_found: bool;
+// Each cable's least slope V' on [lo, hi], once a case needs it.
+var<private> least_slopes: vec4<f32>;
+var<private> least_found: bool;
 
 // `select(a, b, b < a)`.
 fn min_of(a: f32, b: f32) -> f32 {
@@ -873,6 +877,84 @@ fn decide_by_ends(fxy: vec2<f32>, fz: f32) -> u32 {
     return 2u;
 }
 
+// `Cable::least_slope`: a lower bound of V' on [a, b] from its two ends (the
+// reference's `Catenary::least_slope_on`): h/(d·S²) at the larger x (H = a)
+// where h > 0, else at H = b, plus x²·d·S·S'/L at H = b; less
+// SLOPE_ROUNDING of it for f32's rounding.
+fn least_slope(c: Cat, a: f32, b: f32) -> f32 {
+    let xa = catenary_x(c, a);
+    let ya = hyperbolic(xa);
+    let reach_a = c.span * ya.s;
+    let first_a = c.rise / (reach_a * ya.s);
+    let xb = catenary_x(c, b);
+    let yb = hyperbolic(xb);
+    let reach_b = c.span * yb.s;
+    let length_b = sqrt(c.rise2 + reach_b * reach_b);
+    let first_b = c.rise / (reach_b * yb.s);
+    let second_b = (xb * xb * reach_b * yb.ds) / length_b;
+    let first = select(first_b, first_a, c.rise > 0.0);
+    return (first + second_b) - SLOPE_ROUNDING * (abs(first) + abs(second_b));
+}
+
+// `Pose::find_least_slopes`: once per node, before its first slope bound.
+fn find_least_slopes() {
+    if (least_found) {
+        return;
+    }
+    least_found = true;
+    for (var i = 0u; i < 4u; i++) {
+        if (is_vertical(i)) {
+            least_slopes[i] = 0.0;
+        } else {
+            least_slopes[i] = least_slope(cat(i), cab.lo[i], cab.hi[i]);
+        }
+    }
+}
+
+// `Pose::beyond_slope_bound`: is f_z beyond what Σ V can reach on P (above
+// its top where `up`, else below its bottom) by the least slopes' linear
+// bounds V(hi) - s·(hi - H) >= V(H) >= V(lo) + s·(H - lo), by half of τ?
+fn beyond_slope_bound(fxy: vec2<f32>, fz: f32, up: bool) -> bool {
+    find_least_slopes();
+    var base = 0.0;
+    for (var i = 0u; i < 4u; i++) {
+        if (is_vertical(i)) {
+            base += select(cab.vlo[i], cab.vhi[i], up);
+        } else {
+            base += select(cab.elo[i] - least_slopes[i] * cab.lo[i], cab.ehi[i] - least_slopes[i] * cab.hi[i], up);
+        }
+    }
+    var any = false;
+    var best = 0.0;
+    for (var pair = 0u; pair < 6u; pair++) {
+        if (abs(dets[pair]) < PARALLEL) {
+            continue;
+        }
+        for (var corner = 0u; corner < 4u; corner++) {
+            let vx = vertex(cab.lo, cab.hi, fxy, pair, corner);
+            if (!vx.ok) {
+                continue;
+            }
+            var lin = 0.0;
+            for (var i = 0u; i < 4u; i++) {
+                lin += least_slopes[i] * vx.h[i];
+            }
+            if (!any || select((lin < best), (lin > best), up)) {
+                best = lin;
+            }
+            any = true;
+        }
+    }
+    if (!any) {
+        return false;
+    }
+    let margin = 0.5 * params.tolerance;
+    if (up) {
+        return base + best + margin < fz;
+    }
+    return base + best - margin > fz;
+}
+
 // `Pose::holds`.
 fn holds(f: vec4<f32>) -> bool {
     let fxy = f.xy;
@@ -922,6 +1004,10 @@ fn holds(f: vec4<f32>) -> bool {
     }
     st_digest = mix(mix(st_digest, bitcast<u32>(top)), bitcast<u32>(bottom));
     if (!(top >= fz)) {
+        if (beyond_slope_bound(fxy, fz, true)) {
+            st_digest = mix(st_digest, 0xfffffffdu);
+            return false;
+        }
         st_flags += 1u << 16u;
         find_inflections();
         if (!search(full_lo, full_hi, fxy, 1.0, fz)) {
@@ -929,6 +1015,10 @@ fn holds(f: vec4<f32>) -> bool {
         }
     }
     if (!(bottom <= fz)) {
+        if (beyond_slope_bound(fxy, fz, false)) {
+            st_digest = mix(st_digest, 0xfffffffdu);
+            return false;
+        }
         st_flags += 1u << 16u;
         find_inflections();
         if (!search(full_lo, full_hi, fxy, -1.0, -fz)) {
@@ -958,6 +1048,7 @@ fn evaluate(local: u32) -> NodeResult {
     st_flags = 0u;
     st_digest = 0u;
     inflections_found = false;
+    least_found = false;
     for (var b = 0u; b < 7u; b++) {
         if (holds(params.forces[b])) {
             r.mask = r.mask | (1u << b);

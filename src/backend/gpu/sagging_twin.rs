@@ -78,6 +78,8 @@ const TINY: f32 = f32::from_bits(0x0da2_4260); // 1e-30
 const GOLDEN: f32 = f32::from_bits(0x3f1e_377a); // (√5 − 1)/2
 /// An interval end is found to this much of H (2⁻²², four ulps).
 const ROOT_WIDTH: f32 = f32::from_bits(0x3480_0000);
+/// The least slope is lowered by this much of itself for f32's rounding.
+const SLOPE_ROUNDING: f32 = f32::from_bits(0x3727_c5ac); // 1e-5
 const INV_LN2: f32 = f32::from_bits(0x3fb8_aa3b);
 const LN2_HI: f32 = f32::from_bits(0x3f31_8000); // 0.693359375, 9 bits
 const LN2_LO: f32 = f32::from_bits(0xb95e_8083);
@@ -122,6 +124,7 @@ pub const CONSTANTS: &[(&str, f32)] = &[
     ("NARROW", NARROW),
     ("TINY", TINY),
     ("ROOT_WIDTH", ROOT_WIDTH),
+    ("SLOPE_ROUNDING", SLOPE_ROUNDING),
     ("GOLDEN", GOLDEN),
     ("INV_LN2", INV_LN2),
     ("LN2_HI", LN2_HI),
@@ -487,6 +490,23 @@ impl Cable {
         State { vertical, top, platform, highest, lowest }
     }
 
+    /// The shader's `least_slope`: a lower bound of V′ on [a, b] from its
+    /// ends (`Catenary::least_slope_on` of the reference).
+    fn least_slope(&self, a: f32, b: f32) -> f32 {
+        let xa = self.x(a);
+        let ya = hyperbolic(xa);
+        let reach_a = self.span * ya.s;
+        let first_a = self.rise / (reach_a * ya.s);
+        let xb = self.x(b);
+        let yb = hyperbolic(xb);
+        let reach_b = self.span * yb.s;
+        let length_b = (self.rise2 + reach_b * reach_b).sqrt();
+        let first_b = self.rise / (reach_b * yb.s);
+        let second_b = (xb * xb * reach_b * yb.ds) / length_b;
+        let first = select(first_b, first_a, self.rise > 0.0);
+        (first + second_b) - SLOPE_ROUNDING * (first.abs() + second_b.abs())
+    }
+
     fn vertical_force(&self, hw: f32, h: f32) -> f32 {
         self.state(hw, h).vertical
     }
@@ -563,6 +583,8 @@ struct Pose<'a> {
     det: [f32; 6],
     /// Whether `c[i].inflection` has been found.
     inflections: bool,
+    /// Each cable's least slope on [lo, hi], once a case needs it.
+    least_slopes: Option<[f32; 4]>,
 }
 
 /// The six pairs (i, j) of cables held at bounds at a vertex of P, and the
@@ -645,7 +667,7 @@ impl<'a> Pose<'a> {
         }
         digest = mix(digest, fail);
         let det = PAIRS.map(|[_, _, k, l]| c[k].dir[0] * c[l].dir[1] - c[k].dir[1] * c[l].dir[0]);
-        (Pose { p, c, det, inflections: false }, fail, digest)
+        (Pose { p, c, det, inflections: false, least_slopes: None }, fail, digest)
     }
 
     /// Each catenary cable's inflection, once per pose, before its first
@@ -1026,6 +1048,32 @@ impl<'a> Pose<'a> {
         None
     }
 
+    /// The shader's `beyond_slope_bound`: is f_z beyond what Σ V can reach
+    /// on P (above its top where `up`, else below its bottom) by the least
+    /// slopes' linear bounds, by half of τ (`beyond_the_slope_bound` of the
+    /// reference)?
+    fn beyond_slope_bound(&mut self, fxy: [f32; 2], fz: f32, up: bool) -> bool {
+        let slopes = *self.least_slopes.get_or_insert_with(|| self.c.map(|c| if c.vertical { 0.0 } else { c.least_slope(c.lo, c.hi) }));
+        let mut base = 0.0f32;
+        for (c, s) in self.c.iter().zip(slopes) {
+            base += if c.vertical { select(c.vlo, c.vhi, up) } else { select(c.elo - s * c.lo, c.ehi - s * c.hi, up) };
+        }
+        let full = HBox { lo: self.c.map(|c| c.lo), hi: self.c.map(|c| c.hi) };
+        let mut best: Option<f32> = None;
+        self.vertices(&full, fxy, |h| {
+            let mut lin = 0.0f32;
+            for (s, hi) in slopes.iter().zip(h) {
+                lin += s * hi;
+            }
+            if best.is_none_or(|b| if up { lin > b } else { lin < b }) {
+                best = Some(lin);
+            }
+        });
+        let Some(best) = best else { return false };
+        let margin = 0.5 * self.p.tolerance;
+        if up { base + best + margin < fz } else { base + best - margin > fz }
+    }
+
     fn holds(&mut self, f: [f32; 4], stats: &mut SearchStats) -> bool {
         let fxy = [f[0], f[1]];
         let fz = f[2];
@@ -1067,6 +1115,10 @@ impl<'a> Pose<'a> {
         };
         stats.digest = mix(mix(stats.digest, top.to_bits()), bottom.to_bits());
         if !(top >= fz) {
+            if self.beyond_slope_bound(fxy, fz, true) {
+                stats.digest = mix(stats.digest, 0xffff_fffd);
+                return false;
+            }
             stats.flags += 1 << 16;
             self.find_inflections(stats);
             if !self.search(&full, fxy, 1.0, fz, stats) {
@@ -1074,6 +1126,10 @@ impl<'a> Pose<'a> {
             }
         }
         if !(bottom <= fz) {
+            if self.beyond_slope_bound(fxy, fz, false) {
+                stats.digest = mix(stats.digest, 0xffff_fffd);
+                return false;
+            }
             stats.flags += 1 << 16;
             self.find_inflections(stats);
             if !self.search(&full, fxy, -1.0, -fz, stats) {

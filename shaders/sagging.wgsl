@@ -420,15 +420,17 @@ fn interval(c: Cat) -> vec3<f32> {
     if (t_best > t_max) {
         return vec3<f32>(0.0, 0.0, f32(FAIL_OWN_WEIGHT));
     }
-    let lo_t = root(c, floor_h, h_best, 0u, false);
+    // The upper end first, then the t_min root below it, and the slack
+    // root of the largest tension only where t_min's lies beyond it (the
+    // reference's order: the slack side is steep and seldom binds).
     let hi_t = root(c, h_best, t_max, 0u, true);
     let t_min = params.tension_min;
-    var lo = lo_t;
-    if (!(state(c, lo_t).lowest >= t_min)) {
-        if (state(c, hi_t).lowest < t_min) {
-            return vec3<f32>(0.0, 0.0, f32(FAIL_SLACK));
-        }
-        lo = root(c, lo_t, hi_t, 1u, false);
+    if (state(c, hi_t).lowest < t_min) {
+        return vec3<f32>(0.0, 0.0, f32(FAIL_SLACK));
+    }
+    var lo = root(c, floor_h, hi_t, 1u, false);
+    if (state(c, lo).highest > t_max) {
+        lo = root(c, lo, h_best, 0u, false);
     }
     // `Catenary::clearance_floor`: the drop decreases with H.
     if (excess(c, hi_t, 2u) > 0.0) {

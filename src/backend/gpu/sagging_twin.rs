@@ -730,18 +730,20 @@ impl<'a> Pose<'a> {
         if t_best > t_max {
             return Err(FAIL_OWN_WEIGHT);
         }
+        // The upper end first, then the t_min root below it, and the slack
+        // root of the largest tension only where t_min's lies beyond it (the
+        // reference's order: the slack side is steep and seldom binds).
         let over = |h: f32| highest(h) - t_max;
-        let lo_t = root(floor, h_best, over, false);
         let hi_t = root(h_best, t_max, over, true);
         let t_min = p.tension_min;
         let lowest = |h: f32| c.state(hw, h).lowest;
-        let lo = if lowest(lo_t) >= t_min {
-            lo_t
-        } else if lowest(hi_t) < t_min {
+        if lowest(hi_t) < t_min {
             return Err(FAIL_SLACK);
-        } else {
-            root(lo_t, hi_t, |h| t_min - lowest(h), false)
-        };
+        }
+        let mut lo = root(floor, hi_t, |h| t_min - lowest(h), false);
+        if highest(lo) > t_max {
+            lo = root(lo, h_best, over, false);
+        }
         // The lowest point's drop below the platform decreases with H.
         let below = |h: f32| c.state(hw, h).drop(h, p.weight) - room;
         if below(hi_t) > 0.0 {

@@ -329,8 +329,9 @@ fn excess(c: Cat, h: f32, test: u32) -> f32 {
 // `sagging_twin::root`: the end of {excess <= 0} in [a, b] by the Illinois
 // variant of regula falsi (the f64 reference's `catenary::root`), to
 // ROOT_WIDTH of H; the smallest such H when `rising` is false (the excess
-// falls through 0), the largest when it rises.
-fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool) -> f32 {
+// falls through 0), the largest when it rises; with `strict` (the excess is
+// 0 at one point only) a point where it is 0.
+fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool, strict: bool) -> f32 {
     var a = a_in;
     var b = b_in;
     var ga = excess(c, a, test);
@@ -359,6 +360,10 @@ fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool) -> f32 {
             m = 0.5 * (a + b);
         }
         let gm = excess(c, m, test);
+        if (strict && gm == 0.0) {
+            // On the boundary itself: the secant would stay there and bisect.
+            return m;
+        }
         if (gm > 0.0) {
             a = m;
             ga = gm;
@@ -423,20 +428,21 @@ fn interval(c: Cat) -> vec3<f32> {
     // The upper end first, then the t_min root below it, and the slack
     // root of the largest tension only where t_min's lies beyond it (the
     // reference's order: the slack side is steep and seldom binds).
-    let hi_t = root(c, h_best, t_max, 0u, true);
+    let hi_t = root(c, h_best, t_max, 0u, true, true);
     let t_min = params.tension_min;
     if (state(c, hi_t).lowest < t_min) {
         return vec3<f32>(0.0, 0.0, f32(FAIL_SLACK));
     }
-    var lo = root(c, floor_h, hi_t, 1u, false);
+    var lo = root(c, floor_h, hi_t, 1u, false, true);
     if (state(c, lo).highest > t_max) {
-        lo = root(c, lo, h_best, 0u, false);
+        lo = root(c, lo, h_best, 0u, false, true);
     }
     // `Catenary::clearance_floor`: the drop decreases with H.
     if (excess(c, hi_t, 2u) > 0.0) {
         return vec3<f32>(0.0, 0.0, f32(FAIL_GROUND));
     }
-    return vec3<f32>(root(c, lo, hi_t, 2u, false), hi_t, 0.0);
+    // The drop is 0 over a range of H where the platform is on the ground.
+    return vec3<f32>(root(c, lo, hi_t, 2u, false, false), hi_t, 0.0);
 }
 
 // `Pose::inflection`.

@@ -528,8 +528,9 @@ impl Cable {
 /// such H when `rising` is false (g falls through 0), the largest when it
 /// rises; by the Illinois variant of regula falsi, as the f64 reference's
 /// `catenary::root`, to [`ROOT_WIDTH`] of H or [`ROOT_STEPS`] steps. An
-/// end where g ≤ 0 already is returned as it is.
-fn root(mut a: f32, mut b: f32, g: impl Fn(f32) -> f32, rising: bool) -> f32 {
+/// end where g ≤ 0 already is returned as it is, and with `strict` (g is
+/// 0 at one point only, as a tension's excess is) a point where g = 0.
+fn root(mut a: f32, mut b: f32, g: impl Fn(f32) -> f32, rising: bool, strict: bool) -> f32 {
     let (mut ga, mut gb) = (g(a), g(b));
     if rising {
         std::mem::swap(&mut a, &mut b);
@@ -551,6 +552,12 @@ fn root(mut a: f32, mut b: f32, g: impl Fn(f32) -> f32, rising: bool) -> f32 {
             m = 0.5 * (a + b);
         }
         let gm = g(m);
+        if strict && gm == 0.0 {
+            // On the boundary itself (a cable whose lowest point is inside
+            // the span has its lowest tension exactly H, so t_min − H is 0 at
+            // H = t_min): the secant would stay there and only bisect.
+            return m;
+        }
         if gm > 0.0 {
             a = m;
             ga = gm;
@@ -734,22 +741,24 @@ impl<'a> Pose<'a> {
         // root of the largest tension only where t_min's lies beyond it (the
         // reference's order: the slack side is steep and seldom binds).
         let over = |h: f32| highest(h) - t_max;
-        let hi_t = root(h_best, t_max, over, true);
+        let hi_t = root(h_best, t_max, over, true, true);
         let t_min = p.tension_min;
         let lowest = |h: f32| c.state(hw, h).lowest;
         if lowest(hi_t) < t_min {
             return Err(FAIL_SLACK);
         }
-        let mut lo = root(floor, hi_t, |h| t_min - lowest(h), false);
+        let mut lo = root(floor, hi_t, |h| t_min - lowest(h), false, true);
         if highest(lo) > t_max {
-            lo = root(lo, h_best, over, false);
+            lo = root(lo, h_best, over, false, true);
         }
         // The lowest point's drop below the platform decreases with H.
         let below = |h: f32| c.state(hw, h).drop(h, p.weight) - room;
         if below(hi_t) > 0.0 {
             return Err(FAIL_GROUND);
         }
-        Ok((root(lo, hi_t, below, false), hi_t))
+        // The drop is 0 over a range of H where the platform is on the
+        // ground: not strict.
+        Ok((root(lo, hi_t, below, false, false), hi_t))
     }
 
     /// `Catenary::inflection` in f32: the minimum of V′ on [lo, hi].

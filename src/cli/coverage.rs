@@ -17,7 +17,7 @@ pub struct CoverageArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     /// Heights of the sections, m: start:stop:step or a comma-separated list (default: site.working_heights, else the ground, H/3 and 2H/3).
-    #[arg(long, value_name = "Z", allow_hyphen_values = true)]
+    #[arg(long, visible_alias = "working-heights", value_name = "Z", allow_hyphen_values = true)]
     pub heights: Option<ValueList>,
     /// Grid spacing of the sections, m [default: 0.1; 0.5 with sagging cables].
     #[arg(long, value_name = "M")]

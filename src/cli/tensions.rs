@@ -130,7 +130,9 @@ fn sagging_text(t: &mut String, report: &cablespace::inspect::PoseReport) -> Res
     }
     writeln!(t, "{:<7} {:<9} {:>12}   pulley-end tensions t1..t4 N", "case", "feasible", "v-margin N")?;
     for c in &report.cases {
-        let tensions = c.cables.as_ref().map_or("-".to_string(), |cs| cs.iter().map(|k| format!("{:.2}", k.tension_pulley_n)).collect::<Vec<_>>().join("  "));
+        // One "-" a cable where the case is not held, as the straight table has.
+        let none = || vec!["-"; report.cable_lengths_m.len()].join("  ");
+        let tensions = c.cables.as_ref().map_or_else(none, |cs| cs.iter().map(|k| format!("{:.2}", k.tension_pulley_n)).collect::<Vec<_>>().join("  "));
         writeln!(t, "{:<7} {:<9} {:>12.3}   {tensions}", c.case, if c.feasible { "yes" } else { "no" }, c.margin_n.unwrap_or(f64::NAN))?;
     }
     for c in &report.cases {

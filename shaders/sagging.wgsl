@@ -329,9 +329,11 @@ fn excess(c: Cat, h: f32, test: u32) -> f32 {
 // `sagging_twin::root`: the end of {excess <= 0} in [a, b] by the Illinois
 // variant of regula falsi (the f64 reference's `catenary::root`), to
 // ROOT_WIDTH of H; the smallest such H when `rising` is false (the excess
-// falls through 0), the largest when it rises; with `strict` (the excess is
-// 0 at one point only) a point where it is 0.
-fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool, strict: bool) -> f32 {
+// falls through 0), the largest when it rises. A tension's excess is 0 at one
+// point only, so a point where it is 0 is returned; the ground's (test 2) is
+// 0 over a range and nearly linear in 1/H, so its secant is taken in 1/H.
+fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool) -> f32 {
+    let ground = test == 2u;
     var a = a_in;
     var b = b_in;
     var ga = excess(c, a, test);
@@ -355,12 +357,19 @@ fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool, strict: bool) -> 
         if (abs(b - a) <= ROOT_WIDTH * max_of(abs(a), abs(b))) {
             break;
         }
-        var m = b - gb * (b - a) / (gb - ga);
+        var m = 0.0;
+        if (ground) {
+            let ua = 1.0 / a;
+            let ub = 1.0 / b;
+            m = 1.0 / (ub - gb * (ub - ua) / (gb - ga));
+        } else {
+            m = b - gb * (b - a) / (gb - ga);
+        }
         if (!(m > min_of(a, b) && m < max_of(a, b))) {
             m = 0.5 * (a + b);
         }
         let gm = excess(c, m, test);
-        if (strict && gm == 0.0) {
+        if (!ground && gm == 0.0) {
             // On the boundary itself: the secant would stay there and bisect.
             return m;
         }
@@ -428,21 +437,20 @@ fn interval(c: Cat) -> vec3<f32> {
     // The upper end first, then the t_min root below it, and the slack
     // root of the largest tension only where t_min's lies beyond it (the
     // reference's order: the slack side is steep and seldom binds).
-    let hi_t = root(c, h_best, t_max, 0u, true, true);
+    let hi_t = root(c, h_best, t_max, 0u, true);
     let t_min = params.tension_min;
     if (state(c, hi_t).lowest < t_min) {
         return vec3<f32>(0.0, 0.0, f32(FAIL_SLACK));
     }
-    var lo = root(c, floor_h, hi_t, 1u, false, true);
+    var lo = root(c, floor_h, hi_t, 1u, false);
     if (state(c, lo).highest > t_max) {
-        lo = root(c, lo, h_best, 0u, false, true);
+        lo = root(c, lo, h_best, 0u, false);
     }
     // `Catenary::clearance_floor`: the drop decreases with H.
     if (excess(c, hi_t, 2u) > 0.0) {
         return vec3<f32>(0.0, 0.0, f32(FAIL_GROUND));
     }
-    // The drop is 0 over a range of H where the platform is on the ground.
-    return vec3<f32>(root(c, lo, hi_t, 2u, false, false), hi_t, 0.0);
+    return vec3<f32>(root(c, lo, hi_t, 2u, false), hi_t, 0.0);
 }
 
 // `Pose::inflection`.

@@ -528,9 +528,13 @@ impl Cable {
 /// such H when `rising` is false (g falls through 0), the largest when it
 /// rises; by the Illinois variant of regula falsi, as the f64 reference's
 /// `catenary::root`, to [`ROOT_WIDTH`] of H or [`ROOT_STEPS`] steps. An
-/// end where g ≤ 0 already is returned as it is, and with `strict` (g is
-/// 0 at one point only, as a tension's excess is) a point where g = 0.
-fn root(mut a: f32, mut b: f32, g: impl Fn(f32) -> f32, rising: bool, strict: bool) -> f32 {
+/// end where g ≤ 0 already is returned as it is. A tension's excess is 0 at
+/// one point only, so a point where it is 0 is returned; the ground's is 0
+/// over a range (the platform on the ground), and nearly linear in 1/H (a
+/// cable's depth is w·d²/(8H) for a level one), so its secant is taken in
+/// 1/H.
+fn root(mut a: f32, mut b: f32, g: impl Fn(f32) -> f32, rising: bool, limit: RootLimit) -> f32 {
+    let ground = limit == RootLimit::Ground;
     let (mut ga, mut gb) = (g(a), g(b));
     if rising {
         std::mem::swap(&mut a, &mut b);
@@ -547,12 +551,17 @@ fn root(mut a: f32, mut b: f32, g: impl Fn(f32) -> f32, rising: bool, strict: bo
         if (b - a).abs() <= ROOT_WIDTH * max_of(a.abs(), b.abs()) {
             break;
         }
-        let mut m = b - gb * (b - a) / (gb - ga);
+        let mut m = if ground {
+            let (ua, ub) = (1.0 / a, 1.0 / b);
+            1.0 / (ub - gb * (ub - ua) / (gb - ga))
+        } else {
+            b - gb * (b - a) / (gb - ga)
+        };
         if !(m > min_of(a, b) && m < max_of(a, b)) {
             m = 0.5 * (a + b);
         }
         let gm = g(m);
-        if strict && gm == 0.0 {
+        if !ground && gm == 0.0 {
             // On the boundary itself (a cable whose lowest point is inside
             // the span has its lowest tension exactly H, so t_min − H is 0 at
             // H = t_min): the secant would stay there and only bisect.
@@ -575,6 +584,15 @@ fn root(mut a: f32, mut b: f32, g: impl Fn(f32) -> f32, rising: bool, strict: bo
         }
     }
     b
+}
+
+/// Which limit a [`root`] finds the end of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum RootLimit {
+    /// t_max on the largest tension or t_min on the lowest.
+    Tension,
+    /// The lowest point no lower than the ground.
+    Ground,
 }
 
 /// Why a cable holds nothing (the probe's failing-cable code).
@@ -741,24 +759,22 @@ impl<'a> Pose<'a> {
         // root of the largest tension only where t_min's lies beyond it (the
         // reference's order: the slack side is steep and seldom binds).
         let over = |h: f32| highest(h) - t_max;
-        let hi_t = root(h_best, t_max, over, true, true);
+        let hi_t = root(h_best, t_max, over, true, RootLimit::Tension);
         let t_min = p.tension_min;
         let lowest = |h: f32| c.state(hw, h).lowest;
         if lowest(hi_t) < t_min {
             return Err(FAIL_SLACK);
         }
-        let mut lo = root(floor, hi_t, |h| t_min - lowest(h), false, true);
+        let mut lo = root(floor, hi_t, |h| t_min - lowest(h), false, RootLimit::Tension);
         if highest(lo) > t_max {
-            lo = root(lo, h_best, over, false, true);
+            lo = root(lo, h_best, over, false, RootLimit::Tension);
         }
         // The lowest point's drop below the platform decreases with H.
         let below = |h: f32| c.state(hw, h).drop(h, p.weight) - room;
         if below(hi_t) > 0.0 {
             return Err(FAIL_GROUND);
         }
-        // The drop is 0 over a range of H where the platform is on the
-        // ground: not strict.
-        Ok((root(lo, hi_t, below, false, false), hi_t))
+        Ok((root(lo, hi_t, below, false, RootLimit::Ground), hi_t))
     }
 
     /// `Catenary::inflection` in f32: the minimum of V′ on [lo, hi].

@@ -15,8 +15,8 @@
 // largest tension in ln H until one H is within t_max, then each end by
 // the Illinois regula falsi, as the reference's search does; the lowest
 // point at or above the ground) and, when a branch and bound
-// needs it, V(H)'s inflection (golden-section
-// search on V'(H)); per load case, the vertices of the
+// needs it, V(H)'s inflection (Brent's method on V'(H), as the
+// reference's); per load case, the vertices of the
 // polygon P of H that make the horizontal force, a quick decision where Σ V
 // at them straddles f_z, otherwise a depth-first branch and bound over boxes
 // of H with linear bounds, on a private stack of STACK boxes and at most
@@ -78,7 +78,7 @@ override WRITE_PROBE: bool = false;
 const MAX_BOXES: u32 = 512u;
 const STACK: u32 = 48u;
 const GOLDEN_STEPS: u32 = 40u;
-const INFLECTION_STEPS: u32 = 32u;
+const INFLECTION_STEPS: u32 = 60u;
 const ROOT_STEPS: u32 = 40u;
 
 // Exact f32 values (`sagging_twin::CONSTANTS`).
@@ -90,6 +90,8 @@ const NARROW: f32 = 9.999999974752427078783512115478515625e-7;
 const TINY: f32 = 1.0000000031710768509710513471352647538147514756461109453056224083411507308483123779296875e-30;
 const GOLDEN: f32 = 0.61803400516510009765625;
 const ROOT_WIDTH: f32 = 2.384185791015625e-7;
+const GOLDEN_SMALL: f32 = 0.3819660246372222900390625;
+const BRENT_TOL: f32 = 0.00000762939453125;
 const SLOPE_ROUNDING: f32 = 0.00000999999974737875163555145263671875;
 const INV_LN2: f32 = 1.44269502162933349609375;
 const LN2_HI: f32 = 0.693359375;
@@ -458,34 +460,82 @@ fn inflection(c: Cat, lo: f32, hi: f32) -> f32 {
     if (hi <= lo) {
         return lo;
     }
+    // Brent's method for the minimum of V', as `Catenary::inflection`.
     var a = lo;
     var b = hi;
-    var lc = b - GOLDEN * (b - a);
-    var ld = a + GOLDEN * (b - a);
-    var fc = slope(c, lc);
-    var fd = slope(c, ld);
+    var x = a + GOLDEN_SMALL * (b - a);
+    var w = x;
+    var v = x;
+    var fx = slope(c, x);
+    var fw = fx;
+    var fv = fx;
+    var d = 0.0;
+    var e = 0.0;
     for (var n = 0u; n < INFLECTION_STEPS; n++) {
-        let left = fc < fd;
-        if (left) {
-            b = ld;
-            ld = lc;
-            fd = fc;
-        } else {
-            a = lc;
-            lc = ld;
-            fc = fd;
+        let middle = 0.5 * (a + b);
+        let tol = BRENT_TOL * abs(x) + TINY;
+        if (abs(x - middle) <= 2.0 * tol - 0.5 * (b - a)) {
+            break;
         }
-        let q = select(a + GOLDEN * (b - a), b - GOLDEN * (b - a), left);
-        let fq = slope(c, q);
-        if (left) {
-            lc = q;
-            fc = fq;
+        var golden = true;
+        if (abs(e) > tol) {
+            let r = (x - w) * (fx - fv);
+            let q0 = (x - v) * (fx - fw);
+            var p = (x - v) * q0 - (x - w) * r;
+            var q = 2.0 * (q0 - r);
+            if (q > 0.0) {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            if (abs(p) < abs(0.5 * q * e) && p > q * (a - x) && p < q * (b - x)) {
+                e = d;
+                d = p / q;
+                if (x + d - a < 2.0 * tol || b - (x + d) < 2.0 * tol) {
+                    d = select(tol, -tol, middle - x < 0.0);
+                }
+                golden = false;
+            }
+        }
+        if (golden) {
+            e = select(b - x, a - x, x >= middle);
+            d = GOLDEN_SMALL * e;
+        }
+        var u = x + d;
+        if (!(abs(d) >= tol)) {
+            u = x + select(tol, -tol, d < 0.0);
+        }
+        let fu = slope(c, u);
+        if (fu <= fx) {
+            if (u >= x) {
+                a = x;
+            } else {
+                b = x;
+            }
+            v = w;
+            fv = fw;
+            w = x;
+            fw = fx;
+            x = u;
+            fx = fu;
         } else {
-            ld = q;
-            fd = fq;
+            if (u < x) {
+                a = u;
+            } else {
+                b = u;
+            }
+            if (fu <= fw || w == x) {
+                v = w;
+                fv = fw;
+                w = u;
+                fw = fu;
+            } else if (fu <= fv || v == x || v == w) {
+                v = u;
+                fv = fu;
+            }
         }
     }
-    let m = 0.5 * (a + b);
+    let m = x;
     if (m - lo <= NARROW * hi) {
         return lo;
     }

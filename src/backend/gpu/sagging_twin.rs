@@ -55,10 +55,11 @@ pub const MAX_BOXES: u32 = 512;
 /// Boxes the depth-first stack holds; a split that would overflow it
 /// decides the force as held, like the box cap.
 pub const STACK: usize = 48;
-/// Golden-section steps for the least largest tension (in ln H) and for
-/// V(H)'s inflection; most regula falsi steps for each interval end.
+/// Golden-section steps for the least largest tension (in ln H), most
+/// Brent steps for V(H)'s inflection and regula falsi steps for each
+/// interval end.
 pub const GOLDEN_STEPS: u32 = 40;
-pub const INFLECTION_STEPS: u32 = 32;
+pub const INFLECTION_STEPS: u32 = 60;
 pub const ROOT_STEPS: u32 = 40;
 
 // The shader's constants, bit for bit (`const` lines of sagging.wgsl).
@@ -78,6 +79,10 @@ const TINY: f32 = f32::from_bits(0x0da2_4260); // 1e-30
 const GOLDEN: f32 = f32::from_bits(0x3f1e_377a); // (√5 − 1)/2
 /// An interval end is found to this much of H (2⁻²², four ulps).
 const ROOT_WIDTH: f32 = f32::from_bits(0x3480_0000);
+/// (3 − √5)/2, the golden section's smaller part (Brent's method).
+const GOLDEN_SMALL: f32 = f32::from_bits(0x3ec3_910d);
+/// The inflection is found to this much of H (2⁻¹⁷): V′ is flat there.
+const BRENT_TOL: f32 = f32::from_bits(0x3700_0000);
 /// The least slope is lowered by this much of itself for f32's rounding.
 const SLOPE_ROUNDING: f32 = f32::from_bits(0x3727_c5ac); // 1e-5
 const INV_LN2: f32 = f32::from_bits(0x3fb8_aa3b);
@@ -124,6 +129,8 @@ pub const CONSTANTS: &[(&str, f32)] = &[
     ("NARROW", NARROW),
     ("TINY", TINY),
     ("ROOT_WIDTH", ROOT_WIDTH),
+    ("GOLDEN_SMALL", GOLDEN_SMALL),
+    ("BRENT_TOL", BRENT_TOL),
     ("SLOPE_ROUNDING", SLOPE_ROUNDING),
     ("GOLDEN", GOLDEN),
     ("INV_LN2", INV_LN2),
@@ -782,33 +789,68 @@ impl<'a> Pose<'a> {
         if hi <= lo {
             return lo;
         }
+        // Brent's method for the minimum of V′, as `Catenary::inflection`:
+        // parabolic steps through the last three points, golden sections
+        // where those would not shrink the bracket.
         let (mut a, mut b) = (lo, hi);
-        let mut lc = b - GOLDEN * (b - a);
-        let mut ld = a + GOLDEN * (b - a);
-        let mut fc = c.slope(lc);
-        let mut fd = c.slope(ld);
+        let mut x = a + GOLDEN_SMALL * (b - a);
+        let (mut w, mut v) = (x, x);
+        let mut fx = c.slope(x);
+        let (mut fw, mut fv) = (fx, fx);
+        let (mut d, mut e) = (0.0f32, 0.0f32);
         for _ in 0..INFLECTION_STEPS {
-            let left = fc < fd;
-            if left {
-                b = ld;
-                ld = lc;
-                fd = fc;
-            } else {
-                a = lc;
-                lc = ld;
-                fc = fd;
+            let middle = 0.5 * (a + b);
+            let tol = BRENT_TOL * x.abs() + TINY;
+            if (x - middle).abs() <= 2.0 * tol - 0.5 * (b - a) {
+                break;
             }
-            let q = select(a + GOLDEN * (b - a), b - GOLDEN * (b - a), left);
-            let fq = c.slope(q);
-            if left {
-                lc = q;
-                fc = fq;
+            let mut golden = true;
+            if e.abs() > tol {
+                let r = (x - w) * (fx - fv);
+                let q0 = (x - v) * (fx - fw);
+                let mut p = (x - v) * q0 - (x - w) * r;
+                let mut q = 2.0 * (q0 - r);
+                if q > 0.0 {
+                    p = -p;
+                } else {
+                    q = -q;
+                }
+                if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                    e = d;
+                    d = p / q;
+                    if x + d - a < 2.0 * tol || b - (x + d) < 2.0 * tol {
+                        d = select(tol, -tol, middle - x < 0.0);
+                    }
+                    golden = false;
+                }
+            }
+            if golden {
+                e = select(b - x, a - x, x >= middle);
+                d = GOLDEN_SMALL * e;
+            }
+            let u = if d.abs() >= tol { x + d } else { x + select(tol, -tol, d < 0.0) };
+            let fu = c.slope(u);
+            if fu <= fx {
+                if u >= x {
+                    a = x;
+                } else {
+                    b = x;
+                }
+                (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
             } else {
-                ld = q;
-                fd = fq;
+                if u < x {
+                    a = u;
+                } else {
+                    b = u;
+                }
+                if fu <= fw || w == x {
+                    (v, fv, w, fw) = (w, fw, u, fu);
+                } else if fu <= fv || v == x || v == w {
+                    (v, fv) = (u, fu);
+                }
             }
         }
-        let m = 0.5 * (a + b);
+        let m = x;
         if m - lo <= NARROW * hi {
             lo
         } else if hi - m <= NARROW * hi {

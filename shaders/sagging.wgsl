@@ -455,7 +455,12 @@ fn interval(c: Cat) -> vec3<f32> {
     return vec3<f32>(root(c, lo, hi_t, 2u, false), hi_t, 0.0);
 }
 
-// `Pose::inflection`.
+// `SignBit::sign_negative`: the sign bit, so that -0 counts as negative.
+fn sign_negative(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x80000000u) != 0u;
+}
+
+// `Pose::inflection`: `physics::minimum::brent_minimum` on V'.
 fn inflection(c: Cat, lo: f32, hi: f32) -> f32 {
     if (hi <= lo) {
         return lo;
@@ -492,7 +497,7 @@ fn inflection(c: Cat, lo: f32, hi: f32) -> f32 {
                 e = d;
                 d = p / q;
                 if (x + d - a < 2.0 * tol || b - (x + d) < 2.0 * tol) {
-                    d = select(tol, -tol, middle - x < 0.0);
+                    d = select(tol, -tol, sign_negative(middle - x));
                 }
                 golden = false;
             }
@@ -503,7 +508,7 @@ fn inflection(c: Cat, lo: f32, hi: f32) -> f32 {
         }
         var u = x + d;
         if (!(abs(d) >= tol)) {
-            u = x + select(tol, -tol, d < 0.0);
+            u = x + select(tol, -tol, sign_negative(d));
         }
         let fu = slope(c, u);
         if (fu <= fx) {

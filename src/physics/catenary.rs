@@ -491,74 +491,10 @@ impl Catenary {
         if hi <= lo {
             return lo;
         }
-        // (3 − √5)/2: the golden section's smaller part.
-        const GOLDEN: f64 = 0.381_966_011_250_105_1;
-        let f = |h: f64| self.vertical_slope(h);
-        let (mut a, mut b) = (lo, hi);
-        let mut x = a + GOLDEN * (b - a);
-        let (mut w, mut v) = (x, x);
-        let mut fx = f(x);
-        let (mut fw, mut fv) = (fx, fx);
-        // The last step and the one before it.
-        let (mut d, mut e) = (0f64, 0f64);
-        for _ in 0..200 {
-            let middle = 0.5 * (a + b);
-            // V′ is flat at its minimum: an error δ in H moves V′ by
-            // O(δ²), 10⁻¹² of V′ for a bracket of 10⁻⁶·H (the branch and
-            // bound's slope bound allows 10⁻⁹).
-            let tol = 0.25e-6 * x.abs() + f64::MIN_POSITIVE;
-            if (x - middle).abs() <= 2.0 * tol - 0.5 * (b - a) {
-                break;
-            }
-            let mut golden = true;
-            if e.abs() > tol {
-                let r = (x - w) * (fx - fv);
-                let q = (x - v) * (fx - fw);
-                let mut p = (x - v) * q - (x - w) * r;
-                let mut q = 2.0 * (q - r);
-                if q > 0.0 {
-                    p = -p;
-                } else {
-                    q = -q;
-                }
-                // The parabola's vertex, where it moves less than half the
-                // step before last and stays inside the bracket.
-                if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
-                    e = d;
-                    d = p / q;
-                    if x + d - a < 2.0 * tol || b - (x + d) < 2.0 * tol {
-                        d = tol.copysign(middle - x);
-                    }
-                    golden = false;
-                }
-            }
-            if golden {
-                e = if x >= middle { a - x } else { b - x };
-                d = GOLDEN * e;
-            }
-            let u = if d.abs() >= tol { x + d } else { x + tol.copysign(d) };
-            let fu = f(u);
-            if fu <= fx {
-                if u >= x {
-                    a = x;
-                } else {
-                    b = x;
-                }
-                (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-            } else {
-                if u < x {
-                    a = u;
-                } else {
-                    b = u;
-                }
-                if fu <= fw || w == x {
-                    (v, fv, w, fw) = (w, fw, u, fu);
-                } else if fu <= fv || v == x || v == w {
-                    (v, fv) = (u, fu);
-                }
-            }
-        }
-        let m = x;
+        // V′ is flat at its minimum: an error δ in H moves V′ by O(δ²),
+        // 10⁻¹² of V′ for a bracket of 10⁻⁶·H (the branch and bound's slope
+        // bound allows 10⁻⁹).
+        let m = super::minimum::brent_minimum(|h: f64| self.vertical_slope(h), lo, hi, 0.25e-6, f64::MIN_POSITIVE, 200);
         // A minimum at an end: no inflection inside.
         if m - lo <= 1e-6 * hi { lo } else if hi - m <= 1e-6 * hi { hi } else { m }
     }

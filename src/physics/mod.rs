@@ -25,6 +25,7 @@ pub mod dynamics;
 pub mod evaluator;
 pub mod many_cables;
 pub mod many_pose;
+pub mod minimum;
 pub mod model;
 pub mod pose;
 pub mod real;

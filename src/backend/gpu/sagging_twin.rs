@@ -79,7 +79,8 @@ const TINY: f32 = f32::from_bits(0x0da2_4260); // 1e-30
 const GOLDEN: f32 = f32::from_bits(0x3f1e_377a); // (√5 − 1)/2
 /// An interval end is found to this much of H (2⁻²², four ulps).
 const ROOT_WIDTH: f32 = f32::from_bits(0x3480_0000);
-/// (3 − √5)/2, the golden section's smaller part (Brent's method).
+/// (3 − √5)/2, the golden section's smaller part (Brent's method, as
+/// `physics::minimum::brent_minimum` rounds it to f32).
 const GOLDEN_SMALL: f32 = f32::from_bits(0x3ec3_910d);
 /// The inflection is found to this much of H (2⁻¹⁷): V′ is flat there.
 const BRENT_TOL: f32 = f32::from_bits(0x3700_0000);
@@ -789,68 +790,8 @@ impl<'a> Pose<'a> {
         if hi <= lo {
             return lo;
         }
-        // Brent's method for the minimum of V′, as `Catenary::inflection`:
-        // parabolic steps through the last three points, golden sections
-        // where those would not shrink the bracket.
-        let (mut a, mut b) = (lo, hi);
-        let mut x = a + GOLDEN_SMALL * (b - a);
-        let (mut w, mut v) = (x, x);
-        let mut fx = c.slope(x);
-        let (mut fw, mut fv) = (fx, fx);
-        let (mut d, mut e) = (0.0f32, 0.0f32);
-        for _ in 0..INFLECTION_STEPS {
-            let middle = 0.5 * (a + b);
-            let tol = BRENT_TOL * x.abs() + TINY;
-            if (x - middle).abs() <= 2.0 * tol - 0.5 * (b - a) {
-                break;
-            }
-            let mut golden = true;
-            if e.abs() > tol {
-                let r = (x - w) * (fx - fv);
-                let q0 = (x - v) * (fx - fw);
-                let mut p = (x - v) * q0 - (x - w) * r;
-                let mut q = 2.0 * (q0 - r);
-                if q > 0.0 {
-                    p = -p;
-                } else {
-                    q = -q;
-                }
-                if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
-                    e = d;
-                    d = p / q;
-                    if x + d - a < 2.0 * tol || b - (x + d) < 2.0 * tol {
-                        d = select(tol, -tol, middle - x < 0.0);
-                    }
-                    golden = false;
-                }
-            }
-            if golden {
-                e = select(b - x, a - x, x >= middle);
-                d = GOLDEN_SMALL * e;
-            }
-            let u = if d.abs() >= tol { x + d } else { x + select(tol, -tol, d < 0.0) };
-            let fu = c.slope(u);
-            if fu <= fx {
-                if u >= x {
-                    a = x;
-                } else {
-                    b = x;
-                }
-                (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-            } else {
-                if u < x {
-                    a = u;
-                } else {
-                    b = u;
-                }
-                if fu <= fw || w == x {
-                    (v, fv, w, fw) = (w, fw, u, fu);
-                } else if fu <= fv || v == x || v == w {
-                    (v, fv) = (u, fu);
-                }
-            }
-        }
-        let m = x;
+        // Brent's method for the minimum of V′, as `Catenary::inflection`.
+        let m = crate::physics::minimum::brent_minimum(|h| c.slope(h), lo, hi, BRENT_TOL, TINY, INFLECTION_STEPS as usize);
         if m - lo <= NARROW * hi {
             lo
         } else if hi - m <= NARROW * hi {
@@ -1050,16 +991,7 @@ impl<'a> Pose<'a> {
     /// interval's ends (`SagCable::value_bounds` of the f64 reference).
     fn end_bounds(&self, i: usize, h: f32) -> (f32, f32) {
         let c = &self.c[i];
-        if h == c.lo {
-            return (c.elo, c.elo);
-        }
-        if h == c.hi {
-            return (c.ehi, c.ehi);
-        }
-        let chord = c.elo + (c.ehi - c.elo) * ((h - c.lo) / (c.hi - c.lo));
-        let from_lo = c.elo + c.slo * (h - c.lo);
-        let from_hi = c.ehi - c.shi * (c.hi - h);
-        (min_of(from_hi, chord), max_of(from_lo, chord))
+        crate::physics::sagging::end_bounds(h, [c.lo, c.hi], [c.elo, c.ehi], [c.slo, c.shi])
     }
 
     /// The shader's `decide_by_ends`: held, not held or open (`None`) from

@@ -20,6 +20,7 @@
 use glam::{DVec2, DVec3};
 
 use super::catenary::{Admissible, CableState, Catenary, hyp};
+use super::minimum::SignBit;
 
 mod distribution;
 mod evaluator;
@@ -123,16 +124,7 @@ impl SagCable {
     /// linear.
     #[inline]
     pub(super) fn value_bounds(&self, h: f64) -> (f64, f64) {
-        if h == self.lo {
-            return (self.v_lo, self.v_lo);
-        }
-        if h == self.hi {
-            return (self.v_hi, self.v_hi);
-        }
-        let chord = self.v_lo + (self.v_hi - self.v_lo) * ((h - self.lo) / (self.hi - self.lo));
-        let from_lo = self.v_lo + self.slope_lo * (h - self.lo);
-        let from_hi = self.v_hi - self.slope_hi * (self.hi - h);
-        (from_hi.min(chord), from_lo.max(chord))
+        end_bounds(h, [self.lo, self.hi], [self.v_lo, self.v_hi], [self.slope_lo, self.slope_hi])
     }
 
     /// sign·V at H (a vertical cable: its extreme in that direction).
@@ -148,6 +140,24 @@ impl SagCable {
             None => sign * self.catenary.vertical(h),
         }
     }
+}
+
+/// [`SagCable::value_bounds`] on any scalar: bounds (lower, upper) of V(h)
+/// for h in `ends` = [lo, hi], from V and V′ there (`values`, `slopes`):
+/// min(T_hi, C) ≤ V ≤ max(T_lo, C). The GPU kernel's twin calls it in f32.
+#[inline]
+pub fn end_bounds<T: SignBit>(h: T, ends: [T; 2], values: [T; 2], slopes: [T; 2]) -> (T, T) {
+    let ([lo, hi], [v_lo, v_hi], [s_lo, s_hi]) = (ends, values, slopes);
+    if h == lo {
+        return (v_lo, v_lo);
+    }
+    if h == hi {
+        return (v_hi, v_hi);
+    }
+    let chord = v_lo + (v_hi - v_lo) * ((h - lo) / (hi - lo));
+    let from_lo = v_lo + s_lo * (h - lo);
+    let from_hi = v_hi - s_hi * (hi - h);
+    (from_hi.min_of(chord), from_lo.max_of(chord))
 }
 
 /// The four cables at one pose, ready to decide any required force.

@@ -29,6 +29,7 @@ pub mod minimum;
 pub mod model;
 pub mod pose;
 pub mod real;
+pub(crate) mod roots;
 pub mod sagging;
 pub(crate) mod simd;
 pub mod structure;

@@ -84,6 +84,21 @@ pub struct SagCable {
 }
 
 impl SagCable {
+    /// A cable not looked at (after another at a limit).
+    const UNSET: SagCable = SagCable {
+        dir: DVec2::ZERO,
+        catenary: Catenary { span: 0.0, rise: 0.0, weight: 0.0 },
+        lo: 0.0,
+        hi: 0.0,
+        inflection: 0.0,
+        inflection_slope: 0.0,
+        v_lo: 0.0,
+        v_hi: 0.0,
+        slope_lo: 0.0,
+        slope_hi: 0.0,
+        vertical: None,
+    };
+
     /// Upper (`sign` = 1) or lower (`sign` = −1) linear bound s·H + c of
     /// sign·V on [a, b].
     ///
@@ -247,57 +262,78 @@ impl SagPose {
     }
 
     fn build(pulleys: &[DVec3; 4], x: DVec3, weight: f64, t_min: [f64; 4], t_max: [f64; 4], until_a_limit: bool) -> SagPose {
-        let mut failed = [None; 4];
-        let mut limit = None;
         let scale = t_max.iter().fold(0f64, |a, b| a.max(*b));
-        let cables = std::array::from_fn(|i| {
+        let mut cables: [SagCable; 4] = std::array::from_fn(|i| {
+            let to = pulleys[i] - x;
+            let catenary = Catenary { span: to.truncate().length().max(VERTICAL_SPAN), rise: to.z, weight };
+            SagCable { catenary, ..SagCable::UNSET }
+        });
+        // Each cable's outcome without a search where it has one (the
+        // platform below the ground, a vertical cable); the others' searches
+        // run side by side.
+        let mut outcome: [Option<Result<(), CableLimit>>; 4] = [None; 4];
+        for (i, cable) in cables.iter_mut().enumerate() {
             let to = pulleys[i] - x;
             let span = to.truncate().length();
             let rise = to.z;
-            let catenary = Catenary { span: span.max(VERTICAL_SPAN), rise, weight };
-            let mut cable = SagCable { dir: DVec2::ZERO, catenary, lo: 0.0, hi: 0.0, inflection: 0.0, inflection_slope: 0.0, v_lo: 0.0, v_hi: 0.0, slope_lo: 0.0, slope_hi: 0.0, vertical: None };
-            if until_a_limit && limit.is_some() {
-                return cable;
-            }
-            let mut fail = |why| {
-                failed[i] = Some(why);
-                if limit.is_none() {
-                    limit = Some((i, why));
-                }
-            };
             if x.z < 0.0 {
                 // The platform end itself is below the ground.
-                fail(CableLimit::Ground);
-                return cable;
-            }
-            if span < VERTICAL_SPAN {
+                outcome[i] = Some(Err(CableLimit::Ground));
+            } else if span < VERTICAL_SPAN {
                 // Tension t_p at the platform, t_p + w·h at the pulley.
-                if rise <= 0.0 {
-                    fail(CableLimit::AbovePulley);
+                outcome[i] = Some(if rise <= 0.0 {
+                    Err(CableLimit::AbovePulley)
                 } else if t_min[i].max(0.0) > t_max[i] - weight * rise {
-                    fail(CableLimit::OwnWeight { least_tension: weight * rise + t_min[i].max(0.0) });
+                    Err(CableLimit::OwnWeight { least_tension: weight * rise + t_min[i].max(0.0) })
                 } else {
                     cable.vertical = Some((t_min[i].max(0.0), t_max[i] - weight * rise));
                     (cable.v_lo, cable.v_hi) = (t_min[i].max(0.0), t_max[i] - weight * rise);
-                }
-                return cable;
+                    Ok(())
+                });
             }
-            cable.dir = to.truncate() / span;
-            // The cable may not dip below the ground z = 0 (nor below the
-            // platform where that stands lower).
-            match catenary.admissible(t_min[i], t_max[i], x.z.max(0.0)) {
-                Admissible::OwnWeight { least_tension } => fail(CableLimit::OwnWeight { least_tension }),
-                Admissible::Slack => fail(CableLimit::Slack),
-                Admissible::Ground => fail(CableLimit::Ground),
-                Admissible::Interval { lo, hi, v_lo, v_hi, slope_lo, slope_hi } => {
-                    (cable.lo, cable.hi, cable.v_lo, cable.v_hi) = (lo, hi, v_lo, v_hi);
-                    (cable.slope_lo, cable.slope_hi) = (slope_lo, slope_hi);
-                    // Found when a branch and bound needs it.
-                    cable.inflection = f64::NAN;
-                }
+        }
+        // A cable decided at a limit before the first search ends them all
+        // when only the first limit is wanted.
+        let decided_at_a_limit = outcome.iter().position(|o| matches!(o, Some(Err(_))));
+        let wanted: [bool; 4] = std::array::from_fn(|i| outcome[i].is_none() && !(until_a_limit && decided_at_a_limit.is_some_and(|j| j < i)));
+        // The cable may not dip below the ground z = 0 (nor below the
+        // platform where that stands lower).
+        let catenaries = cables.map(|c| c.catenary);
+        let admissible = super::catenary::admissible_four(&catenaries, t_min, t_max, x.z.max(0.0), wanted, until_a_limit);
+        let mut failed = [None; 4];
+        let mut limit = None;
+        for i in 0..4 {
+            if until_a_limit && limit.is_some() {
+                // Left unset, as a decision that fails every case needs.
+                cables[i] = SagCable { catenary: cables[i].catenary, ..SagCable::UNSET };
+                continue;
             }
-            cable
-        });
+            let why = match (outcome[i], admissible[i]) {
+                (Some(o), _) => o.err(),
+                (None, Some(a)) => {
+                    let cable = &mut cables[i];
+                    let to = pulleys[i] - x;
+                    cable.dir = to.truncate() / to.truncate().length();
+                    match a {
+                        Admissible::OwnWeight { least_tension } => Some(CableLimit::OwnWeight { least_tension }),
+                        Admissible::Slack => Some(CableLimit::Slack),
+                        Admissible::Ground => Some(CableLimit::Ground),
+                        Admissible::Interval { lo, hi, v_lo, v_hi, slope_lo, slope_hi } => {
+                            (cable.lo, cable.hi, cable.v_lo, cable.v_hi) = (lo, hi, v_lo, v_hi);
+                            (cable.slope_lo, cable.slope_hi) = (slope_lo, slope_hi);
+                            // Found when a branch and bound needs it.
+                            cable.inflection = f64::NAN;
+                            None
+                        }
+                    }
+                }
+                (None, None) => unreachable!("every cable without an outcome is searched until a limit is found"),
+            };
+            if let Some(why) = why {
+                failed[i] = Some(why);
+                limit.get_or_insert((i, why));
+            }
+        }
         SagPose { cables, limit, failed, tolerance: TOLERANCE_REL * scale }
     }
 

@@ -90,6 +90,7 @@ const NARROW: f32 = 9.999999974752427078783512115478515625e-7;
 const TINY: f32 = 1.0000000031710768509710513471352647538147514756461109453056224083411507308483123779296875e-30;
 const GOLDEN: f32 = 0.61803400516510009765625;
 const ROOT_WIDTH: f32 = 2.384185791015625e-7;
+const ROOT_NUDGE: f32 = 1.1920928955078125e-7;
 const GOLDEN_SMALL: f32 = 0.3819660246372222900390625;
 const BRENT_TOL: f32 = 0.00000762939453125;
 const SLOPE_ROUNDING: f32 = 0.00000999999974737875163555145263671875;
@@ -394,9 +395,239 @@ fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool) -> f32 {
     return b;
 }
 
+// `Sloped`: the state with the pulley's tension and the slopes the interval
+// searches step on.
+struct Sloped {
+    vertical: f32,
+    top: f32,
+    platform: f32,
+    highest: f32,
+    lowest: f32,
+    pulley: f32,
+    dv: f32,
+    dtop: f32,
+}
+
+// `Cable::sloped`.
+fn sloped(c: Cat, h: f32) -> Sloped {
+    let x = catenary_x(c, h);
+    let y = hyperbolic(x);
+    let reach = c.span * y.s;
+    let length = sqrt(c.rise2 + reach * reach);
+    let a = c.rise * (y.cosh / y.sinh);
+    let vertical = params.half_weight * (a - length);
+    let top = params.half_weight * (a + length);
+    let h2 = h * h;
+    let platform = sqrt(h2 + vertical * vertical);
+    let pulley = sqrt(h2 + top * top);
+    var e: Sloped;
+    e.vertical = vertical;
+    e.top = top;
+    e.platform = platform;
+    e.pulley = pulley;
+    e.highest = max_of(platform, pulley);
+    e.lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
+    let first = c.rise / (reach * y.s);
+    var second = (x * x * reach * y.ds) / length;
+    second = select(second, 0.0, abs(second) < TINY);
+    e.dv = first + second;
+    e.dtop = first - second;
+    return e;
+}
+
+// Whether x is neither infinite nor NaN (`f32::is_finite`).
+fn is_finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+// The interval searches' function and slope at h (`Sloped`'s): test 0,
+// the largest tension over t_max; 1, t_min over the lowest tension; 2, the
+// ground's depth over ground_room.
+fn search_g(c: Cat, h: f32, test: u32) -> vec2<f32> {
+    let e = sloped(c, h);
+    if (test == 0u) {
+        let slope = select((h + e.vertical * e.dv) / e.platform, (h + e.top * e.dtop) / e.pulley, e.pulley >= e.platform);
+        return vec2<f32>(e.highest - params.tension_max, slope);
+    }
+    if (test == 1u) {
+        let end = select((h + e.top * e.dtop) / e.pulley, (h + e.vertical * e.dv) / e.platform, e.platform <= e.pulley);
+        let slope = select(end, 1.0, e.vertical <= 0.0 && e.top >= 0.0);
+        return vec2<f32>(params.tension_min - e.lowest, -slope);
+    }
+    let room = ground_room;
+    let inside_span = e.vertical <= 0.0 && e.top >= 0.0;
+    let depth = (e.vertical * e.vertical) / ((e.platform + h) * params.weight);
+    let slope = (e.vertical * (e.dv - e.vertical / (e.platform + h))) / (e.platform * params.weight);
+    if (room > 0.0) {
+        if (inside_span) {
+            return vec2<f32>(depth - room, slope);
+        }
+        if (e.vertical > 0.0) {
+            return vec2<f32>(-depth - room, -slope);
+        }
+        return vec2<f32>(-room, 0.0);
+    }
+    if (e.vertical > 0.0 || inside_span) {
+        return vec2<f32>(-e.vertical, -e.dv);
+    }
+    return vec2<f32>(-room, 0.0);
+}
+
+// `roots::middle`.
+fn middle(a: f32, b: f32) -> f32 {
+    if (a > 0.0 && b > 0.0 && max_of(a, b) > 4.0 * min_of(a, b)) {
+        return sqrt(a * b);
+    }
+    return 0.5 * (a + b);
+}
+
+// `roots::NewtonBracketed` at f32: the boundary of {g <= 0} between
+// `inside` and `outside` by Newton's steps on search `test`, kept in the
+// bracket (in 1/H where `reciprocal`).
+fn newton_bracketed(c: Cat, inside: f32, outside: f32, start: f32, test: u32, reciprocal: bool) -> f32 {
+    var a = inside;
+    var b = outside;
+    var x = middle(a, b);
+    if (start >= min_of(a, b) && start <= max_of(a, b)) {
+        x = start;
+    }
+    var width = abs(b - a);
+    var step_then = bitcast<f32>(0x7f800000u);
+    var steps = 0u;
+    loop {
+        let g = search_g(c, x, test);
+        let gx = g.x;
+        if (gx <= 0.0) {
+            a = x;
+        } else {
+            b = x;
+        }
+        if (abs(b - a) <= ROOT_WIDTH * max_of(abs(a), abs(b))) {
+            return a;
+        }
+        let step = gx / g.y;
+        var next = x - step;
+        if (reciprocal) {
+            next = x / (1.0 + step / x);
+        }
+        if (abs(step) <= ROOT_WIDTH * abs(x)) {
+            if (gx <= 0.0) {
+                return x;
+            }
+            // The root is within a few ulps: confirm a point inside it.
+            next = x + ROOT_WIDTH * abs(x) * select(1.0, -1.0, (a - x) < 0.0);
+        }
+        if (steps % 3u == 2u) {
+            let now = abs(b - a);
+            if (now > 0.5 * width && abs(step) > 0.5 * step_then) {
+                next = middle(a, b);
+            }
+            width = now;
+            step_then = abs(step);
+        }
+        if (next > min_of(a, b) && next < max_of(a, b)) {
+            x = next;
+        } else {
+            x = middle(a, b);
+        }
+        steps += 1u;
+        if (steps == ROOT_STEPS) {
+            break;
+        }
+    }
+    return a;
+}
+
+// `roots::NewtonFromAbove` at f32 on the largest tension's excess: the
+// upper root from `start`, or -1 where the steps do not find it.
+fn newton_from_above(c: Cat, lo: f32, hi: f32, start: f32) -> f32 {
+    var x = start;
+    var inside = 0.0;
+    var has_inside = false;
+    for (var n = 0u; n < ROOT_STEPS; n++) {
+        let g = search_g(c, x, 0u);
+        let gx = g.x;
+        let slope = g.y;
+        if (gx <= 0.0) {
+            inside = x;
+            has_inside = true;
+            if (slope <= 0.0) {
+                return -1.0;
+            }
+        }
+        if (!(slope > 0.0) || !is_finite(gx)) {
+            return -1.0;
+        }
+        let step = gx / slope;
+        if (abs(step) <= ROOT_WIDTH * abs(x)) {
+            if (gx <= 0.0) {
+                return x;
+            }
+            // The root is a few ulps below.
+            for (var k = 0u; k < 6u; k++) {
+                let p = x - ROOT_NUDGE * f32(1u << k) * abs(x);
+                if (search_g(c, p, 0u).x <= 0.0) {
+                    return p;
+                }
+            }
+            return -1.0;
+        }
+        let next = x - step;
+        if (!(next > lo && next < hi)) {
+            return -1.0;
+        }
+        if (has_inside && next < inside) {
+            return -1.0;
+        }
+        x = next;
+    }
+    return -1.0;
+}
+
 // `Pose::interval` (with `ground_room` set): x = (lo, hi) and z = 0, or
 // z = the failure code.
 fn interval(c: Cat) -> vec3<f32> {
+    let t_max = params.tension_max;
+    let t_min = params.tension_min;
+    let floor_h = c.half_wd / X_MAX;
+    let chord = sqrt(c.span * c.span + c.rise2);
+    // The straight cable's H at t_max, less half the weight of its rise.
+    let start = min_of(max_of((t_max - params.half_weight * abs(c.rise)) * c.span / chord, 2.0 * floor_h), t_max);
+    let hi = newton_from_above(c, floor_h, t_max, start);
+    if (hi < 0.0) {
+        return interval_by_search(c);
+    }
+    let at_hi = state(c, hi);
+    if (t_min - at_hi.lowest > 0.0) {
+        return vec3<f32>(0.0, 0.0, f32(FAIL_SLACK));
+    }
+    if (drop_below(at_hi, hi) - ground_room > 0.0) {
+        return vec3<f32>(0.0, 0.0, f32(FAIL_GROUND));
+    }
+    var t_lo = floor_h;
+    if (!(t_min <= 0.0)) {
+        let start_lo = min_of(max_of(t_min * c.span / chord, floor_h), hi);
+        t_lo = newton_bracketed(c, hi, floor_h, start_lo, 1u, false);
+    }
+    var lo = t_lo;
+    if (drop_below(state(c, t_lo), t_lo) - ground_room > 0.0) {
+        // The parabola's estimate of the floor.
+        let room = ground_room;
+        let root_sum = sqrt(max_of(room + c.rise, 0.0)) + sqrt(room);
+        let estimate = (params.weight * c.span * c.span) / (2.0 * (root_sum * root_sum));
+        let start_ground = select(t_lo, min_of(max_of(estimate, t_lo), hi), is_finite(estimate));
+        lo = newton_bracketed(c, hi, t_lo, start_ground, 2u, room > 0.0);
+    }
+    if (state(c, lo).highest > t_max) {
+        // The slack root of the largest tension lies between the two.
+        lo = root(c, lo, hi, 0u, false);
+    }
+    return vec3<f32>(lo, hi, 0.0);
+}
+
+// `Pose::interval_by_search` (with `ground_room` set): x = (lo, hi) and
+// z = 0, or z = the failure code.
+fn interval_by_search(c: Cat) -> vec3<f32> {
     let t_max = params.tension_max;
     let floor_h = c.half_wd / X_MAX;
     var a = ln_f(floor_h);

@@ -7,6 +7,102 @@
 //! side by side. Either way each search runs the same steps on the same
 //! values, so the roots have the same bits.
 
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// The numbers the searches run on: f64 for the reference, f32 for the
+/// heavy-cable GPU kernel's twin (whose shader writes the same steps in
+/// WGSL). `max`, `min` and `signum` are the shader's (`select` on one
+/// comparison) in f32, and Rust's in f64; the searches never meet a NaN.
+pub(crate) trait RootFloat: Copy + PartialOrd + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self> {
+    /// The relative width at which a root counts as found: 10⁻¹⁵ in f64
+    /// (about 5 ulps), 2⁻²² in f32 (2 ulps).
+    const WIDTH: Self;
+    /// The confirmation steps' unit below a root found from outside:
+    /// 4·10⁻¹⁶ in f64, 2⁻²³ in f32 (about one ulp each).
+    const NUDGE: Self;
+    /// Evaluations a bracketed search, and steps a search from above, may take.
+    const BRACKETED_STEPS: u32;
+    const FROM_ABOVE_STEPS: u32;
+    const ZERO: Self;
+    const HALF: Self;
+    const ONE: Self;
+    const FOUR: Self;
+    const INFINITY: Self;
+    fn abs(self) -> Self;
+    fn sqrt(self) -> Self;
+    fn max(self, other: Self) -> Self;
+    fn min(self, other: Self) -> Self;
+    fn signum(self) -> Self;
+    fn is_finite(self) -> bool;
+    fn from_u32(k: u32) -> Self;
+}
+
+impl RootFloat for f64 {
+    const WIDTH: f64 = 1e-15;
+    const NUDGE: f64 = 4e-16;
+    const BRACKETED_STEPS: u32 = 200;
+    const FROM_ABOVE_STEPS: u32 = 60;
+    const ZERO: f64 = 0.0;
+    const HALF: f64 = 0.5;
+    const ONE: f64 = 1.0;
+    const FOUR: f64 = 4.0;
+    const INFINITY: f64 = f64::INFINITY;
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    fn max(self, other: f64) -> f64 {
+        f64::max(self, other)
+    }
+    fn min(self, other: f64) -> f64 {
+        f64::min(self, other)
+    }
+    fn signum(self) -> f64 {
+        f64::signum(self)
+    }
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+    fn from_u32(k: u32) -> f64 {
+        f64::from(k)
+    }
+}
+
+impl RootFloat for f32 {
+    const WIDTH: f32 = f32::from_bits(0x3480_0000); // 2⁻²²
+    const NUDGE: f32 = f32::from_bits(0x3400_0000); // 2⁻²³
+    const BRACKETED_STEPS: u32 = 40;
+    const FROM_ABOVE_STEPS: u32 = 40;
+    const ZERO: f32 = 0.0;
+    const HALF: f32 = 0.5;
+    const ONE: f32 = 1.0;
+    const FOUR: f32 = 4.0;
+    const INFINITY: f32 = f32::INFINITY;
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+    fn sqrt(self) -> f32 {
+        f32::sqrt(self)
+    }
+    fn max(self, other: f32) -> f32 {
+        if other > self { other } else { self }
+    }
+    fn min(self, other: f32) -> f32 {
+        if other < self { other } else { self }
+    }
+    fn signum(self) -> f32 {
+        if self < 0.0 { -1.0 } else { 1.0 }
+    }
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+    fn from_u32(k: u32) -> f32 {
+        k as f32
+    }
+}
+
 /// Newton's method on g and its slope, kept inside a bracket: the boundary
 /// of {g ≤ 0} between `inside` (g ≤ 0 there) and `outside` (g > 0), where g
 /// changes sign once (bisection where a step leaves the bracket); returned
@@ -14,51 +110,48 @@
 /// `reciprocal` the steps are taken in 1/x (for functions nearly linear in
 /// 1/H, as a cable's depth is: w·d²/(8H) for a level one).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct NewtonBracketed {
-    a: f64,
-    b: f64,
-    x: f64,
-    width: f64,
-    step_then: f64,
+pub(crate) struct NewtonBracketed<T = f64> {
+    a: T,
+    b: T,
+    x: T,
+    width: T,
+    step_then: T,
     steps: u32,
     reciprocal: bool,
 }
 
-/// Evaluations a bracketed Newton search may make.
-const BRACKETED_STEPS: u32 = 200;
-
-impl NewtonBracketed {
-    pub(crate) fn new(inside: f64, outside: f64, start: f64, reciprocal: bool) -> Self {
+impl<T: RootFloat> NewtonBracketed<T> {
+    pub(crate) fn new(inside: T, outside: T, start: T, reciprocal: bool) -> Self {
         let (a, b) = (inside, outside);
         let x = if start >= a.min(b) && start <= a.max(b) { start } else { middle(a, b) };
-        NewtonBracketed { a, b, x, width: (b - a).abs(), step_then: f64::INFINITY, steps: 0, reciprocal }
+        NewtonBracketed { a, b, x, width: (b - a).abs(), step_then: T::INFINITY, steps: 0, reciprocal }
     }
 
     /// Where g is wanted next.
-    pub(crate) fn point(&self) -> f64 {
+    pub(crate) fn point(&self) -> T {
         self.x
     }
 
     /// g and its slope at [`Self::point`]: the root when found.
-    pub(crate) fn feed(&mut self, gx: f64, slope: f64) -> Option<f64> {
+    pub(crate) fn feed(&mut self, gx: T, slope: T) -> Option<T> {
         let x = self.x;
-        if gx <= 0.0 {
+        if gx <= T::ZERO {
             self.a = x;
         } else {
             self.b = x;
         }
         let (a, b) = (self.a, self.b);
-        if (b - a).abs() <= 1e-15 * a.abs().max(b.abs()) {
+        if (b - a).abs() <= T::WIDTH * a.abs().max(b.abs()) {
             return Some(a);
         }
         let step = gx / slope;
-        let mut next = if self.reciprocal { x / (1.0 + step / x) } else { x - step };
-        if step.abs() <= 1e-15 * x.abs() {
-            if gx <= 0.0 {
+        let mut next = if self.reciprocal { x / (T::ONE + step / x) } else { x - step };
+        if step.abs() <= T::WIDTH * x.abs() {
+            if gx <= T::ZERO {
                 return Some(x);
             }
             // The root is within a few ulps: confirm a point inside it.
-            next = x + 1e-15 * x.abs() * (a - x).signum();
+            next = x + T::WIDTH * x.abs() * (a - x).signum();
         }
         // Newton's steps must halve the bracket, or their own length, every
         // three; else bisect (far from the root, in a cable's exponential
@@ -67,7 +160,7 @@ impl NewtonBracketed {
         // them.
         if self.steps % 3 == 2 {
             let now = (b - a).abs();
-            if now > 0.5 * self.width && step.abs() > 0.5 * self.step_then {
+            if now > T::HALF * self.width && step.abs() > T::HALF * self.step_then {
                 next = middle(a, b);
             }
             self.width = now;
@@ -75,14 +168,14 @@ impl NewtonBracketed {
         }
         self.x = if next > a.min(b) && next < a.max(b) { next } else { middle(a, b) };
         self.steps += 1;
-        (self.steps == BRACKETED_STEPS).then_some(a)
+        (self.steps == T::BRACKETED_STEPS).then_some(a)
     }
 }
 
 /// The bracket's middle: geometric where it spans decades (H from w·d/1400
 /// up to t_max), so that a bisection gains a factor each time.
-fn middle(a: f64, b: f64) -> f64 {
-    if a > 0.0 && b > 0.0 && a.max(b) > 4.0 * a.min(b) { (a * b).sqrt() } else { 0.5 * (a + b) }
+fn middle<T: RootFloat>(a: T, b: T) -> T {
+    if a > T::ZERO && b > T::ZERO && a.max(b) > T::FOUR * a.min(b) { (a * b).sqrt() } else { T::HALF * (a + b) }
 }
 
 /// The upper root of g = T_high − t_max on its rising, convex branch by
@@ -92,37 +185,34 @@ fn middle(a: f64, b: f64) -> f64 {
 /// of the least largest tension, or no H keeps it within t_max) or no point
 /// with g ≤ 0 is found.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct NewtonFromAbove {
-    lo: f64,
-    hi: f64,
-    x: f64,
-    inside: Option<f64>,
+pub(crate) struct NewtonFromAbove<T = f64> {
+    lo: T,
+    hi: T,
+    x: T,
+    inside: Option<T>,
     steps: u32,
     /// Converged outside the root: the nearest point at or below it is
-    /// sought at x − 4·10⁻¹⁶·2ᵏ·|x|, k = 0..5 (x, k).
-    confirming: Option<(f64, u32)>,
+    /// sought at x − NUDGE·2ᵏ·|x|, k = 0..5 (x, k).
+    confirming: Option<(T, u32)>,
 }
 
-/// Newton steps [`NewtonFromAbove`] may take.
-const FROM_ABOVE_STEPS: u32 = 60;
-
-impl NewtonFromAbove {
-    pub(crate) fn new(lo: f64, hi: f64, start: f64) -> Self {
+impl<T: RootFloat> NewtonFromAbove<T> {
+    pub(crate) fn new(lo: T, hi: T, start: T) -> Self {
         NewtonFromAbove { lo, hi, x: start, inside: None, steps: 0, confirming: None }
     }
 
     /// Where g is wanted next.
-    pub(crate) fn point(&self) -> f64 {
+    pub(crate) fn point(&self) -> T {
         match self.confirming {
-            Some((x, k)) => x - 4e-16 * f64::from(1u32 << k) * x.abs(),
+            Some((x, k)) => x - T::NUDGE * T::from_u32(1u32 << k) * x.abs(),
             None => self.x,
         }
     }
 
     /// g and its slope at [`Self::point`]: `Some` with the answer when done.
-    pub(crate) fn feed(&mut self, gx: f64, slope: f64) -> Option<Option<f64>> {
+    pub(crate) fn feed(&mut self, gx: T, slope: T) -> Option<Option<T>> {
         if let Some((x, k)) = self.confirming {
-            if gx <= 0.0 {
+            if gx <= T::ZERO {
                 return Some(Some(self.point()));
             }
             if k == 5 {
@@ -132,20 +222,20 @@ impl NewtonFromAbove {
             return None;
         }
         let x = self.x;
-        if gx <= 0.0 {
+        if gx <= T::ZERO {
             self.inside = Some(x);
-            if slope <= 0.0 {
+            if slope <= T::ZERO {
                 // Left of the least largest tension: the upper root is
                 // further right; the caller's search finds it.
                 return Some(None);
             }
         }
-        if !(slope > 0.0) || !gx.is_finite() {
+        if !(slope > T::ZERO) || !gx.is_finite() {
             return Some(None);
         }
         let step = gx / slope;
-        if step.abs() <= 1e-15 * x.abs() {
-            if gx <= 0.0 {
+        if step.abs() <= T::WIDTH * x.abs() {
+            if gx <= T::ZERO {
                 return Some(Some(x));
             }
             // The root is a few ulps below.
@@ -163,13 +253,13 @@ impl NewtonFromAbove {
         }
         self.x = next;
         self.steps += 1;
-        (self.steps == FROM_ABOVE_STEPS).then_some(None)
+        (self.steps == T::FROM_ABOVE_STEPS).then_some(None)
     }
 }
 
-impl NewtonBracketed {
+impl<T: RootFloat> NewtonBracketed<T> {
     /// The search run on one function g, returning (value, slope).
-    pub(crate) fn run(mut self, mut g: impl FnMut(f64) -> (f64, f64)) -> f64 {
+    pub(crate) fn run(mut self, mut g: impl FnMut(T) -> (T, T)) -> T {
         loop {
             let (gx, slope) = g(self.point());
             if let Some(root) = self.feed(gx, slope) {
@@ -179,9 +269,9 @@ impl NewtonBracketed {
     }
 }
 
-impl NewtonFromAbove {
+impl<T: RootFloat> NewtonFromAbove<T> {
     /// The search run on one function g, returning (value, slope).
-    pub(crate) fn run(mut self, mut g: impl FnMut(f64) -> (f64, f64)) -> Option<f64> {
+    pub(crate) fn run(mut self, mut g: impl FnMut(T) -> (T, T)) -> Option<T> {
         loop {
             let (gx, slope) = g(self.point());
             if let Some(root) = self.feed(gx, slope) {

@@ -60,7 +60,9 @@ pub const STACK: usize = 48;
 /// interval end.
 pub const GOLDEN_STEPS: u32 = 40;
 pub const INFLECTION_STEPS: u32 = 60;
-pub const ROOT_STEPS: u32 = 40;
+/// Steps of each root search (`physics::roots` at f32).
+pub const ROOT_STEPS: u32 = <f32 as crate::physics::roots::RootFloat>::BRACKETED_STEPS;
+const _: () = assert!(ROOT_STEPS == <f32 as crate::physics::roots::RootFloat>::FROM_ABOVE_STEPS);
 
 // The shader's constants, bit for bit (`const` lines of sagging.wgsl).
 /// x = w·d/(2H) is capped here (sinh x stays finite in f32; the f64
@@ -78,7 +80,9 @@ const NARROW: f32 = f32::from_bits(0x3586_37bd); // 1e-6
 const TINY: f32 = f32::from_bits(0x0da2_4260); // 1e-30
 const GOLDEN: f32 = f32::from_bits(0x3f1e_377a); // (√5 − 1)/2
 /// An interval end is found to this much of H (2⁻²², four ulps).
-const ROOT_WIDTH: f32 = f32::from_bits(0x3480_0000);
+const ROOT_WIDTH: f32 = <f32 as crate::physics::roots::RootFloat>::WIDTH;
+/// The unit of the confirming steps below a root found from above (`RootFloat::NUDGE`).
+const ROOT_NUDGE: f32 = <f32 as crate::physics::roots::RootFloat>::NUDGE;
 /// (3 − √5)/2, the golden section's smaller part (Brent's method, as
 /// `physics::minimum::brent_minimum` rounds it to f32).
 const GOLDEN_SMALL: f32 = f32::from_bits(0x3ec3_910d);
@@ -130,6 +134,7 @@ pub const CONSTANTS: &[(&str, f32)] = &[
     ("NARROW", NARROW),
     ("TINY", TINY),
     ("ROOT_WIDTH", ROOT_WIDTH),
+    ("ROOT_NUDGE", ROOT_NUDGE),
     ("GOLDEN_SMALL", GOLDEN_SMALL),
     ("BRENT_TOL", BRENT_TOL),
     ("SLOPE_ROUNDING", SLOPE_ROUNDING),
@@ -465,6 +470,58 @@ struct State {
     lowest: f32,
 }
 
+/// [`Cable::sloped`]: the state and the slopes the interval searches take.
+#[derive(Debug, Clone, Copy)]
+struct Sloped {
+    s: State,
+    pulley: f32,
+    dv: f32,
+    dtop: f32,
+}
+
+impl Sloped {
+    /// The largest tension's slope in H: at the pulley where that end's
+    /// tension is the larger.
+    fn highest_slope(&self, h: f32) -> f32 {
+        let s = &self.s;
+        select((h + s.vertical * self.dv) / s.platform, (h + s.top * self.dtop) / self.pulley, self.pulley >= s.platform)
+    }
+
+    /// The lowest tension's slope in H: 1 where the lowest point is inside
+    /// the span (the lowest tension is H), else the lower end's.
+    fn lowest_slope(&self, h: f32) -> f32 {
+        let s = &self.s;
+        let end = select((h + s.top * self.dtop) / self.pulley, (h + s.vertical * self.dv) / s.platform, s.platform <= self.pulley);
+        select(end, 1.0, s.vertical <= 0.0 && s.top >= 0.0)
+    }
+
+    /// The ground search's function and slope (`Catenary`'s depth): the
+    /// lowest point's depth below the platform less `room`, V²/((T_p + H)·w)
+    /// where it is inside the span (the depth (T_p − H)/w without its
+    /// cancellation) with slope V·(V′ − V/(T_p + H))/(T_p·w), the same
+    /// negated where the platform is the lowest point (V > 0); at room = 0,
+    /// −V itself.
+    fn depth(&self, h: f32, weight: f32, room: f32) -> (f32, f32) {
+        let s = &self.s;
+        let inside_span = s.vertical <= 0.0 && s.top >= 0.0;
+        let depth = (s.vertical * s.vertical) / ((s.platform + h) * weight);
+        let slope = (s.vertical * (self.dv - s.vertical / (s.platform + h))) / (s.platform * weight);
+        if room > 0.0 {
+            if inside_span {
+                (depth - room, slope)
+            } else if s.vertical > 0.0 {
+                (-depth - room, -slope)
+            } else {
+                (-room, 0.0)
+            }
+        } else if s.vertical > 0.0 || inside_span {
+            (-s.vertical, -self.dv)
+        } else {
+            (-room, 0.0)
+        }
+    }
+}
+
 impl State {
     /// `Catenary::drop_below_platform`: how far the lowest point lies below
     /// the platform, m, where it is inside the span, (T_p − H)/w written as
@@ -496,6 +553,29 @@ impl Cable {
         let highest = max_of(platform, pulley);
         let lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
         State { vertical, top, platform, highest, lowest }
+    }
+
+    /// `Catenary::state_and_slopes`: the state with the pulley's tension,
+    /// V′ (as [`Self::slope`]) and dV_top/dH = h/(d·S²) − x²·d·S·S′/L, for
+    /// the interval searches' Newton steps. The state's bits are
+    /// [`Self::state`]'s.
+    fn sloped(&self, hw: f32, h: f32) -> Sloped {
+        let x = self.x(h);
+        let y = hyperbolic(x);
+        let reach = self.span * y.s;
+        let length = (self.rise2 + reach * reach).sqrt();
+        let a = self.rise * (y.cosh / y.sinh);
+        let vertical = hw * (a - length);
+        let top = hw * (a + length);
+        let h2 = h * h;
+        let platform = (h2 + vertical * vertical).sqrt();
+        let pulley = (h2 + top * top).sqrt();
+        let highest = max_of(platform, pulley);
+        let lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
+        let first = self.rise / (reach * y.s);
+        let second = (x * x * reach * y.ds) / length;
+        let second = select(second, 0.0, second.abs() < TINY);
+        Sloped { s: State { vertical, top, platform, highest, lowest }, pulley, dv: first + second, dtop: first - second }
     }
 
     /// The shader's `least_slope`: a lower bound of V′ on [a, b] from its
@@ -716,10 +796,63 @@ impl<'a> Pose<'a> {
         }
     }
 
-    /// `Catenary::horizontal_interval` in f32, then
+    /// `Catenary::admissible` in f32, by the same searches
+    /// (`physics::roots` at f32): the upper end by Newton's method from
+    /// above, from the straight cable's estimate; the t_min root below it;
+    /// the ground floor above that where the cable still dips too low
+    /// there (steps in 1/H, from the parabola's estimate); the slack root
+    /// of t_max where the largest tension exceeds it at that point. [lo, hi]
+    /// with the lowest point at most `room` below the platform, or the
+    /// failure code; where the upper end is not found that way, by search
+    /// ([`Self::interval_by_search`]).
+    fn interval(c: &Cable, p: &SaggingParams, room: f32) -> Result<(f32, f32), u32> {
+        use crate::physics::roots::{NewtonBracketed, NewtonFromAbove};
+        let (hw, weight) = (p.half_weight, p.weight);
+        let (t_min, t_max) = (p.tension_min, p.tension_max);
+        let floor = c.half_wd / X_MAX;
+        let chord = (c.span * c.span + c.rise2).sqrt();
+        // The straight cable's H at t_max, less half the weight of its rise.
+        let start = min_of(max_of((t_max - hw * c.rise.abs()) * c.span / chord, 2.0 * floor), t_max);
+        let upper = NewtonFromAbove::new(floor, t_max, start).run(|h| {
+            let e = c.sloped(hw, h);
+            (e.s.highest - t_max, e.highest_slope(h))
+        });
+        let Some(hi) = upper else { return Self::interval_by_search(c, p, room) };
+        let at_hi = c.state(hw, hi);
+        if t_min - at_hi.lowest > 0.0 {
+            return Err(FAIL_SLACK);
+        }
+        if at_hi.drop(hi, weight) - room > 0.0 {
+            return Err(FAIL_GROUND);
+        }
+        let t_lo = if t_min <= 0.0 {
+            floor
+        } else {
+            let start = min_of(max_of(t_min * c.span / chord, floor), hi);
+            NewtonBracketed::new(hi, floor, start, false).run(|h| {
+                let e = c.sloped(hw, h);
+                (t_min - e.s.lowest, -e.lowest_slope(h))
+            })
+        };
+        let mut lo = t_lo;
+        if c.state(hw, t_lo).drop(t_lo, weight) - room > 0.0 {
+            // The parabola's estimate of the floor: H = w·d²/(2·(√(room + h) + √room)²).
+            let root_sum = max_of(room + c.rise, 0.0).sqrt() + room.sqrt();
+            let estimate = (weight * c.span * c.span) / (2.0 * (root_sum * root_sum));
+            let start = select(t_lo, min_of(max_of(estimate, t_lo), hi), estimate.is_finite());
+            lo = NewtonBracketed::new(hi, t_lo, start, room > 0.0).run(|h| c.sloped(hw, h).depth(h, weight, room));
+        }
+        if c.state(hw, lo).highest > t_max {
+            // The slack root of the largest tension lies between the two.
+            lo = root(lo, hi, |h| c.state(hw, h).highest - t_max, false, RootLimit::Tension);
+        }
+        Ok((lo, hi))
+    }
+
+    /// `Catenary::horizontal_interval_by_search` in f32, then
     /// `Catenary::clearance_floor`: [lo, hi] with the lowest point at most
     /// `room` below the platform, or the failure code.
-    fn interval(c: &Cable, p: &SaggingParams, room: f32) -> Result<(f32, f32), u32> {
+    fn interval_by_search(c: &Cable, p: &SaggingParams, room: f32) -> Result<(f32, f32), u32> {
         let hw = p.half_weight;
         let t_max = p.tension_max;
         let floor = c.half_wd / X_MAX;

@@ -16,7 +16,10 @@
 /// mask packing) joined in front of `shaders/<file>`.
 macro_rules! shader_source {
     ($file:literal) => {
-        concat!(include_str!("../../../shaders/prelude.wgsl"), include_str!(concat!("../../../shaders/", $file)))
+        concat!(
+            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/prelude.wgsl")),
+            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/", $file))
+        )
     };
 }
 pub(crate) use shader_source;

@@ -71,14 +71,16 @@ fn check(config: Option<&str>, target: [[f64; 2]; 3], key: &str) -> Value {
     let j: Value = serde_json::from_slice(&out).unwrap();
     let (value, tol) = (j["value"].as_f64().unwrap(), j["tolerance"].as_f64().unwrap());
     assert_eq!(j["parameter"], key);
-    assert_eq!(j["unit"], match key { "robot.mast_height" => "m", "robot.tension_max" => "N", _ => "kg" });
-    assert_eq!(tol, match key { "robot.mast_height" => 0.01, "robot.tension_max" => 1.0, _ => 0.1 });
+    assert_eq!(j["unit"], match key { "robot.mast_height" => "m", "robot.tension_max" | "robot.tension_min" => "N", "motion.acceleration" => "m/s²", _ => "kg" });
+    assert_eq!(tol, match key { "robot.mast_height" | "motion.acceleration" => 0.01, "robot.tension_max" | "robot.tension_min" => 1.0, _ => 0.1 });
     let nodes = nodes(target, spacing);
     assert_eq!(j["nodes"].as_u64().unwrap() as usize, nodes.len());
     let at = outside(&scenario(config, key, value), &nodes);
     assert!(at.is_empty(), "{key} = {value}: {} nodes outside, e.g. {:?}", at.len(), at.first());
-    // One step cheaper: the mast or winch 1 cm / 1 N less, the platform 0.1 kg heavier.
-    let cheaper = if key == "robot.mass" { value + tol } else { value - tol };
+    // One step cheaper: the mast or winch 1 cm / 1 N less, the platform 0.1 kg
+    // heavier, the least tension 1 N more, the acceleration 0.01 m/s² more.
+    let largest = ["robot.mass", "robot.tension_min", "motion.acceleration"].contains(&key);
+    let cheaper = if largest { value + tol } else { value - tol };
     let beyond = outside(&scenario(config, key, cheaper), &nodes);
     assert!(!beyond.is_empty(), "{key} = {cheaper} (one tolerance from {value}) still covers the box");
     let b = &j["binding"];
@@ -146,6 +148,53 @@ fn table1_largest_mass_of_an_interval_that_excludes_light_platforms() {
     assert!(!outside(&scenario(None, "robot.mass", 26.5), &nodes(target, 1.0)).is_empty(), "26.5 kg should fail at the edge");
 }
 
+/// The largest least tension: below it the box stays covered (a lower
+/// t_min only widens every cable's tensions), down to slack cables.
+#[test]
+fn table1_largest_tension_min_and_less_never_hurts() {
+    let j = check(None, T1_BOX, "robot.tension_min");
+    let v = j["value"].as_f64().unwrap();
+    assert!(v > 10.0, "the configured 10 N covers this box: {v}");
+    for t in [0.0, 0.5 * v, v - 1.0] {
+        assert!(outside(&scenario(None, "robot.tension_min", t), &nodes(T1_BOX, 1.0)).is_empty(), "t_min = {t}");
+    }
+}
+
+/// The fix a client needs at the rig's edge near the ground: the
+/// configured t_min = 10 N leaves nodes out (the far cables would go below
+/// it as the platform accelerates), a lower t_min covers the box, where no
+/// winch rating does.
+#[test]
+fn table1_edge_box_is_covered_by_a_lower_tension_min_not_by_stronger_winches() {
+    let target = [[-21.0, 21.0], [-21.0, 21.0], [0.0, 3.0]];
+    let j = check(None, target, "robot.tension_min");
+    assert_eq!(j["configured_covers"], false);
+    assert!(j["value"].as_f64().unwrap() < 10.0);
+    assert!(!outside(&scenario(None, "robot.tension_max", 1e6), &nodes(target, 1.0)).is_empty(), "t_max = 10⁶ N would cover it");
+}
+
+/// The largest acceleration: below it the box stays covered (each case's
+/// force moves along a line out of a convex set as a grows).
+#[test]
+fn table1_largest_acceleration_and_slower_never_hurts() {
+    let j = check(None, T1_BOX, "motion.acceleration");
+    let v = j["value"].as_f64().unwrap();
+    assert!(v > 2.0, "the configured 2 m/s² covers this box: {v}");
+    for a in [0.0, 0.5 * v, v - 0.01] {
+        assert!(outside(&scenario(None, "motion.acceleration", a), &nodes(T1_BOX, 1.0)).is_empty(), "a = {a}");
+    }
+}
+
+#[test]
+fn rectangle_largest_tension_min() {
+    check(Some(RECTANGLE), RECT_BOX, "robot.tension_min");
+}
+
+#[test]
+fn rectangle_largest_acceleration() {
+    check(Some(RECTANGLE), RECT_BOX, "motion.acceleration");
+}
+
 #[test]
 fn rectangle_lowest_mast_height() {
     check(Some(RECTANGLE), RECT_BOX, "robot.mast_height");
@@ -184,6 +233,22 @@ fn bad_targets_exit_2_with_one_line() {
         let out = cablespace().args(["design", "--target", "-10:10,-10:10,0:5", "--vary", "robot.mast_height"]).args(extra).assert().code(2).get_output().clone();
         let err = String::from_utf8(out.stderr).unwrap();
         assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+    }
+    // One t_min searched for all cables: per-cable limits are refused
+    // naming the key; a range above the working t_max (or above 1000 m/s²)
+    // is searched up to its last valid value.
+    let out = cablespace()
+        .args(["design", "--target", "-10:10,-10:10,0:5", "--vary", "robot.tension_min", "--set", "robot.tension_min=[10,12,10,10]"])
+        .assert()
+        .code(2)
+        .get_output()
+        .clone();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.trim_end().lines().count() == 1 && err.contains("robot.tension_min") && err.contains("each cable its own"), "{err}");
+    for (key, range) in [("robot.tension_min", "0:5000"), ("motion.acceleration", "0:2000")] {
+        let out = cablespace().args(["design", "--target", "-10:10,-10:10,0:4", "--vary", key, "--range", range, "--spacing", "2", "--json"]).assert().success().get_output().clone();
+        let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert!(j["value"].as_f64().is_some(), "{key} over {range}: {j}");
     }
 }
 

@@ -120,20 +120,24 @@ pub struct DesignArgs {
     /// The box to cover, m: X0:X1,Y0:Y1,Z0:Z1 (e.g. -20:20,-15:15,0:5; LO = HI is a flat box).
     #[arg(long, value_name = "X0:X1,Y0:Y1,Z0:Z1", allow_hyphen_values = true)]
     pub target: String,
-    /// The parameter to vary: the lowest robot.mast_height, the smallest robot.tension_max or the largest robot.mass.
+    /// The parameter to vary: the lowest robot.mast_height, the smallest robot.tension_max, or the largest robot.mass,
+    /// robot.tension_min (the cables' least tension) or motion.acceleration.
     #[arg(long, value_name = "KEY", value_parser = clap::builder::PossibleValuesParser::new(Parameter::ALL.map(|p| p.key())))]
     pub vary: String,
     /// The values searched, LO:HI (default: mast height from the box's top to twice the rig's width; t_max above t_min up to the
-    /// configuration's cap, 10⁷× the load's force scale; mass up to what the rig's cables, all vertical at t_max, lift).
+    /// configuration's cap, 10⁷× the load's force scale; mass up to what the rig's cables, all vertical at t_max, lift; t_min
+    /// from 0 to t_max; acceleration from 0 to what all the cables at t_max could give the platform, at most 1000 m/s²).
     #[arg(long, value_name = "LO:HI", allow_hyphen_values = true)]
     pub range: Option<String>,
     /// Node spacing of the sampled check, m: every node of the box at this spacing (or just below, both ends included) must be inside.
     #[arg(long, value_name = "M", default_value_t = 0.5, allow_hyphen_values = true)]
     pub spacing: f64,
-    /// Resolution of the answer (default: 0.01 m, 1 N, 0.1 kg); the answer is a multiple of it and one step cheaper fails.
+    /// Resolution of the answer (default: 0.01 m, 1 N, 0.1 kg, 0.01 m/s²); the answer is a multiple of it and one step
+    /// cheaper fails.
     #[arg(long, value_name = "V", allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
-    /// Scan step of the mast-height and mass scans (default: ten tolerances; a window narrower than the step can be missed).
+    /// Scan step of the mast-height scan and of the scans for a largest value (mass, t_min, acceleration) where the configured
+    /// one does not cover the box (default: ten tolerances; a window narrower than the step can be missed).
     #[arg(long, value_name = "V", allow_hyphen_values = true)]
     pub step: Option<f64>,
     /// Print JSON instead of text.
@@ -228,6 +232,9 @@ impl DesignLoads {
                 ),
                 None => "with heavy cables the set of forces is not convex, so the masses that cover the box need not be one interval: this is the top of the one searched".to_string(),
             }),
+            Parameter::Acceleration if s.robot.model().is_heavy() => Some(
+                "with heavy cables the set of forces is not convex, so the accelerations that cover the box need not run from 0 up to the answer: this is the top of the run searched".to_string(),
+            ),
             Parameter::Mass => Some(match a.lowest_value {
                 Some(low) => format!(
                     "the masses that cover the box form an interval: from {low} kg (lighter, near the edges the far cables go slack) to the answer"
@@ -268,10 +275,12 @@ fn design_text(a: &DesignAnswer) -> String {
     let u = a.unit;
     let node = |n: [f64; 3]| format!("({:.2}, {:.2}, {:.2})", n[0], n[1], n[2]);
     let [nx, ny, nz] = a.nodes_per_axis;
+    // The acceleration is said unless it is what is searched.
+    let loads = if a.parameter == Parameter::Acceleration.key() { String::new() } else { format!(" at a = {} m/s²", a.acceleration_m_s2) };
     let _ = writeln!(
         t,
-        "{} {} covering the box {} in the dynamic workspace at a = {} m/s² (a sampled check: {nx} × {ny} × {nz} = {} nodes at {:.3} m spacing, ends included)",
-        a.sought, a.parameter, a.target.describe(), a.acceleration_m_s2, a.nodes, a.spacing_m
+        "{} {} covering the box {} in the dynamic workspace{loads} (a sampled check: {nx} × {ny} × {nz} = {} nodes at {:.3} m spacing, ends included)",
+        a.sought, a.parameter, a.target.describe(), a.nodes, a.spacing_m
     );
     match a.value {
         Some(v) => {

@@ -260,6 +260,15 @@ fn default_range(base: &Scenario, parameter: Parameter, target: &TargetBox) -> R
             }
             [0.0, (r.cables() as f64 * r.tension_max + r.external_force.length()) / lift]
         }
+        // From slack cables up to the working t_max.
+        Parameter::TensionMin => [0.0, r.tension_max],
+        // Up to the acceleration at which all the cables at t_max could not
+        // push the platform along any axis (m·a ≤ m·t_max + |F|), at most the
+        // configuration's cap.
+        Parameter::Acceleration => {
+            let cap = crate::config::validate::ACCELERATION_M_S2.1;
+            [0.0, ((r.cables() as f64 * r.tension_max + r.external_force.length()) / r.mass).min(cap)]
+        }
     })
 }
 
@@ -314,10 +323,26 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
         let v = f.value(k);
         match p {
             Parameter::TensionMax => v > base.robot.tension_min * base.robot.safety_factor,
+            // Below the working t_max; 0 (no pretension) and a = 0 (the
+            // static case alone) are values too.
+            Parameter::TensionMin => v >= 0.0 && v < base.robot.tension_max,
+            Parameter::Acceleration => (0.0..=crate::config::validate::ACCELERATION_M_S2.1).contains(&v),
             _ => v > 0.0,
         }
     };
     let k_first = (k_lo..=k_hi).find(|k| valid(*k)).ok_or_else(|| Error::Range(format!("the range {}:{} {} holds no valid {}", range[0], range[1], p.unit(), p.key())))?;
+    // The range's last valid value (t_min below t_max): the values are
+    // valid in one run from k_first.
+    let k_hi = if valid(k_hi) {
+        k_hi
+    } else {
+        let (mut good, mut bad) = (k_first, k_hi);
+        while bad - good > 1 {
+            let mid = good + (bad - good) / 2;
+            if valid(mid) { good = mid } else { bad = mid }
+        }
+        good
+    };
     // (answer, the neighbour outside or None at the range's end), or Err(best) with no answer.
     let configured = p.value_in(base);
     let k_conf = (configured / tol).round() as i64;
@@ -326,14 +351,22 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
     let found: Found = match p {
         Parameter::MastHeight => f.lowest_inside(k_first, k_hi, step_k, &mut scanned)?,
         Parameter::TensionMax => f.least_inside_from(k_conf.clamp(k_first, k_hi), k_first, k_hi, &mut scanned)?,
-        Parameter::Mass => f.largest_inside(k_conf, k_first, k_hi, step_k, &mut scanned, &mut mass_scan)?,
+        // Covering values from the range's first up to the answer: a raised
+        // t_min shrinks every cable's tensions; a larger acceleration moves
+        // each case's force along a line out of a convex force set.
+        Parameter::TensionMin => f.largest_monotone(k_conf, k_first, k_hi, &mut scanned)?,
+        Parameter::Acceleration if !base.robot.model().is_heavy() => f.largest_monotone(k_conf, k_first, k_hi, &mut scanned)?,
+        // Not so for the mass, nor for the acceleration with heavy cables
+        // (their force set is not convex): from the configured value up, or
+        // scanned down from the range's top.
+        Parameter::Mass | Parameter::Acceleration => f.largest_inside(k_conf, k_first, k_hi, step_k, &mut scanned, &mut mass_scan)?,
     };
-    // Mast heights are scanned; a mass only when the configured one does
-    // not cover the box; t_max never.
+    // Mast heights are scanned; a largest value only when the configured
+    // one does not cover the box; t_max never.
     let scanned_in_steps = match p {
         Parameter::MastHeight => true,
         Parameter::TensionMax => false,
-        Parameter::Mass => mass_scan,
+        Parameter::Mass | Parameter::TensionMin | Parameter::Acceleration => mass_scan,
     };
     // A default range as the lattice values it spans.
     let shown = if search.range.is_some() { range } else { [f.value(k_lo), f.value(k_hi)] };
@@ -351,7 +384,11 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
             .fold(0.0, f64::max),
         nodes_per_axis: nodes.shape(),
         nodes: nodes.len(),
-        workspace: "dynamic (the six axis cases ±x, ±y, ±z at the configured acceleration)",
+        workspace: if p == Parameter::Acceleration {
+            "dynamic (the six axis cases ±x, ±y, ±z at the acceleration searched)"
+        } else {
+            "dynamic (the six axis cases ±x, ±y, ±z at the configured acceleration)"
+        },
         acceleration_m_s2: base.motion.acceleration,
         range: shown,
         step: scanned_in_steps.then(|| f.value(step_k)),
@@ -381,10 +418,13 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
             }
         }
         None => {
-            // The best value: t_max at the top (monotone); else the scanned
-            // value with the fewest nodes outside.
+            // The best value: t_max at the top, t_min (and a monotone
+            // acceleration) at the bottom; else the scanned value with the
+            // fewest nodes outside.
             let best = match p {
                 Parameter::TensionMax => k_hi,
+                Parameter::TensionMin => k_first,
+                Parameter::Acceleration if !base.robot.model().is_heavy() => k_first,
                 _ => {
                     // Each value counted only while it can still beat the
                     // best so far (the same first best as counting in full).
@@ -416,14 +456,14 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
                 ),
                 None => String::new(),
             };
+            let loads = if p == Parameter::Acceleration { String::new() } else { format!(" at a = {} m/s²", base.motion.acceleration) };
             answer.failure = Some(format!(
-                "no {} in {}:{} {} puts the target box {} inside the dynamic workspace at a = {} m/s²{at}",
+                "no {} in {}:{} {} puts the target box {} inside the dynamic workspace{loads}{at}",
                 p.key(),
                 shown[0],
                 shown[1],
                 p.unit(),
-                search.target.describe(),
-                base.motion.acceleration
+                search.target.describe()
             ));
             answer.binding = binding;
         }

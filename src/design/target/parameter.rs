@@ -12,10 +12,15 @@ pub enum Parameter {
     TensionMax,
     /// `robot.mass`: the largest platform mass (payload), kg.
     Mass,
+    /// `robot.tension_min`: the largest least tension (the cables' pretension
+    /// or slack limit), N.
+    TensionMin,
+    /// `motion.acceleration`: the largest acceleration of the axis cases, m/s².
+    Acceleration,
 }
 
 impl Parameter {
-    pub const ALL: [Parameter; 3] = [Parameter::MastHeight, Parameter::TensionMax, Parameter::Mass];
+    pub const ALL: [Parameter; 5] = [Parameter::MastHeight, Parameter::TensionMax, Parameter::Mass, Parameter::TensionMin, Parameter::Acceleration];
 
     /// The configuration key.
     pub fn key(self) -> &'static str {
@@ -23,6 +28,8 @@ impl Parameter {
             Parameter::MastHeight => "robot.mast_height",
             Parameter::TensionMax => "robot.tension_max",
             Parameter::Mass => "robot.mass",
+            Parameter::TensionMin => "robot.tension_min",
+            Parameter::Acceleration => "motion.acceleration",
         }
     }
 
@@ -31,21 +38,25 @@ impl Parameter {
             Parameter::MastHeight => "m",
             Parameter::TensionMax => "N",
             Parameter::Mass => "kg",
+            Parameter::TensionMin => "N",
+            Parameter::Acceleration => "m/s²",
         }
     }
 
-    /// The default tolerance: 1 cm, 1 N, 0.1 kg.
+    /// The default tolerance: 1 cm, 1 N, 0.1 kg, 0.01 m/s².
     pub fn default_tolerance(self) -> f64 {
         match self {
             Parameter::MastHeight => 0.01,
-            Parameter::TensionMax => 1.0,
+            Parameter::TensionMax | Parameter::TensionMin => 1.0,
             Parameter::Mass => 0.1,
+            Parameter::Acceleration => 0.01,
         }
     }
 
-    /// Whether the answer is the largest value (mass) rather than the smallest.
+    /// Whether the answer is the largest value (mass, t_min, acceleration)
+    /// rather than the smallest (mast height, t_max).
     pub fn largest(self) -> bool {
-        self == Parameter::Mass
+        matches!(self, Parameter::Mass | Parameter::TensionMin | Parameter::Acceleration)
     }
 
     /// "lowest", "smallest" or "largest".
@@ -53,7 +64,7 @@ impl Parameter {
         match self {
             Parameter::MastHeight => "lowest",
             Parameter::TensionMax => "smallest",
-            Parameter::Mass => "largest",
+            Parameter::Mass | Parameter::TensionMin | Parameter::Acceleration => "largest",
         }
     }
 
@@ -64,6 +75,8 @@ impl Parameter {
             // The rating, as configured (the working limit is it / safety factor).
             Parameter::TensionMax => s.robot.winch_rating,
             Parameter::Mass => s.robot.mass,
+            Parameter::TensionMin => s.robot.tension_min,
+            Parameter::Acceleration => s.motion.acceleration,
         }
     }
 
@@ -72,18 +85,23 @@ impl Parameter {
         let invalid = |message: String| Error::ConfigInvalid { origin: format!("{} = {v} {}", self.key(), self.unit()), message };
         match self {
             Parameter::MastHeight => base.with_mast_height(v),
-            Parameter::TensionMax | Parameter::Mass => {
+            _ => {
                 let mut c = base.config();
                 match self {
-                    Parameter::TensionMax if base.robot.cable_limits.is_some() => {
+                    Parameter::TensionMax | Parameter::TensionMin if base.robot.cable_limits.is_some() => {
+                        let name = if self == Parameter::TensionMax { "t_max" } else { "t_min" };
                         return Err(invalid(
                             format!(
-                                "--vary robot.tension_max searches one t_max for all cables, and this rig gives each cable its own ({}): give one robot.tension_max to search, or scale the per-cable values yourself",
-                                base.robot.describe_tensions_with("t ∈")
+                                "--vary {} searches one {name} for all cables, and this rig gives each cable its own ({}): give one {} to search, or scale the per-cable values yourself",
+                                self.key(),
+                                base.robot.describe_tensions_with("t ∈"),
+                                self.key()
                             ),
                         ));
                     }
                     Parameter::TensionMax => c.robot.tension_max = v.into(),
+                    Parameter::TensionMin => c.robot.tension_min = v.into(),
+                    Parameter::Acceleration => c.motion.acceleration = v,
                     _ => c.robot.mass = v,
                 }
                 c.validate().map_err(|e| invalid(e.0))

@@ -105,6 +105,36 @@ impl Lattice<'_> {
         })
     }
 
+    /// The largest value of a parameter whose covering values run from the
+    /// range's first up to the answer (t_min always; the acceleration where
+    /// the force sets are convex): from the configured value (clamped to
+    /// the range), bisect up to the range's top where it covers the box,
+    /// else down to the range's first value.
+    pub(super) fn largest_monotone(&self, k_conf: i64, k_first: i64, k_hi: i64, scanned: &mut Vec<i64>) -> Result<Found> {
+        let c = k_conf.clamp(k_first, k_hi);
+        scanned.push(c);
+        if self.inside(c)? {
+            if c == k_hi {
+                return Ok(Some((c, None)));
+            }
+            scanned.push(k_hi);
+            if self.inside(k_hi)? {
+                return Ok(Some((k_hi, None)));
+            }
+            let (good, bad) = self.bisect(c, k_hi)?;
+            return Ok(Some((good, Some(bad))));
+        }
+        if c == k_first {
+            return Ok(None);
+        }
+        scanned.push(k_first);
+        if !self.inside(k_first)? {
+            return Ok(None);
+        }
+        let (good, bad) = self.bisect(k_first, c)?;
+        Ok(Some((good, Some(bad))))
+    }
+
     /// The largest payload: a feasible mass (the configured one `k_conf`,
     /// else scanning down from the range's top), then bisect up to the top
     /// of the interval of masses that cover the box.

@@ -185,6 +185,27 @@ fn table1_largest_acceleration_and_slower_never_hurts() {
     }
 }
 
+/// Every acceleration holds the static case: a box that fails at rest is
+/// answered at once, with the static case's binding node, and no value.
+#[test]
+fn an_acceleration_cannot_cover_a_box_that_fails_at_rest() {
+    let target = [[-24.0, 24.0], [-24.0, 24.0], [0.0, 2.0]];
+    let out = cablespace()
+        .args(["design", "--target", &target_arg(target), "--vary", "motion.acceleration", "--spacing", "1", "--json"])
+        .assert()
+        .code(1)
+        .get_output()
+        .clone();
+    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(j["value"].is_null(), "{j}");
+    assert!(j["failure"].as_str().unwrap().contains("not even at rest"), "{j}");
+    assert!(j["evaluations"].as_u64().unwrap() <= 3, "{j}");
+    // Independently: at a = 0 some node is outside, by facets.
+    let at_rest = outside(&scenario(None, "motion.acceleration", 0.0), &nodes(target, 1.0));
+    assert_eq!(j["binding"]["nodes_outside"].as_u64().unwrap() as usize, at_rest.len());
+    assert!(!at_rest.is_empty());
+}
+
 #[test]
 fn rectangle_largest_tension_min() {
     check(Some(RECTANGLE), RECT_BOX, "robot.tension_min");
@@ -245,11 +266,17 @@ fn bad_targets_exit_2_with_one_line() {
         .clone();
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.trim_end().lines().count() == 1 && err.contains("robot.tension_min") && err.contains("each cable its own"), "{err}");
-    for (key, range) in [("robot.tension_min", "0:5000"), ("motion.acceleration", "0:2000")] {
+    for (key, range, top) in [("robot.tension_min", "0:5000", 979.0), ("motion.acceleration", "0:2000", 1000.0)] {
         let out = cablespace().args(["design", "--target", "-10:10,-10:10,0:4", "--vary", key, "--range", range, "--spacing", "2", "--json"]).assert().success().get_output().clone();
         let j: Value = serde_json::from_slice(&out.stdout).unwrap();
         assert!(j["value"].as_f64().is_some(), "{key} over {range}: {j}");
+        assert_eq!(j["range"][1].as_f64().unwrap(), top, "{key}: the range as searched");
     }
+    // Per-cable t_max is kept when t_min is varied.
+    cablespace()
+        .args(["design", "--target", "-10:10,-10:10,0:4", "--vary", "robot.tension_min", "--set", "robot.tension_max=[980,980,900,980]", "--spacing", "2", "--json"])
+        .assert()
+        .success();
 }
 
 /// No value in the range: exit 1, saying what fails where at the best one.

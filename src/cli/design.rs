@@ -334,10 +334,12 @@ fn design_text(a: &DesignAnswer) -> String {
         }
         (None, _) => {}
     }
+    // A bisection ran where the answer has a neighbour outside.
+    let bisected = if a.value.is_some() && a.binding.is_some() { format!(", then bisection to {} {u}", a.tolerance) } else { String::new() };
     let how = match a.step {
-        Some(s) => format!("scan in {s} {u} steps over {}:{} {u}, then bisection", a.range[0], a.range[1]),
-        None => format!("bracket in {}:{} {u}, then bisection", a.range[0], a.range[1]),
+        Some(s) => format!("scan in {s} {u} steps over {}:{} {u}{bisected}", a.range[0], a.range[1]),
+        None => format!("bracket in {}:{} {u}{bisected}", a.range[0], a.range[1]),
     };
-    let _ = writeln!(t, "({} value{} evaluated: {how} to {} {u})", a.evaluations, if a.evaluations == 1 { "" } else { "s" }, a.tolerance);
+    let _ = writeln!(t, "({} value{} evaluated: {how})", a.evaluations, if a.evaluations == 1 { "" } else { "s" });
     t
 }

@@ -325,14 +325,21 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
             Parameter::TensionMax => v > base.robot.tension_min * base.robot.safety_factor,
             // Below the working t_max; 0 (no pretension) and a = 0 (the
             // static case alone) are values too.
-            Parameter::TensionMin => v >= 0.0 && v < base.robot.tension_max,
+            Parameter::TensionMin => v >= 0.0 && base.robot.cable_max().iter().all(|t| v < *t),
             Parameter::Acceleration => (0.0..=crate::config::validate::ACCELERATION_M_S2.1).contains(&v),
             _ => v > 0.0,
         }
     };
-    let k_first = (k_lo..=k_hi).find(|k| valid(*k)).ok_or_else(|| Error::Range(format!("the range {}:{} {} holds no valid {}", range[0], range[1], p.unit(), p.key())))?;
+    let why_valid = match p {
+        Parameter::TensionMin => format!(" (t_min must be below the working t_max, {} N)", base.robot.cable_max().iter().copied().fold(f64::INFINITY, f64::min)),
+        Parameter::TensionMax => format!(" (the working t_max must be above t_min, {} N)", base.robot.tension_min),
+        Parameter::Acceleration => " (from 0 to 1000 m/s²)".to_string(),
+        _ => String::new(),
+    };
+    let k_first = (k_lo..=k_hi).find(|k| valid(*k)).ok_or_else(|| Error::Range(format!("the range {}:{} {} holds no valid {}{why_valid}", range[0], range[1], p.unit(), p.key())))?;
     // The range's last valid value (t_min below t_max): the values are
     // valid in one run from k_first.
+    let clipped = !valid(k_hi);
     let k_hi = if valid(k_hi) {
         k_hi
     } else {
@@ -354,22 +361,31 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
         // Covering values from the range's first up to the answer: a raised
         // t_min shrinks every cable's tensions; a larger acceleration moves
         // each case's force along a line out of a convex force set.
-        Parameter::TensionMin => f.largest_monotone(k_conf, k_first, k_hi, &mut scanned)?,
-        Parameter::Acceleration if !base.robot.model().is_heavy() => f.largest_monotone(k_conf, k_first, k_hi, &mut scanned)?,
-        // Not so for the mass, nor for the acceleration with heavy cables
-        // (their force set is not convex): from the configured value up, or
-        // scanned down from the range's top.
-        Parameter::Mass | Parameter::Acceleration => f.largest_inside(k_conf, k_first, k_hi, step_k, &mut scanned, &mut mass_scan)?,
+        // With heavy cables the force set is not convex, so the covering
+        // accelerations need not be one run from 0; but every a holds the
+        // static case, which does not depend on it: the box fails at every
+        // a where it fails at rest, and the same bisections give the top of
+        // a covering run (the note says so).
+        Parameter::TensionMin | Parameter::Acceleration => f.largest_monotone(k_conf, k_first, k_hi, &mut scanned)?,
+        // Not so for the mass: from the configured value up, or scanned
+        // down from the range's top.
+        Parameter::Mass => f.largest_inside(k_conf, k_first, k_hi, step_k, &mut scanned, &mut mass_scan)?,
     };
     // Mast heights are scanned; a largest value only when the configured
     // one does not cover the box; t_max never.
     let scanned_in_steps = match p {
         Parameter::MastHeight => true,
         Parameter::TensionMax => false,
-        Parameter::Mass | Parameter::TensionMin | Parameter::Acceleration => mass_scan,
+        Parameter::TensionMin | Parameter::Acceleration => false,
+        Parameter::Mass => mass_scan,
     };
     // A default range as the lattice values it spans.
-    let shown = if search.range.is_some() { range } else { [f.value(k_lo), f.value(k_hi)] };
+    // (A given range, its top cut to its last valid value.)
+    let shown = match search.range {
+        Some(r) if clipped => [r[0], f.value(k_hi)],
+        Some(r) => r,
+        None => [f.value(k_lo), f.value(k_hi)],
+    };
     let mut answer = DesignAnswer {
         parameter: p.key(),
         unit: p.unit(),
@@ -423,8 +439,7 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
             // fewest nodes outside.
             let best = match p {
                 Parameter::TensionMax => k_hi,
-                Parameter::TensionMin => k_first,
-                Parameter::Acceleration if !base.robot.model().is_heavy() => k_first,
+                Parameter::TensionMin | Parameter::Acceleration => k_first,
                 _ => {
                     // Each value counted only while it can still beat the
                     // best so far (the same first best as counting in full).
@@ -457,6 +472,18 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
                 None => String::new(),
             };
             let loads = if p == Parameter::Acceleration { String::new() } else { format!(" at a = {} m/s²", base.motion.acceleration) };
+            // At a = 0 every case is the static one.
+            let at = if p == Parameter::Acceleration && best == k_first && f.value(k_first) == 0.0 {
+                match &binding {
+                    Some(b) => format!(
+                        ": not even at rest: at a = 0 ({} of {} nodes outside) the worst node is ({}, {}, {}), where the static case fails: {}; every acceleration holds the static case too, so none covers the box",
+                        b.nodes_outside, nodes.len(), b.node[0], b.node[1], b.node[2], b.limit
+                    ),
+                    None => at,
+                }
+            } else {
+                at
+            };
             answer.failure = Some(format!(
                 "no {} in {}:{} {} puts the target box {} inside the dynamic workspace{loads}{at}",
                 p.key(),

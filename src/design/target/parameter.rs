@@ -87,18 +87,23 @@ impl Parameter {
             Parameter::MastHeight => base.with_mast_height(v),
             _ => {
                 let mut c = base.config();
+                // One value is searched for all cables: a rig that gives
+                // each cable its own limit (of the one varied) is refused.
+                let per_cable = match self {
+                    Parameter::TensionMax => base.robot.cable_limits.is_some(),
+                    Parameter::TensionMin => c.robot.tension_min.scalar().is_none(),
+                    _ => false,
+                };
+                if per_cable {
+                    let name = if self == Parameter::TensionMax { "t_max" } else { "t_min" };
+                    return Err(Error::Range(format!(
+                        "--vary {} searches one {name} for all cables, and this rig gives each cable its own ({}): give one {} to search, or scale the per-cable values yourself",
+                        self.key(),
+                        base.robot.describe_tensions_with("t ∈"),
+                        self.key()
+                    )));
+                }
                 match self {
-                    Parameter::TensionMax | Parameter::TensionMin if base.robot.cable_limits.is_some() => {
-                        let name = if self == Parameter::TensionMax { "t_max" } else { "t_min" };
-                        return Err(invalid(
-                            format!(
-                                "--vary {} searches one {name} for all cables, and this rig gives each cable its own ({}): give one {} to search, or scale the per-cable values yourself",
-                                self.key(),
-                                base.robot.describe_tensions_with("t ∈"),
-                                self.key()
-                            ),
-                        ));
-                    }
                     Parameter::TensionMax => c.robot.tension_max = v.into(),
                     Parameter::TensionMin => c.robot.tension_min = v.into(),
                     Parameter::Acceleration => c.motion.acceleration = v,

@@ -136,8 +136,8 @@ pub struct DesignArgs {
     /// cheaper fails.
     #[arg(long, value_name = "V", allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
-    /// Scan step of the mast-height scan and of the scans for a largest value (mass, t_min, acceleration) where the configured
-    /// one does not cover the box (default: ten tolerances; a window narrower than the step can be missed).
+    /// Scan step of the mast-height scan, and of the mass scan where the configured mass does not cover the box (default: ten
+    /// tolerances; a window narrower than the step can be missed). t_max, t_min and the acceleration are bisected, not scanned.
     #[arg(long, value_name = "V", allow_hyphen_values = true)]
     pub step: Option<f64>,
     /// Print JSON instead of text.

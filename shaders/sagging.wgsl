@@ -270,8 +270,18 @@ struct State {
     lowest: f32,
 }
 
-// `Cable::state`.
-fn state(c: Cat, h: f32) -> State {
+// `Cable::parts`: the state with the pulley's tension and the
+// intermediates its slopes need.
+struct Parts {
+    s: State,
+    pulley: f32,
+    x: f32,
+    y: Hyperbolic,
+    reach: f32,
+    length: f32,
+}
+
+fn parts(c: Cat, h: f32) -> Parts {
     let x = catenary_x(c, h);
     let y = hyperbolic(x);
     let reach = c.span * y.s;
@@ -288,7 +298,12 @@ fn state(c: Cat, h: f32) -> State {
     s.platform = platform;
     s.highest = max_of(platform, pulley);
     s.lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
-    return s;
+    return Parts(s, pulley, x, y, reach, length);
+}
+
+// `Cable::state`.
+fn state(c: Cat, h: f32) -> State {
+    return parts(c, h).s;
 }
 
 // `State::drop`.
@@ -398,11 +413,7 @@ fn root(c: Cat, a_in: f32, b_in: f32, test: u32, rising: bool) -> f32 {
 // `Sloped`: the state with the pulley's tension and the slopes the interval
 // searches step on.
 struct Sloped {
-    vertical: f32,
-    top: f32,
-    platform: f32,
-    highest: f32,
-    lowest: f32,
+    s: State,
     pulley: f32,
     dv: f32,
     dtop: f32,
@@ -410,29 +421,11 @@ struct Sloped {
 
 // `Cable::sloped`.
 fn sloped(c: Cat, h: f32) -> Sloped {
-    let x = catenary_x(c, h);
-    let y = hyperbolic(x);
-    let reach = c.span * y.s;
-    let length = sqrt(c.rise2 + reach * reach);
-    let a = c.rise * (y.cosh / y.sinh);
-    let vertical = params.half_weight * (a - length);
-    let top = params.half_weight * (a + length);
-    let h2 = h * h;
-    let platform = sqrt(h2 + vertical * vertical);
-    let pulley = sqrt(h2 + top * top);
-    var e: Sloped;
-    e.vertical = vertical;
-    e.top = top;
-    e.platform = platform;
-    e.pulley = pulley;
-    e.highest = max_of(platform, pulley);
-    e.lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
-    let first = c.rise / (reach * y.s);
-    var second = (x * x * reach * y.ds) / length;
+    let p = parts(c, h);
+    let first = c.rise / (p.reach * p.y.s);
+    var second = (p.x * p.x * p.reach * p.y.ds) / p.length;
     second = select(second, 0.0, abs(second) < TINY);
-    e.dv = first + second;
-    e.dtop = first - second;
-    return e;
+    return Sloped(p.s, p.pulley, first + second, first - second);
 }
 
 // Whether x is neither infinite nor NaN (`f32::is_finite`).
@@ -446,29 +439,29 @@ fn is_finite(x: f32) -> bool {
 fn search_g(c: Cat, h: f32, test: u32) -> vec2<f32> {
     let e = sloped(c, h);
     if (test == 0u) {
-        let slope = select((h + e.vertical * e.dv) / e.platform, (h + e.top * e.dtop) / e.pulley, e.pulley >= e.platform);
-        return vec2<f32>(e.highest - params.tension_max, slope);
+        let slope = select((h + e.s.vertical * e.dv) / e.s.platform, (h + e.s.top * e.dtop) / e.pulley, e.pulley >= e.s.platform);
+        return vec2<f32>(e.s.highest - params.tension_max, slope);
     }
     if (test == 1u) {
-        let end = select((h + e.top * e.dtop) / e.pulley, (h + e.vertical * e.dv) / e.platform, e.platform <= e.pulley);
-        let slope = select(end, 1.0, e.vertical <= 0.0 && e.top >= 0.0);
-        return vec2<f32>(params.tension_min - e.lowest, -slope);
+        let end = select((h + e.s.top * e.dtop) / e.pulley, (h + e.s.vertical * e.dv) / e.s.platform, e.s.platform <= e.pulley);
+        let slope = select(end, 1.0, e.s.vertical <= 0.0 && e.s.top >= 0.0);
+        return vec2<f32>(params.tension_min - e.s.lowest, -slope);
     }
     let room = ground_room;
-    let inside_span = e.vertical <= 0.0 && e.top >= 0.0;
-    let depth = (e.vertical * e.vertical) / ((e.platform + h) * params.weight);
-    let slope = (e.vertical * (e.dv - e.vertical / (e.platform + h))) / (e.platform * params.weight);
+    let inside_span = e.s.vertical <= 0.0 && e.s.top >= 0.0;
+    let depth = (e.s.vertical * e.s.vertical) / ((e.s.platform + h) * params.weight);
+    let slope = (e.s.vertical * (e.dv - e.s.vertical / (e.s.platform + h))) / (e.s.platform * params.weight);
     if (room > 0.0) {
         if (inside_span) {
             return vec2<f32>(depth - room, slope);
         }
-        if (e.vertical > 0.0) {
+        if (e.s.vertical > 0.0) {
             return vec2<f32>(-depth - room, -slope);
         }
         return vec2<f32>(-room, 0.0);
     }
-    if (e.vertical > 0.0 || inside_span) {
-        return vec2<f32>(-e.vertical, -e.dv);
+    if (e.s.vertical > 0.0 || inside_span) {
+        return vec2<f32>(-e.s.vertical, -e.dv);
     }
     return vec2<f32>(-room, 0.0);
 }

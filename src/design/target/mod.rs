@@ -319,19 +319,21 @@ pub fn design(base: &Scenario, search: &DesignSearch, on_step: &(dyn Fn(&DesignS
     };
     // A value is valid where the configuration accepts it (t_max above
     // t_min, a positive mass or height).
+    // The least working t_max over the cables: a t_min must stay below it.
+    let least_t_max = base.robot.cable_max().iter().copied().fold(f64::INFINITY, f64::min);
     let valid = |k: i64| -> bool {
         let v = f.value(k);
         match p {
             Parameter::TensionMax => v > base.robot.tension_min * base.robot.safety_factor,
             // Below the working t_max; 0 (no pretension) and a = 0 (the
             // static case alone) are values too.
-            Parameter::TensionMin => v >= 0.0 && base.robot.cable_max().iter().all(|t| v < *t),
+            Parameter::TensionMin => v >= 0.0 && v < least_t_max,
             Parameter::Acceleration => (0.0..=crate::config::validate::ACCELERATION_M_S2.1).contains(&v),
             _ => v > 0.0,
         }
     };
     let why_valid = match p {
-        Parameter::TensionMin => format!(" (t_min must be below the working t_max, {} N)", base.robot.cable_max().iter().copied().fold(f64::INFINITY, f64::min)),
+        Parameter::TensionMin => format!(" (t_min must be below the working t_max, {least_t_max} N)"),
         Parameter::TensionMax => format!(" (the working t_max must be above t_min, {} N)", base.robot.tension_min),
         Parameter::Acceleration => " (from 0 to 1000 m/s²)".to_string(),
         _ => String::new(),

@@ -263,23 +263,20 @@ impl SagPose {
 
     fn build(pulleys: &[DVec3; 4], x: DVec3, weight: f64, t_min: [f64; 4], t_max: [f64; 4], until_a_limit: bool) -> SagPose {
         let scale = t_max.iter().fold(0f64, |a, b| a.max(*b));
-        let mut cables: [SagCable; 4] = std::array::from_fn(|i| {
-            let to = pulleys[i] - x;
-            let catenary = Catenary { span: to.truncate().length().max(VERTICAL_SPAN), rise: to.z, weight };
-            SagCable { catenary, ..SagCable::UNSET }
-        });
+        // Each cable's horizontal vector to its pulley, its span and rise.
+        let to = pulleys.map(|p| p - x);
+        let span = to.map(|t| t.truncate().length());
+        let mut cables: [SagCable; 4] = std::array::from_fn(|i| SagCable { catenary: Catenary { span: span[i].max(VERTICAL_SPAN), rise: to[i].z, weight }, ..SagCable::UNSET });
         // Each cable's outcome without a search where it has one (the
         // platform below the ground, a vertical cable); the others' searches
         // run side by side.
         let mut outcome: [Option<Result<(), CableLimit>>; 4] = [None; 4];
         for (i, cable) in cables.iter_mut().enumerate() {
-            let to = pulleys[i] - x;
-            let span = to.truncate().length();
-            let rise = to.z;
+            let rise = to[i].z;
             if x.z < 0.0 {
                 // The platform end itself is below the ground.
                 outcome[i] = Some(Err(CableLimit::Ground));
-            } else if span < VERTICAL_SPAN {
+            } else if span[i] < VERTICAL_SPAN {
                 // Tension t_p at the platform, t_p + w·h at the pulley.
                 outcome[i] = Some(if rise <= 0.0 {
                     Err(CableLimit::AbovePulley)
@@ -312,8 +309,7 @@ impl SagPose {
                 (Some(o), _) => o.err(),
                 (None, Some(a)) => {
                     let cable = &mut cables[i];
-                    let to = pulleys[i] - x;
-                    cable.dir = to.truncate() / to.truncate().length();
+                    cable.dir = to[i].truncate() / span[i];
                     match a {
                         Admissible::OwnWeight { least_tension } => Some(CableLimit::OwnWeight { least_tension }),
                         Admissible::Slack => Some(CableLimit::Slack),

@@ -122,6 +122,17 @@ pub(super) struct State {
     pub(super) lowest: f32,
 }
 
+/// [`Cable::parts`].
+#[derive(Debug, Clone, Copy)]
+struct Parts {
+    s: State,
+    pulley: f32,
+    x: f32,
+    y: Hyperbolic,
+    reach: f32,
+    length: f32,
+}
+
 /// [`Cable::sloped`]: the state and the slopes the interval searches take.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Sloped {
@@ -192,6 +203,12 @@ impl Cable {
 
     /// `Catenary::state` (eqs. S1, S2).
     pub(super) fn state(&self, hw: f32, h: f32) -> State {
+        self.parts(hw, h).s
+    }
+
+    /// The state with the pulley's tension and the intermediates its
+    /// slopes need (the shader's `parts`).
+    fn parts(&self, hw: f32, h: f32) -> Parts {
         let x = self.x(h);
         let y = hyperbolic(x);
         let reach = self.span * y.s;
@@ -204,7 +221,7 @@ impl Cable {
         let pulley = (h2 + top * top).sqrt();
         let highest = max_of(platform, pulley);
         let lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
-        State { vertical, top, platform, highest, lowest }
+        Parts { s: State { vertical, top, platform, highest, lowest }, pulley, x, y, reach, length }
     }
 
     /// `Catenary::state_and_slopes`: the state with the pulley's tension,
@@ -212,22 +229,11 @@ impl Cable {
     /// the interval searches' Newton steps. The state's bits are
     /// [`Self::state`]'s.
     pub(super) fn sloped(&self, hw: f32, h: f32) -> Sloped {
-        let x = self.x(h);
-        let y = hyperbolic(x);
-        let reach = self.span * y.s;
-        let length = (self.rise2 + reach * reach).sqrt();
-        let a = self.rise * (y.cosh / y.sinh);
-        let vertical = hw * (a - length);
-        let top = hw * (a + length);
-        let h2 = h * h;
-        let platform = (h2 + vertical * vertical).sqrt();
-        let pulley = (h2 + top * top).sqrt();
-        let highest = max_of(platform, pulley);
-        let lowest = select(min_of(platform, pulley), h, vertical <= 0.0 && top >= 0.0);
+        let Parts { s, pulley, x, y, reach, length } = self.parts(hw, h);
         let first = self.rise / (reach * y.s);
         let second = (x * x * reach * y.ds) / length;
         let second = select(second, 0.0, second.abs() < TINY);
-        Sloped { s: State { vertical, top, platform, highest, lowest }, pulley, dv: first + second, dtop: first - second }
+        Sloped { s, pulley, dv: first + second, dtop: first - second }
     }
 
     /// The shader's `least_slope`: a lower bound of V′ on [a, b] from its
